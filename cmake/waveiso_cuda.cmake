@@ -1,0 +1,20 @@
+# CUDA detection. AUTO enables CUDA when nvcc is found; ON requires it; OFF never looks.
+# No GPU is needed to compile: CI builds every CUDA source for the H100/H200 architecture (sm_90)
+# and embeds PTX so that other GPUs can JIT it.
+set(WAVEISO_HAS_CUDA OFF)
+if(NOT WAVEISO_CUDA STREQUAL "OFF")
+  include(CheckLanguage)
+  check_language(CUDA)
+  if(CMAKE_CUDA_COMPILER)
+    if(NOT DEFINED CMAKE_CUDA_ARCHITECTURES)
+      set(CMAKE_CUDA_ARCHITECTURES 90-real 90-virtual) # sm_90 SASS + compute_90 PTX
+    endif()
+    enable_language(CUDA)
+    set(CMAKE_CUDA_STANDARD 20)
+    set(CMAKE_CUDA_STANDARD_REQUIRED ON)
+    set(WAVEISO_HAS_CUDA ON)
+  elseif(WAVEISO_CUDA STREQUAL "ON")
+    message(FATAL_ERROR "WAVEISO_CUDA=ON but no CUDA compiler was found (is nvcc on PATH?)")
+  endif()
+endif()
+message(STATUS "waveiso: CUDA ${WAVEISO_HAS_CUDA}")

@@ -1,0 +1,43 @@
+// Single-source annotations (DESIGN §7, after pbrt-v4's PBRT_CPU_GPU and NanoVDB's __hostdev__).
+//
+// Every function of the header-only core carries WAVEISO_HD so that the host compiler builds the
+// CPU backend and nvcc builds the CUDA backend from the same text. Host/device divergence is kept
+// to this file.
+#pragma once
+
+#if defined(__CUDACC__)
+#define WAVEISO_HD __host__ __device__
+#else
+#define WAVEISO_HD
+#endif
+
+#if defined(__CUDA_ARCH__)
+#define WAVEISO_DEVICE_CODE 1 // true only in nvcc's device pass
+#else
+#define WAVEISO_DEVICE_CODE 0
+#endif
+
+// Full unrolling of loops whose trip count depends only on template parameters. Every loop of
+// the composition and root-finding kernels is of this kind; unrolled, their arrays live in
+// registers. This replaces the paper's source-to-source "flattening" step (§3.6).
+#define WAVEISO_PRAGMA(x) _Pragma(#x)
+#if defined(__CUDACC__)
+#define WAVEISO_UNROLL WAVEISO_PRAGMA(unroll)
+#elif defined(__clang__)
+#define WAVEISO_UNROLL WAVEISO_PRAGMA(clang loop unroll(full))
+#elif defined(__GNUC__)
+#define WAVEISO_UNROLL WAVEISO_PRAGMA(GCC unroll 64)
+#else
+#define WAVEISO_UNROLL
+#endif
+
+namespace waveiso {
+
+// Degrees of the tensor-product B-spline that waveiso renders (DESIGN §1).
+inline constexpr int kMinDegree = 1;
+inline constexpr int kMaxDegree = 3;
+
+template <int D>
+inline constexpr bool kSupportedDegree = (D >= kMinDegree && D <= kMaxDegree);
+
+} // namespace waveiso

@@ -1,0 +1,220 @@
+// One cell of the tensor-product B-spline and its polynomial (DESIGN §1, §2; paper §3.4).
+//
+// A cell's trivariate polynomial is defined by the (D+1)^3 B-spline coefficients around it. It is
+// stored as a Trivariate block c[i][j][k], i along x, j along y, k along z, tagged with its
+// basis so that a block can never be read in the wrong one. No per-cell polynomial is stored in
+// a scene: the basis transform below runs on the fly, 3·(D+1)^2 one-dimensional transforms.
+//
+// Which cell and which coefficients (DESIGN §1): for odd D the cell of x is [i, i+1] with
+// i = floor(x); for even D it is [i-1/2, i+1/2] with i = floor(x + 1/2). Either way the cell needs
+// the coefficients first..first+D with first = i - D/2 (integer division), and its local
+// coordinate is u = x - i + (D even ? 1/2 : 0) in [0, 1].
+#pragma once
+
+#include "waveiso/core/config.h"
+#include "waveiso/poly/polynomial.h"
+
+namespace waveiso {
+
+enum class Basis { kBSpline, kBernstein, kScaledBernstein, kPower };
+
+template <Basis B, int D, class T>
+struct Trivariate {
+  static_assert(kSupportedDegree<D>, "waveiso supports B-spline degrees 1, 2 and 3");
+  static constexpr Basis kBasis = B;
+  static constexpr int kDegree = D;
+  T c[D + 1][D + 1][D + 1]; // [x][y][z]
+};
+
+template <int D, class T> using BSplineCell = Trivariate<Basis::kBSpline, D, T>;
+template <int D, class T> using BernsteinCell = Trivariate<Basis::kBernstein, D, T>;
+template <int D, class T> using ScaledBernsteinCell = Trivariate<Basis::kScaledBernstein, D, T>;
+template <int D, class T> using PowerCell = Trivariate<Basis::kPower, D, T>;
+
+// ---- cell location ----------------------------------------------------------------------------
+
+// Offset of a cell's local coordinate: u = x - i + kCellShift<D>.
+template <int D>
+inline constexpr double kCellShift = (D % 2 == 0) ? 0.5 : 0.0;
+
+// First coefficient index a cell needs, relative to its cell index i.
+template <int D>
+inline constexpr int kFirstCoefficientOffset = -(D / 2);
+
+// ---- 1-D basis transforms ---------------------------------------------------------------------
+//
+// The "fast" transforms compute kCellScale<D> times the result so that the matrices hold small
+// integers (paper §3.4: "the matrices can be scaled with a constant factor, thus reducing the
+// number of required operations"). Over three axes the factor is kCellScale<D>^3; it is folded
+// into the isovalue, never divided out per cell.
+
+template <int D>
+inline constexpr int kCellScale = (D == 1) ? 1 : (D == 2) ? 2 : 6;
+
+template <int D>
+inline constexpr int kCellScale3 = kCellScale<D> * kCellScale<D> * kCellScale<D>;
+
+// B-spline coefficients c[0..D] of a cell -> kCellScale<D> * scaled Bernstein coefficients
+// C(D,k)·b_k. With b from DESIGN §2:
+//   D=1: [c0, c1]
+//   D=2: 2·[b0, 2·b1, b2]     = [c0+c1, 4c1, c1+c2]
+//   D=3: 6·[b0, 3b1, 3b2, b3] = [c0+4c1+c2, 6(c1+s), 6(c2+s), c1+4c2+c3] with s = c1+c2
+template <int D, class T>
+WAVEISO_HD constexpr void bspline_to_scaled_bernstein_1d(const T (&c)[D + 1], T (&out)[D + 1]) {
+  if constexpr (D == 1) {
+    out[0] = c[0];
+    out[1] = c[1];
+  } else if constexpr (D == 2) {
+    out[0] = c[0] + c[1];
+    out[1] = T(4) * c[1];
+    out[2] = c[1] + c[2];
+  } else {
+    const T s = c[1] + c[2];
+    out[0] = (c[0] + c[2]) + T(4) * c[1];
+    out[1] = T(6) * (c[1] + s);
+    out[2] = T(6) * (c[2] + s);
+    out[3] = (c[1] + c[3]) + T(4) * c[2];
+  }
+}
+
+// B-spline coefficients -> kCellScale<D> * power-form coefficients a_k of the cell polynomial
+// in its local coordinate u:
+//   D=1: [c0, c1-c0]
+//   D=2: [c0+c1, 2(c1-c0), c0-2c1+c2]
+//   D=3: [c0+4c1+c2, 3(c2-c0), 3(c0+c2-2c1), (c3-c0)+3(c1-c2)]
+template <int D, class T>
+WAVEISO_HD constexpr void bspline_to_power_1d(const T (&c)[D + 1], T (&out)[D + 1]) {
+  if constexpr (D == 1) {
+    out[0] = c[0];
+    out[1] = c[1] - c[0];
+  } else if constexpr (D == 2) {
+    out[0] = c[0] + c[1];
+    out[1] = T(2) * (c[1] - c[0]);
+    out[2] = (c[0] + c[2]) - T(2) * c[1];
+  } else {
+    const T e = c[0] + c[2];
+    out[0] = e + T(4) * c[1];
+    out[1] = T(3) * (c[2] - c[0]);
+    out[2] = T(3) * (e - T(2) * c[1]);
+    out[3] = (c[3] - c[0]) + T(3) * (c[1] - c[2]);
+  }
+}
+
+// B-spline coefficients -> standard Bernstein coefficients b_k (exact, no scale): DESIGN §2.
+template <int D, class T>
+WAVEISO_HD constexpr void bspline_to_bernstein_1d(const T (&c)[D + 1], T (&out)[D + 1]) {
+  T s[D + 1];
+  bspline_to_scaled_bernstein_1d<D>(c, s);
+  const T inv_scale = T(1) / T(kCellScale<D>);
+  WAVEISO_UNROLL
+  for (int k = 0; k <= D; ++k) out[k] = s[k] * (inv_scale / T(binomial(D, k)));
+}
+
+// ---- 3-D (tensor-product) transforms ----------------------------------------------------------
+
+namespace detail {
+// Apply a 1-D transform along z, then y, then x: 3·(D+1)^2 one-dimensional transforms.
+template <int D, class T, class F>
+WAVEISO_HD constexpr void separable(const T (&in)[D + 1][D + 1][D + 1],
+                                    T (&out)[D + 1][D + 1][D + 1], F transform) {
+  T line[D + 1], res[D + 1];
+  WAVEISO_UNROLL
+  for (int i = 0; i <= D; ++i) {
+    WAVEISO_UNROLL
+    for (int j = 0; j <= D; ++j) transform(in[i][j], out[i][j]); // along z
+  }
+  WAVEISO_UNROLL
+  for (int i = 0; i <= D; ++i) {
+    WAVEISO_UNROLL
+    for (int k = 0; k <= D; ++k) { // along y
+      WAVEISO_UNROLL
+      for (int j = 0; j <= D; ++j) line[j] = out[i][j][k];
+      transform(line, res);
+      WAVEISO_UNROLL
+      for (int j = 0; j <= D; ++j) out[i][j][k] = res[j];
+    }
+  }
+  WAVEISO_UNROLL
+  for (int j = 0; j <= D; ++j) {
+    WAVEISO_UNROLL
+    for (int k = 0; k <= D; ++k) { // along x
+      WAVEISO_UNROLL
+      for (int i = 0; i <= D; ++i) line[i] = out[i][j][k];
+      transform(line, res);
+      WAVEISO_UNROLL
+      for (int i = 0; i <= D; ++i) out[i][j][k] = res[i];
+    }
+  }
+}
+} // namespace detail
+
+// kCellScale3<D> times the cell polynomial, in scaled Bernstein form.
+template <int D, class T>
+WAVEISO_HD constexpr ScaledBernsteinCell<D, T> to_scaled_bernstein(const BSplineCell<D, T>& cell) {
+  ScaledBernsteinCell<D, T> r{};
+  detail::separable<D, T>(cell.c, r.c, [](const T (&a)[D + 1], T (&b)[D + 1]) {
+    bspline_to_scaled_bernstein_1d<D, T>(a, b);
+  });
+  return r;
+}
+
+// kCellScale3<D> times the cell polynomial, in power form.
+template <int D, class T>
+WAVEISO_HD constexpr PowerCell<D, T> to_power(const BSplineCell<D, T>& cell) {
+  PowerCell<D, T> r{};
+  detail::separable<D, T>(cell.c, r.c,
+                          [](const T (&a)[D + 1], T (&b)[D + 1]) { bspline_to_power_1d<D, T>(a, b); });
+  return r;
+}
+
+// The cell polynomial itself (no scale), in standard Bernstein form.
+template <int D, class T>
+WAVEISO_HD constexpr BernsteinCell<D, T> to_bernstein(const BSplineCell<D, T>& cell) {
+  BernsteinCell<D, T> r{};
+  detail::separable<D, T>(cell.c, r.c, [](const T (&a)[D + 1], T (&b)[D + 1]) {
+    bspline_to_bernstein_1d<D, T>(a, b);
+  });
+  return r;
+}
+
+// ---- evaluation and gradient ------------------------------------------------------------------
+
+template <class T>
+struct ValueAndGradient {
+  T value;
+  T gradient[3]; // d/du, d/dv, d/dw in the cell's local coordinates (= index-space units)
+};
+
+// Value and analytic gradient of a cell polynomial at local coordinates (u, v, w), by tensor
+// de Casteljau: reduce along z, then y, then x, carrying derivatives. Used for normals: never a
+// central difference of samples (DESIGN §4).
+template <int D, class T>
+WAVEISO_HD constexpr ValueAndGradient<T> evaluate_with_gradient(const BernsteinCell<D, T>& cell,
+                                                                const T& u, const T& v,
+                                                                const T& w) {
+  Bernstein<D, T> line{};
+  Bernstein<D, T> fz[D + 1], fzw[D + 1]; // per i: along j, value and d/dw
+  WAVEISO_UNROLL
+  for (int i = 0; i <= D; ++i) {
+    WAVEISO_UNROLL
+    for (int j = 0; j <= D; ++j) {
+      WAVEISO_UNROLL
+      for (int k = 0; k <= D; ++k) line[k] = cell.c[i][j][k];
+      const auto r = evaluate_with_derivative(line, w);
+      fz[i][j] = r.value;
+      fzw[i][j] = r.derivative;
+    }
+  }
+  Bernstein<D, T> gx{}, gxv{}, gxw{}; // along i: value, d/dv, d/dw
+  WAVEISO_UNROLL
+  for (int i = 0; i <= D; ++i) {
+    const auto r = evaluate_with_derivative(fz[i], v);
+    gx[i] = r.value;
+    gxv[i] = r.derivative;
+    gxw[i] = evaluate(fzw[i], v);
+  }
+  const auto r = evaluate_with_derivative(gx, u);
+  return {r.value, {r.derivative, evaluate(gxv, u), evaluate(gxw, u)}};
+}
+
+} // namespace waveiso

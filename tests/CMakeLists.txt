@@ -1,0 +1,16 @@
+# C++ tests: GoogleTest, with GMP's exact rationals as the independent reference.
+find_package(GTest 1.10 REQUIRED)
+find_library(GMP_LIBRARY gmp REQUIRED)
+find_library(GMPXX_LIBRARY gmpxx REQUIRED)
+find_path(GMP_INCLUDE_DIR gmpxx.h REQUIRED)
+
+add_executable(waveiso_tests
+  cpp/test_polynomial.cpp
+  cpp/test_cell.cpp
+  cpp/test_compose.cpp
+  cpp/test_roots.cpp)
+target_include_directories(waveiso_tests PRIVATE cpp ${GMP_INCLUDE_DIR})
+target_link_libraries(waveiso_tests PRIVATE waveiso::core waveiso_warnings GTest::gtest_main
+                      ${GMPXX_LIBRARY} ${GMP_LIBRARY})
+include(GoogleTest)
+gtest_discover_tests(waveiso_tests DISCOVERY_TIMEOUT 60)
