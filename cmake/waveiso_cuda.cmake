@@ -10,6 +10,11 @@ if(NOT WAVEISO_CUDA STREQUAL "OFF")
       set(CMAKE_CUDA_ARCHITECTURES 90-real 90-virtual) # sm_90 SASS + compute_90 PTX
     endif()
     enable_language(CUDA)
+    # CMake 3.25 (Debian 12) predates C++20 support for nvcc: tell it the flag.
+    if(NOT DEFINED CMAKE_CUDA20_STANDARD_COMPILE_OPTION)
+      set(CMAKE_CUDA20_STANDARD_COMPILE_OPTION "-std=c++20")
+      set(CMAKE_CUDA20_EXTENSION_COMPILE_OPTION "-std=c++20")
+    endif()
     set(CMAKE_CUDA_STANDARD 20)
     set(CMAKE_CUDA_STANDARD_REQUIRED ON)
     set(WAVEISO_HAS_CUDA ON)
