@@ -1,0 +1,83 @@
+// Run-time choices of the Python API and their one-time dispatch into template instantiations.
+//
+// Names are what Python passes ("sb2", "lr81", degree 3, dtype float32); the with_* helpers turn
+// each into a compile-time constant once, outside every loop (DESIGN §3, STYLE B4.3), so the
+// loops themselves never branch on a run-time choice.
+#pragma once
+
+#include <array>
+#include <stdexcept>
+#include <string_view>
+#include <type_traits>
+#include <utility>
+
+#include "array_args.h"
+#include "waveiso/poly/compose.h"
+#include "waveiso/roots/first_root.h"
+
+namespace waveiso::python {
+
+// Canonical names, in the order of the paper's Tables 1 and 2.
+inline constexpr std::array<std::pair<std::string_view, Composition>, 5> kCompositions{{
+    {"naive", Composition::kNaive},
+    {"pf", Composition::kPF},
+    {"sb0", Composition::kSB0},
+    {"sb1", Composition::kSB1},
+    {"sb2", Composition::kSB2},
+}};
+inline constexpr std::array<std::pair<std::string_view, RootFinder>, 4> kRootFinders{{
+    {"lr81", RootFinder::kLR81},
+    {"mr07", RootFinder::kMR07},
+    {"rf", RootFinder::kRegulaFalsi},
+    {"sturm", RootFinder::kSturm},
+}};
+
+// Case-insensitive ("SB2" as in the paper works too); ValueError listing the valid names.
+Composition parse_composition(std::string_view name);
+RootFinder parse_root_finder(std::string_view name);
+
+// ValueError unless 1 <= degree <= 3.
+void require_degree(int degree);
+
+template <class F>
+decltype(auto) with_degree(int degree, F&& f) {
+  require_degree(degree);
+  switch (degree) {
+    case 1: return f(std::integral_constant<int, 1>{});
+    case 2: return f(std::integral_constant<int, 2>{});
+    default: return f(std::integral_constant<int, 3>{});
+  }
+}
+
+template <class F>
+decltype(auto) with_scalar(ScalarType t, F&& f) {
+  if (t == ScalarType::kFloat32) return f(std::type_identity<float>{});
+  return f(std::type_identity<double>{});
+}
+
+template <class F>
+decltype(auto) with_composition(Composition c, F&& f) {
+  using C = Composition;
+  switch (c) {
+    case C::kNaive: return f(std::integral_constant<C, C::kNaive>{});
+    case C::kPF: return f(std::integral_constant<C, C::kPF>{});
+    case C::kSB0: return f(std::integral_constant<C, C::kSB0>{});
+    case C::kSB1: return f(std::integral_constant<C, C::kSB1>{});
+    case C::kSB2: return f(std::integral_constant<C, C::kSB2>{});
+  }
+  throw std::logic_error("waveiso: unhandled Composition value");
+}
+
+template <class F>
+decltype(auto) with_root_finder(RootFinder r, F&& f) {
+  using R = RootFinder;
+  switch (r) {
+    case R::kLR81: return f(std::integral_constant<R, R::kLR81>{});
+    case R::kMR07: return f(std::integral_constant<R, R::kMR07>{});
+    case R::kRegulaFalsi: return f(std::integral_constant<R, R::kRegulaFalsi>{});
+    case R::kSturm: return f(std::integral_constant<R, R::kSturm>{});
+  }
+  throw std::logic_error("waveiso: unhandled RootFinder value");
+}
+
+} // namespace waveiso::python

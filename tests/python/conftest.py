@@ -1,0 +1,75 @@
+"""Shared fixtures of the Python tests.
+
+Every randomised test draws from numpy's default_rng with a fixed seed and names the seed in its
+failure messages, so that a failure can be replayed exactly.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.ndimage import map_coordinates
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+# An anisotropic shape (nz, ny, nx), all extents different, to catch any axis-order mistake.
+ANISOTROPIC_SHAPE = (5, 8, 11)
+
+
+def shared_data_dir() -> Path:
+    """The project's shared real volumes: $WAVEISO_SHARED_DATA, else ../shared/data beside the
+    repository (where CI puts them)."""
+    override = os.environ.get("WAVEISO_SHARED_DATA")
+    return Path(override) if override else REPO_ROOT.parent / "shared" / "data"
+
+
+@pytest.fixture
+def shared_data() -> Path:
+    """Skips where the shared volumes are absent (a user's fresh clone), but fails under CI
+    (.ci/run sets WAVEISO_REQUIRE_SHARED_DATA=1), so real-data tests never skip silently there."""
+    path = shared_data_dir()
+    if not path.is_dir():
+        message = f"shared data not found at {path} (set WAVEISO_SHARED_DATA to its folder)"
+        if os.environ.get("WAVEISO_REQUIRE_SHARED_DATA") == "1":
+            pytest.fail(message)
+        pytest.skip(message)
+    return path
+
+
+def random_volume(seed: int, shape: tuple[int, int, int] = ANISOTROPIC_SHAPE) -> np.ndarray:
+    """float64 volume of shape (nz, ny, nx) with values in [-1, 1]."""
+    return np.random.default_rng(seed).uniform(-1.0, 1.0, size=shape)
+
+
+def scipy_field(volume: np.ndarray, points: np.ndarray, degree: int) -> np.ndarray:
+    """The independent reference of DESIGN §1: scipy on (z, y, x)-ordered coordinates."""
+    return map_coordinates(volume, points[:, ::-1].T, order=degree, prefilter=False, mode="nearest")
+
+
+def extents(shape: tuple[int, int, int]) -> np.ndarray:
+    """Upper corner of the index box of a volume of shape (nz, ny, nx), as (x, y, z)."""
+    return np.array(shape[::-1], dtype=np.float64) - 1.0  # (nx-1, ny-1, nz-1)
+
+
+def random_points(rng: np.random.Generator, shape: tuple[int, int, int], n: int) -> np.ndarray:
+    """n uniform index-space points (x, y, z) in the box."""
+    return rng.uniform(size=(n, 3)) * extents(shape)
+
+
+def special_points(rng: np.random.Generator, shape: tuple[int, int, int], n: int = 600) -> np.ndarray:
+    """Points on the box faces, on sample and half-integer planes, and all grid corners."""
+    hi = extents(shape)
+    rows = np.arange(n)
+    faces = random_points(rng, shape, n)
+    axis = rng.integers(0, 3, n)
+    faces[rows, axis] = np.where(rng.random(n) < 0.5, 0.0, hi[axis])
+    planes = random_points(rng, shape, n)
+    axis = rng.integers(0, 3, n)
+    planes[rows, axis] = np.minimum(rng.integers(0, 2 * hi[axis] + 1) / 2.0, hi[axis])  # k/2
+    grid = [np.arange(0.0, h + 0.25, 0.5) for h in hi]  # every integer and half-integer
+    corners = np.array(list(itertools.product(*grid)))
+    return np.concatenate([faces, planes, corners])

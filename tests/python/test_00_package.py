@@ -1,0 +1,47 @@
+"""The installed package: public names, version, typing stub, and the names of the methods."""
+
+from __future__ import annotations
+
+import ast
+import re
+from pathlib import Path
+
+from conftest import REPO_ROOT
+
+import waveiso
+from waveiso import _core
+
+PUBLIC_FUNCTIONS = ["evaluate", "compose", "first_root", "solve_cells", "build_info"]
+
+
+def test01_public_api() -> None:
+    for name in waveiso.__all__:
+        assert getattr(waveiso, name) is getattr(_core, name)
+    for name in PUBLIC_FUNCTIONS:
+        assert callable(getattr(waveiso, name)) and len(getattr(waveiso, name).__doc__) > 50
+    assert waveiso.COMPOSITIONS == ("naive", "pf", "sb0", "sb1", "sb2")
+    assert waveiso.ROOT_FINDERS == ("lr81", "mr07", "rf", "sturm")
+    assert waveiso.DEGREES == (1, 2, 3)
+    assert (waveiso.MISS, waveiso.HIT, waveiso.INVALID) == (0, 1, 2)
+
+
+def test02_version_comes_from_cmake() -> None:
+    cmake = (REPO_ROOT / "CMakeLists.txt").read_text()
+    assert waveiso.__version__ == re.search(r"project\(waveiso VERSION ([0-9.]+)", cmake).group(1)
+    assert waveiso.build_info()["version"] == waveiso.__version__
+
+
+def test03_typing_stub_is_installed() -> None:
+    folder = Path(_core.__file__).parent
+    stub = (folder / "_core.pyi").read_text()
+    assert (folder / "py.typed").exists()
+    for name in PUBLIC_FUNCTIONS:
+        assert f"def {name}(" in stub
+    assert "dtype: numpy.typing.DTypeLike = 'float64'" in stub
+    ast.parse(stub)  # valid Python
+
+
+def test04_build_info() -> None:
+    info = waveiso.build_info()
+    assert set(info) == {"version", "compiler", "assertions", "cxx_standard"}
+    assert info["cxx_standard"] >= 202002

@@ -1,0 +1,92 @@
+"""The numpy-side modules: cell lookup and gathering, synthetic volumes, raw files."""
+
+from __future__ import annotations
+
+import gzip
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import extents, random_volume, special_points
+
+import waveiso
+from waveiso.cells import cells_containing, gather, locate, to_index_space
+from waveiso.raw import read_raw
+from waveiso.volumes import marschner_lobb
+
+DEGREES = (1, 2, 3)
+
+
+@pytest.mark.parametrize("degree", DEGREES)
+def test01_locate_inverts_to_index_space(degree: int) -> None:
+    seed = 5000 + degree
+    volume = random_volume(seed)
+    points = special_points(np.random.default_rng(seed), volume.shape)
+    index, u = locate(points, volume.shape, degree)
+    assert np.all((u >= 0) & (u <= 1)), f"seed={seed}"
+    np.testing.assert_array_equal(to_index_space(index, u, degree), points)
+    if degree % 2 == 1:  # the upper face belongs to the last cell inside, at u = 1
+        assert np.all(index <= extents(volume.shape) - 1)
+
+
+@pytest.mark.parametrize("degree", DEGREES)
+def test02_gather_clamps_like_the_field(degree: int) -> None:
+    """gather reads volume[z, y, x] into [cell, x, y, z], indices clamped to the volume."""
+    seed = 5100 + degree
+    rng = np.random.default_rng(seed)
+    volume = random_volume(seed)
+    hi = extents(volume.shape).astype(int)
+    index = np.array(list(itertools.product(*[range(0, h + 1) for h in hi])))
+    cells = gather(volume, index, degree)
+    first = index - degree // 2
+    for n in rng.integers(0, len(index), 20):
+        for a, b, c in itertools.product(range(degree + 1), repeat=3):
+            x, y, z = np.clip(first[n] + (a, b, c), 0, hi)
+            assert cells[n, a, b, c] == volume[z, y, x], f"seed={seed} cell {index[n]}"
+
+
+def test03_cells_containing_is_the_range_test() -> None:
+    seed = 5200
+    volume = random_volume(seed)
+    for degree in DEGREES:
+        found = cells_containing(volume, degree, 0.3)
+        ranges = gather(volume, found, degree).reshape(len(found), -1)
+        assert np.all((ranges.min(axis=1) <= 0.3) & (ranges.max(axis=1) >= 0.3)), f"seed={seed}"
+        low = 0 if degree % 2 == 1 else 1
+        n_all = np.prod([n - 1 - low for n in volume.shape])
+        assert 0 < len(found) <= n_all
+
+
+def test04_marschner_lobb() -> None:
+    volume = marschner_lobb(21)
+    assert volume.shape == (21, 21, 21) and volume.dtype == np.float64
+    assert 0.0 <= volume.min() and volume.max() <= 1.0
+    # z = -1 at index 0: 1 - sin(-pi/2) = 2 dominates; z = +1 at the top: small values
+    assert volume[0].mean() > volume[-1].mean()
+    with pytest.raises(ValueError, match="at least 2"):
+        marschner_lobb(1)
+
+
+@pytest.mark.parametrize("compressed", [False, True])
+def test05_read_raw(tmp_path: Path, compressed: bool) -> None:
+    data = np.arange(2 * 3 * 4, dtype="<u2").reshape(2, 3, 4)  # (z, y, x) = 2, 3, 4
+    path = tmp_path / ("tiny_4x3x2_uint16.raw" + (".gz" if compressed else ""))
+    path.write_bytes(gzip.compress(data.tobytes()) if compressed else data.tobytes())
+    got = read_raw(path)
+    assert got.shape == (2, 3, 4) and got.dtype == np.uint16
+    np.testing.assert_array_equal(got, data)
+    values, _ = waveiso.evaluate(got.astype(np.float64), np.array([[3.0, 2.0, 1.0]]), 1)
+    assert values[0] == data[1, 2, 3]
+
+
+def test06_read_raw_errors(tmp_path: Path) -> None:
+    path = tmp_path / "short_4x4x4_uint8.raw"
+    path.write_bytes(b"\0" * 10)
+    with pytest.raises(ValueError, match="expected 64 bytes .* got 10"):
+        read_raw(path)
+    odd = tmp_path / "volume.bin"
+    odd.write_bytes(b"\0" * 8)
+    with pytest.raises(ValueError, match="NAME_64x64x32_uint8"):
+        read_raw(odd)
+    assert read_raw(odd, shape=(1, 2, 4), dtype="uint8").shape == (1, 2, 4)
