@@ -7,7 +7,9 @@
 // polygon converges to the first zero of the spline. Knots and coefficients grow by one per
 // iteration, so storage is sized by the compile-time capacity kCapacity (iterations beyond it
 // are not run: the paper's "memory grows per step"). One iteration = one knot insertion.
-// Error estimate for the tolerance mode: the change of the polygon's first zero.
+// Error estimate for the tolerance mode: convergence is linear, so with Δ the last change of the
+// polygon's zero and ρ = Δ / Δ_previous, the estimate Δ/(1-ρ) (the whole geometric series) is
+// used, never less than Δ. Δ alone stops far too early where ρ is close to 1 (grazing rays).
 //
 // Unlike LR81, RF and Sturm, MR07's hits are not certified: its convergence is linear and from
 // one side, so no cheap bracket proves the polygon's zero to be a zero of g. With a small fixed
@@ -19,7 +21,7 @@
 
 namespace waveiso {
 
-template <int N, int kCapacity = 16, class T>
+template <int N, int kCapacity = 32, class T>
 WAVEISO_HD constexpr RootResult<T> find_first_root_mr07(const Bernstein<N, T>& g,
                                                         const RootOptions<T>& opt = {}) {
   if (!all_finite(g)) return {RootStatus::kInvalid, T(0), 0};
@@ -34,7 +36,7 @@ WAVEISO_HD constexpr RootResult<T> find_first_root_mr07(const Bernstein<N, T>& g
     tau[N + 1 + i] = T(1);
   }
   const int budget = opt.budget() < kCapacity ? opt.budget() : kCapacity;
-  T previous = T(-1);
+  T previous = T(0), previous_step = T(0); // valid from iterations 1 and 2 on
   for (int it = 0;; ++it) {
     // First zero of the control polygon. No sign change left means no root (convex hull of the
     // spline's pieces); a zero coefficient at a Greville point counts as a zero there.
@@ -54,8 +56,12 @@ WAVEISO_HD constexpr RootResult<T> find_first_root_mr07(const Bernstein<N, T>& g
     // A zero coefficient at a Greville point that is a knot of full multiplicity is the value of
     // g there (at s = 0 or s = 1): an exact root.
     const bool exact = (c[i] == T(0) && i == 0) || (c[i + 1] == T(0) && i + 1 == m - 1);
-    const bool converged = opt.converged(abs_value(z - previous));
+    const T step = abs_value(z - previous);
+    const T ratio = (it >= 2 && previous_step > T(0)) ? step / previous_step : T(1);
+    const bool converged = (step == T(0) && it >= 1) ||
+                           (ratio < T(1) && opt.converged(step / (T(1) - ratio)));
     previous = z;
+    previous_step = step;
     if (exact || it >= budget || converged) return make_hit(z, it);
     // Boehm knot insertion of z: find mu with tau[mu] <= z < tau[mu+1], N <= mu < m.
     int mu = N;

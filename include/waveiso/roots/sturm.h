@@ -7,11 +7,16 @@
 // finders it also finds roots of even multiplicity. One iteration = one bisection step; the error
 // estimate is the bracket width.
 //
+// Precision: the sequence is computed in Acc, by default double for float input. In float the
+// power-form sequence of a degree-9 cell polynomial loses the first root outright (seen as holes
+// in rendered spheres); Acc = float reproduces the paper's all-float variant for Table 2.
+//
 // Degrees are tracked at run time: a leading coefficient below kRelativeZero times the largest
 // one of its polynomial counts as zero (exact zero for exact arithmetic, whose epsilon is 0).
 #pragma once
 
 #include <limits>
+#include <type_traits>
 
 #include "waveiso/roots/root_result.h"
 
@@ -86,20 +91,23 @@ WAVEISO_HD constexpr SturmSequence<N, T> make_sturm_sequence(const Power<N, T>& 
   return q;
 }
 
-template <int N, class T>
-WAVEISO_HD constexpr RootResult<T> find_first_root_sturm(const Power<N, T>& p,
-                                                         const RootOptions<T>& opt = {}) {
-  if (!all_finite(p)) return {RootStatus::kInvalid, T(0), 0};
-  if (p[0] == T(0)) return make_hit(T(0), 0); // root at the start (also g ≡ 0)
-  const SturmSequence<N, T> seq = make_sturm_sequence(p);
+template <class T>
+using SturmAccumulator = std::conditional_t<std::is_same_v<T, float>, double, T>;
+
+namespace detail {
+// The finder proper, on the power form already in the accumulation type.
+template <int N, class T, class Acc>
+WAVEISO_HD constexpr RootResult<T> sturm_bisection(const Power<N, Acc>& p, const RootOptions<T>& opt) {
+  if (p[0] == Acc(0)) return make_hit(T(0), 0); // root at the start (also g ≡ 0)
+  const SturmSequence<N, Acc> seq = make_sturm_sequence(p);
   if (seq.count == 0) return make_hit(T(0), 0);
-  T lo = T(0), hi = T(1);
+  Acc lo = Acc(0), hi = Acc(1);
   int v_lo = seq.sign_changes_at(lo);
   if (v_lo - seq.sign_changes_at(hi) <= 0) return {};
   const int budget = opt.budget();
   int it = 0;
-  for (; it < budget && !opt.converged(hi - lo); ++it) {
-    const T mid = lo + (hi - lo) * T(0.5);
+  for (; it < budget && !opt.converged(T(hi - lo)); ++it) {
+    const Acc mid = lo + (hi - lo) * Acc(0.5);
     const int v_mid = seq.sign_changes_at(mid);
     if (v_lo - v_mid > 0) {
       hi = mid;
@@ -108,16 +116,31 @@ WAVEISO_HD constexpr RootResult<T> find_first_root_sturm(const Power<N, T>& p,
       v_lo = v_mid;
     }
   }
-  return make_hit(lo + (hi - lo) * T(0.5), it);
+  return make_hit(T(lo + (hi - lo) * Acc(0.5)), it);
 }
 
-// Bernstein input: the convex-hull reject first, then the power form.
-template <int N, class T>
+template <int N, class Acc, template <int, class> class Poly, class T>
+WAVEISO_HD constexpr Poly<N, Acc> widen(const Poly<N, T>& p) {
+  Poly<N, Acc> r{};
+  for (int i = 0; i <= N; ++i) r[i] = Acc(p[i]);
+  return r;
+}
+} // namespace detail
+
+template <int N, class T, class Acc = SturmAccumulator<T>>
+WAVEISO_HD constexpr RootResult<T> find_first_root_sturm(const Power<N, T>& p,
+                                                         const RootOptions<T>& opt = {}) {
+  if (!all_finite(p)) return {RootStatus::kInvalid, T(0), 0};
+  return detail::sturm_bisection<N, T, Acc>(detail::widen<N, Acc>(p), opt);
+}
+
+// Bernstein input: the convex-hull reject first, then the power form (converted in Acc).
+template <int N, class T, class Acc = SturmAccumulator<T>>
 WAVEISO_HD constexpr RootResult<T> find_first_root_sturm(const Bernstein<N, T>& g,
                                                          const RootOptions<T>& opt = {}) {
   if (!all_finite(g)) return {RootStatus::kInvalid, T(0), 0};
   if (convex_hull_rejects(g)) return {};
-  return find_first_root_sturm(to_power(g), opt);
+  return detail::sturm_bisection<N, T, Acc>(to_power(detail::widen<N, Acc>(g)), opt);
 }
 
 } // namespace waveiso
