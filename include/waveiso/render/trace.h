@@ -1,0 +1,220 @@
+// The first hit of one ray (DESIGN §1, §4, §5): clip to the box, walk the octree front to back,
+// step cell by cell inside each leaf, and find the first root per cell.
+//
+// Two methods share the traversal:
+//   ExactMethod<D, C, F>  compose the cell polynomial along the segment (C) and find its first
+//                         root (F): the paper's method, exact up to the root finder's accuracy.
+//   SamplingMethod<D>     the baseline [SH05]/[HSS*05]: evaluate the same B-spline at a fixed
+//                         step along the ray and refine the first sign change by bisection
+//                         (paper §4.2). It can miss features thinner than the step.
+// Everything runs in cell space (scene/grid.h), in float, and is the same code on CPU and GPU.
+#pragma once
+
+#include "waveiso/accel/octree.h"
+#include "waveiso/accel/traverse.h"
+#include "waveiso/math/vec3.h"
+#include "waveiso/poly/compose.h"
+#include "waveiso/roots/first_root.h"
+#include "waveiso/scene/grid.h"
+
+namespace waveiso {
+
+// What a renderer needs of a scene, as one pointer-free struct.
+struct SceneView {
+  CoefficientGrid grid;
+  OctreeView tree; // built for the same degree as the trace
+  int cells[3];    // cell_count<D>(n) per axis
+};
+
+struct RayHit {
+  bool hit = false;
+  float t = 0.0f;               // ray parameter of the hit
+  float gradient[3] = {0, 0, 0}; // analytic gradient of the field there, index-space units
+};
+
+namespace detail {
+
+// Value and gradient at cell-space point y inside cell c.
+template <int D>
+WAVEISO_HD inline RayHit finish_hit(const BSplineCell<D, float>& cell, const int (&c)[3],
+                                    Vec3<float> y, float t) {
+  float u[3];
+  for (int a = 0; a < 3; ++a) u[a] = fminf(fmaxf(y[a] - float(c[a]), 0.0f), 1.0f);
+  const auto vg = evaluate_with_gradient(to_bernstein(cell), u[0], u[1], u[2]);
+  return {true, t, {vg.gradient[0], vg.gradient[1], vg.gradient[2]}};
+}
+
+// Steps through the cells of one leaf between t_enter and t_exit (3-D DDA in ray order) and
+// calls cell_fn(c, ta, tb) for each piece; stops when it returns true.
+template <class CellFn>
+WAVEISO_HD inline bool for_each_cell(const SceneView& s, int leaf_i, int leaf_j, int leaf_k,
+                                     Vec3<float> o, Vec3<float> d, float t_enter, float t_exit,
+                                     CellFn&& cell_fn) {
+  const int b = s.tree.leaf_cells;
+  const int leaf[3] = {leaf_i, leaf_j, leaf_k};
+  int lo[3], hi[3], c[3], step[3];
+  const Vec3<float> p = o + t_enter * d;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = leaf[a] * b;
+    hi[a] = lo[a] + b - 1;
+    if (hi[a] > s.cells[a] - 1) hi[a] = s.cells[a] - 1;
+    // rounding can put the entry point a hair outside the leaf: clamp into it
+    int ci = int(floorf(p[a]));
+    c[a] = ci < lo[a] ? lo[a] : (ci > hi[a] ? hi[a] : ci);
+    step[a] = d[a] > 0.0f ? 1 : (d[a] < 0.0f ? -1 : 0);
+  }
+  constexpr float kInf = __builtin_huge_valf();
+  float t = t_enter;
+  while (true) {
+    float next[3];
+    for (int a = 0; a < 3; ++a)
+      next[a] = step[a] == 0 ? kInf : (float(c[a] + (step[a] > 0 ? 1 : 0)) - o[a]) / d[a];
+    int axis = 0;
+    if (next[1] < next[axis]) axis = 1;
+    if (next[2] < next[axis]) axis = 2;
+    const float t_cell_exit = next[axis];
+    const float tb = fminf(t_cell_exit, t_exit);
+    if (tb > t && cell_fn(c, t, tb)) return true;
+    if (!(t_cell_exit < t_exit)) return false;
+    c[axis] += step[axis];
+    if (c[axis] < lo[axis] || c[axis] > hi[axis]) return false;
+    if (t_cell_exit > t) t = t_cell_exit;
+  }
+}
+
+// Clip the ray to the volume's box in cell space: [shift, n - 1 + shift] per axis.
+template <int D>
+WAVEISO_HD inline bool clip_to_box(const SceneView& s, Vec3<float> o, Vec3<float> d, float& t_min,
+                                   float& t_max) {
+  const float shift = float(kCellShift<D>);
+  for (int a = 0; a < 3; ++a) {
+    const float lo = shift, hi = float(s.grid.n[a] - 1) + shift;
+    if (d[a] == 0.0f) {
+      if (o[a] < lo || o[a] > hi) return false;
+      continue;
+    }
+    float ta = (lo - o[a]) / d[a], tb = (hi - o[a]) / d[a];
+    if (ta > tb) {
+      const float x = ta;
+      ta = tb;
+      tb = x;
+    }
+    t_min = fmaxf(t_min, ta);
+    t_max = fminf(t_max, tb);
+  }
+  return t_min <= t_max;
+}
+
+} // namespace detail
+
+template <int D, Composition C, RootFinder F>
+struct ExactMethod {
+  RootOptions<float> roots;
+
+  WAVEISO_HD bool cell(const SceneView& s, const int (&c)[3], Vec3<float> o, Vec3<float> d,
+                       float ta, float tb, float iso, RayHit& out) const {
+    const BSplineCell<D, float> cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2]);
+    if (!cell_may_contain(cell, iso)) return false;
+    CellSegment<float> seg;
+    const Vec3<float> pa = o + ta * d, pb = o + tb * d;
+    for (int a = 0; a < 3; ++a) {
+      seg.u0[a] = fminf(fmaxf(pa[a] - float(c[a]), 0.0f), 1.0f);
+      seg.u1[a] = fminf(fmaxf(pb[a] - float(c[a]), 0.0f), 1.0f);
+    }
+    const RootResult<float> r = find_first_root<F>(compose_bernstein<C>(cell, seg, iso), roots);
+    if (!r.hit()) return false;
+    const float t = ta + r.s * (tb - ta);
+    out = detail::finish_hit<D>(cell, c, o + t * d, t);
+    return true;
+  }
+};
+
+template <int D>
+struct SamplingMethod {
+  float step_t = 0.5f; // ray-parameter distance between samples
+  int bisections = 10;
+};
+
+namespace detail {
+
+// The field at cell-space point y (clamped into the box's cells), by the tensor B-spline basis.
+template <int D>
+WAVEISO_HD inline float field_at(const SceneView& s, Vec3<float> y, int (&c)[3],
+                                 BSplineCell<D, float>& cell) {
+  float u[3];
+  for (int a = 0; a < 3; ++a) {
+    int ci = int(floorf(y[a]));
+    ci = ci < 0 ? 0 : (ci > s.cells[a] - 1 ? s.cells[a] - 1 : ci);
+    c[a] = ci;
+    u[a] = fminf(fmaxf(y[a] - float(ci), 0.0f), 1.0f);
+  }
+  cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2]);
+  return evaluate_with_gradient(to_bernstein(cell), u[0], u[1], u[2]).value;
+}
+
+} // namespace detail
+
+// First hit of the ray o + t·d (cell space) for t in [t_start, t_end], with `method`.
+template <int D, Composition C, RootFinder F>
+WAVEISO_HD inline RayHit trace_first_hit(const SceneView& s, Vec3<float> o, Vec3<float> d,
+                                         float t_start, float t_end, float iso,
+                                         const ExactMethod<D, C, F>& method) {
+  RayHit hit;
+  float t_min = t_start, t_max = t_end;
+  if (!detail::clip_to_box<D>(s, o, d, t_min, t_max)) return hit;
+  traverse_octree(s.tree, o, d, t_min, t_max, iso, [&](int li, int lj, int lk, float ta, float tb) {
+    return detail::for_each_cell(s, li, lj, lk, o, d, ta, tb, [&](const int (&c)[3], float a, float b) {
+      return method.cell(s, c, o, d, a, b, iso, hit);
+    });
+  });
+  return hit;
+}
+
+template <int D>
+WAVEISO_HD inline RayHit trace_first_hit(const SceneView& s, Vec3<float> o, Vec3<float> d,
+                                         float t_start, float t_end, float iso,
+                                         const SamplingMethod<D>& method) {
+  RayHit hit;
+  float t_min = t_start, t_max = t_end;
+  if (!detail::clip_to_box<D>(s, o, d, t_min, t_max)) return hit;
+  // Samples lie on the grid t_min + k·step plus each leaf's exit point. The last sample is kept
+  // across skipped leaves: the field is continuous and keeps one side of iso in a skipped
+  // region, so the sign carries over and no crossing is lost at a leaf boundary.
+  bool has_prev = false;
+  float prev_t = 0.0f, prev_f = 0.0f;
+  const float h = method.step_t;
+  int c[3];
+  BSplineCell<D, float> cell;
+  traverse_octree(s.tree, o, d, t_min, t_max, iso, [&](int, int, int, float ta, float tb) {
+    for (float k = ceilf((ta - t_min) / h);; k += 1.0f) {
+      float t = t_min + k * h;
+      const bool last = !(t < tb);
+      if (last) t = tb;
+      const float f = detail::field_at<D>(s, o + t * d, c, cell) - iso;
+      if (f == 0.0f || (has_prev && (f > 0.0f) != (prev_f > 0.0f))) {
+        float a = has_prev ? prev_t : t, b = t, fa = prev_f;
+        for (int i = 0; f != 0.0f && i < method.bisections; ++i) {
+          const float m = 0.5f * (a + b);
+          const float fm = detail::field_at<D>(s, o + m * d, c, cell) - iso;
+          if ((fm > 0.0f) == (fa > 0.0f)) {
+            a = m;
+            fa = fm;
+          } else {
+            b = m;
+          }
+        }
+        const float th = (f == 0.0f) ? t : 0.5f * (a + b);
+        detail::field_at<D>(s, o + th * d, c, cell);
+        hit = detail::finish_hit<D>(cell, c, o + th * d, th);
+        return true;
+      }
+      has_prev = true;
+      prev_t = t;
+      prev_f = f;
+      if (last) return false;
+    }
+  });
+  return hit;
+}
+
+} // namespace waveiso

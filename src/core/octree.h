@@ -1,0 +1,28 @@
+// Builds and owns the min/max octree of accel/octree.h for one volume and degree.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "waveiso/accel/octree.h"
+#include "waveiso/scene/grid.h"
+
+namespace waveiso {
+
+class Octree {
+ public:
+  // leaf_cells: b, the cells per leaf and axis (a power of two is not required).
+  static Octree build(const CoefficientGrid& grid, int degree, int leaf_cells);
+
+  OctreeView view() const;
+  std::size_t memory_bytes() const { return nodes_.size() * sizeof(MinMax); }
+  int degree() const { return degree_; }
+
+ private:
+  template <int D>
+  static Octree build_for(const CoefficientGrid& grid, int leaf_cells);
+  std::vector<MinMax> nodes_;
+  int levels_ = 0, leaf_cells_ = 0, degree_ = 0;
+};
+
+} // namespace waveiso

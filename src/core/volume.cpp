@@ -1,0 +1,82 @@
+#include "volume.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace waveiso {
+
+namespace {
+void check_placement(int nx, int ny, int nz, Vec3<double> spacing, Vec3<double> origin) {
+  const int n[3] = {nx, ny, nz};
+  const char* axis = "xyz";
+  for (int a = 0; a < 3; ++a) {
+    if (n[a] < 2)
+      throw std::invalid_argument(std::string("volume needs at least 2 samples along ") + axis[a] +
+                                  ", found " + std::to_string(n[a]));
+    if (!(std::isfinite(spacing[a]) && spacing[a] > 0.0))
+      throw std::invalid_argument(std::string("spacing along ") + axis[a] +
+                                  " must be finite and > 0, found " + std::to_string(spacing[a]));
+    if (!std::isfinite(origin[a]))
+      throw std::invalid_argument(std::string("origin along ") + axis[a] + " is not finite");
+  }
+  if (std::int64_t(nx) * ny * nz > (std::int64_t(1) << 34))
+    throw std::invalid_argument("volume too large (more than 2^34 samples)");
+}
+} // namespace
+
+template <class Sample>
+Volume Volume::from_samples(const Sample* samples, int nx, int ny, int nz, Vec3<double> spacing,
+                            Vec3<double> origin) {
+  check_placement(nx, ny, nz, spacing, origin);
+  Volume v;
+  v.n_[0] = nx;
+  v.n_[1] = ny;
+  v.n_[2] = nz;
+  v.spacing_ = spacing;
+  v.origin_ = origin;
+  const int p = kGridPad;
+  const std::int64_t px = nx + 2 * p, py = ny + 2 * p, pz = nz + 2 * p;
+  v.padded_.resize(static_cast<std::size_t>(px * py * pz));
+  float lo = INFINITY, hi = -INFINITY;
+  for (std::int64_t k = 0; k < pz; ++k) {
+    const std::int64_t sk = std::clamp<std::int64_t>(k - p, 0, nz - 1);
+    for (std::int64_t j = 0; j < py; ++j) {
+      const std::int64_t sj = std::clamp<std::int64_t>(j - p, 0, ny - 1);
+      const Sample* row = samples + (sk * ny + sj) * nx;
+      float* out = v.padded_.data() + (k * py + j) * px;
+      for (std::int64_t i = 0; i < px; ++i) out[i] = float(row[std::clamp<std::int64_t>(i - p, 0, nx - 1)]);
+      if (k == sk + p && j == sj + p) { // an interior row: validate and take the range
+        for (std::int64_t i = 0; i < nx; ++i) {
+          const float x = out[i + p];
+          if (!std::isfinite(x))
+            throw std::invalid_argument("volume sample (x=" + std::to_string(i) + ", y=" +
+                                        std::to_string(sj) + ", z=" + std::to_string(sk) +
+                                        ") is not finite");
+          lo = std::min(lo, x);
+          hi = std::max(hi, x);
+        }
+      }
+    }
+  }
+  v.min_ = lo;
+  v.max_ = hi;
+  return v;
+}
+
+CoefficientGrid Volume::grid() const {
+  CoefficientGrid g;
+  g.data = padded_.data();
+  for (int a = 0; a < 3; ++a) g.n[a] = n_[a];
+  g.stride_y = n_[0] + 2 * kGridPad;
+  g.stride_z = g.stride_y * (n_[1] + 2 * kGridPad);
+  return g;
+}
+
+template Volume Volume::from_samples(const std::uint8_t*, int, int, int, Vec3<double>, Vec3<double>);
+template Volume Volume::from_samples(const std::uint16_t*, int, int, int, Vec3<double>, Vec3<double>);
+template Volume Volume::from_samples(const std::int16_t*, int, int, int, Vec3<double>, Vec3<double>);
+template Volume Volume::from_samples(const float*, int, int, int, Vec3<double>, Vec3<double>);
+template Volume Volume::from_samples(const double*, int, int, int, Vec3<double>, Vec3<double>);
+
+} // namespace waveiso

@@ -1,0 +1,62 @@
+#include "render.h"
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+#include "render_kernel.h"
+
+namespace waveiso {
+
+CpuRenderer::CpuRenderer(int threads) : pool_(std::make_unique<ThreadPool>(threads)) {}
+
+Frame CpuRenderer::render(const Volume& volume, const Octree& tree, const Camera& camera, float iso,
+                          const RenderSettings& settings) {
+  if (const char* problem = camera_problem(camera)) throw std::invalid_argument(problem);
+  constexpr int kMaxSide = 16384;
+  if (camera.width > kMaxSide || camera.height > kMaxSide)
+    throw std::invalid_argument("image size " + std::to_string(camera.width) + "x" +
+                                std::to_string(camera.height) + " exceeds " +
+                                std::to_string(kMaxSide) + " pixels per side");
+  if (!std::isfinite(iso)) throw std::invalid_argument("isovalue is not finite");
+  if (!(settings.sampling_step > 0.0f) || !std::isfinite(settings.sampling_step))
+    throw std::invalid_argument("sampling step must be finite and > 0");
+
+  const int degree = tree.degree();
+  cpu::TileFn fn = nullptr;
+  switch (degree) {
+    case 1: fn = cpu::select_tile_fn<1>(settings.composition, settings.root_finder, settings.method); break;
+    case 2: fn = cpu::select_tile_fn<2>(settings.composition, settings.root_finder, settings.method); break;
+    case 3: fn = cpu::select_tile_fn<3>(settings.composition, settings.root_finder, settings.method); break;
+    default: throw std::invalid_argument("octree degree must be 1, 2 or 3");
+  }
+
+  SceneView scene;
+  scene.grid = volume.grid();
+  scene.tree = tree.view();
+  for (int a = 0; a < 3; ++a) scene.cells[a] = (degree % 2 == 1) ? volume.size(a) - 1 : volume.size(a);
+  const CameraFrame cam = make_camera_frame(camera);
+
+  Frame frame;
+  frame.width = camera.width;
+  frame.height = camera.height;
+  const std::size_t pixels = std::size_t(camera.width) * camera.height;
+  frame.depth.resize(pixels);
+  frame.normal.resize(3 * pixels);
+  frame.rgba.resize(4 * pixels);
+
+  cpu::TileJob job{&scene, &cam, volume.origin(),
+                   {1.0 / volume.spacing().x, 1.0 / volume.spacing().y, 1.0 / volume.spacing().z},
+                   iso, &settings, &frame, (camera.width + cpu::kTile - 1) / cpu::kTile};
+  const int tiles = job.tiles_x * ((camera.height + cpu::kTile - 1) / cpu::kTile);
+  std::vector<std::int64_t> hits(tiles, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  pool_->parallel_for(tiles, [&](int t) { hits[t] = fn(job, t); });
+  const auto t1 = std::chrono::steady_clock::now();
+  frame.render_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  frame.rays = std::int64_t(pixels);
+  for (auto h : hits) frame.hits += h;
+  return frame;
+}
+
+} // namespace waveiso

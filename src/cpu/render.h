@@ -1,0 +1,54 @@
+// The CPU renderer: one ray per pixel over screen tiles on a thread pool.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "../core/octree.h"
+#include "../core/volume.h"
+#include "thread_pool.h"
+#include "waveiso/poly/compose.h"
+#include "waveiso/render/camera.h"
+#include "waveiso/render/shade.h"
+#include "waveiso/roots/first_root.h"
+
+namespace waveiso {
+
+enum class Method { kExact, kSampling };
+
+struct RenderSettings {
+  Composition composition = Composition::kSB2;
+  RootFinder root_finder = RootFinder::kLR81;
+  Method method = Method::kExact;
+  // Cell-local accuracy of the first root (tolerance mode): 1e-5 of a cell is below float
+  // resolution of the depth for any practical volume.
+  RootOptions<float> roots{5, 1e-5f};
+  float sampling_step = 0.5f; // sampling method: distance between samples, in voxels
+  int sampling_bisections = 10;
+  Material material{};
+};
+
+struct Frame {
+  int width = 0, height = 0;
+  std::vector<float> depth;        // H×W, world units from the eye, +inf on miss
+  std::vector<float> normal;       // H×W×3, world-space unit normals (0 on miss)
+  std::vector<std::uint8_t> rgba;  // H×W×4
+  double render_ms = 0;
+  std::int64_t rays = 0, hits = 0;
+};
+
+// Renders `volume` with the octree `tree` (built for the degree wanted). Throws
+// std::invalid_argument for a degenerate camera or an image too large.
+class CpuRenderer {
+ public:
+  explicit CpuRenderer(int threads = 0);
+  int threads() const { return pool_->size(); }
+  Frame render(const Volume& volume, const Octree& tree, const Camera& camera, float iso,
+               const RenderSettings& settings);
+
+ private:
+  std::unique_ptr<ThreadPool> pool_;
+};
+
+} // namespace waveiso

@@ -1,0 +1,6 @@
+// The tile loops of degree 3 (one translation unit per degree keeps builds parallel).
+#include "render_select.h"
+
+namespace waveiso::cpu {
+template TileFn select_tile_fn<3>(Composition, RootFinder, Method);
+} // namespace waveiso::cpu

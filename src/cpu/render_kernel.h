@@ -1,0 +1,92 @@
+// The per-tile work of the CPU renderer, templated on everything chosen at run time (degree,
+// composition, root finder, method) so that the hot loop has no branch on them. Instantiated
+// per degree in render_d{1,2,3}.cpp.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "render.h"
+#include "waveiso/render/trace.h"
+
+namespace waveiso::cpu {
+
+inline constexpr int kTile = 16; // pixels per tile side
+
+struct TileJob {
+  const SceneView* scene;
+  const CameraFrame* camera;
+  Vec3<double> origin, inv_spacing;
+  float iso;
+  const RenderSettings* settings;
+  Frame* frame;
+  int tiles_x;
+};
+
+using TileFn = std::int64_t (*)(const TileJob&, int tile); // returns the tile's hit count
+
+template <int D, class Method>
+std::int64_t render_tile(const TileJob& job, int tile, const Method& method) {
+  const int tx = tile % job.tiles_x, ty = tile / job.tiles_x;
+  Frame& f = *job.frame;
+  const CameraFrame& cam = *job.camera;
+  const float shift = float(kCellShift<D>);
+  // The eye in cell space; t is shared by world and cell space (both affine in t).
+  const Vec3<float> o{float((cam.eye.x - job.origin.x) * job.inv_spacing.x) + shift,
+                      float((cam.eye.y - job.origin.y) * job.inv_spacing.y) + shift,
+                      float((cam.eye.z - job.origin.z) * job.inv_spacing.z) + shift};
+  std::int64_t hits = 0;
+  for (int r = ty * kTile; r < std::min((ty + 1) * kTile, f.height); ++r) {
+    for (int c = tx * kTile; c < std::min((tx + 1) * kTile, f.width); ++c) {
+      const Vec3<double> dw = cam.direction(r, c);
+      const Vec3<float> d{float(dw.x * job.inv_spacing.x), float(dw.y * job.inv_spacing.y),
+                          float(dw.z * job.inv_spacing.z)};
+      const RayHit h = trace_first_hit(*job.scene, o, d, 0.0f, std::numeric_limits<float>::infinity(),
+                                       job.iso, method);
+      const std::int64_t px = std::int64_t(r) * f.width + c;
+      std::uint8_t* rgba = &f.rgba[4 * px];
+      if (!h.hit) {
+        f.depth[px] = std::numeric_limits<float>::infinity();
+        f.normal[3 * px] = f.normal[3 * px + 1] = f.normal[3 * px + 2] = 0.0f;
+        rgba[0] = rgba[1] = rgba[2] = rgba[3] = 0;
+        continue;
+      }
+      ++hits;
+      f.depth[px] = h.t;
+      // World gradient: d/dX = d/dx_index / spacing (chain rule).
+      Vec3<float> n{float(h.gradient[0] * job.inv_spacing.x), float(h.gradient[1] * job.inv_spacing.y),
+                    float(h.gradient[2] * job.inv_spacing.z)};
+      const float len = length(n);
+      const Vec3<float> view{float(dw.x), float(dw.y), float(dw.z)};
+      n = len > 0.0f ? (1.0f / len) * n : (-1.0f) * view; // a critical point: face the eye
+      f.normal[3 * px] = n.x;
+      f.normal[3 * px + 1] = n.y;
+      f.normal[3 * px + 2] = n.z;
+      const Vec3<float> rgb = shade(n, view, job.settings->material);
+      for (int k = 0; k < 3; ++k) // sRGB-ish gamma for display
+        rgba[k] = std::uint8_t(std::lround(255.0f * std::pow(rgb[k], 1.0f / 2.2f)));
+      rgba[3] = 255;
+    }
+  }
+  return hits;
+}
+
+template <int D, Composition C, RootFinder F>
+std::int64_t exact_tile(const TileJob& job, int tile) {
+  return render_tile<D>(job, tile, ExactMethod<D, C, F>{job.settings->roots});
+}
+
+template <int D>
+std::int64_t sampling_tile(const TileJob& job, int tile) {
+  // step in voxels -> step in t: |d| in index space is the number of voxels per unit of t
+  // (direction-dependent for anisotropic spacing); use the smallest spacing as the voxel.
+  const double smallest = std::min({1.0 / job.inv_spacing.x, 1.0 / job.inv_spacing.y, 1.0 / job.inv_spacing.z});
+  const SamplingMethod<D> m{float(job.settings->sampling_step * smallest), job.settings->sampling_bisections};
+  return render_tile<D>(job, tile, m);
+}
+
+template <int D>
+TileFn select_tile_fn(Composition c, RootFinder f, Method m);
+
+} // namespace waveiso::cpu

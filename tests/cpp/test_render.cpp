@@ -1,0 +1,125 @@
+// The CPU renderer against surfaces whose intersection is known exactly.
+//
+// A sampled r² field  F_i = |i - c|²  is, as a B-spline of degree d = 2 or 3 (no prefilter),
+// F(x) = |x - c|² + (d+1)/4 exactly (each axis adds the B-spline's variance (d+1)/12), so the
+// isosurface F = iso is the sphere of radius sqrt(iso - (d+1)/4) around c in index space — away
+// from the clamped border. A linear field is reproduced exactly by every degree: planes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "../../src/cpu/render.h"
+
+namespace waveiso {
+namespace {
+
+struct Sphere {
+  Vec3<double> centre; // index space
+  double radius;
+};
+
+// First intersection of the world ray with the ellipsoid that the index-space sphere is.
+double analytic_depth(const Volume& v, Vec3<double> eye, Vec3<double> dir, const Sphere& s) {
+  Vec3<double> o, d;
+  for (int a = 0; a < 3; ++a) {
+    o[a] = (eye[a] - v.origin()[a]) / v.spacing()[a] - s.centre[a];
+    d[a] = dir[a] / v.spacing()[a];
+  }
+  const double A = dot(d, d), B = 2 * dot(o, d), C = dot(o, o) - s.radius * s.radius;
+  const double disc = B * B - 4 * A * C;
+  if (disc < 0) return INFINITY;
+  const double t0 = (-B - std::sqrt(disc)) / (2 * A), t1 = (-B + std::sqrt(disc)) / (2 * A);
+  if (t0 >= 0) return t0;
+  if (t1 >= 0) return t1; // eye inside the sphere
+  return INFINITY;
+}
+
+Volume r2_volume(int n, Vec3<double> c, Vec3<double> spacing, Vec3<double> origin) {
+  std::vector<float> f(std::size_t(n) * n * n);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        f[(std::size_t(k) * n + j) * n + i] =
+            float((i - c.x) * (i - c.x) + (j - c.y) * (j - c.y) + (k - c.z) * (k - c.z));
+  return Volume::from_samples(f.data(), n, n, n, spacing, origin);
+}
+
+void check_sphere(int degree, Composition comp, RootFinder finder, Vec3<double> eye,
+                  double depth_tol, int allowed_mask_mismatch) {
+  const int n = 32;
+  const Vec3<double> c{15.5, 16.0, 15.25}, spacing{1.0, 1.25, 0.8}, origin{-3.0, 2.0, 1.0};
+  const Volume v = r2_volume(n, c, spacing, origin);
+  const double iso = 81.0 + (degree + 1) / 4.0;
+  const Sphere s{c, 9.0};
+  const Octree tree = Octree::build(v.grid(), degree, 4);
+  const Vec3<double> centre_world{origin.x + c.x * spacing.x, origin.y + c.y * spacing.y,
+                                  origin.z + c.z * spacing.z};
+  const Camera cam{eye, centre_world, {0, 0, 1}, 40.0, 64, 48};
+  CpuRenderer renderer(2);
+  RenderSettings rs;
+  rs.composition = comp;
+  rs.root_finder = finder;
+  const Frame f = renderer.render(v, tree, cam, float(iso), rs);
+  const CameraFrame cf = make_camera_frame(cam);
+  int mismatched = 0, compared = 0;
+  double worst = 0;
+  for (int r = 0; r < cam.height; ++r)
+    for (int col = 0; col < cam.width; ++col) {
+      const double ref = analytic_depth(v, eye, cf.direction(r, col), s);
+      const float got = f.depth[std::size_t(r) * cam.width + col];
+      if (std::isinf(ref) != std::isinf(got)) {
+        ++mismatched;
+        continue;
+      }
+      if (std::isinf(ref)) continue;
+      ++compared;
+      worst = std::max(worst, std::abs(double(got) - ref));
+    }
+  EXPECT_LE(mismatched, allowed_mask_mismatch) << "degree " << degree;
+  EXPECT_GT(compared, 200);
+  EXPECT_LE(worst, depth_tol) << "degree " << degree << " composition " << int(comp) << " finder " << int(finder);
+}
+
+// float32 arithmetic on coordinates ~ 30 and depths ~ 40: 1e-3 world units is a few hundred ulps
+// of the depth, far below a pixel's footprint; silhouette pixels whose ray grazes the sphere
+// within float rounding may flip (at most a handful).
+TEST(Render, SphereQuadratic) { check_sphere(2, Composition::kSB2, RootFinder::kLR81, {-40, 5, 30}, 2e-3, 3); }
+TEST(Render, SphereCubic) { check_sphere(3, Composition::kSB2, RootFinder::kLR81, {-40, 5, 30}, 2e-3, 3); }
+TEST(Render, SphereCubicEveryMethod) {
+  for (Composition c : {Composition::kNaive, Composition::kPF, Composition::kSB0, Composition::kSB1})
+    check_sphere(3, c, RootFinder::kLR81, {50, -30, 20}, 2e-3, 3);
+  for (RootFinder f : {RootFinder::kRegulaFalsi, RootFinder::kSturm})
+    check_sphere(3, Composition::kSB2, f, {50, -30, 20}, 2e-3, 3);
+  // MR07 converges linearly, and slowest at the near-double roots of grazing rays: in float it
+  // stalls within about 1 % of a voxel there (roots/mr07.h).
+  check_sphere(3, Composition::kSB2, RootFinder::kMR07, {50, -30, 20}, 1e-2, 3);
+}
+TEST(Render, EyeInsideTheSphere) { check_sphere(3, Composition::kSB2, RootFinder::kLR81, {10.5, 21.0, 12.0}, 2e-3, 0); }
+
+TEST(Render, ThreadCountDoesNotChangeTheImage) {
+  const Volume v = r2_volume(24, {11.3, 12.1, 10.7}, {1, 1, 1}, {0, 0, 0});
+  const Octree tree = Octree::build(v.grid(), 3, 4);
+  const Camera cam{{-20, -15, 30}, {11, 12, 11}, {0, 0, 1}, 35.0, 50, 37};
+  CpuRenderer one(1), two(2), five(5);
+  const Frame a = one.render(v, tree, cam, 50.0f, {});
+  const Frame b = two.render(v, tree, cam, 50.0f, {});
+  const Frame c = five.render(v, tree, cam, 50.0f, {});
+  EXPECT_EQ(a.rgba, b.rgba);
+  EXPECT_EQ(a.rgba, c.rgba);
+  EXPECT_EQ(a.depth == b.depth, true);
+  EXPECT_GT(a.hits, 100);
+}
+
+TEST(Render, DegenerateCamerasAreErrors) {
+  const Volume v = r2_volume(8, {4, 4, 4}, {1, 1, 1}, {0, 0, 0});
+  const Octree tree = Octree::build(v.grid(), 3, 4);
+  CpuRenderer r(1);
+  EXPECT_THROW(r.render(v, tree, Camera{{1, 1, 1}, {1, 1, 1}, {0, 0, 1}, 40, 8, 8}, 5.0f, {}), std::invalid_argument);
+  EXPECT_THROW(r.render(v, tree, Camera{{0, 0, 0}, {0, 0, 1}, {0, 0, 1}, 40, 8, 8}, 5.0f, {}), std::invalid_argument);
+  EXPECT_THROW(r.render(v, tree, Camera{{0, 0, -9}, {0, 0, 1}, {0, 1, 0}, 0, 8, 8}, 5.0f, {}), std::invalid_argument);
+  EXPECT_THROW(r.render(v, tree, Camera{{0, 0, -9}, {0, 0, 1}, {0, 1, 0}, 40, 0, 8}, 5.0f, {}), std::invalid_argument);
+}
+
+} // namespace
+} // namespace waveiso
