@@ -271,16 +271,40 @@ WAVEISO_HD constexpr Power<N, T> as_power(const Power<N, T>& f) { return f; }
 template <int N, class T>
 WAVEISO_HD constexpr Power<N, T> as_power(const ScaledBernstein<N, T>& f) { return to_power(unscale(f)); }
 
+// kCellScale3<D> · (f - iso) from kCellScale3<D> · f: subtract from every coefficient
+// (Bernstein partition of unity).
+template <int D, int N, class T>
+WAVEISO_HD constexpr Bernstein<N, T> minus_iso(Bernstein<N, T> g, const T& iso) {
+  const T shift = iso * T(kCellScale3<D>);
+  WAVEISO_UNROLL
+  for (int m = 0; m <= N; ++m) g[m] = g[m] - shift;
+  return g;
+}
+
 // kCellScale3<D> · (f(s) - iso) in standard Bernstein form, what the Bernstein root finders take.
-// The isovalue is subtracted from every coefficient (Bernstein partition of unity).
 template <Composition C, int D, class T>
 WAVEISO_HD constexpr Bernstein<3 * D, T> compose_bernstein(const BSplineCell<D, T>& cell,
                                                            const CellSegment<T>& seg, const T& iso) {
-  Bernstein<3 * D, T> g = as_bernstein(compose_cell<C>(cell, seg));
-  const T shift = iso * T(kCellScale3<D>);
-  WAVEISO_UNROLL
-  for (int m = 0; m <= 3 * D; ++m) g[m] = g[m] - shift;
-  return g;
+  return minus_iso<D>(as_bernstein(compose_cell<C>(cell, seg)), iso);
+}
+
+// The same, but only where the cell's Bernstein range holds iso (spline/cell.h): false means the
+// cell is rejected and g is untouched. For the SBx methods the range test reads the scaled
+// Bernstein cell that the composition starts from, so it costs only comparisons.
+template <Composition C, int D, class T>
+WAVEISO_HD constexpr bool compose_bernstein_if_may_contain(const BSplineCell<D, T>& cell,
+                                                           const CellSegment<T>& seg, const T& iso,
+                                                           Bernstein<3 * D, T>& g) {
+  if constexpr (C == Composition::kNaive || C == Composition::kPF) {
+    if (!may_contain(to_bernstein(cell), iso)) return false;
+    g = compose_bernstein<C>(cell, seg, iso);
+  } else {
+    constexpr int kPre = (C == Composition::kSB0) ? 0 : (C == Composition::kSB1) ? 1 : 2;
+    const ScaledBernsteinCell<D, T> sb = to_scaled_bernstein(cell);
+    if (!may_contain(sb, iso)) return false;
+    g = minus_iso<D>(unscale(compose_scaled_bernstein<kPre>(sb, seg)), iso);
+  }
+  return true;
 }
 
 // The same polynomial kCellScale3<D> · (f(s) - iso) in power form (what Sturm takes).

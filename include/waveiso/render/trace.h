@@ -107,21 +107,26 @@ WAVEISO_HD inline bool clip_to_box(const SceneView& s, Vec3<float> o, Vec3<float
 
 } // namespace detail
 
+// A cell method: cell(scene, c, o, d, ta, tb, iso, out) looks for the first hit of the ray
+// within cell c for t in [ta, tb]; kDegree is the B-spline degree it renders.
 template <int D, Composition C, RootFinder F>
 struct ExactMethod {
+  static constexpr int kDegree = D;
   RootOptions<float> roots;
 
   WAVEISO_HD bool cell(const SceneView& s, const int (&c)[3], Vec3<float> o, Vec3<float> d,
                        float ta, float tb, float iso, RayHit& out) const {
     const BSplineCell<D, float> cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2]);
-    if (!cell_may_contain(cell, iso)) return false;
+    if (!may_contain(cell, iso)) return false; // cheapest test first: no arithmetic
     CellSegment<float> seg;
     const Vec3<float> pa = o + ta * d, pb = o + tb * d;
     for (int a = 0; a < 3; ++a) {
       seg.u0[a] = fminf(fmaxf(pa[a] - float(c[a]), 0.0f), 1.0f);
       seg.u1[a] = fminf(fmaxf(pb[a] - float(c[a]), 0.0f), 1.0f);
     }
-    const RootResult<float> r = find_first_root<F>(compose_bernstein<C>(cell, seg, iso), roots);
+    Bernstein<3 * D, float> g;
+    if (!compose_bernstein_if_may_contain<C>(cell, seg, iso, g)) return false;
+    const RootResult<float> r = find_first_root<F>(g, roots);
     if (!r.hit()) return false;
     const float t = ta + r.s * (tb - ta);
     out = detail::finish_hit<D>(cell, c, o + t * d, t);
@@ -154,14 +159,14 @@ WAVEISO_HD inline float field_at(const SceneView& s, Vec3<float> y, int (&c)[3],
 
 } // namespace detail
 
-// First hit of the ray o + t·d (cell space) for t in [t_start, t_end], with `method`.
-template <int D, Composition C, RootFinder F>
+// First hit of the ray o + t·d (cell space) for t in [t_start, t_end], with a cell method.
+template <class CellMethod>
 WAVEISO_HD inline RayHit trace_first_hit(const SceneView& s, Vec3<float> o, Vec3<float> d,
                                          float t_start, float t_end, float iso,
-                                         const ExactMethod<D, C, F>& method) {
+                                         const CellMethod& method) {
   RayHit hit;
   float t_min = t_start, t_max = t_end;
-  if (!detail::clip_to_box<D>(s, o, d, t_min, t_max)) return hit;
+  if (!detail::clip_to_box<CellMethod::kDegree>(s, o, d, t_min, t_max)) return hit;
   traverse_octree(s.tree, o, d, t_min, t_max, iso, [&](int li, int lj, int lk, float ta, float tb) {
     return detail::for_each_cell(s, li, lj, lk, o, d, ta, tb, [&](const int (&c)[3], float a, float b) {
       return method.cell(s, c, o, d, a, b, iso, hit);

@@ -55,22 +55,4 @@ WAVEISO_HD inline BSplineCell<D, T> gather_cell(const CoefficientGrid& g, int ci
   return cell;
 }
 
-// Convex hull of the B-spline coefficients: the cell's polynomial lies within their range.
-template <int D, class T>
-WAVEISO_HD constexpr bool cell_may_contain(const BSplineCell<D, T>& cell, T iso) {
-  bool below = false, above = false;
-  WAVEISO_UNROLL
-  for (int i = 0; i <= D; ++i) {
-    WAVEISO_UNROLL
-    for (int j = 0; j <= D; ++j) {
-      WAVEISO_UNROLL
-      for (int k = 0; k <= D; ++k) {
-        below = below || !(cell.c[i][j][k] > iso);
-        above = above || !(cell.c[i][j][k] < iso);
-      }
-    }
-  }
-  return below && above;
-}
-
 } // namespace waveiso

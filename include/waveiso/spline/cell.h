@@ -177,6 +177,53 @@ WAVEISO_HD constexpr BernsteinCell<D, T> to_bernstein(const BSplineCell<D, T>& c
   return r;
 }
 
+// ---- convex hull tests --------------------------------------------------------------------------
+//
+// A cell's polynomial lies within the range of its coefficients in the B-spline basis and in the
+// Bernstein basis (both partitions of unity with non-negative functions). The Bernstein range is
+// the tighter one: on real data it rejects about two thirds of the cells that the B-spline range
+// passes (bucky, iso 51: 1.5 instead of 4.9 cells per ray), so renderers test it before composing.
+
+namespace detail {
+template <int D, class T, class Threshold>
+WAVEISO_HD constexpr bool range_contains(const T (&c)[D + 1][D + 1][D + 1], Threshold threshold) {
+  bool below = false, above = false;
+  WAVEISO_UNROLL
+  for (int i = 0; i <= D; ++i) {
+    WAVEISO_UNROLL
+    for (int j = 0; j <= D; ++j) {
+      WAVEISO_UNROLL
+      for (int k = 0; k <= D; ++k) {
+        const T t = threshold(i, j, k);
+        below = below || !(c[i][j][k] > t);
+        above = above || !(c[i][j][k] < t);
+      }
+    }
+  }
+  return below && above;
+}
+} // namespace detail
+
+template <int D, class T>
+WAVEISO_HD constexpr bool may_contain(const BSplineCell<D, T>& cell, const T& iso) {
+  return detail::range_contains<D, T>(cell.c, [&](int, int, int) { return iso; });
+}
+
+template <int D, class T>
+WAVEISO_HD constexpr bool may_contain(const BernsteinCell<D, T>& cell, const T& iso) {
+  return detail::range_contains<D, T>(cell.c, [&](int, int, int) { return iso; });
+}
+
+// For the kCellScale3-scaled form that to_scaled_bernstein returns: b~_ijk is
+// kCellScale3 · C(D,i) C(D,j) C(D,k) · b_ijk, so each coefficient meets its own threshold.
+template <int D, class T>
+WAVEISO_HD constexpr bool may_contain(const ScaledBernsteinCell<D, T>& cell, const T& iso) {
+  const T s = iso * T(kCellScale3<D>);
+  return detail::range_contains<D, T>(cell.c, [&](int i, int j, int k) {
+    return s * T(binomial(D, i) * binomial(D, j) * binomial(D, k));
+  });
+}
+
 // ---- evaluation and gradient ------------------------------------------------------------------
 
 template <class T>
