@@ -93,6 +93,7 @@ void check_cells(std::uint64_t seed) {
     SCOPED_TRACE(testing::Message() << "D=" << D << " seed=" << seed << " x=(" << x[0] << ","
                                     << x[1] << "," << x[2] << ")");
     EXPECT_EQ(r.value, spline_reference(vol, D, x));
+    EXPECT_EQ(evaluate(cell, u[0], u[1], u[2]), r.value);
     for (int a = 0; a < 3; ++a) {
       // For D = 1 the derivative jumps at integer coordinates (knots): one-sided values differ.
       if (D == 1 && x[a].get_den() == 1) continue;

@@ -154,7 +154,7 @@ WAVEISO_HD inline float field_at(const SceneView& s, Vec3<float> y, int (&c)[3],
     u[a] = fminf(fmaxf(y[a] - float(ci), 0.0f), 1.0f);
   }
   cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2]);
-  return evaluate_with_gradient(to_bernstein(cell), u[0], u[1], u[2]).value;
+  return evaluate(cell, u[0], u[1], u[2]);
 }
 
 } // namespace detail

@@ -226,6 +226,50 @@ WAVEISO_HD constexpr bool may_contain(const ScaledBernsteinCell<D, T>& cell, con
 
 // ---- evaluation and gradient ------------------------------------------------------------------
 
+// The value alone, straight from the B-spline basis: the D+1 weights of each axis, then
+// (D+1)^3 multiply-adds. Cheaper than a basis transform when a cell is evaluated once or twice
+// (the sampling method).
+template <int D, class T>
+WAVEISO_HD constexpr void bspline_weights(const T& u, T (&w)[D + 1]) {
+  const T q = T(1) - u;
+  if constexpr (D == 1) {
+    w[0] = q;
+    w[1] = u;
+  } else if constexpr (D == 2) {
+    w[0] = T(0.5) * q * q;
+    w[2] = T(0.5) * u * u;
+    w[1] = T(1) - w[0] - w[2];
+  } else {
+    const T u2 = u * u, u3 = u2 * u;
+    w[0] = q * q * q * (T(1) / T(6));
+    w[3] = u3 * (T(1) / T(6));
+    w[1] = (T(3) * u3 - T(6) * u2 + T(4)) * (T(1) / T(6));
+    w[2] = T(1) - w[0] - w[1] - w[3];
+  }
+}
+
+template <int D, class T>
+WAVEISO_HD constexpr T evaluate(const BSplineCell<D, T>& cell, const T& u, const T& v, const T& w) {
+  T wu[D + 1], wv[D + 1], ww[D + 1];
+  bspline_weights<D>(u, wu);
+  bspline_weights<D>(v, wv);
+  bspline_weights<D>(w, ww);
+  T sum = T(0);
+  WAVEISO_UNROLL
+  for (int i = 0; i <= D; ++i) {
+    T si = T(0);
+    WAVEISO_UNROLL
+    for (int j = 0; j <= D; ++j) {
+      T sj = T(0);
+      WAVEISO_UNROLL
+      for (int k = 0; k <= D; ++k) sj = sj + cell.c[i][j][k] * ww[k];
+      si = si + sj * wv[j];
+    }
+    sum = sum + si * wu[i];
+  }
+  return sum;
+}
+
 template <class T>
 struct ValueAndGradient {
   T value;
