@@ -64,6 +64,15 @@ waveiso_add_bench(compose_bench TIMED compose_timing.cpp UNTIMED compose_ops.cpp
 waveiso_add_bench(roots_bench)
 waveiso_add_bench(unroll_bench)
 
+# Table 3: the CPU renderer on the shared volumes (gzip-compressed ones read through zlib).
+find_package(ZLIB REQUIRED)
+waveiso_add_bench(render_bench)
+foreach(_t render_bench render_bench_native)
+  if(TARGET ${_t})
+    target_link_libraries(${_t} PRIVATE waveiso_cpu ZLIB::ZLIB)
+  endif()
+endforeach()
+
 # The kernels that machine_code.py inspects are compiled by every CUDA build too, so that a core
 # change that breaks them under nvcc shows at once (no GPU needed).
 if(WAVEISO_HAS_CUDA)

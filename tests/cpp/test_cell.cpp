@@ -37,25 +37,25 @@ Volume random_volume(std::mt19937_64& rng, int nx, int ny, int nz) {
 }
 
 Q spline_reference(const Volume& vol, int d, const Q (&x)[3], int deriv_axis = -1) {
-  int lo[3], hi[3]; // every basis function whose support can reach x
+  // Every basis function whose support (width d+1 around its index) can reach x, with its
+  // weight per axis (the tensor product separates).
+  int lo[3];
+  std::vector<Q> w[3];
   for (int a = 0; a < 3; ++a) {
-    const double xd = x[a].get_d();
-    lo[a] = static_cast<int>(std::floor(xd)) - d - 1;
-    hi[a] = static_cast<int>(std::ceil(xd)) + d + 1;
+    lo[a] = static_cast<int>(std::floor(x[a].get_d())) - (d + 1) / 2 - 1;
+    for (int i = lo[a]; i <= lo[a] + d + 3; ++i) {
+      const Q t = x[a] - i;
+      w[a].push_back(a == deriv_axis ? test::cardinal_bspline_derivative(d, t)
+                                     : test::cardinal_bspline(d, t));
+    }
   }
   Q sum = 0;
-  for (int k = lo[2]; k <= hi[2]; ++k)
-    for (int j = lo[1]; j <= hi[1]; ++j)
-      for (int i = lo[0]; i <= hi[0]; ++i) {
-        const int idx[3] = {i, j, k};
-        Q w = 1;
-        for (int a = 0; a < 3; ++a) {
-          const Q t = x[a] - idx[a];
-          w *= (a == deriv_axis) ? test::cardinal_bspline_derivative(d, t)
-                                 : test::cardinal_bspline(d, t);
-        }
-        if (w != 0) sum += w * vol.at(i, j, k);
-      }
+  for (std::size_t k = 0; k < w[2].size(); ++k)
+    for (std::size_t j = 0; j < w[1].size(); ++j)
+      for (std::size_t i = 0; i < w[0].size(); ++i)
+        if (w[0][i] != 0 && w[1][j] != 0 && w[2][k] != 0)
+          sum += w[0][i] * w[1][j] * w[2][k] *
+                 vol.at(lo[0] + int(i), lo[1] + int(j), lo[2] + int(k));
   return sum;
 }
 

@@ -1,0 +1,333 @@
+// Table 3 of the paper on this CPU: frame rates of the CPU renderer at 1024×768 for tri-linear,
+// tri-quadratic, tri-cubic and the sampling baseline on the paper's datasets (or the stand-ins of
+// the shared data), with Mrays/s, the split of frame time, scene build time, memory, and the time
+// to the first frame after an isovalue change; then accuracy of every method against the exact
+// analytic sphere, so that speed and quality are compared on the same work.
+//
+//   render_bench [--quick] [--data DIR] [--json PATH] [--threads N]
+#include <zlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "../src/cpu/render.h"
+#include "cli.h"
+#include "report.h"
+#include "timing.h"
+#include "waveiso/render/trace.h"
+
+namespace waveiso::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// ---- datasets -----------------------------------------------------------------------------------
+
+struct Dataset {
+  std::string label, file; // file in the shared data directory
+  int n[3];
+  bool uint16;
+  Vec3<double> spacing;
+  float iso;
+  std::string paper_column; // which column of the paper's Table 3 it stands for
+};
+
+// Isovalues: bucky from the NVIDIA sample (0.2·255); the others chosen from histograms for the
+// structure each scan shows (hydrogen's lobes, the foot's bones, the vertebra's vessels).
+const Dataset kDatasets[] = {
+    {"Bucky 32³", "bucky_32x32x32_uint8.raw", {32, 32, 32}, false, {1, 1, 1}, 51.0f, "Bucky"},
+    {"hydrogen atom 128³ (lossy)", "hydrogen_atom_zfp8lossy_128x128x128_uint8.raw.gz",
+     {128, 128, 128}, false, {1, 1, 1}, 20.0f, "Dragon (128³, not available)"},
+    {"foot 256³ (lossy)", "foot_zfp8lossy_256x256x256_uint8.raw.gz", {256, 256, 256}, false,
+     {1, 1, 1}, 100.0f, "Foot"},
+    {"vertebra 256³ (lossy, stride 2)", "vertebra_zfp8lossy_s2_256x256x256_uint16.raw.gz",
+     {256, 256, 256}, true, {1, 1, 1}, 1000.0f, "Vertebra"},
+};
+
+// The paper's GTX 285 frame rates (Table 3), rows tri-linear, tri-square, tri-cubic, sampling.
+const double kPaperFps[4][4] = {{31.2, 9.8, 4.6, 6.6}, {16.3, 6.9, 2.8, 5.3}, {7.1, 4.6, 1.5, 3.5},
+                                {29.8, 18.3, 12.0, 4.7}};
+
+std::vector<unsigned char> read_bytes(const std::string& path, std::size_t expected) {
+  std::vector<unsigned char> out(expected);
+  if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0) {
+    gzFile f = gzopen(path.c_str(), "rb");
+    if (!f) return {};
+    std::size_t got = 0;
+    while (got < expected) {
+      const int r = gzread(f, out.data() + got, unsigned(std::min<std::size_t>(expected - got, 1u << 30)));
+      if (r <= 0) break;
+      got += std::size_t(r);
+    }
+    gzclose(f);
+    if (got != expected) return {};
+  } else {
+    std::ifstream in(path, std::ios::binary);
+    if (!in.read(reinterpret_cast<char*>(out.data()), std::streamsize(expected))) return {};
+  }
+  return out;
+}
+
+// ---- camera -------------------------------------------------------------------------------------
+
+// Looks at the box centre from a fixed oblique direction, far enough for the bounding sphere to
+// fill the vertical field of view.
+Camera framing_camera(const Volume& v, int w, int h) {
+  Vec3<double> lo = v.origin(), hi;
+  for (int a = 0; a < 3; ++a) hi[a] = lo[a] + (v.size(a) - 1) * v.spacing()[a];
+  const Vec3<double> centre = 0.5 * (lo + hi);
+  const double radius = 0.5 * length(hi - lo), fov = 30.0;
+  const Vec3<double> dir = normalize(Vec3<double>{1.0, -1.3, 0.9});
+  const double dist = radius / std::sin(fov * 3.14159265358979 / 360.0);
+  return Camera{centre + dist * dir, centre, {0, 0, 1}, fov, w, h};
+}
+
+// ---- the frame-time split -----------------------------------------------------------------------
+//
+// Partial cell methods stop after one stage and never hit; each ray is traced up to the depth the
+// full render found, so every variant walks exactly the same cells. Differences of their times
+// give the cost of each stage.
+enum class Stage { kTraverse, kTransform, kCompose };
+
+template <Stage S>
+struct PartialMethod {
+  static constexpr int kDegree = 3;
+  bool cell(const SceneView& s, const int (&c)[3], Vec3<float> o, Vec3<float> d, float ta,
+            float tb, float iso, RayHit&) const {
+    // Every stage's result goes through do_not_optimize: all variants return false, so the
+    // compiler could otherwise drop the work whose only effect is the choice of a return path.
+    const BSplineCell<3, float> cell = gather_cell<3, float>(s.grid, c[0], c[1], c[2]);
+    bool pass = may_contain(cell, iso);
+    do_not_optimize(&pass);
+    if (!pass || S == Stage::kTraverse) return false;
+    const ScaledBernsteinCell<3, float> sb = to_scaled_bernstein(cell);
+    pass = may_contain(sb, iso);
+    do_not_optimize(&pass);
+    if (!pass || S == Stage::kTransform) return false;
+    CellSegment<float> seg;
+    const Vec3<float> pa = o + ta * d, pb = o + tb * d;
+    for (int a = 0; a < 3; ++a) {
+      seg.u0[a] = pa[a] - float(c[a]);
+      seg.u1[a] = pb[a] - float(c[a]);
+    }
+    const Bernstein<9, float> g = minus_iso<3>(unscale(compose_scaled_bernstein<2>(sb, seg)), iso);
+    do_not_optimize(&g);
+    return false;
+  }
+};
+
+template <class Method>
+double trace_all_ms(const Volume& v, const Octree& tree, const Camera& cam, float iso,
+                    const std::vector<float>& depth, const Method& m) {
+  SceneView scene;
+  scene.grid = v.grid();
+  scene.tree = tree.view();
+  for (int a = 0; a < 3; ++a) scene.cells[a] = v.size(a) - 1;
+  const CameraFrame cf = make_camera_frame(cam);
+  const Vec3<float> o{float((cam.eye.x - v.origin().x) / v.spacing().x),
+                      float((cam.eye.y - v.origin().y) / v.spacing().y),
+                      float((cam.eye.z - v.origin().z) / v.spacing().z)};
+  const auto t0 = Clock::now();
+  for (int r = 0; r < cam.height; ++r)
+    for (int c = 0; c < cam.width; ++c) {
+      const Vec3<double> dw = cf.direction(r, c);
+      const Vec3<float> d{float(dw.x / v.spacing().x), float(dw.y / v.spacing().y), float(dw.z / v.spacing().z)};
+      const float t_end = depth[std::size_t(r) * cam.width + c];
+      const RayHit h = trace_first_hit(scene, o, d, 0.0f, t_end, iso, m);
+      do_not_optimize(&h);
+    }
+  return ms_since(t0);
+}
+
+double median_render_ms(CpuRenderer& r, const Volume& v, const Octree& t, const Camera& cam,
+                        float iso, const RenderSettings& s, int reps, Frame* keep = nullptr) {
+  std::vector<double> ms;
+  Frame f = r.render(v, t, cam, iso, s); // warm-up
+  for (int i = 0; i < reps; ++i) {
+    f = r.render(v, t, cam, iso, s);
+    ms.push_back(f.render_ms);
+  }
+  std::sort(ms.begin(), ms.end());
+  if (keep) *keep = std::move(f);
+  return ms[ms.size() / 2];
+}
+
+// ---- accuracy on the analytic sphere ------------------------------------------------------------
+
+struct Accuracy {
+  std::string method;
+  double ms;
+  long long mask_diff, compared;
+  double max_err, mean_err;
+};
+
+Accuracy sphere_accuracy(CpuRenderer& r, const std::string& name, int degree, const RenderSettings& s,
+                         int n, int w, int h, int reps) {
+  // F_i = |i - c|² is, as a B-spline of degree 2 or 3, |x - c|² + (d+1)/4: the sphere of radius R.
+  const Vec3<double> c{0.5 * (n - 1) + 0.21, 0.5 * (n - 1) - 0.37, 0.5 * (n - 1) + 0.13};
+  const double R = 0.31 * n;
+  std::vector<float> f(std::size_t(n) * n * n);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        f[(std::size_t(k) * n + j) * n + i] = float((i - c.x) * (i - c.x) + (j - c.y) * (j - c.y) + (k - c.z) * (k - c.z));
+  const Volume v = Volume::from_samples(f.data(), n, n, n, {1, 1, 1}, {0, 0, 0});
+  const Octree tree = Octree::build(v.grid(), degree, 4);
+  const Camera cam = framing_camera(v, w, h);
+  const float iso = float(R * R + (degree + 1) / 4.0);
+  Frame fr;
+  const double ms = median_render_ms(r, v, tree, cam, iso, s, reps, &fr);
+  const CameraFrame cf = make_camera_frame(cam);
+  Accuracy a{name, ms, 0, 0, 0, 0};
+  for (int row = 0; row < h; ++row)
+    for (int col = 0; col < w; ++col) {
+      const Vec3<double> d = cf.direction(row, col), o = cam.eye - c;
+      const double B = 2 * dot(o, d), C = dot(o, o) - R * R, disc = B * B - 4 * C;
+      const double ref = disc < 0 ? INFINITY : (-B - std::sqrt(disc)) / 2;
+      const float got = fr.depth[std::size_t(row) * w + col];
+      if (std::isinf(ref) != std::isinf(got)) {
+        ++a.mask_diff;
+        continue;
+      }
+      if (std::isinf(ref)) continue;
+      const double e = std::abs(double(got) - ref);
+      a.max_err = std::max(a.max_err, e);
+      a.mean_err += e;
+      ++a.compared;
+    }
+  if (a.compared) a.mean_err /= double(a.compared);
+  return a;
+}
+
+int run(int argc, char** argv) {
+  int threads = 0;
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) threads = std::atoi(argv[++i]);
+    else rest.push_back(argv[i]);
+  }
+  const BenchOptions opt = parse_options(int(rest.size()), rest.data(), "render");
+  const int W = opt.quick ? 256 : 1024, H = opt.quick ? 192 : 768, reps = opt.quick ? 1 : 3;
+  CpuRenderer renderer(threads);
+  std::cout << "# Table 3: CPU renderer, " << W << "x" << H << ", " << renderer.threads()
+            << " threads\n\ncpu: " << cpu_model() << "\ncompiler: " << compiler_name()
+            << "\nflags: " << WAVEISO_BENCH_CXX_FLAGS << "\nload average: " << load_average() << "\n";
+
+  Json results = Json::array();
+  Table fps{"Frames per second (paper: GTX 285) and Mrays/s", {"dataset", "stands for", "tri-linear", "tri-quadratic", "tri-cubic", "sampling (tri-cubic, 0.5 voxel)"}, {}};
+  Table detail{"Scene, memory, isovalue change, frame-time split (tri-cubic, single thread)", {"dataset", "hits", "volume build ms", "octree build ms (d=3)", "bytes/voxel", "first frame after iso change ms", "traversal+gather", "basis transform", "composition", "roots+normal+shading"}, {}};
+  int column = 0;
+  for (const Dataset& ds : kDatasets) {
+    const int col = column++;
+    if (opt.quick && col >= 2) break; // CI smoke run: the two small volumes
+    const std::size_t count = std::size_t(ds.n[0]) * ds.n[1] * ds.n[2];
+    const std::vector<unsigned char> bytes = read_bytes(opt.data_dir + "/" + ds.file, count * (ds.uint16 ? 2 : 1));
+    if (bytes.empty()) {
+      std::cout << "\n" << ds.label << ": " << opt.data_dir << "/" << ds.file << " missing or truncated, skipped\n";
+      continue;
+    }
+    auto t0 = Clock::now();
+    const Volume v = ds.uint16
+        ? Volume::from_samples(reinterpret_cast<const std::uint16_t*>(bytes.data()), ds.n[0], ds.n[1], ds.n[2], ds.spacing, {0, 0, 0})
+        : Volume::from_samples(bytes.data(), ds.n[0], ds.n[1], ds.n[2], ds.spacing, {0, 0, 0});
+    const double volume_ms = ms_since(t0);
+    const Camera cam = framing_camera(v, W, H);
+    std::vector<std::string> row{ds.label, ds.paper_column};
+    Json jd = Json::object().set("dataset", ds.label).set("iso", ds.iso).set("width", W).set("height", H);
+    double octree3_ms = 0;
+    std::size_t octree3_bytes = 0;
+    Frame cubic;
+    for (int m = 0; m < 4; ++m) {
+      const int degree = m < 3 ? m + 1 : 3;
+      t0 = Clock::now();
+      const Octree tree = Octree::build(v.grid(), degree, 4);
+      const double tree_ms = ms_since(t0);
+      RenderSettings s;
+      if (m == 3) s.method = Method::kSampling;
+      Frame f;
+      const double ms = median_render_ms(renderer, v, tree, cam, ds.iso, s, reps, &f);
+      const double mrays = double(f.rays) / (ms * 1e3);
+      row.push_back(fmt(1000.0 / ms, 3) + " fps (" + fmt(kPaperFps[m][col], 3) + "), " + fmt(mrays, 3) + " Mrays/s");
+      static const char* names[] = {"tri-linear", "tri-quadratic", "tri-cubic", "sampling"};
+      jd.set(names[m], Json::object().set("ms", ms).set("fps", 1000.0 / ms).set("mrays_per_s", mrays)
+                           .set("hits", double(f.hits)).set("paper_fps", kPaperFps[m][col]));
+      if (m == 2) {
+        octree3_ms = tree_ms;
+        octree3_bytes = tree.memory_bytes();
+        cubic = std::move(f);
+        // the split, single-threaded, on the rays of this very frame
+        const double t_trav = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kTraverse>{});
+        const double t_tran = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kTransform>{});
+        const double t_comp = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kCompose>{});
+        CpuRenderer single(1);
+        const double t_full = median_render_ms(single, v, tree, cam, ds.iso, RenderSettings{}, 1);
+        auto pct = [&](double x) { return fmt(100.0 * std::max(x, 0.0) / t_full, 2) + " %"; };
+        // first frame after an isovalue change: the octree stores min/max only, so a new
+        // isovalue needs no rebuild; the next frame is one render
+        RenderSettings s3;
+        const float new_iso = ds.iso * 1.1f;
+        t0 = Clock::now();
+        const Frame changed = renderer.render(v, tree, cam, new_iso, s3);
+        const double first_ms = ms_since(t0);
+        detail.rows.push_back({ds.label, fmt_int(cubic.hits), fmt(volume_ms, 3), fmt(tree_ms, 3),
+                               fmt(double(v.memory_bytes() + tree.memory_bytes()) / double(count), 3),
+                               fmt(first_ms, 4), pct(t_trav), pct(t_tran - t_trav), pct(t_comp - t_tran), pct(t_full - t_comp)});
+        jd.set("split_single_thread_ms", Json::object().set("traversal_gather", t_trav).set("transform", t_tran - t_trav)
+                   .set("composition", t_comp - t_tran).set("full", t_full));
+        jd.set("first_frame_after_iso_change_ms", first_ms).set("hits_after_change", double(changed.hits));
+      }
+    }
+    jd.set("volume_build_ms", volume_ms).set("octree_build_ms_d3", octree3_ms)
+        .set("bytes_per_voxel", double(v.memory_bytes() + octree3_bytes) / double(count));
+    results.push(jd);
+    fps.rows.push_back(row);
+    if (cubic.hits == 0) {
+      std::cerr << "render_bench: no hits on " << ds.label << " at iso " << ds.iso << ": wrong data or camera\n";
+      return 1;
+    }
+  }
+  fps.print();
+  detail.print();
+
+  // accuracy against the analytic sphere
+  const int n = opt.quick ? 48 : 128, w = opt.quick ? 160 : 512, h = opt.quick ? 120 : 384;
+  Table acc{"Accuracy on the analytic sphere (r² field " + std::to_string(n) + "³, " + std::to_string(w) + "x" + std::to_string(h) + ", R = 0.31 n)", {"method", "ms", "hit pixels differing", "max depth error (voxels)", "mean depth error (voxels)"}, {}};
+  Json jacc = Json::array();
+  std::vector<Accuracy> rows;
+  for (int d : {2, 3}) rows.push_back(sphere_accuracy(renderer, "exact, degree " + std::to_string(d) + " (SB2 + LR81)", d, RenderSettings{}, n, w, h, reps));
+  for (float step : {0.25f, 0.5f, 1.0f, 2.0f}) {
+    RenderSettings s;
+    s.method = Method::kSampling;
+    s.sampling_step = step;
+    rows.push_back(sphere_accuracy(renderer, "sampling, degree 3, step " + fmt(step, 2) + " voxel", 3, s, n, w, h, reps));
+  }
+  for (const Accuracy& a : rows) {
+    acc.rows.push_back({a.method, fmt(a.ms, 3), fmt_int(a.mask_diff), fmt(a.max_err, 2), fmt(a.mean_err, 2)});
+    jacc.push(Json::object().set("method", a.method).set("ms", a.ms).set("mask_diff", double(a.mask_diff))
+                  .set("max_err", a.max_err).set("mean_err", a.mean_err));
+    if (a.method.rfind("exact", 0) == 0 && (a.max_err > 1e-2 || a.mask_diff > 8)) {
+      std::cerr << "render_bench: exact method off the analytic sphere (" << a.method << ")\n";
+      return 1;
+    }
+  }
+  acc.print();
+  write_json(opt.json_path, Json::object().set("machine", machine_json()).set("threads", renderer.threads())
+                                .set("datasets", results).set("sphere_accuracy", jacc));
+  return 0;
+}
+
+} // namespace
+} // namespace waveiso::bench
+
+int main(int argc, char** argv) { return waveiso::bench::run(argc, argv); }
