@@ -98,7 +98,7 @@ Camera framing_camera(const Volume& v, int w, int h) {
 // Partial cell methods stop after one stage and never hit; each ray is traced up to the depth the
 // full render found, so every variant walks exactly the same cells. Differences of their times
 // give the cost of each stage.
-enum class Stage { kTraverse, kTransform, kCompose };
+enum class Stage { kWalk, kGather, kTransform, kCompose };
 
 template <Stage S>
 struct PartialMethod {
@@ -107,10 +107,14 @@ struct PartialMethod {
             float tb, float iso, RayHit&) const {
     // Every stage's result goes through do_not_optimize: all variants return false, so the
     // compiler could otherwise drop the work whose only effect is the choice of a return path.
+    if constexpr (S == Stage::kWalk) {
+      do_not_optimize(&c);
+      return false;
+    }
     const BSplineCell<3, float> cell = gather_cell<3, float>(s.grid, c[0], c[1], c[2]);
     bool pass = may_contain(cell, iso);
     do_not_optimize(&pass);
-    if (!pass || S == Stage::kTraverse) return false;
+    if (!pass || S == Stage::kGather) return false;
     const ScaledBernsteinCell<3, float> sb = to_scaled_bernstein(cell);
     pass = may_contain(sb, iso);
     do_not_optimize(&pass);
@@ -226,7 +230,8 @@ int run(int argc, char** argv) {
 
   Json results = Json::array();
   Table fps{"Frames per second (paper: GTX 285) and Mrays/s", {"dataset", "stands for", "tri-linear", "tri-quadratic", "tri-cubic", "sampling (tri-cubic, 0.5 voxel)"}, {}};
-  Table detail{"Scene, memory, isovalue change, frame-time split (tri-cubic, single thread)", {"dataset", "hits", "volume build ms", "octree build ms (d=3)", "bytes/voxel", "first frame after iso change ms", "traversal+gather", "basis transform", "composition", "roots+normal+shading"}, {}};
+  Table detail{"Scene, memory, isovalue change, frame-time split (tri-cubic, single thread)", {"dataset", "hits", "volume build ms", "octree build ms (d=3)", "bytes/voxel", "first frame after iso change ms", "octree + cell walk", "cell gather + B-spline range", "basis transform", "composition", "roots+normal+shading"}, {}};
+  Table leaves{"Octree leaf size b (cells per leaf side): tri-cubic frame time in ms, octree bytes/voxel", {"dataset", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
   int column = 0;
   for (const Dataset& ds : kDatasets) {
     const int col = column++;
@@ -267,7 +272,8 @@ int run(int argc, char** argv) {
         octree3_bytes = tree.memory_bytes();
         cubic = std::move(f);
         // the split, single-threaded, on the rays of this very frame
-        const double t_trav = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kTraverse>{});
+        const double t_walk = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kWalk>{});
+        const double t_trav = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kGather>{});
         const double t_tran = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kTransform>{});
         const double t_comp = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kCompose>{});
         CpuRenderer single(1);
@@ -282,12 +288,22 @@ int run(int argc, char** argv) {
         const double first_ms = ms_since(t0);
         detail.rows.push_back({ds.label, fmt_int(cubic.hits), fmt(volume_ms, 3), fmt(tree_ms, 3),
                                fmt(double(v.memory_bytes() + tree.memory_bytes()) / double(count), 3),
-                               fmt(first_ms, 4), pct(t_trav), pct(t_tran - t_trav), pct(t_comp - t_tran), pct(t_full - t_comp)});
-        jd.set("split_single_thread_ms", Json::object().set("traversal_gather", t_trav).set("transform", t_tran - t_trav)
+                               fmt(first_ms, 4), pct(t_walk), pct(t_trav - t_walk), pct(t_tran - t_trav), pct(t_comp - t_tran), pct(t_full - t_comp)});
+        jd.set("split_single_thread_ms", Json::object().set("walk", t_walk).set("gather", t_trav - t_walk).set("transform", t_tran - t_trav)
                    .set("composition", t_comp - t_tran).set("full", t_full));
         jd.set("first_frame_after_iso_change_ms", first_ms).set("hits_after_change", double(changed.hits));
       }
     }
+    std::vector<std::string> leaf_row{ds.label};
+    Json jleaf = Json::array();
+    for (int b : {2, 4, 8, 16}) {
+      const Octree tree = Octree::build(v.grid(), 3, b);
+      const double ms = median_render_ms(renderer, v, tree, cam, ds.iso, RenderSettings{}, reps);
+      leaf_row.push_back(fmt(ms, 3) + " (" + fmt(double(tree.memory_bytes()) / double(count), 2) + " B)");
+      jleaf.push(Json::object().set("b", b).set("ms", ms).set("octree_bytes", double(tree.memory_bytes())));
+    }
+    leaves.rows.push_back(leaf_row);
+    jd.set("leaf_sizes", jleaf);
     jd.set("volume_build_ms", volume_ms).set("octree_build_ms_d3", octree3_ms)
         .set("bytes_per_voxel", double(v.memory_bytes() + octree3_bytes) / double(count));
     results.push(jd);
@@ -299,6 +315,7 @@ int run(int argc, char** argv) {
   }
   fps.print();
   detail.print();
+  leaves.print();
 
   // accuracy against the analytic sphere
   const int n = opt.quick ? 48 : 128, w = opt.quick ? 160 : 512, h = opt.quick ? 120 : 384;

@@ -1,13 +1,19 @@
-"""waveiso: wavelet-based multiresolution isosurface rendering (Steinberger & Grabner).
+"""waveiso: exact isosurface ray casting of voxel volumes (Steinberger & Grabner).
 
-This stage provides the algebraic core: the B-spline field of a volume (``evaluate``), the
-composition of a cell's polynomial with a ray segment (``compose``), the four first-root finders
-(``first_root``) and both in one timed loop (``solve_cells``). Volumes are numpy arrays of shape
-(nz, ny, nx), x fastest; points are (x, y, z) in index space.
+The renderer (``waveiso.render``): ``Volume`` (a numpy array of shape (nz, ny, nx) with spacing
+and origin), ``Camera`` (a pinhole camera; ``Camera.framing`` gives a default view of a volume),
+``Renderer`` (octrees per degree, the CPU renderer) whose ``render`` returns a ``Frame`` with
+depth, normal, image and stats; ``backends()`` lists the backends of this build.
 
-Modules beside the compiled core: ``waveiso.cells`` (cell lookup and coefficient gathering in
-numpy), ``waveiso.volumes`` (synthetic volumes), ``waveiso.raw`` (raw volume files),
-``waveiso.demo`` and ``waveiso.cli`` (the ``waveiso`` command).
+The algebraic core underneath: the B-spline field of a volume (``evaluate``), the composition of
+a cell's polynomial with a ray segment (``compose``), the four first-root finders
+(``first_root``) and both in one timed loop (``solve_cells``). Points are (x, y, z) in index
+space.
+
+Modules beside these: ``waveiso.cells`` (cell lookup and coefficient gathering in numpy),
+``waveiso.volumes`` (synthetic volumes: C60, Marschner-Lobb), ``waveiso.raw`` and
+``waveiso.files`` (volume files), ``waveiso.image`` (PNG), ``waveiso.demo`` and
+``waveiso.cli`` (the ``waveiso`` command).
 """
 
 from waveiso._core import (
@@ -25,19 +31,41 @@ from waveiso._core import (
     first_root,
     solve_cells,
 )
+from waveiso.render import (
+    MAX_IMAGE_SIDE,
+    METHODS,
+    BackendUnavailableError,
+    Camera,
+    Frame,
+    IsoOutsideRangeWarning,
+    Renderer,
+    Volume,
+    backends,
+    render_defaults,
+)
 
 __all__ = [
     "COMPOSITIONS",
     "DEGREES",
     "HIT",
     "INVALID",
+    "MAX_IMAGE_SIDE",
     "MAX_ITERATIONS",
+    "METHODS",
     "MISS",
     "ROOT_FINDERS",
+    "BackendUnavailableError",
+    "Camera",
+    "Frame",
+    "IsoOutsideRangeWarning",
+    "Renderer",
+    "Volume",
     "__version__",
+    "backends",
     "build_info",
     "compose",
     "evaluate",
     "first_root",
+    "render_defaults",
     "solve_cells",
 ]

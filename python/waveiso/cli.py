@@ -1,33 +1,69 @@
 """The waveiso command line (``waveiso`` or ``python -m waveiso``).
 
 Subcommands:
-    demo    benchmark every composition x root finder on Marschner-Lobb cells (waveiso.demo)
+    render      render the isosurface of a volume file to PNG (+ depth .npy, stats .json)
+    demo        render two generated volumes (C60, Marschner-Lobb) to PNG, timed (waveiso.demo)
+    bench-core  benchmark every composition x root finder on Marschner-Lobb cells
+                (waveiso.core_bench; also ``demo --core``)
+
+``waveiso render VOLUME --iso V -o OUT.png`` reads NAME_XxYxZ_DTYPE.raw[.gz] files (size and
+type from the name, or --dims X Y Z --dtype T for any raw file) and .npy arrays of shape
+(nz, ny, nx). Without --eye/--target/--up the camera frames the whole volume (see
+waveiso.render: it looks at the centre of the volume's box from the front, right and above with
+z up, and fits the box's bounding sphere in the field of view); any of them given replaces that
+part of the default view only.
 
 Errors are reported as one line on stderr with a non-zero exit status: 2 for bad arguments,
-1 for failures while running.
+1 for failures while running (bad files, bad volumes, degenerate cameras, ...). No output file
+is ever left half-written, and none may be the input file. An isovalue outside the volume's
+value range is a warning (the image is empty), not an error.
 """
 
 from __future__ import annotations
 
 import argparse
+import io
 import json
+import os
+import re
 import sys
+import time
+import warnings
 from pathlib import Path
 
-from waveiso import __version__
-from waveiso.demo import DemoConfig, format_report, run_demo
+import numpy as np
+
+from waveiso import COMPOSITIONS, ROOT_FINDERS, __version__
+from waveiso.core_bench import CoreBenchConfig, format_report, run_core_bench
+from waveiso.files import VOLUME_DTYPES, read_volume
+from waveiso.image import write_files
+from waveiso.render import (
+    DEFAULT_FOV_Y,
+    DEFAULT_UP,
+    MAX_IMAGE_SIDE,
+    METHODS,
+    Camera,
+    IsoOutsideRangeWarning,
+    Renderer,
+    Volume,
+    render_defaults,
+)
 
 __all__ = ["main"]
 
-# --quick: a run of well under a second, for smoke tests.
+# bench-core --quick: a run of well under a second, for smoke tests.
 _QUICK = {"cells": 10_000, "repeat": 1}
-_FULL = {"cells": DemoConfig.cells, "repeat": DemoConfig.repeat}
+_FULL = {"cells": CoreBenchConfig.cells, "repeat": CoreBenchConfig.repeat}
+_RENDER_SIZE = (800, 600)
+_DEMO_SIZE, _DEMO_QUICK_SIZE = (640, 480), (320, 240)
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # argparse prints the usage too; one line is enough
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
+
+# ---- argument types -----------------------------------------------------------------------------
 
 def _degrees(text: str) -> tuple[int, ...]:
     try:
@@ -39,37 +75,273 @@ def _degrees(text: str) -> tuple[int, ...]:
     return degrees
 
 
+def _image_size(text: str) -> tuple[int, int]:
+    match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
+    if match is None:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 1024x768, got {text!r}")
+    width, height = int(match.group(1)), int(match.group(2))
+    if not (1 <= width <= MAX_IMAGE_SIDE and 1 <= height <= MAX_IMAGE_SIDE):
+        raise argparse.ArgumentTypeError(f"expected 1..{MAX_IMAGE_SIDE} pixels per side, got {width}x{height}")
+    return width, height
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not np.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _lower(text: str) -> str:
+    return text.lower()
+
+
+# ---- parser -------------------------------------------------------------------------------------
+
 def _build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="waveiso", description="Wavelet-based multiresolution isosurface rendering.")
+    parser = _Parser(prog="waveiso", description="Exact isosurface ray casting of voxel volumes.")
     parser.add_argument("--version", action="version", version=f"waveiso {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-
-    demo = commands.add_parser(
-        "demo", help="benchmark compositions x root finders on Marschner-Lobb cells",
-        description="Solve many random cells of the Marschner-Lobb volume with every composition method "
-                    "and root finder in float32, timed in C++, checked against a float64 reference.")
-    demo.add_argument("--quick", action="store_true",
-                      help=f"short run: {_QUICK['cells']} cells, {_QUICK['repeat']} repeat (explicit options win)")
-    demo.add_argument("--cells", type=int, help=f"random cells per degree (default {_FULL['cells']})")
-    demo.add_argument("--repeat", type=int, help=f"timed runs per pair, median reported (default {_FULL['repeat']})")
-    demo.add_argument("--degrees", type=_degrees, default=DemoConfig.degrees, help="e.g. 1,3 (default 1,2,3)")
-    demo.add_argument("--size", type=int, default=DemoConfig.size, help="samples per axis (default %(default)s)")
-    demo.add_argument("--iso", type=float, default=DemoConfig.iso, help="isovalue (default %(default)s)")
-    demo.add_argument("--iterations", type=int, default=DemoConfig.iterations,
-                      help="fixed root-finder iterations (default %(default)s)")
-    demo.add_argument("--tolerance", type=float, default=DemoConfig.tolerance,
-                      help="if > 0, iterate to this tolerance in s instead")
-    demo.add_argument("--seed", type=int, default=DemoConfig.seed, help="random seed (default %(default)s)")
-    demo.add_argument("--json", type=Path, metavar="PATH", help="also write the figures and their context as JSON")
-    demo.set_defaults(run=_run_demo)
+    _add_render(commands)
+    _add_demo(commands)
+    _add_bench_core(commands)
     return parser
 
 
+def _add_render(commands: argparse._SubParsersAction) -> None:
+    defaults = render_defaults()
+    p = commands.add_parser(
+        "render", help="render the isosurface of a volume file to PNG",
+        description="Render the isosurface of a volume to a PNG image (transparent where rays miss), optionally "
+                    "with its depth (float32 .npy, world units, inf on a miss) and statistics (.json). "
+                    "Without --eye/--target/--up the camera frames the whole volume: it looks at the centre of "
+                    "the volume's box from the front, right and above (z up) and fits the box's bounding sphere "
+                    "in the field of view.")
+    p.add_argument("volume", type=Path, metavar="VOLUME",
+                   help="NAME_XxYxZ_DTYPE.raw[.gz], any raw file with --dims/--dtype, or an .npy array (nz, ny, nx)")
+    p.add_argument("--iso", type=_finite, required=True, metavar="V", help="isovalue")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.png", help="image file to write")
+    p.add_argument("--depth", type=Path, metavar="OUT.npy", help="also write the depth as a float32 .npy array")
+    p.add_argument("--stats", type=Path, metavar="OUT.json", help="also write timing and settings as JSON")
+    raw = p.add_argument_group("raw files")
+    raw.add_argument("--dims", type=_positive_int, nargs=3, metavar=("X", "Y", "Z"),
+                     help="samples along x, y, z (default: from the file name)")
+    raw.add_argument("--dtype", type=_lower, choices=VOLUME_DTYPES, help="sample type (default: from the file name)")
+    raw.add_argument("--spacing", type=_finite, nargs=3, default=(1.0, 1.0, 1.0), metavar=("SX", "SY", "SZ"),
+                     help="world distance between samples (default 1 1 1)")
+    raw.add_argument("--origin", type=_finite, nargs=3, default=(0.0, 0.0, 0.0), metavar=("OX", "OY", "OZ"),
+                     help="world position of sample (0, 0, 0) (default 0 0 0)")
+    method = p.add_argument_group("method")
+    method.add_argument("--degree", type=int, choices=(1, 2, 3), default=3,
+                        help="B-spline degree: 1 tri-linear, 2 tri-quadratic, 3 tri-cubic (default 3)")
+    method.add_argument("--method", type=_lower, choices=METHODS, default="exact",
+                        help="exact (composition + first root) or sampling (fixed steps + bisection)")
+    method.add_argument("--rootfinder", type=_lower, choices=ROOT_FINDERS, default="lr81", help="default lr81")
+    method.add_argument("--composition", type=_lower, choices=COMPOSITIONS, default="sb2", help="default sb2")
+    method.add_argument("--iterations", type=int, default=None,
+                        help=f"root-finder iterations when --tolerance is 0 (default {defaults['iterations']})")
+    method.add_argument("--tolerance", type=float, default=None,
+                        help=f"root-finder tolerance in cell units, 0 for fixed iterations "
+                             f"(default {defaults['tolerance']:.0e})")
+    method.add_argument("--step", type=float, default=None,
+                        help=f"sampling method: step in voxels (default {defaults['sampling_step']})")
+    method.add_argument("--bisections", type=int, default=None,
+                        help=f"sampling method: bisection steps (default {defaults['bisections']})")
+    method.add_argument("--leaf-cells", type=_positive_int, default=None,
+                        help=f"octree leaf size in cells per axis (default {defaults['leaf_cells']})")
+    method.add_argument("--threads", type=int, default=0, help="threads, 0 for every core (default 0)")
+    cam = p.add_argument_group("camera (world coordinates)")
+    cam.add_argument("--eye", type=_finite, nargs=3, metavar=("X", "Y", "Z"))
+    cam.add_argument("--target", type=_finite, nargs=3, metavar=("X", "Y", "Z"),
+                     help="default: the centre of the volume's box")
+    cam.add_argument("--up", type=_finite, nargs=3, metavar=("X", "Y", "Z"),
+                     help="default 0 0 1 (0 1 0 looking along z)")
+    cam.add_argument("--fov", type=_finite, default=DEFAULT_FOV_Y, metavar="DEG",
+                     help=f"vertical field of view in degrees (default {DEFAULT_FOV_Y:g})")
+    cam.add_argument("--size", type=_image_size, default=_RENDER_SIZE, metavar="WxH",
+                     help=f"image size (default {_RENDER_SIZE[0]}x{_RENDER_SIZE[1]})")
+    p.add_argument("--background", type=_finite, nargs=3, metavar=("R", "G", "B"),
+                   help="opaque background colour in [0, 1] (default: transparent)")
+    p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
+    p.set_defaults(run=_run_render)
+
+
+def _add_demo(commands: argparse._SubParsersAction) -> None:
+    p = commands.add_parser(
+        "demo", help="render generated volumes (C60, Marschner-Lobb) to PNG, timed",
+        description="Generate a C60 buckyball density (64^3) and the Marschner-Lobb signal (41^3) in numpy, render "
+                    "each tri-cubic to waveiso-demo-<name>.png and print the render times. With --core: the "
+                    "composition x root finder benchmark of the algebraic core instead (see bench-core).")
+    p.add_argument("--out", type=Path, default=Path("."), metavar="DIR", help="output folder (default: current)")
+    p.add_argument("--size", type=_image_size, default=None, metavar="WxH",
+                   help=f"image size (default {_DEMO_SIZE[0]}x{_DEMO_SIZE[1]}, "
+                        f"{_DEMO_QUICK_SIZE[0]}x{_DEMO_QUICK_SIZE[1]} with --quick)")
+    p.add_argument("--quick", action="store_true", help="smaller images (or a short --core run)")
+    p.add_argument("--degree", type=int, choices=(1, 2, 3), default=3, help="B-spline degree (default 3)")
+    p.add_argument("--threads", type=int, default=0, help="threads, 0 for every core (default 0)")
+    p.add_argument("--core", action="store_true", help="run the core benchmark (bench-core) instead")
+    p.set_defaults(run=_run_demo)
+
+
+def _add_bench_core(commands: argparse._SubParsersAction) -> None:
+    p = commands.add_parser(
+        "bench-core", help="benchmark compositions x root finders on Marschner-Lobb cells",
+        description="Solve many random cells of the Marschner-Lobb volume with every composition method "
+                    "and root finder in float32, timed in C++, checked against a float64 reference.")
+    p.add_argument("--quick", action="store_true",
+                   help=f"short run: {_QUICK['cells']} cells, {_QUICK['repeat']} repeat (explicit options win)")
+    p.add_argument("--cells", type=int, help=f"random cells per degree (default {_FULL['cells']})")
+    p.add_argument("--repeat", type=int, help=f"timed runs per pair, median reported (default {_FULL['repeat']})")
+    p.add_argument("--degrees", type=_degrees, default=CoreBenchConfig.degrees, help="e.g. 1,3 (default 1,2,3)")
+    p.add_argument("--size", type=int, default=CoreBenchConfig.size, help="samples per axis (default %(default)s)")
+    p.add_argument("--iso", type=float, default=CoreBenchConfig.iso, help="isovalue (default %(default)s)")
+    p.add_argument("--iterations", type=int, default=CoreBenchConfig.iterations,
+                   help="fixed root-finder iterations (default %(default)s)")
+    p.add_argument("--tolerance", type=float, default=CoreBenchConfig.tolerance,
+                   help="if > 0, iterate to this tolerance in s instead")
+    p.add_argument("--seed", type=int, default=CoreBenchConfig.seed, help="random seed (default %(default)s)")
+    p.add_argument("--json", type=Path, metavar="PATH", help="also write the figures and their context as JSON")
+    p.set_defaults(run=_run_bench_core)
+
+
+# ---- render -------------------------------------------------------------------------------------
+
+def _same_file(a: Path, b: Path) -> bool:
+    if a.resolve() == b.resolve():
+        return True
+    try:
+        return a.exists() and b.exists() and os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def _check_outputs(source: Path, outputs: dict[str, Path | None]) -> dict[str, Path]:
+    """Refuse outputs that are the input, each other, folders, or in missing folders."""
+    given = {option: path for option, path in outputs.items() if path is not None}
+    seen: dict[str, Path] = {}
+    for option, path in given.items():
+        if _same_file(path, source):
+            raise ValueError(f"{option}: refusing to overwrite the input file {source}")
+        for other, other_path in seen.items():
+            if _same_file(path, other_path):
+                raise ValueError(f"{option}: {path} is also the {other} file")
+        if path.is_dir():
+            raise ValueError(f"{option}: {path} is a folder")
+        if not path.parent.is_dir():
+            raise ValueError(f"{option}: folder {path.parent} does not exist")
+        seen[option] = path
+    return given
+
+
+def _camera(args: argparse.Namespace, volume: Volume) -> Camera:
+    width, height = args.size
+    if not 0.0 < args.fov < 180.0:
+        raise ValueError(f"--fov: expected a field of view in (0, 180) degrees, got {args.fov:g}")
+    view = Camera.framing(volume, width=width, height=height, fov_y=args.fov)
+    if args.eye is None and args.target is None and args.up is None:
+        return view
+    target = np.array(args.target if args.target is not None else view.target)
+    eye = np.array(args.eye) if args.eye is not None else target + (np.array(view.eye) - np.array(view.target))
+    if args.up is not None:
+        up = tuple(args.up)
+    else:  # z up, unless that is the view direction
+        forward = target - eye
+        norm = np.linalg.norm(forward)
+        parallel = norm > 0 and np.linalg.norm(np.cross(forward / norm, DEFAULT_UP)) < 1e-3
+        up = (0.0, 1.0, 0.0) if parallel else DEFAULT_UP
+    return Camera(eye=tuple(eye), target=tuple(target), up=up, fov_y=args.fov, width=width, height=height)
+
+
+def _npy_bytes(array: np.ndarray) -> bytes:
+    buffer = io.BytesIO()
+    np.save(buffer, array, allow_pickle=False)
+    return buffer.getvalue()
+
+
+def _run_render(args: argparse.Namespace) -> int:
+    source: Path = args.volume
+    outputs = _check_outputs(source, {"-o": args.output, "--depth": args.depth, "--stats": args.stats})
+    if args.output.suffix.lower() != ".png":
+        raise ValueError(f"-o: expected a .png file name, got {args.output}")
+    if args.background is not None and not all(0.0 <= c <= 1.0 for c in args.background):
+        found = " ".join(f"{c:g}" for c in args.background)
+        raise ValueError(f"--background: expected 3 numbers in [0, 1], got {found}")
+    shape = None if args.dims is None else tuple(reversed(args.dims))  # X Y Z -> (nz, ny, nx)
+
+    start = time.perf_counter()
+    samples = read_volume(source, shape, args.dtype)
+    volume = Volume(samples, spacing=tuple(args.spacing), origin=tuple(args.origin))
+    load_ms = (time.perf_counter() - start) * 1e3
+    camera = _camera(args, volume)
+    renderer = Renderer(volume, args.degree, threads=args.threads, leaf_cells=args.leaf_cells)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", IsoOutsideRangeWarning)
+        frame = renderer.render(camera, iso=args.iso, rootfinder=args.rootfinder, composition=args.composition,
+                                method=args.method, iterations=args.iterations, tolerance=args.tolerance,
+                                sampling_step=args.step, bisections=args.bisections)
+    for w in caught:
+        print(f"waveiso: warning: {w.message}", file=sys.stderr)
+
+    contents = {outputs["-o"]: frame.png(None if args.background is None else tuple(args.background))}
+    if "--depth" in outputs:
+        contents[outputs["--depth"]] = _npy_bytes(frame.depth)
+    if "--stats" in outputs:
+        report = dict(frame.stats)
+        report["load_ms"] = load_ms
+        report["volume"] = {"file": str(source), "shape": list(volume.shape), "dtype": volume.dtype,
+                            "spacing": list(volume.spacing), "origin": list(volume.origin),
+                            "value_range": list(volume.value_range)}
+        report["camera"] = {"eye": list(camera.eye), "target": list(camera.target), "up": list(camera.up),
+                            "fov_y": camera.fov_y, "width": camera.width, "height": camera.height}
+        names = {"-o": "image", "--depth": "depth", "--stats": "stats"}
+        report["outputs"] = {names[option]: str(path) for option, path in outputs.items()}
+        contents[outputs["--stats"]] = (json.dumps(report, indent=2) + "\n").encode()
+    write_files(contents)
+    if not args.quiet:
+        s = frame.stats
+        print(f"rendered {s['width']}x{s['height']} in {s['render_ms']:.1f} ms ({s['hits']} hits, "
+              f"degree {s['degree']}, {s['method']}, {s['threads']} threads) -> {args.output}")
+    return 0
+
+
+# ---- demo and bench-core ------------------------------------------------------------------------
+
 def _run_demo(args: argparse.Namespace) -> int:
+    if args.core:
+        return _run_bench_core(argparse.Namespace(
+            quick=args.quick, cells=None, repeat=None, degrees=CoreBenchConfig.degrees, size=CoreBenchConfig.size,
+            iso=CoreBenchConfig.iso, iterations=CoreBenchConfig.iterations, tolerance=CoreBenchConfig.tolerance,
+            seed=CoreBenchConfig.seed, json=None))
+    from waveiso.demo import run_demo
+
+    if args.out.exists() and not args.out.is_dir():
+        raise ValueError(f"--out: {args.out} is not a folder")
+    width, height = args.size or (_DEMO_QUICK_SIZE if args.quick else _DEMO_SIZE)
+    start = time.perf_counter()
+    run_demo(args.out, width, height, degree=args.degree, threads=args.threads,
+             report=lambda result: print(result.line(), flush=True))
+    print(f"total {time.perf_counter() - start:.2f} s")
+    return 0
+
+
+def _run_bench_core(args: argparse.Namespace) -> int:
     if args.json is not None and not args.json.parent.is_dir():  # fail before the run, not after
         raise ValueError(f"--json: folder {args.json.parent} does not exist")
     sizes = _QUICK if args.quick else _FULL
-    config = DemoConfig(
+    config = CoreBenchConfig(
         size=args.size,
         cells=sizes["cells"] if args.cells is None else args.cells,
         degrees=args.degrees,
@@ -79,18 +351,31 @@ def _run_demo(args: argparse.Namespace) -> int:
         repeat=sizes["repeat"] if args.repeat is None else args.repeat,
         seed=args.seed,
     )
-    report = run_demo(config)
+    report = run_core_bench(config)
     print(format_report(report))
     if args.json is not None:
-        args.json.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+        write_files({args.json: (json.dumps(report, indent=2) + "\n").encode()})
         print(f"wrote {args.json}")
     return 0
+
+
+# ---- entry point --------------------------------------------------------------------------------
+
+def _message(e: BaseException) -> str:
+    if isinstance(e, OSError) and e.strerror:
+        return f"{e.filename}: {e.strerror}" if e.filename else e.strerror
+    if isinstance(e, MemoryError):
+        return "out of memory" + (f" ({e})" if str(e) else "")
+    return str(e).strip().replace("\n", " ") or type(e).__name__
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _build_parser().parse_args(argv)
     try:
         return args.run(args)
-    except (ValueError, TypeError, OSError) as e:
-        print(f"waveiso: error: {e}", file=sys.stderr)
+    except (ValueError, TypeError, OSError, EOFError, MemoryError) as e:
+        print(f"waveiso: error: {_message(e)}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("waveiso: interrupted", file=sys.stderr)
+        return 130

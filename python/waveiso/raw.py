@@ -8,33 +8,67 @@ from __future__ import annotations
 
 import gzip
 import re
+import zlib
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["read_raw"]
+__all__ = ["parse_raw_name", "read_raw"]
 
 _NAME = re.compile(r"_(\d+)x(\d+)x(\d+)_([a-z]+\d+)\.raw(\.gz)?$")
+
+
+def parse_raw_name(name: str) -> tuple[tuple[int, int, int], str] | None:
+    """((nz, ny, nx), dtype) from a file name like NAME_64x64x32_uint8.raw[.gz], else None."""
+    match = _NAME.search(name)
+    if match is None:
+        return None
+    nx, ny, nz = (int(g) for g in match.group(1, 2, 3))
+    return (nz, ny, nx), match.group(4)
+
+
+def _dtype(name: str, dtype: str | np.dtype) -> np.dtype:
+    try:
+        kind = np.dtype(dtype)
+    except TypeError:
+        raise ValueError(f"{name}: unknown dtype {str(dtype)!r}") from None
+    if kind.kind not in "uif" or kind.itemsize > 8:
+        raise ValueError(f"{name}: expected an integer or floating-point dtype, got {kind.name}")
+    return kind.newbyteorder("<")
 
 
 def read_raw(path: str | Path, shape: tuple[int, int, int] | None = None, dtype: str | None = None) -> np.ndarray:
     """Read a raw volume as an array of shape (nz, ny, nx).
 
     The size (as X x Y x Z) and dtype (uint8, uint16, int16, float32, ...) come from the file name
-    unless ``shape`` (nz, ny, nx) and ``dtype`` are given. The byte count must match exactly.
+    unless ``shape`` (nz, ny, nx) and ``dtype`` are given. The byte count must match exactly
+    (ValueError otherwise, also for a corrupt or truncated .gz); the file is read only as far
+    as that count needs.
     """
     path = Path(path)
-    match = _NAME.search(path.name)
+    parsed = parse_raw_name(path.name)
     if shape is None or dtype is None:
-        if match is None:
+        if parsed is None:
             raise ValueError(f"{path.name}: expected a name like NAME_64x64x32_uint8.raw[.gz], or pass shape and dtype")
-        nx, ny, nz = (int(g) for g in match.group(1, 2, 3))
-        shape = shape or (nz, ny, nx)
-        dtype = dtype or match.group(4)
-    kind = np.dtype(dtype).newbyteorder("<")
-    data = gzip.decompress(path.read_bytes()) if path.suffix == ".gz" else path.read_bytes()
-    expected = int(np.prod(shape)) * kind.itemsize
+        shape = shape or parsed[0]
+        dtype = dtype or parsed[1]
+    shape = tuple(int(n) for n in shape)
+    if len(shape) != 3 or any(n < 0 for n in shape):
+        raise ValueError(f"{path.name}: expected a shape of 3 sizes >= 0 (nz, ny, nx), got {shape}")
+    kind = _dtype(path.name, dtype)
+    expected = int(np.prod(shape, dtype=np.int64)) * kind.itemsize
+    if path.suffix == ".gz":
+        try:
+            with gzip.open(path, "rb") as f:
+                data = f.read(expected + 1)  # one byte more tells a longer file from an exact one
+        except (EOFError, zlib.error, gzip.BadGzipFile) as e:
+            raise ValueError(f"{path.name}: truncated or corrupt gzip data ({e})") from None
+    else:
+        size = path.stat().st_size
+        if size != expected:
+            raise ValueError(f"{path.name}: expected {expected} bytes for shape {shape} {kind.name}, got {size}")
+        data = path.read_bytes()
     if len(data) != expected:
-        raise ValueError(f"{path.name}: expected {expected} bytes for shape {tuple(shape)} {kind.name}, "
-                         f"got {len(data)}")
+        got = f"more than {expected}" if len(data) > expected else str(len(data))
+        raise ValueError(f"{path.name}: expected {expected} bytes for shape {shape} {kind.name}, got {got}")
     return np.frombuffer(data, dtype=kind).reshape(shape).astype(kind.newbyteorder("="), copy=False)

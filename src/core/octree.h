@@ -11,6 +11,9 @@ namespace waveiso {
 
 class Octree {
  public:
+  // The default leaf size b, from render_bench's sweep (BENCHMARKS.md, Table 3).
+  static constexpr int kDefaultLeafCells = 4;
+
   // leaf_cells: b, the cells per leaf and axis (a power of two is not required).
   static Octree build(const CoefficientGrid& grid, int degree, int leaf_cells);
 

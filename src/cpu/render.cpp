@@ -13,7 +13,7 @@ CpuRenderer::CpuRenderer(int threads) : pool_(std::make_unique<ThreadPool>(threa
 Frame CpuRenderer::render(const Volume& volume, const Octree& tree, const Camera& camera, float iso,
                           const RenderSettings& settings) {
   if (const char* problem = camera_problem(camera)) throw std::invalid_argument(problem);
-  constexpr int kMaxSide = 16384;
+  constexpr int kMaxSide = kMaxImageSide;
   if (camera.width > kMaxSide || camera.height > kMaxSide)
     throw std::invalid_argument("image size " + std::to_string(camera.width) + "x" +
                                 std::to_string(camera.height) + " exceeds " +

@@ -42,6 +42,8 @@ struct Frame {
 // std::invalid_argument for a degenerate camera or an image too large.
 class CpuRenderer {
  public:
+  static constexpr int kMaxImageSide = 16384; // pixels per image side
+
   explicit CpuRenderer(int threads = 0);
   int threads() const { return pool_->size(); }
   Frame render(const Volume& volume, const Octree& tree, const Camera& camera, float iso,

@@ -20,8 +20,12 @@ nanobind_add_module(_core NB_STATIC NOMINSIZE NB_SUPPRESS_WARNINGS
   bind_compose.cpp
   bind_roots.cpp
   bind_solve.cpp
+  bind_volume.cpp
+  bind_render.cpp
+  scene_args.cpp
   cell_inputs.cpp)
-target_link_libraries(_core PRIVATE waveiso::core waveiso_warnings)
+# waveiso_cpu: the Volume, the octree and the CPU renderer (static, position-independent).
+target_link_libraries(_core PRIVATE waveiso_cpu waveiso::core waveiso_warnings)
 target_compile_definitions(_core PRIVATE WAVEISO_VERSION="${PROJECT_VERSION}")
 
 # Stub generated from the compiled module (signatures and docstrings), so it cannot drift.

@@ -9,8 +9,6 @@
 
 namespace waveiso::python {
 
-namespace {
-
 bool is_c_contiguous(const InputArray& a) {
   int64_t expected = 1;
   for (size_t i = a.ndim(); i-- > 0;) {
@@ -20,6 +18,8 @@ bool is_c_contiguous(const InputArray& a) {
   }
   return true;
 }
+
+namespace {
 
 // Copy any strided float32/float64 array into C order, converting to T.
 template <class Source, class T>

@@ -30,6 +30,9 @@ using OutputArray = nb::ndarray<nb::numpy, T>;
 // The floating-point types the extension computes in.
 enum class ScalarType { kFloat32, kFloat64 };
 
+// Whether the elements lie in C order without gaps (strides in elements, as DLPack gives them).
+bool is_c_contiguous(const InputArray& a);
+
 // numpy's name of an array's dtype ("float32", "uint8", ...).
 std::string dtype_name(const InputArray& a);
 

@@ -46,7 +46,8 @@ nb::dict build_info() {
 
 NB_MODULE(_core, m) {
   using namespace waveiso;
-  m.doc() = "waveiso core: B-spline cells, composition along rays and first-root finders.";
+  m.doc() = "waveiso core: B-spline cells, composition along rays, first-root finders, and the "
+            "CPU isosurface renderer.";
   m.attr("__version__") = WAVEISO_VERSION;
   m.attr("DEGREES") = nb::make_tuple(1, 2, 3);
   m.attr("COMPOSITIONS") = names_of(python::kCompositions);
@@ -61,4 +62,6 @@ NB_MODULE(_core, m) {
   python::bind_compose(m);
   python::bind_roots(m);
   python::bind_solve(m);
+  python::bind_volume(m);
+  python::bind_render(m);
 }

@@ -7,8 +7,6 @@
 
 namespace waveiso::python {
 
-namespace {
-
 bool equal_ignoring_case(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   for (size_t i = 0; i < a.size(); ++i)
@@ -16,18 +14,16 @@ bool equal_ignoring_case(std::string_view a, std::string_view b) {
   return true;
 }
 
-template <class E, size_t K>
-E parse_name(const std::array<std::pair<std::string_view, E>, K>& table, std::string_view what,
-             std::string_view name) {
-  for (const auto& [canonical, value] : table)
-    if (equal_ignoring_case(name, canonical)) return value;
+std::string quoted_list(const std::string_view* names, size_t count) {
   std::string valid;
-  for (const auto& [canonical, value] : table)
-    valid += concat(valid.empty() ? "" : ", ", "'", canonical, "'");
-  throw_value_error(what, ": expected one of ", valid, ", got '", name, "'");
+  for (size_t i = 0; i < count; ++i) valid += concat(i ? ", " : "", "'", names[i], "'");
+  return valid;
 }
 
-} // namespace
+[[noreturn]] void throw_unknown_name(std::string_view what, const std::string& valid,
+                                     std::string_view name) {
+  throw_value_error(what, ": expected one of ", valid, ", got '", name, "'");
+}
 
 Composition parse_composition(std::string_view name) {
   return parse_name(kCompositions, "composition", name);

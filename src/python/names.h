@@ -7,6 +7,7 @@
 
 #include <array>
 #include <stdexcept>
+#include <string>
 #include <string_view>
 #include <type_traits>
 #include <utility>
@@ -31,6 +32,33 @@ inline constexpr std::array<std::pair<std::string_view, RootFinder>, 4> kRootFin
     {"rf", RootFinder::kRegulaFalsi},
     {"sturm", RootFinder::kSturm},
 }};
+
+// Case-insensitive comparison with a lower-case canonical name.
+bool equal_ignoring_case(std::string_view name, std::string_view canonical);
+// "'a', 'b', 'c'"
+std::string quoted_list(const std::string_view* names, size_t count);
+[[noreturn]] void throw_unknown_name(std::string_view what, const std::string& valid,
+                                     std::string_view name);
+
+// The value that `name` stands for in `table` (case-insensitive); ValueError naming `what`, the
+// valid names and the one found otherwise.
+template <class E, size_t K>
+E parse_name(const std::array<std::pair<std::string_view, E>, K>& table, std::string_view what,
+             std::string_view name) {
+  for (const auto& [canonical, value] : table)
+    if (equal_ignoring_case(name, canonical)) return value;
+  std::array<std::string_view, K> names;
+  for (size_t i = 0; i < K; ++i) names[i] = table[i].first;
+  throw_unknown_name(what, quoted_list(names.data(), K), name);
+}
+
+// The canonical name of `value` in `table`.
+template <class E, size_t K>
+std::string_view name_of(const std::array<std::pair<std::string_view, E>, K>& table, E value) {
+  for (const auto& [canonical, v] : table)
+    if (v == value) return canonical;
+  return "unknown";
+}
 
 // Case-insensitive ("SB2" as in the paper works too); ValueError listing the valid names.
 Composition parse_composition(std::string_view name);

@@ -14,9 +14,18 @@ from waveiso import _core
 PUBLIC_FUNCTIONS = ["evaluate", "compose", "first_root", "solve_cells", "build_info"]
 
 
+RENDERER_NAMES = {"Volume", "Camera", "Renderer", "Frame", "backends", "render_defaults", "BackendUnavailableError",
+                  "IsoOutsideRangeWarning", "MAX_IMAGE_SIDE", "METHODS"}
+
+
 def test01_public_api() -> None:
+    from waveiso import render
+
     for name in waveiso.__all__:
-        assert getattr(waveiso, name) is getattr(_core, name)
+        source = render if name in RENDERER_NAMES else _core
+        assert getattr(waveiso, name) is getattr(source, name), name
+    assert RENDERER_NAMES <= set(waveiso.__all__)
+    assert waveiso.Volume is _core.Volume and waveiso.METHODS == ("exact", "sampling")
     for name in PUBLIC_FUNCTIONS:
         assert callable(getattr(waveiso, name)) and len(getattr(waveiso, name).__doc__) > 50
     assert waveiso.COMPOSITIONS == ("naive", "pf", "sb0", "sb1", "sb2")
@@ -35,8 +44,9 @@ def test03_typing_stub_is_installed() -> None:
     folder = Path(_core.__file__).parent
     stub = (folder / "_core.pyi").read_text()
     assert (folder / "py.typed").exists()
-    for name in PUBLIC_FUNCTIONS:
+    for name in PUBLIC_FUNCTIONS + ["render_defaults", "camera_problem"]:
         assert f"def {name}(" in stub
+    assert "class Volume" in stub and "class Renderer" in stub
     assert "dtype: numpy.typing.DTypeLike = 'float64'" in stub
     ast.parse(stub)  # valid Python
 

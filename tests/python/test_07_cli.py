@@ -1,4 +1,6 @@
-"""The command line: ``waveiso demo`` does real work and reports it; errors are one line."""
+"""The command line's core benchmark (``waveiso bench-core``, ``waveiso demo --core``) and the
+image demo (``waveiso demo``): they do real work and report it; errors are one line. The
+``render`` subcommand is test_13_cli_render.py."""
 
 from __future__ import annotations
 
@@ -8,15 +10,16 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import waveiso
 from waveiso.cli import main
 
-SMALL = ["demo", "--quick", "--cells", "400", "--degrees", "1,3", "--size", "17"]
+SMALL = ["bench-core", "--quick", "--cells", "400", "--degrees", "1,3", "--size", "17"]
 
 
-def test01_demo_prints_a_table_and_writes_json(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+def test01_bench_core_prints_a_table_and_writes_json(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     out = tmp_path / "demo.json"
     assert main(SMALL + ["--json", str(out)]) == 0
     text = capsys.readouterr().out
@@ -37,7 +40,7 @@ def test01_demo_prints_a_table_and_writes_json(tmp_path: Path, capsys: pytest.Ca
 
 def test02_tolerance_mode_agrees_with_the_reference(capsys: pytest.CaptureFixture, tmp_path: Path) -> None:
     """With a tight tolerance every bracketing finder lands within float32 accuracy of the
-    reference: the disagreement column measures the finders, not the demo."""
+    reference: the disagreement column measures the finders, not the benchmark."""
     out = tmp_path / "tol.json"
     assert main(SMALL + ["--tolerance", "1e-6", "--json", str(out)]) == 0
     capsys.readouterr()
@@ -48,13 +51,16 @@ def test02_tolerance_mode_agrees_with_the_reference(capsys: pytest.CaptureFixtur
 
 @pytest.mark.parametrize(("args", "code", "fragment"), [
     ([], 2, "required"),
-    (["render"], 2, "invalid choice"),
-    (["demo", "--degrees", "4"], 2, "--degrees"),
-    (["demo", "--cells", "many"], 2, "--cells"),
-    (["demo", "--cells", "0"], 1, "cells: expected at least 1, got 0"),
-    (["demo", "--iterations", "99"], 1, "iterations: expected 0..64, got 99"),
-    (["demo", "--quick", "--iso", "7"], 1, "no cell of the volume contains the isovalue 7"),
-    (["demo", "--json", "/nonexistent-folder/x.json"], 1, "--json: folder /nonexistent-folder does not exist"),
+    (["paint"], 2, "invalid choice"),
+    (["bench-core", "--degrees", "4"], 2, "--degrees"),
+    (["bench-core", "--cells", "many"], 2, "--cells"),
+    (["bench-core", "--cells", "0"], 1, "cells: expected at least 1, got 0"),
+    (["bench-core", "--iterations", "99"], 1, "iterations: expected 0..64, got 99"),
+    (["bench-core", "--quick", "--iso", "7"], 1, "no cell of the volume contains the isovalue 7"),
+    (["bench-core", "--json", "/nonexistent-folder/x.json"], 1, "--json: folder /nonexistent-folder does not exist"),
+    (["demo", "--size", "0x10"], 2, "--size"),
+    (["demo", "--size", "huge"], 2, "WIDTHxHEIGHT"),
+    (["demo", "--degree", "5"], 2, "--degree"),
 ])
 def test03_errors_are_one_line(args: list[str], code: int, fragment: str, capsys: pytest.CaptureFixture) -> None:
     try:
@@ -71,5 +77,39 @@ def test04_module_and_console_script() -> None:
     assert run.stdout.strip() == f"waveiso {waveiso.__version__}"
     script = shutil.which("waveiso", path=str(Path(sys.executable).parent))
     assert script is not None, "the waveiso console script is not installed beside the interpreter"
-    run = subprocess.run([script, "demo", "--quick", "--cells", "50", "--degrees", "2"], capture_output=True, text=True)
-    assert run.returncode == 0 and "total" in run.stdout, run.stderr
+    run = subprocess.run([script, "demo", "--core", "--quick"], capture_output=True, text=True)
+    assert run.returncode == 0 and "Mcells/s" in run.stdout and "total" in run.stdout, run.stderr
+
+
+def test05_demo_renders_both_volumes(tmp_path: Path) -> None:
+    """The README's main job: two PNGs, each with its render time and where it went."""
+    out = tmp_path / "new" / "folder"  # created on demand
+    run = subprocess.run([sys.executable, "-m", "waveiso", "demo", "--quick", "--out", str(out)],
+                         capture_output=True, text=True, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    lines = run.stdout.strip().splitlines()
+    assert len(lines) == 3 and lines[-1].startswith("total"), run.stdout
+    for name, line in zip(("bucky", "marschner-lobb"), lines):
+        path = out / f"waveiso-demo-{name}.png"
+        assert line.startswith(f"{name}:") and "rendered 320x240 in" in line and " ms (" in line, line
+        assert str(path) in line and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in out.iterdir()) == ["waveiso-demo-bucky.png", "waveiso-demo-marschner-lobb.png"]
+
+
+def test06_demo_images_show_their_objects(tmp_path: Path) -> None:
+    """Each demo object is in view, whole and well sized: hits cover a good part of the image but
+    never touch its border."""
+    from waveiso.demo import run_demo
+
+    for result in run_demo(tmp_path, 96, 72):
+        s = result.stats
+        assert 0.15 < s["hits"] / s["rays"] < 0.9, (result.scene.name, s["hits"])
+    pil = pytest.importorskip("PIL.Image")
+    from waveiso.demo import BACKGROUND
+
+    for name in ("bucky", "marschner-lobb"):
+        with pil.open(tmp_path / f"waveiso-demo-{name}.png") as im:
+            assert im.size == (96, 72) and im.mode == "RGB"  # composited onto the demo's background
+            rgb = np.asarray(im)
+        border = np.concatenate([rgb[0], rgb[-1], rgb[:, 0], rgb[:, -1]])
+        assert np.all(border == np.round(np.array(BACKGROUND) * 255)), name

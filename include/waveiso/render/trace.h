@@ -116,8 +116,8 @@ struct ExactMethod {
 
   WAVEISO_HD bool cell(const SceneView& s, const int (&c)[3], Vec3<float> o, Vec3<float> d,
                        float ta, float tb, float iso, RayHit& out) const {
-    const BSplineCell<D, float> cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2]);
-    if (!may_contain(cell, iso)) return false; // cheapest test first: no arithmetic
+    const BSplineCell<D, float> cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2], iso); // f - iso
+    if (!may_contain(cell, 0.0f)) return false; // cheapest test first
     CellSegment<float> seg;
     const Vec3<float> pa = o + ta * d, pb = o + tb * d;
     for (int a = 0; a < 3; ++a) {
@@ -125,7 +125,7 @@ struct ExactMethod {
       seg.u1[a] = fminf(fmaxf(pb[a] - float(c[a]), 0.0f), 1.0f);
     }
     Bernstein<3 * D, float> g;
-    if (!compose_bernstein_if_may_contain<C>(cell, seg, iso, g)) return false;
+    if (!compose_bernstein_if_may_contain<C>(cell, seg, 0.0f, g)) return false;
     const RootResult<float> r = find_first_root<F>(g, roots);
     if (!r.hit()) return false;
     const float t = ta + r.s * (tb - ta);
@@ -142,10 +142,11 @@ struct SamplingMethod {
 
 namespace detail {
 
-// The field at cell-space point y (clamped into the box's cells), by the tensor B-spline basis.
+// f - iso at cell-space point y (clamped into the box's cells), from coefficients shifted by iso
+// (see gather_cell); `c` and `cell` receive the cell used.
 template <int D>
-WAVEISO_HD inline float field_at(const SceneView& s, Vec3<float> y, int (&c)[3],
-                                 BSplineCell<D, float>& cell) {
+WAVEISO_HD inline float field_minus_iso(const SceneView& s, Vec3<float> y, float iso, int (&c)[3],
+                                        BSplineCell<D, float>& cell) {
   float u[3];
   for (int a = 0; a < 3; ++a) {
     int ci = int(floorf(y[a]));
@@ -153,7 +154,7 @@ WAVEISO_HD inline float field_at(const SceneView& s, Vec3<float> y, int (&c)[3],
     c[a] = ci;
     u[a] = fminf(fmaxf(y[a] - float(ci), 0.0f), 1.0f);
   }
-  cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2]);
+  cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2], iso);
   return evaluate(cell, u[0], u[1], u[2]);
 }
 
@@ -191,16 +192,17 @@ WAVEISO_HD inline RayHit trace_first_hit(const SceneView& s, Vec3<float> o, Vec3
   int c[3];
   BSplineCell<D, float> cell;
   traverse_octree(s.tree, o, d, t_min, t_max, iso, [&](int, int, int, float ta, float tb) {
-    for (float k = ceilf((ta - t_min) / h);; k += 1.0f) {
-      float t = t_min + k * h;
+    // an integer sample counter: a float one stops growing at 2^24 and would never end the loop
+    for (long long k = (long long)ceilf((ta - t_min) / h);; ++k) {
+      float t = t_min + float(k) * h;
       const bool last = !(t < tb);
       if (last) t = tb;
-      const float f = detail::field_at<D>(s, o + t * d, c, cell) - iso;
+      const float f = detail::field_minus_iso<D>(s, o + t * d, iso, c, cell);
       if (f == 0.0f || (has_prev && (f > 0.0f) != (prev_f > 0.0f))) {
         float a = has_prev ? prev_t : t, b = t, fa = prev_f;
         for (int i = 0; f != 0.0f && i < method.bisections; ++i) {
           const float m = 0.5f * (a + b);
-          const float fm = detail::field_at<D>(s, o + m * d, c, cell) - iso;
+          const float fm = detail::field_minus_iso<D>(s, o + m * d, iso, c, cell);
           if ((fm > 0.0f) == (fa > 0.0f)) {
             a = m;
             fa = fm;
@@ -209,7 +211,7 @@ WAVEISO_HD inline RayHit trace_first_hit(const SceneView& s, Vec3<float> o, Vec3
           }
         }
         const float th = (f == 0.0f) ? t : 0.5f * (a + b);
-        detail::field_at<D>(s, o + th * d, c, cell);
+        detail::field_minus_iso<D>(s, o + th * d, iso, c, cell);
         hit = detail::finish_hit<D>(cell, c, o + th * d, th);
         return true;
       }

@@ -38,9 +38,16 @@ WAVEISO_HD constexpr int cell_count(int n) {
 }
 
 // The (D+1)^3 B-spline coefficients of cell (ci, cj, ck) (cell-space indices, each in
-// [0, cell_count)), as a BSplineCell c[x][y][z].
+// [0, cell_count)), minus `offset`, as a BSplineCell c[x][y][z].
+//
+// Renderers pass the isovalue as the offset: since the B-spline basis is a partition of unity,
+// the shifted coefficients define f - iso exactly, and a coefficient equal to the isovalue becomes
+// an exact 0. Subtracting after the composition instead would leave rounding noise where the
+// field equals the isovalue (a constant region then draws a surface a cell deep inside), and
+// loses digits whenever |iso| is much larger than the local variation.
 template <int D, class T>
-WAVEISO_HD inline BSplineCell<D, T> gather_cell(const CoefficientGrid& g, int ci, int cj, int ck) {
+WAVEISO_HD inline BSplineCell<D, T> gather_cell(const CoefficientGrid& g, int ci, int cj, int ck,
+                                                T offset = T(0)) {
   BSplineCell<D, T> cell;
   const float* base = g.at(ci - D / 2, cj - D / 2, ck - D / 2);
   WAVEISO_UNROLL
@@ -49,7 +56,7 @@ WAVEISO_HD inline BSplineCell<D, T> gather_cell(const CoefficientGrid& g, int ci
     for (int j = 0; j <= D; ++j) {
       const float* row = base + k * g.stride_z + j * g.stride_y;
       WAVEISO_UNROLL
-      for (int i = 0; i <= D; ++i) cell.c[i][j][k] = T(row[i]);
+      for (int i = 0; i <= D; ++i) cell.c[i][j][k] = T(row[i]) - offset;
     }
   }
   return cell;

@@ -1,0 +1,364 @@
+"""The isosurface renderer: ``Volume``, ``Camera``, ``Renderer`` and the ``Frame`` it returns.
+
+    import numpy as np, waveiso
+    volume = waveiso.Volume(samples, spacing=(1, 1, 2))          # samples: (nz, ny, nx) array
+    camera = waveiso.Camera.framing(volume, width=640, height=480)  # or Camera(eye=..., ...)
+    frame = waveiso.Renderer(volume, degree=3).render(camera, iso=51)
+    frame.depth, frame.normal, frame.image, frame.stats          # numpy arrays and a dict
+    frame.save("bucky.png")
+
+Conventions (DESIGN §1): sample (i, j, k) of an array of shape (nz, ny, nx) sits at world point
+origin + (i*sx, j*sy, k*sz); the field is the uniform B-spline of degree 1, 2 or 3 whose
+coefficients are the samples, on the box [0, n-1] per axis. A pixel's depth is the world
+distance from the eye along its unit ray to the first point where the field equals the
+isovalue, +inf where there is none. Normals are unit world-space gradients (towards increasing
+values). The eye may be inside the volume.
+
+Camera.framing: the default view of a volume. It looks at the centre of the volume's box from
+DEFAULT_VIEW_DIRECTION (front, right and above with z up: azimuth -55 degrees from +x, 30
+degrees elevation), with z up (y up when looking along z), and puts the eye at the distance
+where the box's bounding sphere just fits in the narrower of the two fields of view.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from waveiso import _core
+from waveiso.image import composite, encode_png, write_files
+
+__all__ = [
+    "DEFAULT_FOV_Y",
+    "DEFAULT_UP",
+    "DEFAULT_VIEW_DIRECTION",
+    "MAX_IMAGE_SIDE",
+    "METHODS",
+    "BackendUnavailableError",
+    "Camera",
+    "Frame",
+    "IsoOutsideRangeWarning",
+    "Renderer",
+    "Volume",
+    "backends",
+    "render_defaults",
+]
+
+Volume = _core.Volume
+MAX_IMAGE_SIDE: int = _core.MAX_IMAGE_SIDE
+METHODS: tuple[str, ...] = _core.METHODS
+_BACKENDS = ("cpu", "cuda")
+
+_AZIMUTH, _ELEVATION = math.radians(-55.0), math.radians(30.0)
+DEFAULT_VIEW_DIRECTION = (math.cos(_AZIMUTH) * math.cos(_ELEVATION), math.sin(_AZIMUTH) * math.cos(_ELEVATION),
+                          math.sin(_ELEVATION))
+DEFAULT_UP = (0.0, 0.0, 1.0)
+DEFAULT_FOV_Y = 30.0
+
+
+class BackendUnavailableError(RuntimeError, ValueError):
+    """A known backend that this build or machine cannot run (e.g. "cuda" without CUDA)."""
+
+
+class IsoOutsideRangeWarning(UserWarning):
+    """The isovalue lies outside the volume's value range: the surface, and the image, are empty."""
+
+
+def backends() -> tuple[str, ...]:
+    """The backends this build can render with."""
+    return ("cpu",)
+
+
+# ---- argument checks (messages name the argument, the rule and the value found) ----------------
+
+def _vec3(name: str, value: Any) -> tuple[float, float, float]:
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected 3 numbers (x, y, z), got {value!r}") from None
+    if array.shape != (3,):
+        raise ValueError(f"{name}: expected 3 numbers (x, y, z), got {value!r}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name}: expected 3 finite numbers (x, y, z), got {value!r}")
+    return (float(array[0]), float(array[1]), float(array[2]))
+
+
+def _real(name: str, value: Any) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name}: expected a number, got {value!r}")
+    return float(value)
+
+
+def _integer(name: str, value: Any, what: str = "an integer") -> int:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name}: expected {what}, got {value!r}")
+    return int(value)
+
+
+def _optional(name: str, value: Any, kind: type) -> Any:
+    if value is None:
+        return None
+    return _integer(name, value) if kind is int else _real(name, value)
+
+
+def _name(name: str, value: Any, example: str) -> str:
+    if not isinstance(value, str):
+        raise TypeError(f"{name}: expected a name such as '{example}', got {value!r}")
+    return value
+
+
+# ---- camera -------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera (DESIGN §1): eye, target and up in world coordinates, vertical field of
+    view fov_y in degrees, width x height pixels.
+
+    Pixel (row r, column c), row 0 at the top, shoots its centre ray
+    dir = normalize(forward + ndc_x right + ndc_y up') with ndc_x = ((c + 0.5)/W 2 - 1) tan(fov_y/2) W/H,
+    ndc_y = (1 - (r + 0.5)/H 2) tan(fov_y/2), right = normalize(forward x up), up' = right x forward.
+    ValueError for a degenerate camera (eye = target, up parallel to the view direction, fov_y
+    outside (0, 180), an image side outside 1..MAX_IMAGE_SIDE).
+    """
+
+    eye: tuple[float, float, float]
+    target: tuple[float, float, float]
+    up: tuple[float, float, float] = DEFAULT_UP
+    fov_y: float = DEFAULT_FOV_Y
+    width: int = 640
+    height: int = 480
+
+    def __post_init__(self) -> None:
+        for name in ("eye", "target", "up"):
+            object.__setattr__(self, name, _vec3(name, getattr(self, name)))
+        object.__setattr__(self, "fov_y", _real("fov_y", self.fov_y))
+        if not 0.0 < self.fov_y < 180.0:
+            raise ValueError(f"fov_y: expected a field of view in (0, 180) degrees, got {self.fov_y:g}")
+        for name in ("width", "height"):
+            pixels = _integer(name, getattr(self, name), "an integer number of pixels")
+            if not 1 <= pixels <= MAX_IMAGE_SIDE:
+                raise ValueError(f"{name}: expected 1..{MAX_IMAGE_SIDE} pixels, got {pixels}")
+            object.__setattr__(self, name, pixels)
+        problem = _core.camera_problem(self.eye, self.target, self.up, self.fov_y, self.width, self.height)
+        if problem is not None:
+            raise ValueError(f"camera: {problem}")
+
+    @classmethod
+    def framing(cls, volume: Volume, width: int = 640, height: int = 480, fov_y: float = DEFAULT_FOV_Y,
+                direction: tuple[float, float, float] = DEFAULT_VIEW_DIRECTION,
+                up: tuple[float, float, float] = DEFAULT_UP, radius: float | None = None) -> Camera:
+        """The default view of a volume: looking at the centre of its box from `direction`
+        (pointing from the centre towards the eye), at the distance where the box's bounding
+        sphere (or the sphere of `radius` world units around the box's centre) just fits in the
+        narrower field of view. If `up` is (nearly) parallel to `direction`, y (or x) is used as
+        up instead."""
+        if not isinstance(volume, Volume):
+            raise TypeError(f"volume: expected a waveiso.Volume, got {type(volume).__name__}")
+        fov = _real("fov_y", fov_y)
+        if not 0.0 < fov < 180.0:
+            raise ValueError(f"fov_y: expected a field of view in (0, 180) degrees, got {fov}")
+        d = np.array(_vec3("direction", direction))
+        if not np.linalg.norm(d) > 0:
+            raise ValueError(f"direction: expected a non-zero vector, got {direction!r}")
+        d /= np.linalg.norm(d)
+        lo, hi = (np.array(corner) for corner in volume.bounds)
+        centre = (lo + hi) / 2.0
+        if radius is None:
+            radius = float(np.linalg.norm(hi - lo)) / 2.0
+        elif not _real("radius", radius) > 0:
+            raise ValueError(f"radius: expected a number > 0, got {radius!r}")
+        w = _integer("width", width, "an integer number of pixels")
+        h = _integer("height", height, "an integer number of pixels")
+        half_y = math.radians(fov) / 2.0
+        half_x = math.atan(math.tan(half_y) * w / h) if w > 0 and h > 0 else half_y
+        distance = radius / math.sin(min(half_x, half_y))
+        up_vector = np.array(_vec3("up", up))
+        for candidate in (up_vector, np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0])):
+            norm = np.linalg.norm(candidate)
+            if norm > 0 and np.linalg.norm(np.cross(d, candidate / norm)) > 1e-3:
+                up_vector = candidate
+                break
+        return cls(eye=tuple(centre + distance * d), target=tuple(centre), up=tuple(up_vector), fov_y=fov,
+                   width=w, height=h)
+
+    def directions(self) -> np.ndarray:
+        """Unit world-space direction of every pixel's centre ray, float64 (H, W, 3)."""
+        eye, target, up = (np.array(v) for v in (self.eye, self.target, self.up))
+        forward = (target - eye) / np.linalg.norm(target - eye)
+        right = np.cross(forward, up)
+        right /= np.linalg.norm(right)
+        true_up = np.cross(right, forward)
+        scale_y = math.tan(math.radians(self.fov_y) / 2.0)
+        scale_x = scale_y * self.width / self.height
+        ndc_x = ((np.arange(self.width) + 0.5) / self.width * 2.0 - 1.0) * scale_x
+        ndc_y = (1.0 - (np.arange(self.height) + 0.5) / self.height * 2.0) * scale_y
+        d = forward + ndc_x[None, :, None] * right + ndc_y[:, None, None] * true_up
+        return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+# ---- frame --------------------------------------------------------------------------------------
+
+class Frame:
+    """One rendered image.
+
+    Attributes:
+        depth: float32 (H, W), world distance from the eye to the first hit, +inf on a miss.
+        normal: float32 (H, W, 3), unit world-space normal (towards increasing values), 0 on a miss.
+        image: uint8 (H, W, 4), shaded RGBA (Blinn-Phong, headlight); alpha 0 on a miss.
+        stats: dict: render_ms, rays, hits, threads, degree, method, composition, rootfinder,
+            octree_build_ms, bytes_per_voxel, ... (see Renderer.render).
+        camera, iso: what was rendered.
+    The arrays are numpy views of the renderer's own buffers (no copies).
+    """
+
+    __slots__ = ("camera", "depth", "image", "iso", "normal", "stats")
+
+    def __init__(self, depth: np.ndarray, normal: np.ndarray, image: np.ndarray, stats: dict, camera: Camera,
+                 iso: float) -> None:
+        self.depth, self.normal, self.image, self.stats = depth, normal, image, stats
+        self.camera, self.iso = camera, iso
+
+    @property
+    def mask(self) -> np.ndarray:
+        """bool (H, W): where a ray hit the surface."""
+        return np.isfinite(self.depth)
+
+    def png(self, background: tuple[float, float, float] | None = None) -> bytes:
+        """The image as PNG bytes: RGBA, or RGB over `background` (3 numbers in [0, 1])."""
+        return encode_png(self.image if background is None else composite(self.image, background))
+
+    def save(self, path: str | Path, background: tuple[float, float, float] | None = None) -> Path:
+        """Write the image as a PNG file (whole or not at all); returns the path. Transparent
+        where rays miss, unless a `background` colour (3 numbers in [0, 1]) is given."""
+        path = Path(path)
+        if path.suffix.lower() != ".png":
+            raise ValueError(f"path: expected a .png file name, got {str(path)!r}")
+        if not path.parent.is_dir():
+            raise ValueError(f"path: folder {path.parent} does not exist")
+        write_files({path: self.png(background)})
+        return path
+
+    def _repr_png_(self) -> bytes:  # Jupyter and IPython show frames as images
+        return self.png()
+
+    def __repr__(self) -> str:
+        s = self.stats
+        return (f"<waveiso.Frame {s['width']}x{s['height']} iso={self.iso:g} degree={s['degree']} "
+                f"method={s['method']}: {s['hits']} hits, {s['render_ms']:.1f} ms>")
+
+
+# ---- renderer -----------------------------------------------------------------------------------
+
+class Renderer:
+    """Renders isosurfaces of one volume.
+
+    Renderer(volume, degree=3, *, threads=0, leaf_cells=None)
+
+    Args:
+        volume: a waveiso.Volume (a numpy array is wrapped with unit spacing).
+        degree: B-spline degree used by default: 1 tri-linear, 2 tri-quadratic, 3 tri-cubic.
+        threads: threads of the CPU renderer, 0 for every core.
+        leaf_cells: octree leaf size b (cells per leaf and axis, 1..64); None: the default
+            (render_defaults()["leaf_cells"]).
+
+    The min/max octree of a degree is built on the first render that needs it and cached
+    (stats report octree_build_ms and whether this render built it); build() builds it ahead.
+    Builds and renders release the GIL; one Renderer renders one frame at a time.
+    """
+
+    def __init__(self, volume: Volume | np.ndarray, degree: int = 3, *, threads: int = 0,
+                 leaf_cells: int | None = None) -> None:
+        if isinstance(volume, np.ndarray):
+            volume = Volume(volume)
+        if not isinstance(volume, Volume):
+            raise TypeError(f"volume: expected a waveiso.Volume or a numpy array, got {type(volume).__name__}")
+        defaults = _core.render_defaults()
+        self.volume = volume
+        leaf_cells = defaults["leaf_cells"] if leaf_cells is None else leaf_cells
+        self._impl = _core.Renderer(volume, _integer("degree", degree), _integer("threads", threads),
+                                    _integer("leaf_cells", leaf_cells))
+
+    @property
+    def degree(self) -> int:
+        return self._impl.degree
+
+    @property
+    def threads(self) -> int:
+        return self._impl.threads
+
+    @property
+    def leaf_cells(self) -> int:
+        return self._impl.leaf_cells
+
+    def build(self, degree: int | None = None) -> dict:
+        """Build the octree of `degree` (default: the renderer's) now unless it is cached;
+        returns octree_build_ms, octree_bytes, volume_bytes, bytes_per_voxel, ..."""
+        return self._impl.build(_optional("degree", degree, int))
+
+    def render(self, camera: Camera, iso: float, rootfinder: str = "lr81", composition: str = "sb2",
+               method: str = "exact", backend: str = "cpu", *, degree: int | None = None,
+               threads: int | None = None, iterations: int | None = None, tolerance: float | None = None,
+               sampling_step: float | None = None, bisections: int | None = None) -> Frame:
+        """Render the isosurface {field = iso} as seen by `camera`.
+
+        Args:
+            camera: a waveiso.Camera.
+            iso: the isovalue. Outside the volume's value range the surface is empty: the frame
+                is empty and an IsoOutsideRangeWarning is issued.
+            rootfinder: "lr81" (default), "mr07", "rf" or "sturm" (paper Table 2).
+            composition: "sb2" (default), "sb1", "sb0", "pf" or "naive" (paper Table 1).
+            method: "exact" (compose + first root, the paper's method) or "sampling" (the
+                [SH05]/[HSS*05] baseline: fixed steps of `sampling_step` voxels along the ray,
+                the first sign change refined by `bisections` bisection steps).
+            backend: "cpu"; "cuda" raises BackendUnavailableError in this build.
+            degree: override the renderer's degree for this frame.
+            threads: override the renderer's thread count (the pool is rebuilt once).
+            iterations, tolerance: root-finder accuracy; tolerance > 0 iterates until the
+                cell-local error estimate is below it, tolerance = 0 runs `iterations` steps.
+            sampling_step, bisections: the sampling method's step (voxels of the smallest
+                spacing) and refinement.
+        Defaults of the last four: render_defaults().
+
+        Returns:
+            A Frame; frame.stats holds render_ms, rays, hits, mrays_per_s, threads, degree,
+            method, composition, rootfinder, iterations, tolerance, sampling_step, bisections,
+            leaf_cells, volume_build_ms, octree_build_ms, octree_built, volume_bytes,
+            octree_bytes, scene_bytes, bytes_per_voxel, width, height, iso, backend.
+        """
+        backend = _name("backend", backend, "cpu")
+        if backend.lower() not in _BACKENDS:
+            raise ValueError(f"backend: expected one of {', '.join(repr(b) for b in _BACKENDS)}, got {backend!r}")
+        if backend.lower() not in backends():
+            raise BackendUnavailableError(f"{backend.upper()} backend not available in this build "
+                                          f"(available: {', '.join(backends())})")
+        if not isinstance(camera, Camera):
+            raise TypeError(f"camera: expected a waveiso.Camera, got {type(camera).__name__}")
+        iso = _real("iso", iso)
+        if math.isnan(iso):
+            raise ValueError("iso: expected a number, got nan")
+        lo, hi = self.volume.value_range
+        if not lo <= iso <= hi:
+            warnings.warn(f"iso {iso:g} is outside the volume's value range [{lo:g}, {hi:g}]: the surface is empty",
+                          IsoOutsideRangeWarning, stacklevel=2)
+        depth, normal, image, stats = self._impl.render(
+            camera.eye, camera.target, camera.up, camera.fov_y, camera.width, camera.height, iso,
+            _name("rootfinder", rootfinder, "lr81"), _name("composition", composition, "sb2"),
+            _name("method", method, "exact"), _optional("degree", degree, int),
+            _optional("iterations", iterations, int), _optional("tolerance", tolerance, float),
+            _optional("sampling_step", sampling_step, float), _optional("bisections", bisections, int),
+            _optional("threads", threads, int))
+        return Frame(depth, normal, image, stats, camera, iso)
+
+    def __repr__(self) -> str:
+        return f"<waveiso.Renderer degree={self.degree} leaf_cells={self.leaf_cells} of {self.volume!r}>"
+
+
+def render_defaults() -> dict:
+    """Defaults of Renderer.render's accuracy knobs and of the octree leaf size."""
+    return _core.render_defaults()

@@ -1,0 +1,292 @@
+// waveiso._core.Renderer: the CPU renderer (src/cpu/render.h) for one volume, with its octrees.
+//
+// One octree per degree is built on first use and cached (paper §3.4: the min/max tree depends
+// on the degree through the cells' coefficient footprints). Builds and renders run with the GIL
+// released, one at a time per Renderer (a mutex: the thread pool and the cache are shared).
+// The frame's buffers are moved into a heap object that one capsule owns; depth, normal and
+// image are numpy arrays over them, no copies. waveiso.Renderer (python/waveiso/render.py)
+// wraps this class with the public signature, the Frame type and the backend choice.
+#include <algorithm>
+#include <array>
+#include <cfloat>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
+
+#include "../cpu/render.h"
+#include "array_args.h"
+#include "bindings.h"
+#include "errors.h"
+#include "names.h"
+#include "root_outputs.h"
+#include "scene_args.h"
+#include "scene_objects.h"
+
+namespace waveiso::python {
+
+namespace {
+
+inline constexpr std::array<std::pair<std::string_view, Method>, 2> kMethods{{
+    {"exact", Method::kExact},
+    {"sampling", Method::kSampling},
+}};
+
+// Bounds of the user-facing knobs. The sampling method steps a float sample counter along each
+// ray, so the sample count per ray is kept well below float's integer resolution (2^24).
+inline constexpr int kMaxThreads = 1024;
+inline constexpr double kMinSamplingStep = 1e-3;  // voxels
+inline constexpr double kMaxSamplesPerRay = 4e6;
+inline constexpr int kMaxBisections = 40;
+
+void require_threads(int threads) {
+  if (threads < 0 || threads > kMaxThreads)
+    throw_value_error("threads: expected 0 (all cores) or a count up to ", kMaxThreads, ", got ",
+                      threads);
+}
+
+void require_leaf_cells(int leaf_cells) {
+  if (leaf_cells < 1 || leaf_cells > 64)
+    throw_value_error("leaf_cells: expected 1..64 cells per octree leaf and axis, got ", leaf_cells);
+}
+
+// Length of the volume box's diagonal in units of the smallest spacing.
+double diagonal_in_voxels(const Volume& v) {
+  double sum = 0.0, smallest = INFINITY;
+  for (int a = 0; a < 3; ++a) {
+    const double extent = (v.size(a) - 1) * v.spacing()[a];
+    sum += extent * extent;
+    smallest = std::min(smallest, v.spacing()[a]);
+  }
+  return std::sqrt(sum) / smallest;
+}
+
+class RendererObject {
+ public:
+  RendererObject(const VolumeObject& volume, int degree, int threads, int leaf_cells)
+      : m_volume(volume.volume), m_volume_build_ms(volume.build_ms), m_degree(degree),
+        m_leaf_cells(leaf_cells), m_threads(threads) {
+    require_degree(degree);
+    require_threads(threads);
+    require_leaf_cells(leaf_cells);
+  }
+
+  int degree() const { return m_degree; }
+  int leaf_cells() const { return m_leaf_cells; }
+  int threads() {
+    nb::gil_scoped_release release;
+    std::lock_guard<std::mutex> lock(m_mutex);
+    return pool(m_threads).threads();
+  }
+
+  // Builds the octree of `degree` unless cached; returns its figures.
+  nb::dict build(std::optional<int> degree_arg) {
+    const int degree = degree_arg.value_or(m_degree);
+    require_degree(degree);
+    bool built_now = false;
+    {
+      nb::gil_scoped_release release;
+      std::lock_guard<std::mutex> lock(m_mutex);
+      tree(degree, built_now);
+    }
+    nb::dict stats;
+    add_scene_stats(stats, degree, built_now);
+    return stats;
+  }
+
+  nb::tuple render(nb::handle eye, nb::handle target, nb::handle up, double fov_y, int width,
+                   int height, double iso, const std::string& rootfinder,
+                   const std::string& composition, const std::string& method_name,
+                   std::optional<int> degree_arg, std::optional<int> iterations_arg,
+                   std::optional<double> tolerance_arg, std::optional<double> step_arg,
+                   std::optional<int> bisections_arg, std::optional<int> threads_arg) {
+    // Validate everything before any work.
+    const Camera camera{parse_vec3(eye, "eye", "(x, y, z)"), parse_vec3(target, "target", "(x, y, z)"),
+                        parse_vec3(up, "up", "(x, y, z)"), fov_y, width, height};
+    require_camera(camera);
+    if (std::isnan(iso)) throw_value_error("iso: expected a number, got nan");
+    // Beyond float range the isovalue is outside every volume's (finite float32) range anyway.
+    const float iso_f = float(std::clamp(iso, -double(FLT_MAX), double(FLT_MAX)));
+    const int degree = degree_arg.value_or(m_degree);
+    require_degree(degree);
+    RenderSettings settings;
+    settings.composition = parse_composition(composition);
+    settings.root_finder = parse_root_finder(rootfinder);
+    settings.method = parse_name(kMethods, "method", method_name);
+    settings.roots = make_root_options<float>(iterations_arg.value_or(settings.roots.iterations),
+                                              tolerance_arg.value_or(settings.roots.tolerance));
+    const double step = step_arg.value_or(settings.sampling_step);
+    if (!(std::isfinite(step) && step >= kMinSamplingStep))
+      throw_value_error("sampling_step: expected a finite step >= ", kMinSamplingStep,
+                        " voxels, got ", step);
+    const double samples = diagonal_in_voxels(*m_volume) / step;
+    if (samples > kMaxSamplesPerRay)
+      throw_value_error("sampling_step: ", step, " voxels would take up to ", std::round(samples),
+                        " samples per ray across this volume (at most ", kMaxSamplesPerRay,
+                        ")");
+    settings.sampling_step = float(step);
+    settings.sampling_bisections = bisections_arg.value_or(settings.sampling_bisections);
+    if (settings.sampling_bisections < 0 || settings.sampling_bisections > kMaxBisections)
+      throw_value_error("bisections: expected 0..", kMaxBisections, ", got ",
+                        settings.sampling_bisections);
+    const int threads = threads_arg.value_or(m_threads);
+    require_threads(threads);
+
+    auto frame = std::make_unique<Frame>();
+    bool built_now = false;
+    int threads_used = 0;
+    {
+      nb::gil_scoped_release release;
+      std::lock_guard<std::mutex> lock(m_mutex);
+      const Octree& octree = tree(degree, built_now);
+      CpuRenderer& cpu = pool(threads);
+      threads_used = cpu.threads();
+      *frame = cpu.render(*m_volume, octree, camera, iso_f, settings);
+    }
+
+    nb::dict stats;
+    stats["backend"] = "cpu";
+    stats["render_ms"] = frame->render_ms;
+    stats["rays"] = frame->rays;
+    stats["hits"] = frame->hits;
+    stats["mrays_per_s"] = frame->render_ms > 0 ? double(frame->rays) / frame->render_ms / 1e3 : 0.0;
+    stats["threads"] = threads_used;
+    stats["width"] = width;
+    stats["height"] = height;
+    stats["iso"] = double(iso_f);
+    stats["degree"] = degree;
+    stats["method"] = std::string(name_of(kMethods, settings.method));
+    stats["composition"] = std::string(name_of(kCompositions, settings.composition));
+    stats["rootfinder"] = std::string(name_of(kRootFinders, settings.root_finder));
+    stats["iterations"] = settings.roots.iterations;
+    stats["tolerance"] = double(settings.roots.tolerance);
+    stats["sampling_step"] = double(settings.sampling_step);
+    stats["bisections"] = settings.sampling_bisections;
+    add_scene_stats(stats, degree, built_now);
+
+    // Hand the buffers to numpy: one owner for all three arrays.
+    const size_t h = size_t(height), w = size_t(width);
+    Frame* owned = frame.release();
+    nb::capsule owner(owned, [](void* p) noexcept { delete static_cast<Frame*>(p); });
+    OutputArray<float> depth(owned->depth.data(), {h, w}, owner);
+    OutputArray<float> normal(owned->normal.data(), {h, w, 3}, owner);
+    OutputArray<std::uint8_t> image(owned->rgba.data(), {h, w, 4}, owner);
+    return nb::make_tuple(depth, normal, image, stats);
+  }
+
+ private:
+  // Both with m_mutex held.
+  const Octree& tree(int degree, bool& built_now) {
+    std::optional<Octree>& slot = m_trees[degree];
+    if (!slot) {
+      const auto start = std::chrono::steady_clock::now();
+      slot = Octree::build(m_volume->grid(), degree, m_leaf_cells);
+      const std::chrono::duration<double, std::milli> elapsed = std::chrono::steady_clock::now() - start;
+      m_tree_ms[degree] = elapsed.count();
+      built_now = true;
+    }
+    return *slot;
+  }
+  CpuRenderer& pool(int threads) {
+    if (!m_cpu || m_cpu_threads != threads) {
+      m_cpu = std::make_unique<CpuRenderer>(threads);
+      m_cpu_threads = threads;
+    }
+    return *m_cpu;
+  }
+
+  // Scene figures of `degree` (its octree is built). Memory per voxel counts the coefficient grid
+  // and this degree's octree: what a render of that degree reads.
+  void add_scene_stats(nb::dict& stats, int degree, bool built_now) {
+    const Volume& v = *m_volume;
+    const double voxels = double(v.size(0)) * v.size(1) * v.size(2);
+    const size_t tree_bytes = m_trees[degree]->memory_bytes();
+    stats["leaf_cells"] = m_leaf_cells;
+    stats["volume_build_ms"] = m_volume_build_ms;
+    stats["octree_build_ms"] = m_tree_ms[degree];
+    stats["octree_built"] = built_now;
+    stats["volume_bytes"] = v.memory_bytes();
+    stats["octree_bytes"] = tree_bytes;
+    stats["scene_bytes"] = v.memory_bytes() + tree_bytes;
+    stats["bytes_per_voxel"] = double(v.memory_bytes() + tree_bytes) / voxels;
+  }
+
+  std::shared_ptr<const Volume> m_volume;
+  double m_volume_build_ms;
+  int m_degree, m_leaf_cells, m_threads;
+  std::mutex m_mutex; // guards everything below
+  std::optional<Octree> m_trees[4];
+  double m_tree_ms[4] = {0, 0, 0, 0};
+  std::unique_ptr<CpuRenderer> m_cpu;
+  int m_cpu_threads = -1;
+};
+
+std::optional<std::string> camera_problem_py(nb::handle eye, nb::handle target, nb::handle up,
+                                             double fov_y, int width, int height) {
+  const Camera camera{parse_vec3(eye, "eye", "(x, y, z)"), parse_vec3(target, "target", "(x, y, z)"),
+                      parse_vec3(up, "up", "(x, y, z)"), fov_y, width, height};
+  return camera_problem_message(camera);
+}
+
+nb::dict render_defaults() {
+  const RenderSettings s;
+  nb::dict d;
+  d["iterations"] = s.roots.iterations;
+  d["tolerance"] = double(s.roots.tolerance);
+  d["sampling_step"] = double(s.sampling_step);
+  d["bisections"] = s.sampling_bisections;
+  d["leaf_cells"] = kDefaultLeafCells;
+  return d;
+}
+
+} // namespace
+
+void bind_render(nb::module_& m) {
+  m.attr("METHODS") = nb::make_tuple("exact", "sampling");
+  m.attr("MAX_IMAGE_SIDE") = kMaxImageSide;
+  m.def("render_defaults", &render_defaults,
+        "Default iterations, tolerance, sampling_step, bisections and leaf_cells of a render.");
+  m.def("camera_problem", &camera_problem_py, nb::arg("eye"), nb::arg("target"), nb::arg("up"),
+        nb::arg("fov_y"), nb::arg("width"), nb::arg("height"),
+        nb::sig("def camera_problem(eye: typing.Sequence[float], target: typing.Sequence[float], "
+                "up: typing.Sequence[float], fov_y: float, width: int, height: int) -> str | None"),
+        "Why this pinhole camera (DESIGN §1) cannot be rendered, or None when it can. "
+        "TypeError/ValueError for vectors that are not 3 finite numbers.");
+
+  nb::class_<RendererObject>(m, "Renderer", R"doc(The CPU renderer of one volume (use waveiso.Renderer).
+
+Renderer(volume, degree=3, threads=0, leaf_cells=4): octrees are built per degree on first use
+and cached; threads=0 uses every core.)doc")
+      .def(nb::init<const VolumeObject&, int, int, int>(), nb::arg("volume"), nb::arg("degree") = 3,
+           nb::arg("threads") = 0, nb::arg("leaf_cells") = kDefaultLeafCells)
+      .def_prop_ro("degree", &RendererObject::degree)
+      .def_prop_ro("leaf_cells", &RendererObject::leaf_cells)
+      .def_prop_ro("threads", &RendererObject::threads, "Threads of the current pool (caller included).")
+      .def("build", &RendererObject::build, nb::arg("degree") = nb::none(),
+           "Build (or find cached) the octree of `degree` (default: the renderer's); returns the "
+           "scene figures: octree_build_ms, octree_bytes, bytes_per_voxel, ...")
+      .def("render", &RendererObject::render, nb::arg("eye"), nb::arg("target"), nb::arg("up"),
+           nb::arg("fov_y"), nb::arg("width"), nb::arg("height"), nb::arg("iso"),
+           nb::arg("rootfinder") = "lr81", nb::arg("composition") = "sb2",
+           nb::arg("method") = "exact", nb::arg("degree") = nb::none(),
+           nb::arg("iterations") = nb::none(), nb::arg("tolerance") = nb::none(),
+           nb::arg("sampling_step") = nb::none(), nb::arg("bisections") = nb::none(),
+           nb::arg("threads") = nb::none(),
+           nb::sig("def render(self, eye: typing.Sequence[float], target: typing.Sequence[float], "
+                   "up: typing.Sequence[float], fov_y: float, width: int, height: int, iso: float, "
+                   "rootfinder: str = 'lr81', composition: str = 'sb2', method: str = 'exact', "
+                   "degree: int | None = None, iterations: int | None = None, "
+                   "tolerance: float | None = None, sampling_step: float | None = None, "
+                   "bisections: int | None = None, threads: int | None = None) "
+                   "-> tuple[numpy.typing.NDArray[numpy.float32], numpy.typing.NDArray[numpy.float32], "
+                   "numpy.typing.NDArray[numpy.uint8], dict[str, typing.Any]]"),
+           "Render one frame: (depth (H, W) float32, normal (H, W, 3) float32, image (H, W, 4) "
+           "uint8, stats dict). Arguments as for waveiso.Renderer.render.");
+}
+
+} // namespace waveiso::python
