@@ -64,6 +64,9 @@ waveiso_add_bench(compose_bench TIMED compose_timing.cpp UNTIMED compose_ops.cpp
 waveiso_add_bench(roots_bench)
 waveiso_add_bench(unroll_bench)
 
+# Would SIMD ray packets pay? The core's composition on an 8-lane vector type vs scalar.
+waveiso_add_bench(simd_bench)
+
 # Table 3: the CPU renderer on the shared volumes (gzip-compressed ones read through zlib).
 find_package(ZLIB REQUIRED)
 waveiso_add_bench(render_bench)

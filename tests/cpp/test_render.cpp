@@ -107,7 +107,7 @@ TEST(Render, ThreadCountDoesNotChangeTheImage) {
   const Frame c = five.render(v, tree, cam, 50.0f, {});
   EXPECT_EQ(a.rgba, b.rgba);
   EXPECT_EQ(a.rgba, c.rgba);
-  EXPECT_EQ(a.depth == b.depth, true);
+  EXPECT_EQ(a.depth, b.depth);
   EXPECT_GT(a.hits, 100);
 }
 

@@ -8,8 +8,8 @@
 // recursion: an explicit stack of one frame per level. A zero direction component gets
 // t0 = -inf, t1 = +inf and midplane ±inf by the side the origin lies on (no NaN arithmetic).
 //
-// visit(leaf_i, leaf_j, leaf_k, t_enter, t_exit) is called for every leaf whose range holds the
-// isovalue, clipped to [t_min, t_max], in front-to-back order; returning true stops the walk.
+// Leaves whose range holds the isovalue come out in front-to-back order, clipped to
+// [t_min, t_max].
 #pragma once
 
 #include "waveiso/accel/octree.h"
@@ -63,94 +63,134 @@ WAVEISO_HD inline int next_child(int c, const float (&tm)[3], const float (&t1)[
 
 } // namespace detail
 
-// o, d: the ray in cell space (d need not be unit). Returns true when visit stopped the walk.
-template <class Visit>
-WAVEISO_HD bool traverse_octree(const OctreeView& tree, Vec3<float> o, Vec3<float> d, float t_min,
-                                float t_max, float iso, Visit&& visit) {
-  constexpr float kInf = __builtin_huge_valf();
-  const float size = float(tree.domain_cells());
-  int mask = 0;
-  float om[3], dm[3]; // mirrored ray: every direction component >= 0
-  float t0[3], t1[3];
-  for (int a = 0; a < 3; ++a) {
-    om[a] = o[a];
-    dm[a] = d[a];
-    if (dm[a] < 0.0f) {
-      om[a] = size - om[a];
-      dm[a] = -dm[a];
-      mask |= 4 >> a;
+// The traversal as a resumable walker: next_leaf() yields the next leaf in ray order whose range
+// holds the isovalue, clipped to [t_min, t_max]. Caller-owned state (an explicit stack of one
+// node per level), so a CPU ray packet can advance each ray on its own; traverse_octree() below
+// is the callback form. o, d: the ray in cell space (d need not be unit).
+class OctreeWalker {
+ public:
+  WAVEISO_HD OctreeWalker(const OctreeView& tree, Vec3<float> o, Vec3<float> d, float t_min,
+                          float t_max, float iso)
+      : tree_(&tree), t_min_(t_min), t_max_(t_max), iso_(iso) {
+    constexpr float kInf = __builtin_huge_valf();
+    const float size = float(tree.domain_cells());
+    float t0[3], t1[3];
+    for (int a = 0; a < 3; ++a) {
+      om_[a] = o[a];
+      dm_[a] = d[a];
+      if (dm_[a] < 0.0f) { // mirror: every direction component >= 0
+        om_[a] = size - om_[a];
+        dm_[a] = -dm_[a];
+        mask_ |= 4 >> a;
+      }
+      if (dm_[a] > 0.0f) {
+        t0[a] = -om_[a] / dm_[a];
+        t1[a] = (size - om_[a]) / dm_[a];
+      } else {
+        if (om_[a] < 0.0f || om_[a] > size) return; // parallel to a slab it is outside of
+        t0[a] = -kInf;
+        t1[a] = kInf;
+      }
     }
-    if (dm[a] > 0.0f) {
-      t0[a] = -om[a] / dm[a];
-      t1[a] = (size - om[a]) / dm[a];
-    } else {
-      if (om[a] < 0.0f || om[a] > size) return false;
-      t0[a] = -kInf;
-      t1[a] = kInf;
+    if (!tree.node(0, 0, 0, 0).contains(iso) || detail::max3(t0) > detail::min3(t1)) return;
+    const int root[3] = {0, 0, 0};
+    if (tree.levels == 1) { // the root is the only leaf
+      root_leaf_ = true;
+      root_enter_ = fmaxf(detail::max3(t0), t_min);
+      root_exit_ = fminf(detail::min3(t1), t_max);
+      return;
     }
+    push(t0, t1, root, 0);
   }
-  if (!tree.node(0, 0, 0, 0).contains(iso)) return false;
-  if (detail::max3(t0) > detail::min3(t1)) return false;
 
+  // The next leaf (its index and [enter, exit] of the ray in it), or false when there is none.
+  WAVEISO_HD bool next_leaf(int (&leaf)[3], float& enter, float& exit) {
+    if (root_leaf_) {
+      root_leaf_ = false;
+      leaf[0] = leaf[1] = leaf[2] = 0;
+      enter = root_enter_;
+      exit = root_exit_;
+      return enter <= exit;
+    }
+    while (sp_ > 0) {
+      Node& f = stack_[sp_ - 1];
+      if (f.next >= 8) {
+        --sp_;
+        continue;
+      }
+      const int c = f.next;
+      f.next = detail::next_child(c, f.tm, f.t1);
+      float c0[3], c1[3];
+      int cm[3], real[3];
+      const int level = f.level + 1;
+      const int side = 1 << level;
+      for (int a = 0; a < 3; ++a) {
+        const bool upper = (c & (4 >> a)) != 0;
+        c0[a] = upper ? f.tm[a] : f.t0[a];
+        c1[a] = upper ? f.t1[a] : f.tm[a];
+        cm[a] = 2 * f.m[a] + (upper ? 1 : 0);
+        real[a] = (mask_ & (4 >> a)) ? side - 1 - cm[a] : cm[a];
+      }
+      const float en = fmaxf(detail::max3(c0), t_min_), ex = fminf(detail::min3(c1), t_max_);
+      if (en > ex) continue;
+      if (!tree_->node(level, real[0], real[1], real[2]).contains(iso_)) continue;
+      if (level == tree_->leaf_level()) {
+        for (int a = 0; a < 3; ++a) leaf[a] = real[a];
+        enter = en;
+        exit = ex;
+        return true;
+      }
+      push(c0, c1, cm, level);
+    }
+    return false;
+  }
+
+ private:
   struct Node {
     float t0[3], tm[3], t1[3];
     int m[3]; // node index in mirrored coordinates
     int level, next;
-  } stack[kMaxOctreeLevels];
-  int sp = 0;
+  };
 
-  auto push = [&](const float (&a0)[3], const float (&a1)[3], const int (&m)[3], int level) {
-    Node& f = stack[sp++];
-    const float half = float(tree.domain_cells() >> level) * 0.5f; // half the node side
+  WAVEISO_HD void push(const float (&a0)[3], const float (&a1)[3], const int (&m)[3], int level) {
+    constexpr float kInf = __builtin_huge_valf();
+    Node& f = stack_[sp_++];
+    const float half = float(tree_->domain_cells() >> level) * 0.5f; // half the node side
     for (int a = 0; a < 3; ++a) {
       f.t0[a] = a0[a];
       f.t1[a] = a1[a];
       f.m[a] = m[a];
-      if (dm[a] > 0.0f) {
+      if (dm_[a] > 0.0f) {
         f.tm[a] = 0.5f * (a0[a] + a1[a]);
       } else { // parallel to this axis: the ray stays on one side of the midplane forever
         const float mid = float(m[a]) * 2.0f * half + half;
-        f.tm[a] = (om[a] < mid) ? kInf : -kInf;
+        f.tm[a] = (om_[a] < mid) ? kInf : -kInf;
       }
     }
     f.level = level;
     f.next = detail::first_child(f.t0, f.tm);
-  };
+  }
 
-  const int root[3] = {0, 0, 0};
-  if (tree.levels == 1) { // the root is the only leaf
-    const float enter = fmaxf(detail::max3(t0), t_min), exit = fminf(detail::min3(t1), t_max);
-    return enter <= exit && visit(0, 0, 0, enter, exit);
-  }
-  push(t0, t1, root, 0);
-  while (sp > 0) {
-    Node& f = stack[sp - 1];
-    if (f.next >= 8) {
-      --sp;
-      continue;
-    }
-    const int c = f.next;
-    f.next = detail::next_child(c, f.tm, f.t1);
-    float c0[3], c1[3];
-    int cm[3], real[3];
-    const int level = f.level + 1;
-    const int side = 1 << level;
-    for (int a = 0; a < 3; ++a) {
-      const bool upper = (c & (4 >> a)) != 0;
-      c0[a] = upper ? f.tm[a] : f.t0[a];
-      c1[a] = upper ? f.t1[a] : f.tm[a];
-      cm[a] = 2 * f.m[a] + (upper ? 1 : 0);
-      real[a] = (mask & (4 >> a)) ? side - 1 - cm[a] : cm[a];
-    }
-    const float enter = fmaxf(detail::max3(c0), t_min), exit = fminf(detail::min3(c1), t_max);
-    if (enter > exit) continue;
-    if (!tree.node(level, real[0], real[1], real[2]).contains(iso)) continue;
-    if (level == tree.leaf_level()) {
-      if (visit(real[0], real[1], real[2], enter, exit)) return true;
-    } else {
-      push(c0, c1, cm, level);
-    }
-  }
+  const OctreeView* tree_ = nullptr;
+  float t_min_ = 0, t_max_ = 0, iso_ = 0;
+  float om_[3] = {0, 0, 0}, dm_[3] = {0, 0, 0}; // the mirrored ray
+  int mask_ = 0;
+  Node stack_[kMaxOctreeLevels];
+  int sp_ = 0;
+  bool root_leaf_ = false;
+  float root_enter_ = 0, root_exit_ = 0;
+};
+
+// Callback form: visit(leaf_i, leaf_j, leaf_k, t_enter, t_exit) for each leaf the walker yields;
+// returns true when visit returned true (stopping the walk).
+template <class Visit>
+WAVEISO_HD bool traverse_octree(const OctreeView& tree, Vec3<float> o, Vec3<float> d, float t_min,
+                                float t_max, float iso, Visit&& visit) {
+  OctreeWalker walker(tree, o, d, t_min, t_max, iso);
+  int leaf[3];
+  float enter, exit;
+  while (walker.next_leaf(leaf, enter, exit))
+    if (visit(leaf[0], leaf[1], leaf[2], enter, exit)) return true;
   return false;
 }
 

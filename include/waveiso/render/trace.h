@@ -44,42 +44,87 @@ WAVEISO_HD inline RayHit finish_hit(const BSplineCell<D, float>& cell, const int
   return {true, t, {vg.gradient[0], vg.gradient[1], vg.gradient[2]}};
 }
 
-// Steps through the cells of one leaf between t_enter and t_exit (3-D DDA in ray order) and
-// calls cell_fn(c, ta, tb) for each piece; stops when it returns true.
+// Steps through the cells of one leaf between t_enter and t_exit (3-D DDA in ray order):
+// next_cell() yields each cell and the ray's [ta, tb] in it. Resumable, like OctreeWalker.
+class LeafCellWalker {
+ public:
+  WAVEISO_HD LeafCellWalker(const SceneView& s, const int (&leaf)[3], Vec3<float> o,
+                            Vec3<float> d, float t_enter, float t_exit)
+      : o_(o), d_(d), t_(t_enter), t_exit_(t_exit), done_(false) {
+    const int b = s.tree.leaf_cells;
+    const Vec3<float> p = o + t_enter * d;
+    for (int a = 0; a < 3; ++a) {
+      lo_[a] = leaf[a] * b;
+      hi_[a] = lo_[a] + b - 1;
+      if (hi_[a] > s.cells[a] - 1) hi_[a] = s.cells[a] - 1;
+      // rounding can put the entry point a hair outside the leaf: clamp into it
+      const int ci = int(floorf(p[a]));
+      c_[a] = ci < lo_[a] ? lo_[a] : (ci > hi_[a] ? hi_[a] : ci);
+      step_[a] = d[a] > 0.0f ? 1 : (d[a] < 0.0f ? -1 : 0);
+    }
+  }
+
+  WAVEISO_HD bool next_cell(int (&c)[3], float& ta, float& tb) {
+    constexpr float kInf = __builtin_huge_valf();
+    while (!done_) {
+      float next[3];
+      for (int a = 0; a < 3; ++a)
+        next[a] = step_[a] == 0 ? kInf : (float(c_[a] + (step_[a] > 0 ? 1 : 0)) - o_[a]) / d_[a];
+      int axis = 0;
+      if (next[1] < next[axis]) axis = 1;
+      if (next[2] < next[axis]) axis = 2;
+      const float t_cell_exit = next[axis];
+      const float t_end = fminf(t_cell_exit, t_exit_);
+      const float t_start = t_;
+      for (int a = 0; a < 3; ++a) c[a] = c_[a];
+      // advance to the next cell for the following call
+      if (!(t_cell_exit < t_exit_)) {
+        done_ = true;
+      } else {
+        c_[axis] += step_[axis];
+        if (c_[axis] < lo_[axis] || c_[axis] > hi_[axis]) done_ = true;
+        if (t_cell_exit > t_) t_ = t_cell_exit;
+      }
+      if (t_end > t_start) {
+        ta = t_start;
+        tb = t_end;
+        return true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  Vec3<float> o_{0, 0, 0}, d_{0, 0, 0};
+  int lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0}, c_[3] = {0, 0, 0}, step_[3] = {0, 0, 0};
+  float t_ = 0, t_exit_ = 0;
+  bool done_ = true;
+};
+
+// Callback form: cell_fn(c, ta, tb) for each cell of the leaf; stops when it returns true.
 template <class CellFn>
 WAVEISO_HD inline bool for_each_cell(const SceneView& s, int leaf_i, int leaf_j, int leaf_k,
                                      Vec3<float> o, Vec3<float> d, float t_enter, float t_exit,
                                      CellFn&& cell_fn) {
-  const int b = s.tree.leaf_cells;
   const int leaf[3] = {leaf_i, leaf_j, leaf_k};
-  int lo[3], hi[3], c[3], step[3];
-  const Vec3<float> p = o + t_enter * d;
+  LeafCellWalker walker(s, leaf, o, d, t_enter, t_exit);
+  int c[3];
+  float ta, tb;
+  while (walker.next_cell(c, ta, tb))
+    if (cell_fn(c, ta, tb)) return true;
+  return false;
+}
+
+// The ray's piece [ta, tb] in cell c as local cell coordinates (clamped against rounding).
+WAVEISO_HD inline CellSegment<float> cell_segment(Vec3<float> o, Vec3<float> d, float ta, float tb,
+                                                  const int (&c)[3]) {
+  CellSegment<float> seg;
+  const Vec3<float> pa = o + ta * d, pb = o + tb * d;
   for (int a = 0; a < 3; ++a) {
-    lo[a] = leaf[a] * b;
-    hi[a] = lo[a] + b - 1;
-    if (hi[a] > s.cells[a] - 1) hi[a] = s.cells[a] - 1;
-    // rounding can put the entry point a hair outside the leaf: clamp into it
-    int ci = int(floorf(p[a]));
-    c[a] = ci < lo[a] ? lo[a] : (ci > hi[a] ? hi[a] : ci);
-    step[a] = d[a] > 0.0f ? 1 : (d[a] < 0.0f ? -1 : 0);
+    seg.u0[a] = fminf(fmaxf(pa[a] - float(c[a]), 0.0f), 1.0f);
+    seg.u1[a] = fminf(fmaxf(pb[a] - float(c[a]), 0.0f), 1.0f);
   }
-  constexpr float kInf = __builtin_huge_valf();
-  float t = t_enter;
-  while (true) {
-    float next[3];
-    for (int a = 0; a < 3; ++a)
-      next[a] = step[a] == 0 ? kInf : (float(c[a] + (step[a] > 0 ? 1 : 0)) - o[a]) / d[a];
-    int axis = 0;
-    if (next[1] < next[axis]) axis = 1;
-    if (next[2] < next[axis]) axis = 2;
-    const float t_cell_exit = next[axis];
-    const float tb = fminf(t_cell_exit, t_exit);
-    if (tb > t && cell_fn(c, t, tb)) return true;
-    if (!(t_cell_exit < t_exit)) return false;
-    c[axis] += step[axis];
-    if (c[axis] < lo[axis] || c[axis] > hi[axis]) return false;
-    if (t_cell_exit > t) t = t_cell_exit;
-  }
+  return seg;
 }
 
 // Clip the ray to the volume's box in cell space: [shift, n - 1 + shift] per axis.
@@ -118,12 +163,7 @@ struct ExactMethod {
                        float ta, float tb, float iso, RayHit& out) const {
     const BSplineCell<D, float> cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2], iso); // f - iso
     if (!may_contain(cell, 0.0f)) return false; // cheapest test first
-    CellSegment<float> seg;
-    const Vec3<float> pa = o + ta * d, pb = o + tb * d;
-    for (int a = 0; a < 3; ++a) {
-      seg.u0[a] = fminf(fmaxf(pa[a] - float(c[a]), 0.0f), 1.0f);
-      seg.u1[a] = fminf(fmaxf(pb[a] - float(c[a]), 0.0f), 1.0f);
-    }
+    const CellSegment<float> seg = detail::cell_segment(o, d, ta, tb, c);
     Bernstein<3 * D, float> g;
     if (!compose_bernstein_if_may_contain<C>(cell, seg, 0.0f, g)) return false;
     const RootResult<float> r = find_first_root<F>(g, roots);
