@@ -1,5 +1,9 @@
 """waveiso: exact isosurface ray casting of voxel volumes (Steinberger & Grabner).
 
+Volume files (``waveiso.formats``): ``load(path)`` reads raw, NRRD, NIfTI, TIFF stacks,
+.npy/.npz, MetaImage and VTK .vti files as a ``Volume`` with the header's spacing and origin;
+``read_file(path)`` gives the samples, spacing and origin (a ``VolumeFile``) without building one.
+
 The renderer (``waveiso.render``): ``Volume`` (a numpy array of shape (nz, ny, nx) with spacing
 and origin), ``Camera`` (a pinhole camera; ``Camera.framing`` gives a default view of a volume),
 ``Renderer`` (octrees per degree, the CPU renderer) whose ``render`` returns a ``Frame`` with
@@ -12,7 +16,7 @@ space.
 
 Modules beside these: ``waveiso.cells`` (cell lookup and coefficient gathering in numpy),
 ``waveiso.volumes`` (synthetic volumes: C60, Marschner-Lobb), ``waveiso.raw`` and
-``waveiso.files`` (volume files), ``waveiso.image`` (PNG), ``waveiso.demo`` and
+``waveiso.files`` (volume files), ``waveiso.info`` (``waveiso info``), ``waveiso.image`` (PNG), ``waveiso.demo`` and
 ``waveiso.cli`` (the ``waveiso`` command).
 """
 
@@ -31,6 +35,7 @@ from waveiso._core import (
     first_root,
     solve_cells,
 )
+from waveiso.formats import FormatWarning, VolumeFile, load, read_file
 from waveiso.render import (
     MAX_IMAGE_SIDE,
     METHODS,
@@ -45,6 +50,10 @@ from waveiso.render import (
 )
 
 __all__ = [
+    "FormatWarning",
+    "VolumeFile",
+    "load",
+    "read_file",
     "COMPOSITIONS",
     "DEGREES",
     "HIT",

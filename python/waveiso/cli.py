@@ -2,16 +2,20 @@
 
 Subcommands:
     render      render the isosurface of a volume file to PNG (+ depth .npy, stats .json)
+    info        sizes, type, spacing, origin, value range, histogram and suggested isovalues
     demo        render two generated volumes (C60, Marschner-Lobb) to PNG, timed (waveiso.demo)
     bench-core  benchmark every composition x root finder on Marschner-Lobb cells
                 (waveiso.core_bench; also ``demo --core``)
 
-``waveiso render VOLUME --iso V -o OUT.png`` reads NAME_XxYxZ_DTYPE.raw[.gz] files (size and
-type from the name, or --dims X Y Z --dtype T for any raw file) and .npy arrays of shape
-(nz, ny, nx). Without --eye/--target/--up the camera frames the whole volume (see
-waveiso.render: it looks at the centre of the volume's box from the front, right and above with
-z up, and fits the box's bounding sphere in the field of view); any of them given replaces that
-part of the default view only.
+``waveiso render VOLUME --iso V -o OUT.png`` and ``waveiso info VOLUME`` read volumes through
+waveiso.formats (the loader of ``waveiso.load``): NAME_XxYxZ_DTYPE.raw[.gz] files (size and type
+from the name, or --dims X Y Z --dtype T [--byte-order big] for any raw file), NRRD, NIfTI, TIFF
+stacks (a multi-page file or a folder of slices), .npy/.npz, MetaImage and VTK .vti; spacing and
+origin come from the file's header unless --spacing/--origin are given. Without
+--eye/--target/--up the camera frames the whole volume (see waveiso.render: it looks at the
+centre of the volume's box from the front, right and above with z up, and fits the box's
+bounding sphere in the field of view); any of them given replaces that part of the default view
+only.
 
 Errors are reported as one line on stderr with a non-zero exit status: 2 for bad arguments,
 1 for failures while running (bad files, bad volumes, degenerate cameras, ...). No output file
@@ -35,7 +39,7 @@ import numpy as np
 
 from waveiso import COMPOSITIONS, ROOT_FINDERS, __version__
 from waveiso.core_bench import CoreBenchConfig, format_report, run_core_bench
-from waveiso.files import VOLUME_DTYPES, read_volume
+from waveiso.formats import VOLUME_DTYPES, FormatWarning, read_file
 from waveiso.image import write_files
 from waveiso.render import (
     DEFAULT_FOV_Y,
@@ -116,6 +120,7 @@ def _build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"waveiso {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_render(commands)
+    _add_info(commands)
     _add_demo(commands)
     _add_bench_core(commands)
     return parser
@@ -130,20 +135,12 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
                     "Without --eye/--target/--up the camera frames the whole volume: it looks at the centre of "
                     "the volume's box from the front, right and above (z up) and fits the box's bounding sphere "
                     "in the field of view.")
-    p.add_argument("volume", type=Path, metavar="VOLUME",
-                   help="NAME_XxYxZ_DTYPE.raw[.gz], any raw file with --dims/--dtype, or an .npy array (nz, ny, nx)")
+    p.add_argument("volume", type=Path, metavar="VOLUME", help=_VOLUME_HELP)
     p.add_argument("--iso", type=_finite, required=True, metavar="V", help="isovalue")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.png", help="image file to write")
     p.add_argument("--depth", type=Path, metavar="OUT.npy", help="also write the depth as a float32 .npy array")
     p.add_argument("--stats", type=Path, metavar="OUT.json", help="also write timing and settings as JSON")
-    raw = p.add_argument_group("raw files")
-    raw.add_argument("--dims", type=_positive_int, nargs=3, metavar=("X", "Y", "Z"),
-                     help="samples along x, y, z (default: from the file name)")
-    raw.add_argument("--dtype", type=_lower, choices=VOLUME_DTYPES, help="sample type (default: from the file name)")
-    raw.add_argument("--spacing", type=_finite, nargs=3, default=(1.0, 1.0, 1.0), metavar=("SX", "SY", "SZ"),
-                     help="world distance between samples (default 1 1 1)")
-    raw.add_argument("--origin", type=_finite, nargs=3, default=(0.0, 0.0, 0.0), metavar=("OX", "OY", "OZ"),
-                     help="world position of sample (0, 0, 0) (default 0 0 0)")
+    _add_volume_options(p)
     method = p.add_argument_group("method")
     method.add_argument("--degree", type=int, choices=(1, 2, 3), default=3,
                         help="B-spline degree: 1 tri-linear, 2 tri-quadratic, 3 tri-cubic (default 3)")
@@ -177,6 +174,60 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
                    help="opaque background colour in [0, 1] (default: transparent)")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(run=_run_render)
+
+
+_VOLUME_HELP = ("volume file: NAME_XxYxZ_DTYPE.raw[.gz] (or any raw file with --dims/--dtype), .nrrd/.nhdr, "
+                ".nii[.gz], .tif/.tiff (multi-page) or a folder of .tif slices, .npy, .npz, .mha/.mhd, .vti")
+
+
+def _add_volume_options(p: argparse.ArgumentParser) -> None:
+    raw = p.add_argument_group("volume file (raw files: size and type; any file: geometry)")
+    raw.add_argument("--dims", type=_positive_int, nargs=3, metavar=("X", "Y", "Z"),
+                     help="samples along x, y, z of a raw file (default: from the file name)")
+    raw.add_argument("--dtype", type=_lower, choices=VOLUME_DTYPES,
+                     help="sample type of a raw file (default: from the file name)")
+    raw.add_argument("--byte-order", type=_lower, choices=("little", "big"), default=None,
+                     help="byte order of a raw file's samples (default little)")
+    raw.add_argument("--spacing", type=_finite, nargs=3, default=None, metavar=("SX", "SY", "SZ"),
+                     help="world distance between samples (default: from the file's header, else 1 1 1)")
+    raw.add_argument("--origin", type=_finite, nargs=3, default=None, metavar=("OX", "OY", "OZ"),
+                     help="world position of sample (0, 0, 0) (default: from the file's header, else 0 0 0)")
+
+
+def _read_volume_file(args: argparse.Namespace):
+    """The file named by args.volume, read with the --dims/--dtype/... options; FormatWarnings
+    (e.g. a rotated grid) become one warning line each on stderr."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", FormatWarning)
+        file = read_file(args.volume, dims=args.dims, dtype=args.dtype, byte_order=args.byte_order,
+                         spacing=args.spacing, origin=args.origin)
+    for w in caught:
+        if issubclass(w.category, FormatWarning):
+            print(f"waveiso: warning: {w.message}", file=sys.stderr)
+    return file
+
+
+def _add_info(commands: argparse._SubParsersAction) -> None:
+    p = commands.add_parser(
+        "info", help="sizes, type, spacing, value range, histogram and suggested isovalues of a volume file",
+        description="Print a volume file's size (x y z), sample type, spacing, origin, value range, a "
+                    "16-bin histogram and suggested isovalues. The suggestions are Otsu thresholds of a "
+                    "256-bin histogram of the samples: the value that best splits them into two classes "
+                    "(maximal between-class variance) and the two that best split them into three; each lies "
+                    "between two populations of values (e.g. background | tissue | bone), where an isosurface "
+                    "separates them.")
+    p.add_argument("volume", type=Path, metavar="VOLUME", help=_VOLUME_HELP)
+    p.add_argument("--json", action="store_true", help="print the report as JSON instead")
+    _add_volume_options(p)
+    p.set_defaults(run=_run_info)
+
+
+def _run_info(args: argparse.Namespace) -> int:
+    from waveiso.info import format_summary, summarize
+
+    report = summarize(_read_volume_file(args))
+    print(json.dumps(report, indent=2) if args.json else format_summary(report))
+    return 0
 
 
 def _add_demo(commands: argparse._SubParsersAction) -> None:
@@ -279,11 +330,10 @@ def _run_render(args: argparse.Namespace) -> int:
     if args.background is not None and not all(0.0 <= c <= 1.0 for c in args.background):
         found = " ".join(f"{c:g}" for c in args.background)
         raise ValueError(f"--background: expected 3 numbers in [0, 1], got {found}")
-    shape = None if args.dims is None else tuple(reversed(args.dims))  # X Y Z -> (nz, ny, nx)
 
     start = time.perf_counter()
-    samples = read_volume(source, shape, args.dtype)
-    volume = Volume(samples, spacing=tuple(args.spacing), origin=tuple(args.origin))
+    file = _read_volume_file(args)
+    volume = Volume(file.array, spacing=file.spacing, origin=file.origin)
     load_ms = (time.perf_counter() - start) * 1e3
     camera = _camera(args, volume)
     renderer = Renderer(volume, args.degree, threads=args.threads, leaf_cells=args.leaf_cells)
@@ -301,7 +351,8 @@ def _run_render(args: argparse.Namespace) -> int:
     if "--stats" in outputs:
         report = dict(frame.stats)
         report["load_ms"] = load_ms
-        report["volume"] = {"file": str(source), "shape": list(volume.shape), "dtype": volume.dtype,
+        report["volume"] = {"file": str(source), "format": file.format, "shape": list(volume.shape),
+                            "dtype": volume.dtype,
                             "spacing": list(volume.spacing), "origin": list(volume.origin),
                             "value_range": list(volume.value_range)}
         report["camera"] = {"eye": list(camera.eye), "target": list(camera.target), "up": list(camera.up),

@@ -1,7 +1,7 @@
 """Raw volume files: NAME_XxYxZ_DTYPE.raw, optionally gzipped (.raw.gz).
 
-x changes fastest (C order [z][y][x]) and multi-byte types are little-endian, the layout of the
-Open SciVis datasets and of DESIGN §1.
+x changes fastest (C order [z][y][x]) and multi-byte types are little-endian unless
+``byte_order="big"`` is given, the layout of the Open SciVis datasets and of DESIGN §1.
 """
 
 from __future__ import annotations
@@ -27,21 +27,28 @@ def parse_raw_name(name: str) -> tuple[tuple[int, int, int], str] | None:
     return (nz, ny, nx), match.group(4)
 
 
-def _dtype(name: str, dtype: str | np.dtype) -> np.dtype:
+_BYTE_ORDERS = {"little": "<", "big": ">"}
+
+
+def _dtype(name: str, dtype: str | np.dtype, byte_order: str = "little") -> np.dtype:
     try:
         kind = np.dtype(dtype)
     except TypeError:
         raise ValueError(f"{name}: unknown dtype {str(dtype)!r}") from None
     if kind.kind not in "uif" or kind.itemsize > 8:
         raise ValueError(f"{name}: expected an integer or floating-point dtype, got {kind.name}")
-    return kind.newbyteorder("<")
+    if byte_order not in _BYTE_ORDERS:
+        raise ValueError(f"{name}: expected a byte order of little or big, got {byte_order!r}")
+    return kind.newbyteorder(_BYTE_ORDERS[byte_order])
 
 
-def read_raw(path: str | Path, shape: tuple[int, int, int] | None = None, dtype: str | None = None) -> np.ndarray:
+def read_raw(path: str | Path, shape: tuple[int, int, int] | None = None, dtype: str | None = None,
+             byte_order: str = "little") -> np.ndarray:
     """Read a raw volume as an array of shape (nz, ny, nx).
 
     The size (as X x Y x Z) and dtype (uint8, uint16, int16, float32, ...) come from the file name
-    unless ``shape`` (nz, ny, nx) and ``dtype`` are given. The byte count must match exactly
+    unless ``shape`` (nz, ny, nx) and ``dtype`` are given; ``byte_order`` is "little" (the
+    default) or "big". The byte count must match exactly
     (ValueError otherwise, also for a corrupt or truncated .gz); the file is read only as far
     as that count needs.
     """
@@ -55,7 +62,7 @@ def read_raw(path: str | Path, shape: tuple[int, int, int] | None = None, dtype:
     shape = tuple(int(n) for n in shape)
     if len(shape) != 3 or any(n < 0 for n in shape):
         raise ValueError(f"{path.name}: expected a shape of 3 sizes >= 0 (nz, ny, nx), got {shape}")
-    kind = _dtype(path.name, dtype)
+    kind = _dtype(path.name, dtype, byte_order)
     expected = int(np.prod(shape, dtype=np.int64)) * kind.itemsize
     if path.suffix == ".gz":
         try:

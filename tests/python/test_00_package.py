@@ -16,15 +16,16 @@ PUBLIC_FUNCTIONS = ["evaluate", "compose", "first_root", "solve_cells", "build_i
 
 RENDERER_NAMES = {"Volume", "Camera", "Renderer", "Frame", "backends", "render_defaults", "BackendUnavailableError",
                   "IsoOutsideRangeWarning", "MAX_IMAGE_SIDE", "METHODS"}
+FORMAT_NAMES = {"load", "read_file", "VolumeFile", "FormatWarning"}
 
 
 def test01_public_api() -> None:
-    from waveiso import render
+    from waveiso import formats, render
 
     for name in waveiso.__all__:
-        source = render if name in RENDERER_NAMES else _core
+        source = render if name in RENDERER_NAMES else formats if name in FORMAT_NAMES else _core
         assert getattr(waveiso, name) is getattr(source, name), name
-    assert RENDERER_NAMES <= set(waveiso.__all__)
+    assert RENDERER_NAMES <= set(waveiso.__all__) and FORMAT_NAMES <= set(waveiso.__all__)
     assert waveiso.Volume is _core.Volume and waveiso.METHODS == ("exact", "sampling")
     for name in PUBLIC_FUNCTIONS:
         assert callable(getattr(waveiso, name)) and len(getattr(waveiso, name).__doc__) > 50

@@ -1,0 +1,735 @@
+"""Volume files: ``waveiso.read_file`` (samples, spacing and origin) and ``waveiso.load`` (a Volume).
+
+    volume = waveiso.load("head.nrrd")                        # spacing/origin from the header
+    volume = waveiso.load("scan.bin", dims=(256, 256, 128), dtype="uint16", byte_order="big")
+    info = waveiso.read_file("brain.nii.gz")                  # VolumeFile: array, spacing, origin
+
+The loader is chosen by the file's extension (case-insensitive):
+
+    .raw, .raw.gz   raw samples, x fastest: size and type from a name like
+                    NAME_256x256x128_uint16.raw[.gz] or from dims/dtype; little-endian unless
+                    byte_order="big". Any other extension is read as raw when dims and dtype
+                    are both given (that is how an anonymous .bin or .dat file is read).
+    .nrrd, .nhdr    NRRD, attached or detached header (pynrrd)
+    .nii, .nii.gz   NIfTI-1/2 (nibabel)
+    .tif, .tiff     a multi-page TIFF, one page per z slice (tifffile)
+    a folder        a stack of single-page .tif/.tiff slices, in natural name order
+                    (slice_2 before slice_10) (tifffile)
+    .npy            one numpy array of shape (nz, ny, nx)
+    .npz            the array named "volume", or the only array; optional arrays "spacing"
+                    and "origin" of 3 numbers (x, y, z) act as its header
+    .mha, .mhd      MetaImage, one file or a header and its data file (metaimageio)
+    .vti            VTK XML image data (vtk, an optional dependency; see below)
+
+Library choices. pynrrd, nibabel and tifffile are the reference Python readers of their formats.
+For MetaImage the full implementations are ITK and SimpleITK (tens of MB each); metaimageio is a
+small, maintained, MIT-licensed reader of the documented MetaIO header that needs only numpy, so
+it is the one used (extra ``formats``). For VTK's .vti files (XML with inline/appended, base64
+or raw, optionally compressed blocks) the only complete reader is VTK itself (a ~100 MB wheel),
+and the light alternatives are young or pull in h5py and more; rather than hand-parse that
+format, .vti files are read through ``vtk`` when it is installed (extra ``vti``), and otherwise
+the error says to install it. Every library is imported only when a file of its kind is read.
+
+Conventions (DESIGN §1): arrays are (nz, ny, nx), x fastest; ``dims``, ``spacing`` and
+``origin`` are (x, y, z). Spacing and origin come from the file's header (1 and 0 where it has
+none); ``spacing=``/``origin=`` given explicitly replace them.
+
+Header geometry. NIfTI (the affine) and NRRD ("space directions", "space origin") may place
+the grid anywhere in a world frame; waveiso's grids are axis-aligned with positive spacings.
+Rule: where the index-to-world matrix is diagonal, the spacing is the absolute value of its
+diagonal and the origin its translation; an axis with a negative entry is flipped (the array is
+reversed along it and the origin moved to what was the last sample), so every sample keeps its
+world position exactly. Otherwise (a rotated, sheared or axis-permuted grid) the spacing is the
+length of each axis's direction vector (for NIfTI: the header's pixdim zooms), the origin the
+translation, and the rotation is dropped, with a FormatWarning saying so. The same applies to a
+MetaImage TransformMatrix and a .vti Direction.
+
+Sample types. waveiso.Volume takes uint8, uint16, int16, float32 and float64. Files written by
+other tools (NRRD, NIfTI, TIFF, MetaImage, VTI) may hold other numeric types; these are
+converted exactly: int8 to int16, float16 to float32, and int32, uint32, int64 and uint64 to
+float64 (``VolumeFile.stored_dtype`` keeps the type in the file). Raw files, .npy and .npz
+must already hold one of the five types (their bytes are the caller's choice).
+
+Errors are ValueErrors whose message is one line that starts with the file name and says what
+was expected and what was found: an unknown extension, a missing library (and the package to
+install), a header that promises more data than the file holds, absurd sizes, a corrupt file.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import re
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from waveiso.raw import parse_raw_name, read_raw
+
+__all__ = ["EXTENSIONS", "VOLUME_DTYPES", "FormatWarning", "VolumeFile", "load", "read_file"]
+
+# The sample types waveiso.Volume takes.
+VOLUME_DTYPES = ("uint8", "uint16", "int16", "float32", "float64")
+
+# Extension -> format name, longest first so that ".nii.gz" wins over ".gz".
+_FORMATS = (
+    (".raw.gz", "raw"), (".raw", "raw"),
+    (".nrrd", "nrrd"), (".nhdr", "nrrd"),
+    (".nii.gz", "nifti"), (".nii", "nifti"),
+    (".tiff", "tiff"), (".tif", "tiff"),
+    (".npy", "npy"), (".npz", "npz"),
+    (".mha", "metaimage"), (".mhd", "metaimage"),
+    (".vti", "vti"),
+)
+EXTENSIONS: tuple[str, ...] = tuple(ext for ext, _ in _FORMATS)
+_SUPPORTED = ".raw[.gz], .nrrd/.nhdr, .nii[.gz], .tif/.tiff or a folder of them, .npy, .npz, .mha/.mhd, .vti"
+_LABELS = {"raw": "raw", "nrrd": "NRRD", "nifti": "NIfTI", "tiff": "TIFF", "tiff-folder": "TIFF folder",
+           "npy": ".npy", "npz": ".npz", "metaimage": "MetaImage", "vti": "VTK image data"}
+# The extra that installs each library (pyproject.toml).
+_PACKAGES = {"nrrd": "pynrrd", "nibabel": "nibabel", "tifffile": "tifffile", "metaimageio": "metaimageio",
+             "vtkmodules": "vtk"}
+_EXTRAS = {"vtkmodules": "vti"}
+# Deflate never expands more than 1032:1; a compressed header promising more is lying.
+_DEFLATE_MAX_RATIO = 1032
+
+
+class FormatWarning(UserWarning):
+    """A file's header says something waveiso cannot represent exactly (e.g. a rotated grid)."""
+
+
+@dataclass(frozen=True)
+class VolumeFile:
+    """A volume as read from a file: ``array`` of shape (nz, ny, nx) in native byte order,
+    ``spacing`` and ``origin`` as (x, y, z), the ``format`` that read it and the sample type
+    in the file (``stored_dtype``; ``array.dtype`` differs where it was converted)."""
+
+    path: Path
+    format: str
+    array: np.ndarray
+    spacing: tuple[float, float, float]
+    origin: tuple[float, float, float]
+    stored_dtype: str
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def dims(self) -> tuple[int, int, int]:
+        """Samples along (x, y, z)."""
+        nz, ny, nx = self.array.shape
+        return nx, ny, nz
+
+    def volume(self) -> Any:
+        """The waveiso.Volume of these samples, spacing and origin."""
+        from waveiso.render import Volume
+
+        return Volume(self.array, spacing=self.spacing, origin=self.origin)
+
+
+def load(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str | None = None,
+         byte_order: str | None = None, spacing: Sequence[float] | None = None,
+         origin: Sequence[float] | None = None) -> Any:
+    """Read a volume file (see the module docstring for the formats) as a waveiso.Volume.
+
+    Args:
+        path: the file (or a folder of TIFF slices).
+        dims: (nx, ny, nz) samples along x, y, z, for raw files whose name does not say them.
+        dtype: sample type of a raw file (uint8, uint16, int16, float32, float64).
+        byte_order: "little" (default) or "big", for raw files.
+        spacing: (sx, sy, sz), replaces the header's spacing.
+        origin: (ox, oy, oz), replaces the header's origin.
+
+    ValueError (one line, starting with the file name) for unreadable, truncated or
+    inconsistent files and unknown extensions.
+    """
+    return read_file(path, dims=dims, dtype=dtype, byte_order=byte_order, spacing=spacing, origin=origin).volume()
+
+
+def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str | None = None,
+              byte_order: str | None = None, spacing: Sequence[float] | None = None,
+              origin: Sequence[float] | None = None) -> VolumeFile:
+    """Like ``load`` but returns the samples, spacing and origin as a VolumeFile (no Volume is
+    built, so non-finite samples are kept; ``waveiso info`` reads files this way)."""
+    path = Path(path)
+    if not path.exists():
+        raise ValueError(f"{path}: no such file")
+    kind = _format_of(path, dims, dtype)
+    if kind != "raw" and (dims is not None or dtype is not None or byte_order is not None):
+        given = " and ".join(option for option, value in (("--dims", dims), ("--dtype", dtype),
+                                                          ("--byte-order", byte_order)) if value is not None)
+        raise ValueError(f"{path.name}: {given} are for raw files; a {_LABELS[kind]} file knows its shape and dtype"
+                         if " and " in given else
+                         f"{path.name}: {given} is for raw files; a {_LABELS[kind]} file knows its shape and dtype")
+    if kind == "tiff-folder":
+        result = _read_tiff_folder(path)
+    else:
+        if not path.is_file():
+            raise ValueError(f"{path}: not a regular file")
+        reader = _READERS[kind]
+        result = reader(path, dims, dtype, byte_order) if kind == "raw" else reader(path)
+    array, header_spacing, header_origin, notes = result
+    array = _check_array(path.name, array, strict=kind in ("raw", "npy", "npz"))
+    stored = np.dtype(getattr(result[0], "dtype", array.dtype)).name
+    final_spacing = _vec3(path.name, "spacing", spacing if spacing is not None else header_spacing,
+                          positive=True, source="given" if spacing is not None else "in the header")
+    final_origin = _vec3(path.name, "origin", origin if origin is not None else header_origin,
+                         positive=False, source="given" if origin is not None else "in the header")
+    for note in notes:
+        warnings.warn(f"{path.name}: {note}", FormatWarning, stacklevel=2)
+    return VolumeFile(path=path, format=kind, array=array, spacing=final_spacing, origin=final_origin,
+                      stored_dtype=stored, notes=tuple(notes))
+
+
+# ---- dispatch and checks ------------------------------------------------------------------------
+
+def _format_of(path: Path, dims: Any, dtype: Any) -> str:
+    if path.is_dir():
+        return "tiff-folder"
+    name = path.name.lower()
+    for ext, kind in _FORMATS:
+        if name.endswith(ext):
+            return kind
+    if dims is not None or dtype is not None or parse_raw_name(path.name) is not None:
+        return "raw"  # an anonymous raw file (.bin, .dat, ...) described by --dims/--dtype
+    suffix = "".join(path.suffixes[-2:]) if path.suffixes else "(none)"
+    raise ValueError(f"{path.name}: unknown volume format {suffix!r} (supported: {_SUPPORTED}); to read it as "
+                     f"raw samples, x fastest, pass --dims X Y Z and --dtype T")
+
+
+def _require(module: str, path: Path, what: str) -> Any:
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        package = _PACKAGES[module.split(".")[0]]
+        extra = _EXTRAS.get(module.split(".")[0], "formats")
+        raise ValueError(f"{path.name}: reading {what} files needs the Python package {package!r} "
+                         f"(pip install {package}, or pip install 'waveiso[{extra}]')") from None
+
+
+def _library_error(path: Path, what: str, e: BaseException) -> ValueError:
+    if isinstance(e, KeyError):
+        text = f"the header has no {str(e.args[0]) if e.args else ''!r} field"
+    else:
+        text = str(e).strip().replace("\n", " ") or type(e).__name__
+    return ValueError(f"{path.name}: not a readable {what} file ({text})")
+
+
+def _check_array(name: str, array: Any, *, strict: bool) -> np.ndarray:
+    if not isinstance(array, np.ndarray):
+        array = np.asarray(array)
+    if array.ndim > 3:  # trailing or leading singleton axes (a 4-D NIfTI with one volume, ...)
+        squeezed = array.reshape([n for n in array.shape if n != 1] or [1])
+        if squeezed.ndim == 3:
+            array = squeezed
+    if array.ndim != 3:
+        raise ValueError(f"{name}: expected a 3-D volume of shape (nz, ny, nx), got shape {tuple(array.shape)}")
+    if array.dtype.byteorder not in ("=", "|"):
+        array = array.astype(array.dtype.newbyteorder("="))
+    kind = array.dtype
+    if kind.name in VOLUME_DTYPES:
+        return array
+    if strict or kind.kind not in "biuf":
+        raise ValueError(f"{name}: dtype {kind.name} is not supported (expected {', '.join(VOLUME_DTYPES)})")
+    if kind.kind == "b":
+        return array.astype(np.uint8)
+    if kind == np.int8:
+        return array.astype(np.int16)
+    if kind == np.float16:
+        return array.astype(np.float32)
+    return array.astype(np.float64)  # int32, uint32, int64, uint64: exact up to 2**53
+
+
+def _vec3(name: str, what: str, value: Any, *, positive: bool, source: str) -> tuple[float, float, float]:
+    try:
+        vec = tuple(float(v) for v in np.asarray(value, dtype=np.float64).reshape(-1))
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected 3 numbers (x, y, z) for the {what}, got {value!r}") from None
+    if len(vec) != 3:
+        raise ValueError(f"{name}: expected 3 numbers (x, y, z) for the {what}, got {len(vec)}")
+    if not all(math.isfinite(v) for v in vec) or (positive and not all(v > 0 for v in vec)):
+        need = "positive finite" if positive else "finite"
+        found = " ".join(f"{v:g}" for v in vec)
+        hint = f" (pass {what}= or --{what} to replace it)" if source == "in the header" else ""
+        raise ValueError(f"{name}: expected a {need} {what}, got {found} {source}{hint}")
+    return vec  # type: ignore[return-value]
+
+
+def _check_bytes(name: str, shape: Sequence[int], itemsize: int, available: int | None, *,
+                 compressed: int | None = None, what: str = "the header") -> None:
+    """Refuse a header whose sizes are absurd or promise more data than the file holds."""
+    shape = [int(n) for n in shape]
+    if any(n < 0 for n in shape):
+        raise ValueError(f"{name}: {what} gives negative sizes {tuple(shape)}")
+    expected = math.prod(shape) * itemsize
+    if available is not None and expected > available:
+        raise ValueError(f"{name}: {what} promises {expected} bytes (sizes {tuple(shape)}, {itemsize}-byte "
+                         f"samples) but the file holds {max(available, 0)}")
+    if compressed is not None and expected > _DEFLATE_MAX_RATIO * compressed + 1024:
+        raise ValueError(f"{name}: {what} promises {expected} bytes (sizes {tuple(shape)}) but {compressed} "
+                         f"compressed bytes hold at most {_DEFLATE_MAX_RATIO * compressed + 1024}")
+
+
+def _axis_aligned(name: str, array: np.ndarray, matrix: np.ndarray, translation: np.ndarray,
+                  zooms: Sequence[float] | None = None
+                  ) -> tuple[np.ndarray, tuple[float, ...], tuple[float, ...], list[str]]:
+    """Apply the header-geometry rule of the module docstring. ``matrix`` maps index (i, j, k)
+    (x, y, z) to a world offset (columns: the axes' step vectors); array is (nz, ny, nx)."""
+    matrix = np.asarray(matrix, dtype=np.float64)
+    translation = np.asarray(translation, dtype=np.float64).reshape(3)
+    if not np.all(np.isfinite(matrix)) or not np.all(np.isfinite(translation)):
+        raise ValueError(f"{name}: the header's index-to-world transform is not finite")
+    scale = np.max(np.abs(matrix)) if matrix.size else 0.0
+    off = matrix - np.diag(np.diag(matrix))
+    if scale > 0 and np.all(np.abs(off) <= 1e-6 * scale):
+        diag = np.diag(matrix).copy()
+        origin = translation.copy()
+        n = array.shape[::-1]  # (nx, ny, nz)
+        for axis in range(3):
+            if diag[axis] < 0:
+                array = np.flip(array, axis=2 - axis)
+                origin[axis] = translation[axis] + (n[axis] - 1) * diag[axis]
+                diag[axis] = -diag[axis]
+        return array, tuple(diag), tuple(origin), []
+    lengths = np.linalg.norm(matrix, axis=0) if zooms is None else np.asarray(zooms, dtype=np.float64)
+    note = ("the header places the grid rotated or sheared in world space; waveiso uses the axis spacings "
+            f"{' '.join(f'{v:g}' for v in lengths)} and the origin {' '.join(f'{v:g}' for v in translation)} "
+            "and ignores the rotation")
+    return array, tuple(lengths), tuple(translation), [note]
+
+
+# ---- readers: each returns (array (nz, ny, nx), spacing, origin, notes) ---------------------------
+
+_Result = tuple[np.ndarray, Any, Any, list[str]]
+_UNIT = (1.0, 1.0, 1.0)
+_ZERO = (0.0, 0.0, 0.0)
+
+
+def _read_raw(path: Path, dims: Any, dtype: Any, byte_order: Any) -> _Result:
+    parsed = parse_raw_name(path.name)
+    if (dims is None or dtype is None) and parsed is None:
+        missing = " and ".join(option for option, value in (("--dims X Y Z", dims), ("--dtype T", dtype))
+                               if value is None)
+        raise ValueError(f"{path.name}: the name does not say the volume's size and type "
+                         f"(NAME_XxYxZ_DTYPE.raw[.gz], e.g. head_256x256x128_uint16.raw): pass {missing}")
+    kind = dtype if dtype is not None else parsed[1]
+    try:
+        np_kind = np.dtype(kind)
+    except TypeError:
+        raise ValueError(f"{path.name}: unknown dtype {str(kind)!r} (expected {', '.join(VOLUME_DTYPES)})") from None
+    if np_kind.name not in VOLUME_DTYPES:
+        raise ValueError(f"{path.name}: dtype {np_kind.name} is not supported (expected {', '.join(VOLUME_DTYPES)})")
+    shape = None
+    if dims is not None:
+        dims = tuple(int(n) for n in dims)
+        if len(dims) != 3:
+            raise ValueError(f"{path.name}: expected dims of 3 sizes (nx, ny, nz), got {dims}")
+        shape = dims[::-1]
+    return read_raw(path, shape, kind, byte_order or "little"), _UNIT, _ZERO, []
+
+
+def _read_npy(path: Path) -> _Result:
+    try:
+        array = np.load(path, mmap_mode="r", allow_pickle=False)
+    except (ValueError, OSError, EOFError) as e:
+        raise ValueError(f"{path.name}: not a readable .npy file ({e})") from None
+    if not isinstance(array, np.ndarray):
+        raise ValueError(f"{path.name}: expected one array, got {type(array).__name__}")
+    return array, _UNIT, _ZERO, []
+
+
+def _read_npz(path: Path) -> _Result:
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            names = list(npz.files)
+            if "volume" in names:
+                key = "volume"
+            else:
+                candidates = [n for n in names if n not in ("spacing", "origin")]
+                if len(candidates) != 1:
+                    raise ValueError(f"{path.name}: expected an array named 'volume' or a single array, "
+                                     f"found {', '.join(names) or 'none'}")
+                key = candidates[0]
+            array = npz[key]
+            spacing = npz["spacing"] if "spacing" in names else _UNIT
+            origin = npz["origin"] if "origin" in names else _ZERO
+    except ValueError as e:
+        if str(e).startswith(path.name):
+            raise
+        raise ValueError(f"{path.name}: not a readable .npz file ({e})") from None
+    except (OSError, EOFError, KeyError) as e:
+        raise ValueError(f"{path.name}: not a readable .npz file ({e})") from None
+    except Exception as e:  # zipfile.BadZipFile and friends
+        raise _library_error(path, ".npz", e) from None
+    return array, spacing, origin, []
+
+
+def _read_nrrd(path: Path) -> _Result:
+    nrrd = _require("nrrd", path, "NRRD")
+    try:
+        header = nrrd.read_header(str(path))
+    except Exception as e:
+        raise _library_error(path, "NRRD", e) from None
+    sizes = [int(n) for n in np.atleast_1d(header.get("sizes", []))]
+    try:
+        kind = nrrd.reader._determine_datatype(header)
+        itemsize = kind.itemsize
+    except Exception as e:
+        raise _library_error(path, "NRRD", e) from None
+    encoding = str(header.get("encoding", "raw")).lower()
+    data_file = header.get("data file") or header.get("datafile")
+    skip = int(header.get("byte skip", 0) or 0)
+    available: int | None = None
+    if skip < 0:  # "byte skip: -1": the data are the last bytes of the file, whatever comes before
+        pass
+    elif data_file and not isinstance(data_file, (list, tuple)) and "LIST" not in str(data_file) \
+            and "%" not in str(data_file):
+        data_path = Path(data_file) if Path(data_file).is_absolute() else path.parent / data_file
+        if not data_path.is_file():
+            raise ValueError(f"{path.name}: the header names the data file {data_file}, which does not exist")
+        available = data_path.stat().st_size - skip
+    elif not data_file:
+        with open(path, "rb") as f:  # attached data start after the first empty line
+            content = f.read()
+        for blank in (b"\n\n", b"\r\n\r\n"):
+            end = content.find(blank)
+            if end >= 0:
+                available = len(content) - (end + len(blank)) - skip
+                break
+    if encoding == "raw":
+        _check_bytes(path.name, sizes, itemsize, available)
+    elif encoding in ("gzip", "gz", "bzip2", "bz2") and available is not None:
+        _check_bytes(path.name, sizes, itemsize, None, compressed=max(available, 0))
+    try:
+        data, header = nrrd.read(str(path), index_order="C")
+    except MemoryError:
+        raise
+    except Exception as e:
+        raise _library_error(path, "NRRD", e) from None
+    if data.ndim != 3:
+        raise ValueError(f"{path.name}: expected a 3-D NRRD volume, got {data.ndim} axes (sizes {tuple(sizes)})")
+    notes: list[str] = []
+    spacing, origin = _UNIT, _ZERO
+    directions = header.get("space directions")
+    if directions is not None:
+        directions = np.asarray(directions, dtype=np.float64)
+        if directions.shape != (3, 3):
+            raise ValueError(f"{path.name}: expected 3 space directions of 3 numbers, got shape {directions.shape}")
+        translation = np.asarray(header.get("space origin", _ZERO), dtype=np.float64)
+        if translation.shape != (3,) or not np.all(np.isfinite(translation)):
+            translation = np.zeros(3)
+        data, spacing, origin, notes = _axis_aligned(path.name, data, directions.T, translation)
+    elif header.get("spacings") is not None:
+        spacing = tuple(float(s) for s in header["spacings"])
+        if header.get("axis mins") is not None:
+            origin = tuple(float(s) for s in header["axis mins"])
+    return data, spacing, origin, notes
+
+
+def _read_nifti(path: Path) -> _Result:
+    nib = _require("nibabel", path, "NIfTI")
+    try:  # nibabel logs header fixes (e.g. zero pixdims set to 1): they become FormatWarnings
+        image, logged = _logged(lambda: nib.load(str(path)), "nibabel.global")
+        header = image.header
+        shape = tuple(int(n) for n in header.get_data_shape())
+    except Exception as e:
+        raise _library_error(path, "NIfTI", e) from None
+    fixes = [f"nibabel: {m}" for m in logged]
+    if not hasattr(header, "get_data_offset"):
+        raise ValueError(f"{path.name}: expected a NIfTI image, got {type(image).__name__}")
+    itemsize = header.get_data_dtype().itemsize
+    if path.name.lower().endswith(".gz"):
+        _check_bytes(path.name, shape, itemsize, None, compressed=path.stat().st_size)
+    else:
+        offset = getattr(image.dataobj, "offset", None)
+        if offset is not None:
+            _check_bytes(path.name, shape, itemsize, path.stat().st_size - int(offset))
+    try:
+        data = np.asanyarray(image.dataobj)  # applies scl_slope/scl_inter where the header sets them
+    except MemoryError:
+        raise
+    except Exception as e:
+        raise _library_error(path, "NIfTI", e) from None
+    while data.ndim > 3 and data.shape[-1] == 1:
+        data = data[..., 0]
+    if data.ndim != 3:
+        raise ValueError(f"{path.name}: expected a 3-D NIfTI volume, got shape {tuple(data.shape)} (i, j, k, ...)")
+    data = data.transpose(2, 1, 0)  # NIfTI [i, j, k] (x fastest in Fortran order) -> (nz, ny, nx)
+    zooms = tuple(float(z) for z in header.get_zooms()[:3])
+    if int(header.get("sform_code", 0)) == 0 and int(header.get("qform_code", 0)) == 0:
+        # NIfTI "method 1" (no transform in the header): x = pixdim * index, no flip, no offset
+        # (nibabel's fallback affine would follow the old Analyze radiological convention instead).
+        return data, zooms, _ZERO, fixes
+    affine = np.asarray(image.affine, dtype=np.float64)
+    data, spacing, origin, notes = _axis_aligned(path.name, data, affine[:3, :3], affine[:3, 3], zooms)
+    return data, spacing, origin, fixes + notes
+
+
+def _tiff_spacing(tif: Any) -> tuple[float, float, float]:
+    """ImageJ files only: x/y from the resolution tags, z from the ImageJ 'spacing'."""
+    meta = tif.imagej_metadata
+    if not meta:
+        return _UNIT
+    page = tif.pages[0]
+    spacing = [1.0, 1.0, float(meta.get("spacing", 1.0) or 1.0)]
+    for axis, tag in ((0, "XResolution"), (1, "YResolution")):
+        value = page.tags.get(tag)
+        if value is not None:
+            num, den = value.value
+            if num > 0 and den > 0:
+                spacing[axis] = den / num
+    return tuple(spacing)  # type: ignore[return-value]
+
+
+class _Collect(logging.Handler):
+    """Collects what tifffile logs (it logs, rather than raises, many signs of a damaged file)."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(record.getMessage().replace("\n", " "))
+
+
+def _logged(read: Any, name: str = "tifffile") -> tuple[Any, list[str]]:
+    """read(), and what the logger ``name`` logged meanwhile (kept off stderr)."""
+    logger = logging.getLogger(name)
+    handler, propagate, handlers = _Collect(), logger.propagate, list(logger.handlers)
+    for h in handlers:  # nibabel gives its logger a stderr handler of its own
+        logger.removeHandler(h)
+    logger.addHandler(handler)
+    logger.propagate = False
+    try:
+        return read(), handler.messages
+    finally:
+        logger.removeHandler(handler)
+        for h in handlers:
+            logger.addHandler(h)
+        logger.propagate = propagate
+
+
+def _read_tiff(path: Path) -> _Result:
+    tifffile = _require("tifffile", path, "TIFF")
+
+    def read() -> tuple[np.ndarray, tuple[float, float, float]]:
+        with tifffile.TiffFile(str(path)) as tif:
+            size = path.stat().st_size
+            series = tif.series[0]
+            for k, page in enumerate(series.pages):
+                if page is None:
+                    continue
+                end = max((o + c for o, c in zip(page.dataoffsets, page.databytecounts)), default=0)
+                if end > size:
+                    raise ValueError(f"{path.name}: truncated TIFF file: slice {k} needs {end} bytes, the file "
+                                     f"holds {size}")
+            images = (tif.imagej_metadata or {}).get("images")
+            data = series.asarray()
+            if images is not None and int(images) != int(np.prod(data.shape[:-2])):
+                raise ValueError(f"{path.name}: truncated TIFF file: the ImageJ header promises {images} slices, "
+                                 f"found {int(np.prod(data.shape[:-2]))}")
+            return data, _tiff_spacing(tif)
+
+    try:
+        (data, spacing), logged = _logged(read)
+    except MemoryError:
+        raise
+    except ValueError as e:
+        if str(e).startswith(path.name):
+            raise
+        raise _library_error(path, "TIFF", e) from None
+    except Exception as e:
+        raise _library_error(path, "TIFF", e) from None
+    damaged = [m for m in logged if "invalid" in m.lower() or "corrupt" in m.lower() or "truncat" in m.lower()]
+    if damaged:
+        message = damaged[-1].split("> ", 1)[-1]
+        raise ValueError(f"{path.name}: truncated or corrupt TIFF file ({message})")
+    data = data.reshape([n for n in data.shape if n != 1] or [1]) if data.ndim > 3 else data
+    if data.ndim == 2:
+        raise ValueError(f"{path.name}: expected a stack of z slices, found a single {data.shape[1]}x{data.shape[0]} "
+                         "image (pass a multi-page TIFF or a folder of slices)")
+    if data.ndim != 3:
+        raise ValueError(f"{path.name}: expected grayscale z slices (nz, ny, nx), got shape {data.shape}")
+    return data, spacing, _ZERO, []
+
+
+def _natural_key(path: Path) -> list[Any]:
+    return [int(part) if part.isdigit() else part.lower() for part in re.split(r"(\d+)", path.name)]
+
+
+def _read_tiff_folder(path: Path) -> _Result:
+    files = sorted((p for p in path.iterdir() if p.is_file() and p.suffix.lower() in (".tif", ".tiff")),
+                   key=_natural_key)
+    if not files:
+        raise ValueError(f"{path}: expected a folder of .tif/.tiff slices, found none")
+    tifffile = _require("tifffile", path, "TIFF")
+    slices = []
+    spacing = _UNIT
+    for k, file in enumerate(files):
+        def read(file: Path = file) -> tuple[np.ndarray, tuple[float, float, float]]:
+            with tifffile.TiffFile(str(file)) as tif:
+                return tif.asarray(), _tiff_spacing(tif)
+
+        try:
+            (image, file_spacing), logged = _logged(read)
+        except MemoryError:
+            raise
+        except Exception as e:
+            raise ValueError(f"{path.name}/{file.name}: not a readable TIFF file "
+                             f"({str(e).strip() or type(e).__name__})") from None
+        damaged = [m for m in logged if "invalid" in m.lower() or "corrupt" in m.lower() or "truncat" in m.lower()]
+        if damaged:
+            raise ValueError(f"{path.name}/{file.name}: truncated or corrupt TIFF file "
+                             f"({damaged[-1].split('> ', 1)[-1]})")
+        if k == 0:
+            spacing = (file_spacing[0], file_spacing[1], 1.0)
+        if image.ndim != 2:
+            raise ValueError(f"{path.name}/{file.name}: expected a single grayscale slice, got shape {image.shape}")
+        if slices and (image.shape != slices[0].shape or image.dtype != slices[0].dtype):
+            raise ValueError(f"{path.name}/{file.name}: expected a {slices[0].shape[1]}x{slices[0].shape[0]} "
+                             f"{slices[0].dtype} slice like {files[0].name}, got {image.shape[1]}x{image.shape[0]} "
+                             f"{image.dtype}")
+        slices.append(image)
+    return np.stack(slices), spacing, _ZERO, []
+
+
+def _read_metaimage(path: Path) -> _Result:
+    metaimageio = _require("metaimageio", path, "MetaImage")
+    _metaimage_precheck(path)
+    try:
+        _, meta = metaimageio.read(str(path), slices=())  # the header only
+    except Exception as e:
+        raise _library_error(path, "MetaImage", e) from None
+    sizes = [int(n) for n in np.atleast_1d(meta.get("DimSize", []))]
+    if len(sizes) != 3 or meta.get("NDims", 3) != 3:
+        raise ValueError(f"{path.name}: expected a 3-D MetaImage (NDims = 3), got DimSize {tuple(sizes)}")
+    channels = int(meta.get("ElementNumberOfChannels", 1) or 1)
+    if channels != 1:
+        raise ValueError(f"{path.name}: expected one channel per sample, got ElementNumberOfChannels = {channels}")
+    if "ElementType" not in meta:
+        raise ValueError(f"{path.name}: the header has no ElementType")
+    itemsize = np.dtype(meta["ElementType"]).itemsize
+    data_file = _metaimage_data_file(path)
+    if data_file is not None:
+        if data_file != path and not data_file.is_file():
+            raise ValueError(f"{path.name}: the header names the data file {data_file.name}, which does not exist")
+        available = data_file.stat().st_size - (_metaimage_header_bytes(path) if data_file == path else 0) \
+            - int(meta.get("HeaderSize", 0) or 0)
+        if meta.get("CompressedData"):
+            _check_bytes(path.name, sizes[::-1], itemsize, None, compressed=max(available, 0))
+        else:
+            _check_bytes(path.name, sizes[::-1], itemsize, available)
+    try:
+        data, meta = metaimageio.read(str(path))
+    except MemoryError:
+        raise
+    except Exception as e:
+        raise _library_error(path, "MetaImage", e) from None
+    spacing = meta.get("ElementSpacing", meta.get("ElementSize", _UNIT))
+    origin = next((meta[key] for key in ("Offset", "Position", "Origin") if key in meta), _ZERO)
+    matrix = next((meta[key] for key in ("TransformMatrix", "Orientation", "Rotation") if key in meta), None)
+    notes: list[str] = []
+    data = np.asarray(data)
+    if matrix is not None and not np.allclose(matrix, np.eye(3), atol=1e-6):
+        # The reader gives the direction cosines with the axes as columns; scale them by the spacing.
+        data, spacing, origin, notes = _axis_aligned(path.name, data, np.asarray(matrix) * np.asarray(spacing),
+                                                     np.asarray(origin), None)
+    return data, spacing, origin, notes
+
+
+def _metaimage_precheck(path: Path) -> None:
+    """Refuse absurd DimSize values before metaimageio sees them (even its header-only read
+    loops over every z slice). Only DimSize is looked at here; metaimageio parses the rest."""
+    for line in _metaimage_header_lines(path):
+        key, _, value = line.partition("=")
+        if key.strip().lower() == "dimsize":
+            try:
+                sizes = [int(v) for v in value.split()]
+            except ValueError:
+                raise ValueError(f"{path.name}: expected whole numbers in DimSize, got {value.strip()!r}") from None
+            if any(n < 0 for n in sizes):
+                raise ValueError(f"{path.name}: the header gives negative sizes {tuple(sizes)}")
+            data_file = _metaimage_data_file(path)
+            if data_file is not None and data_file.is_file() and math.prod(sizes) > data_file.stat().st_size:
+                # Not even one byte per sample (compressed data aside, which deflate bounds above).
+                if math.prod(sizes) > _DEFLATE_MAX_RATIO * data_file.stat().st_size + 1024:
+                    raise ValueError(f"{path.name}: the header promises {math.prod(sizes)} samples (DimSize "
+                                     f"{' '.join(map(str, sizes))}) but the data file holds "
+                                     f"{data_file.stat().st_size} bytes")
+            return
+
+
+def _metaimage_data_file(path: Path) -> Path | None:
+    """The single data file a MetaImage header names (the file itself for LOCAL), else None."""
+    for line in _metaimage_header_lines(path):
+        key, _, value = line.partition("=")
+        if key.strip().lower() == "elementdatafile":
+            value = value.strip()
+            if value.upper() == "LOCAL":
+                return path
+            if value.upper() == "LIST" or "%" in value:
+                return None
+            data = Path(value)
+            return data if data.is_absolute() else path.parent / data
+    return None
+
+
+def _metaimage_header_lines(path: Path) -> list[str]:
+    lines = []
+    with open(path, "rb") as f:
+        for raw in f:
+            line = raw.decode("latin-1")
+            lines.append(line)
+            if line.split("=", 1)[0].strip().lower() == "elementdatafile":
+                break
+            if len(lines) > 1000:
+                break
+    return lines
+
+
+def _metaimage_header_bytes(path: Path) -> int:
+    return sum(len(line.encode("latin-1")) for line in _metaimage_header_lines(path))
+
+
+def _read_vti(path: Path) -> _Result:
+    xml = _require("vtkmodules.vtkIOXML", path, ".vti")
+    support = _require("vtkmodules.util.numpy_support", path, ".vti")
+    common = _require("vtkmodules.vtkCommonCore", path, ".vti")
+    common.vtkObject.GlobalWarningDisplayOff()  # VTK prints its errors; we raise them instead
+    reader = xml.vtkXMLImageDataReader()
+    if not reader.CanReadFile(str(path)):
+        raise ValueError(f"{path.name}: not a readable VTK image data (.vti) file")
+    reader.SetFileName(str(path))
+    reader.Update()
+    image = reader.GetOutput()
+    if reader.GetErrorCode() != 0 or image is None:
+        raise ValueError(f"{path.name}: not a readable VTK image data (.vti) file "
+                         f"(VTK reader error code {reader.GetErrorCode()}: truncated or corrupt data?)")
+    nx, ny, nz = image.GetDimensions()
+    scalars = image.GetPointData().GetScalars()
+    if scalars is None and image.GetPointData().GetNumberOfArrays() > 0:
+        scalars = image.GetPointData().GetArray(0)
+    if scalars is None:
+        raise ValueError(f"{path.name}: expected point data (one scalar per sample), found none")
+    if scalars.GetNumberOfComponents() != 1:
+        raise ValueError(f"{path.name}: expected one component per sample, got {scalars.GetNumberOfComponents()}")
+    data = support.vtk_to_numpy(scalars)
+    if data.size != nx * ny * nz:
+        raise ValueError(f"{path.name}: the extent promises {nx * ny * nz} samples ({nx}x{ny}x{nz}) but the file "
+                         f"holds {data.size}")
+    data = np.array(data).reshape(nz, ny, nx)
+    spacing, origin = image.GetSpacing(), image.GetOrigin()
+    notes: list[str] = []
+    if hasattr(image, "GetDirectionMatrix"):
+        m = image.GetDirectionMatrix()
+        direction = np.array([[m.GetElement(r, c) for c in range(3)] for r in range(3)])
+        if not np.allclose(direction, np.eye(3), atol=1e-6):
+            data, spacing, origin, notes = _axis_aligned(path.name, data, direction * np.asarray(spacing),
+                                                         np.asarray(origin), None)
+    return data, spacing, origin, notes
+
+
+_READERS = {"raw": _read_raw, "npy": _read_npy, "npz": _read_npz, "nrrd": _read_nrrd, "nifti": _read_nifti,
+            "tiff": _read_tiff, "metaimage": _read_metaimage, "vti": _read_vti}

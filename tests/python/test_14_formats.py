@@ -1,0 +1,332 @@
+"""waveiso.load / waveiso.read_file: every volume format round-trips through the library that
+writes it (pynrrd, nibabel, tifffile, metaimageio, numpy, vtk where installed), with anisotropic
+shapes and spacings so that any axis-order mistake shows; header geometry (flipped and rotated
+grids); explicit overrides; sample-type conversion; and bad files as one-line ValueErrors that
+name the file."""
+
+from __future__ import annotations
+
+import gzip
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import waveiso
+from waveiso.formats import FormatWarning, read_file
+
+SHAPE = (5, 7, 9)  # (nz, ny, nx), all different
+SPACING = (0.5, 0.75, 2.0)  # (x, y, z)
+ORIGIN = (1.0, -2.0, 3.5)
+
+nrrd = pytest.importorskip("nrrd")
+nib = pytest.importorskip("nibabel")
+tifffile = pytest.importorskip("tifffile")
+metaimageio = pytest.importorskip("metaimageio")
+
+
+def samples(dtype: str = "uint16", seed: int = 14) -> np.ndarray:
+    """(nz, ny, nx) with a distinct value per sample where the type allows it."""
+    a = np.random.default_rng(seed).permutation(np.prod(SHAPE)).reshape(SHAPE)
+    return a.astype(dtype)
+
+
+def check(file, array: np.ndarray, spacing=SPACING, origin=ORIGIN) -> None:
+    assert file.array.shape == SHAPE and file.dims == SHAPE[::-1]
+    np.testing.assert_array_equal(file.array, array)
+    assert file.spacing == pytest.approx(spacing) and file.origin == pytest.approx(origin)
+
+
+def nifti_affine(spacing=SPACING, origin=ORIGIN) -> np.ndarray:
+    affine = np.diag([*spacing, 1.0])
+    affine[:3, 3] = origin
+    return affine
+
+
+# ---- round trips ----------------------------------------------------------------------------------
+
+def test01_raw_named_gzipped_explicit_and_big_endian(tmp_path: Path) -> None:
+    a = samples("uint16")
+    (tmp_path / "v_9x7x5_uint16.raw").write_bytes(a.astype("<u2").tobytes())
+    (tmp_path / "v_9x7x5_uint16.raw.gz").write_bytes(gzip.compress(a.astype("<u2").tobytes()))
+    (tmp_path / "big.dat").write_bytes(a.astype(">u2").tobytes())
+    for name, kwargs in (("v_9x7x5_uint16.raw", {}), ("v_9x7x5_uint16.raw.gz", {}),
+                         ("big.dat", {"dims": (9, 7, 5), "dtype": "uint16", "byte_order": "big"})):
+        f = read_file(tmp_path / name, **kwargs)
+        assert f.format == "raw" and f.array.dtype == np.uint16
+        check(f, a, (1, 1, 1), (0, 0, 0))
+    volume = waveiso.load(tmp_path / "big.dat", dims=(9, 7, 5), dtype="uint16", byte_order="big",
+                          spacing=SPACING, origin=ORIGIN)
+    assert isinstance(volume, waveiso.Volume)
+    assert volume.shape == SHAPE and volume.spacing == SPACING and volume.origin == ORIGIN
+    assert volume.value_range == (0.0, float(a.max()))
+
+
+@pytest.mark.parametrize("variant", ["attached", "gzip", "detached"])
+def test02_nrrd(tmp_path: Path, variant: str) -> None:
+    a = samples("int16")
+    header = {"space": "left-posterior-superior", "space directions": np.diag(SPACING), "space origin": list(ORIGIN)}
+    name = "v.nhdr" if variant == "detached" else "v.nrrd"
+    if variant == "attached":
+        header["encoding"] = "raw"
+    nrrd.write(str(tmp_path / name), a, header, index_order="C", detached_header=variant == "detached")
+    f = read_file(tmp_path / name)
+    assert f.format == "nrrd" and f.array.dtype == np.int16
+    check(f, a)
+
+
+def test03_nrrd_flipped_axis_and_spacings_only(tmp_path: Path) -> None:
+    a = samples("float32")
+    directions = np.diag([SPACING[0], -SPACING[1], SPACING[2]])  # y runs backwards in world space
+    nrrd.write(str(tmp_path / "f.nrrd"), a, {"space": "right-anterior-superior", "space directions": directions,
+                                             "space origin": list(ORIGIN)}, index_order="C")
+    f = read_file(tmp_path / "f.nrrd")
+    # The array is flipped along y so every sample keeps its world position.
+    check(f, a[:, ::-1, :], SPACING, (ORIGIN[0], ORIGIN[1] - (SHAPE[1] - 1) * SPACING[1], ORIGIN[2]))
+    nrrd.write(str(tmp_path / "s.nrrd"), a, {"spacings": list(SPACING)}, index_order="C")
+    check(read_file(tmp_path / "s.nrrd"), a, SPACING, (0, 0, 0))
+
+
+@pytest.mark.parametrize("name", ["v.nii", "v.nii.gz"])
+def test04_nifti(tmp_path: Path, name: str) -> None:
+    a = samples("uint16")
+    # NIfTI data arrays are indexed [i, j, k] with i = x: the transpose of waveiso's (nz, ny, nx).
+    nib.save(nib.Nifti1Image(a.transpose(2, 1, 0), nifti_affine()), str(tmp_path / name))
+    f = read_file(tmp_path / name)
+    assert f.format == "nifti" and f.array.dtype == np.uint16
+    check(f, a)
+    assert waveiso.load(tmp_path / name).spacing == SPACING
+
+
+def test05_nifti_flipped_and_rotated(tmp_path: Path) -> None:
+    a = samples("float32")
+    affine = nifti_affine()
+    affine[0, 0] = -SPACING[0]  # a radiological x axis
+    nib.save(nib.Nifti1Image(a.transpose(2, 1, 0), affine), str(tmp_path / "flip.nii"))
+    check(read_file(tmp_path / "flip.nii"), a[:, :, ::-1], SPACING,
+          (ORIGIN[0] - (SHAPE[2] - 1) * SPACING[0], ORIGIN[1], ORIGIN[2]))
+
+    c, s = np.cos(0.3), np.sin(0.3)
+    affine = nifti_affine()
+    affine[:3, :3] = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ np.diag(SPACING)
+    nib.save(nib.Nifti1Image(a.transpose(2, 1, 0), affine), str(tmp_path / "rot.nii"))
+    with pytest.warns(FormatWarning, match="rotated or sheared"):
+        f = read_file(tmp_path / "rot.nii")
+    check(f, a)  # the zooms and the translation; the rotation is dropped
+    assert f.notes and "ignores the rotation" in f.notes[0]
+
+
+def test06_nifti_int32_is_converted_and_no_transform_is_method_1(tmp_path: Path) -> None:
+    a = samples("int32")
+    nib.save(nib.Nifti1Image(a.transpose(2, 1, 0), nifti_affine()), str(tmp_path / "i.nii"))
+    f = read_file(tmp_path / "i.nii")
+    assert f.stored_dtype == "int32" and f.array.dtype == np.float64
+    check(f, a.astype(np.float64))
+    # No qform/sform: spacing from pixdim, origin 0 and no flip (not nibabel's Analyze-style fallback).
+    image = nib.Nifti1Image(a.astype(np.int16).transpose(2, 1, 0), None)
+    image.header.set_zooms(SPACING)
+    nib.save(image, str(tmp_path / "m1.nii"))
+    check(read_file(tmp_path / "m1.nii"), a.astype(np.int16), SPACING, (0, 0, 0))
+
+
+def test07_tiff_multipage_and_folder(tmp_path: Path) -> None:
+    a = samples("uint16")
+    tifffile.imwrite(tmp_path / "stack.tif", a, imagej=True, resolution=(1 / SPACING[0], 1 / SPACING[1]),
+                     metadata={"spacing": SPACING[2], "unit": "um"})
+    check(read_file(tmp_path / "stack.tif"), a, SPACING, (0, 0, 0))
+    tifffile.imwrite(tmp_path / "plain.tiff", a)  # no ImageJ metadata: unit spacing
+    check(read_file(tmp_path / "plain.tiff"), a, (1, 1, 1), (0, 0, 0))
+
+    folder = tmp_path / "slices"
+    folder.mkdir()
+    for z in range(SHAPE[0]):  # natural order: slice_2 before slice_10
+        tifffile.imwrite(folder / f"slice_{2 * z + 2}.tif", a[z])
+    (folder / "notes.txt").write_text("ignored")
+    f = read_file(folder)
+    assert f.format == "tiff-folder"
+    check(f, a, (1, 1, 1), (0, 0, 0))
+    check(read_file(folder, spacing=SPACING, origin=ORIGIN), a)
+
+
+def test08_npy_and_npz(tmp_path: Path) -> None:
+    a = samples("float64")
+    np.save(tmp_path / "v.npy", a)
+    check(read_file(tmp_path / "v.npy"), a, (1, 1, 1), (0, 0, 0))
+    np.save(tmp_path / "big.npy", a.astype(">f8"))
+    assert read_file(tmp_path / "big.npy").array.dtype == np.float64
+    np.savez(tmp_path / "v.npz", volume=a, spacing=np.array(SPACING), origin=np.array(ORIGIN))
+    check(read_file(tmp_path / "v.npz"), a)
+    np.savez_compressed(tmp_path / "one.npz", anything=a)
+    check(read_file(tmp_path / "one.npz"), a, (1, 1, 1), (0, 0, 0))
+    check(read_file(tmp_path / "one.npz", spacing=SPACING, origin=ORIGIN), a)
+
+
+@pytest.mark.parametrize("name", ["v.mha", "v.mhd"])
+def test09_metaimage(tmp_path: Path, name: str) -> None:
+    a = samples("int16")
+    metaimageio.write(str(tmp_path / name), a, ElementSpacing=list(SPACING), Offset=list(ORIGIN))
+    if name.endswith(".mhd"):
+        assert any(p.suffix in (".raw", ".zraw") for p in tmp_path.iterdir())  # a separate data file
+    f = read_file(tmp_path / name)
+    assert f.format == "metaimage" and f.array.dtype == np.int16
+    check(f, a)
+
+
+def test10_vti(tmp_path: Path) -> None:
+    pytest.importorskip("vtkmodules")
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+    from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
+
+    a = samples("float32")
+    image = vtkImageData()
+    image.SetDimensions(*SHAPE[::-1])
+    image.SetSpacing(*SPACING)
+    image.SetOrigin(*ORIGIN)
+    image.GetPointData().SetScalars(numpy_to_vtk(a.reshape(-1)))
+    writer = vtkXMLImageDataWriter()
+    writer.SetFileName(str(tmp_path / "v.vti"))
+    writer.SetInputData(image)
+    assert writer.Write() == 1
+    f = read_file(tmp_path / "v.vti")
+    assert f.format == "vti"
+    check(f, a)
+
+
+def test11_overrides_and_volume(tmp_path: Path) -> None:
+    a = samples("uint16")
+    nrrd.write(str(tmp_path / "v.nrrd"), a, {"space directions": np.diag(SPACING), "space origin": list(ORIGIN),
+                                             "space": "left-posterior-superior"}, index_order="C")
+    f = read_file(tmp_path / "v.nrrd", spacing=(1, 2, 3))
+    check(f, a, (1, 2, 3), ORIGIN)  # spacing replaced, origin from the header
+    volume = waveiso.load(tmp_path / "v.nrrd", origin=(0, 0, 0))
+    assert volume.spacing == SPACING and volume.origin == (0, 0, 0)
+
+
+def test12_import_waveiso_needs_no_format_library() -> None:
+    libraries = ("nrrd", "nibabel", "tifffile", "metaimageio", "vtkmodules")
+    code = f"import sys, waveiso; print(sorted(m for m in {libraries!r} if m in sys.modules))"
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0 and run.stdout.strip() == "[]", run.stdout + run.stderr
+
+
+# ---- bad files --------------------------------------------------------------------------------------
+
+def _nrrd_bytes(tmp_path: Path) -> bytes:
+    nrrd.write(str(tmp_path / "ok.nrrd"), samples("uint16"), {"encoding": "raw"}, index_order="C")
+    return (tmp_path / "ok.nrrd").read_bytes()
+
+
+def _make_bad(tmp_path: Path, case: str) -> Path:
+    a = samples("uint16")
+    if case == "unknown extension":
+        (tmp_path / "v.xyz").write_bytes(b"\0" * 64)
+        return tmp_path / "v.xyz"
+    if case == "missing file":
+        return tmp_path / "nothere.nrrd"
+    if case == "truncated nrrd":
+        data = _nrrd_bytes(tmp_path)
+        (tmp_path / "t.nrrd").write_bytes(data[:-100])
+        return tmp_path / "t.nrrd"
+    if case == "lying nrrd":  # absurd sizes in the header
+        data = _nrrd_bytes(tmp_path).replace(b"sizes: 9 7 5", b"sizes: 90000 70000 50000")
+        (tmp_path / "l.nrrd").write_bytes(data)
+        return tmp_path / "l.nrrd"
+    if case == "not an nrrd":
+        (tmp_path / "g.nrrd").write_bytes(b"garbage\n" * 10)
+        return tmp_path / "g.nrrd"
+    if case == "truncated nifti":
+        nib.save(nib.Nifti1Image(a.transpose(2, 1, 0), nifti_affine()), str(tmp_path / "ok.nii"))
+        (tmp_path / "t.nii").write_bytes((tmp_path / "ok.nii").read_bytes()[:-50])
+        return tmp_path / "t.nii"
+    if case == "not a nifti":
+        (tmp_path / "g.nii.gz").write_bytes(gzip.compress(b"x" * 500))
+        return tmp_path / "g.nii.gz"
+    if case == "truncated mha":
+        metaimageio.write(str(tmp_path / "ok.mha"), a, ElementSpacing=list(SPACING))
+        (tmp_path / "t.mha").write_bytes((tmp_path / "ok.mha").read_bytes()[:-10])
+        return tmp_path / "t.mha"
+    if case == "lying mhd":
+        (tmp_path / "l.raw").write_bytes(b"\0" * 100)
+        (tmp_path / "l.mhd").write_text("ObjectType = Image\nNDims = 3\nDimSize = 100000 100000 100000\n"
+                                        "ElementType = MET_UCHAR\nElementDataFile = l.raw\n")
+        return tmp_path / "l.mhd"
+    if case == "truncated tiff":
+        tifffile.imwrite(tmp_path / "ok.tif", a)
+        (tmp_path / "t.tif").write_bytes((tmp_path / "ok.tif").read_bytes()[:200])
+        return tmp_path / "t.tif"
+    if case == "single 2-D tiff":
+        tifffile.imwrite(tmp_path / "flat.tif", a[0])
+        return tmp_path / "flat.tif"
+    if case == "empty folder":
+        (tmp_path / "empty").mkdir()
+        return tmp_path / "empty"
+    if case == "mismatched slices":
+        (tmp_path / "mixed").mkdir()
+        tifffile.imwrite(tmp_path / "mixed" / "s1.tif", a[0])
+        tifffile.imwrite(tmp_path / "mixed" / "s2.tif", a[0, :3])
+        return tmp_path / "mixed"
+    if case == "npz with many arrays":
+        np.savez(tmp_path / "m.npz", a=a, b=a)
+        return tmp_path / "m.npz"
+    if case == "zero spacing in the header":
+        nrrd.write(str(tmp_path / "z.nrrd"), a, {"spacings": [0.0, 1.0, 1.0]}, index_order="C")
+        return tmp_path / "z.nrrd"
+    raise AssertionError(case)
+
+
+BAD = {
+    "unknown extension": ("unknown volume format '.xyz' (supported: .raw[.gz], .nrrd/.nhdr, .nii[.gz]",),
+    "missing file": ("no such file",),
+    "truncated nrrd": ("the header promises 630 bytes", "the file holds 530"),
+    "lying nrrd": ("the header promises 630000000000000 bytes",),
+    "not an nrrd": ("not a readable NRRD file", "magic"),
+    "truncated nifti": ("the header promises 630 bytes", "the file holds 580"),
+    "not a nifti": ("not a readable NIfTI file",),
+    "truncated mha": ("the header promises 630 bytes", "the file holds 620"),
+    "lying mhd": ("the header promises 1000000000000000 samples (DimSize 100000 100000 100000)",
+                  "the data file holds 100 bytes"),
+    "truncated tiff": ("t.tif", "TIFF"),
+    "single 2-D tiff": ("expected a stack of z slices, found a single 9x7 image",),
+    "empty folder": ("expected a folder of .tif/.tiff slices, found none",),
+    "mismatched slices": ("mixed/s2.tif: expected a 9x7 uint16 slice like s1.tif, got 9x3 uint16",),
+    "npz with many arrays": ("expected an array named 'volume' or a single array, found a, b",),
+    "zero spacing in the header": ("expected a positive finite spacing, got 0 1 1 in the header",),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test13_bad_files_are_one_line_errors(tmp_path: Path, case: str) -> None:
+    path = _make_bad(tmp_path, case)
+    with pytest.raises(ValueError) as error:
+        read_file(path)
+    message = str(error.value)
+    assert "\n" not in message and message.startswith((path.name, str(path))), message
+    for fragment in BAD[case]:
+        assert fragment in message, (case, message)
+
+
+def test14_header_formats_refuse_raw_options_and_strict_types(tmp_path: Path) -> None:
+    nrrd.write(str(tmp_path / "v.nrrd"), samples("uint16"), index_order="C")
+    with pytest.raises(ValueError, match="--dims is for raw files; a NRRD file knows its shape and dtype"):
+        read_file(tmp_path / "v.nrrd", dims=(9, 7, 5))
+    np.save(tmp_path / "i.npy", samples("int64"))
+    with pytest.raises(ValueError, match="dtype int64 is not supported"):
+        read_file(tmp_path / "i.npy")
+    (tmp_path / "x.dat").write_bytes(b"\0" * 8)
+    with pytest.raises(ValueError, match="byte order of little or big"):
+        read_file(tmp_path / "x.dat", dims=(2, 2, 2), dtype="uint8", byte_order="middle")
+
+
+def test15_missing_library_names_the_package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    nrrd.write(str(tmp_path / "v.nrrd"), samples("uint16"), index_order="C")
+    monkeypatch.setitem(sys.modules, "nrrd", None)  # import nrrd now raises ImportError
+    with pytest.raises(ValueError, match=r"needs the Python package 'pynrrd' \(pip install pynrrd"):
+        read_file(tmp_path / "v.nrrd")
+    monkeypatch.setitem(sys.modules, "vtkmodules", None)
+    monkeypatch.setitem(sys.modules, "vtkmodules.vtkIOXML", None)
+    (tmp_path / "v.vti").write_text("<VTKFile/>")
+    with pytest.raises(ValueError, match=r"needs the Python package 'vtk'.*waveiso\[vti\]"):
+        read_file(tmp_path / "v.vti")
