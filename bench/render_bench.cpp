@@ -131,6 +131,22 @@ struct PartialMethod {
   }
 };
 
+// Counts the work of a tri-cubic frame per ray: leaves and cells visited, cells whose B-spline
+// range and whose Bernstein range hold the isovalue (what is transformed, what is composed).
+struct WorkCounter {
+  static constexpr int kDegree = 3;
+  mutable long long cells = 0, bspline_pass = 0, bernstein_pass = 0;
+  bool cell(const SceneView& s, const int (&c)[3], Vec3<float>, Vec3<float>, float, float, float iso,
+            RayHit&) const {
+    ++cells;
+    const BSplineCell<3, float> cell = gather_cell<3, float>(s.grid, c[0], c[1], c[2], iso);
+    if (!may_contain(cell, 0.0f)) return false;
+    ++bspline_pass;
+    if (may_contain(to_scaled_bernstein(cell), 0.0f)) ++bernstein_pass;
+    return false;
+  }
+};
+
 template <class Method>
 double trace_all_ms(const Volume& v, const Octree& tree, const Camera& cam, float iso,
                     const std::vector<float>& depth, const Method& m) {
@@ -231,6 +247,7 @@ int run(int argc, char** argv) {
   Json results = Json::array();
   Table fps{"Frames per second (paper: GTX 285) and Mrays/s", {"dataset", "stands for", "tri-linear", "tri-quadratic", "tri-cubic", "sampling (tri-cubic, 0.5 voxel)"}, {}};
   Table detail{"Scene, memory, isovalue change, frame-time split (tri-cubic, single thread)", {"dataset", "hits", "volume build ms", "octree build ms (d=3)", "bytes/voxel", "first frame after iso change ms", "octree + cell walk", "cell gather + B-spline range", "basis transform", "composition", "roots+normal+shading"}, {}};
+  Table work{"Work per ray, tri-cubic frame (rays traced up to their hit)", {"dataset", "leaves with the isovalue", "cells visited", "pass B-spline range (transformed)", "pass Bernstein range (composed)", "hits"}, {}};
   Table leaves{"Octree leaf size b (cells per leaf side): tri-cubic frame time in ms, octree bytes/voxel", {"dataset", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
   int column = 0;
   for (const Dataset& ds : kDatasets) {
@@ -272,6 +289,24 @@ int run(int argc, char** argv) {
         octree3_bytes = tree.memory_bytes();
         cubic = std::move(f);
         // the split, single-threaded, on the rays of this very frame
+        {
+          const WorkCounter counter;
+          trace_all_ms(v, tree, cam, ds.iso, cubic.depth, counter);
+          long long leaf_visits = 0;
+          const CameraFrame cf = make_camera_frame(cam);
+          const Vec3<float> eye{float(cam.eye.x), float(cam.eye.y), float(cam.eye.z)};
+          for (int r = 0; r < H; ++r)
+            for (int c = 0; c < W; ++c) {
+              const Vec3<double> dw = cf.direction(r, c);
+              traverse_octree(tree.view(), eye, Vec3<float>{float(dw.x), float(dw.y), float(dw.z)}, 0.0f,
+                              cubic.depth[std::size_t(r) * W + c], ds.iso,
+                              [&](int, int, int, float, float) { ++leaf_visits; return false; });
+            }
+          const double rays = double(W) * H;
+          work.rows.push_back({ds.label, fmt(double(leaf_visits) / rays, 3), fmt(double(counter.cells) / rays, 3),
+                               fmt(double(counter.bspline_pass) / rays, 3), fmt(double(counter.bernstein_pass) / rays, 3),
+                               fmt(double(cubic.hits) / rays, 3)});
+        }
         const double t_walk = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kWalk>{});
         const double t_trav = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kGather>{});
         const double t_tran = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kTransform>{});
@@ -315,6 +350,7 @@ int run(int argc, char** argv) {
   }
   fps.print();
   detail.print();
+  work.print();
   leaves.print();
 
   // accuracy against the analytic sphere

@@ -182,7 +182,8 @@ WAVEISO_HD constexpr BernsteinCell<D, T> to_bernstein(const BSplineCell<D, T>& c
 // A cell's polynomial lies within the range of its coefficients in the B-spline basis and in the
 // Bernstein basis (both partitions of unity with non-negative functions). The Bernstein range is
 // the tighter one: on real data it rejects about two thirds of the cells that the B-spline range
-// passes (bucky, iso 51: 1.5 instead of 4.9 cells per ray), so renderers test it before composing.
+// passes (bench/render_bench, Bucky at iso 51: 0.74 instead of 2.37 cells per ray), so renderers
+// test it before composing.
 
 namespace detail {
 template <int D, class T, class Threshold>
