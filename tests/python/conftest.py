@@ -73,3 +73,16 @@ def special_points(rng: np.random.Generator, shape: tuple[int, int, int], n: int
     grid = [np.arange(0.0, h + 0.25, 0.5) for h in hi]  # every integer and half-integer
     corners = np.array(list(itertools.product(*grid)))
     return np.concatenate([faces, planes, corners])
+
+
+def check_named_error(name: str, case: tuple, one_line: bool = False) -> None:
+    """A bad-input case (call, exception type, fragments the message must contain) raises that
+    exception with every fragment in its message (and, with one_line, no line break)."""
+    call, kind, fragments = case
+    with pytest.raises(kind) as info:
+        call()
+    message = str(info.value)
+    missing = [f for f in fragments if f not in message]
+    assert not missing, f"{name}: {missing} not in message {message!r}"
+    if one_line:
+        assert "\n" not in message, f"{name}: message spans lines: {message!r}"

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from conftest import check_named_error
 from waveiso import compose, evaluate, first_root, solve_cells
 
 VOLUME = np.zeros((4, 5, 6))
@@ -74,12 +75,7 @@ CASES = {
 
 @pytest.mark.parametrize("name", list(CASES))
 def test01_bad_input_is_named(name: str) -> None:
-    call, kind, fragments = CASES[name]
-    with pytest.raises(kind) as info:
-        call()
-    message = str(info.value)
-    missing = [f for f in fragments if f not in message]
-    assert not missing, f"{name}: {missing} not in message {message!r}"
+    check_named_error(name, CASES[name])
 
 
 def test02_errors_leave_the_module_usable() -> None:

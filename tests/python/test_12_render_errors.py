@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import waveiso
+from conftest import check_named_error
 
 GOOD = np.zeros((3, 4, 5), np.uint8)
 GOOD[1, 2, 2] = 100
@@ -130,13 +131,7 @@ CASES = {**VOLUME_CASES, **CAMERA_CASES, **RENDERER_CASES}
 
 @pytest.mark.parametrize("name", list(CASES))
 def test01_bad_input_is_named(name: str) -> None:
-    call, kind, fragments = CASES[name]
-    with pytest.raises(kind) as info:
-        call()
-    message = str(info.value)
-    missing = [f for f in fragments if f not in message]
-    assert not missing, f"{name}: {missing} not in message {message!r}"
-    assert "\n" not in message
+    check_named_error(name, CASES[name], one_line=True)
 
 
 def test02_errors_leave_the_renderer_usable() -> None:
