@@ -76,6 +76,14 @@ foreach(_t render_bench render_bench_native)
   endif()
 endforeach()
 
+# Figure 4: single algebraic surfaces, our method against the frustum form [RS08].
+waveiso_add_bench(surface_bench)
+foreach(_t surface_bench surface_bench_native)
+  if(TARGET ${_t})
+    target_link_libraries(${_t} PRIVATE waveiso_cpu)
+  endif()
+endforeach()
+
 # The kernels that machine_code.py inspects are compiled by every CUDA build too, so that a core
 # change that breaks them under nvcc shows at once (no GPU needed).
 if(WAVEISO_HAS_CUDA)

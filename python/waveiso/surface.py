@@ -15,8 +15,9 @@ of f, towards increasing f) and shading, in the same Frame.
 
 Methods: "exact" composes f along each ray's segment in the box and finds the first root (the
 paper's method, compose_surface.h); "frustum" is the frustum form of Reimers & Seland [RS08] that
-the paper compares against in Figure 4. Both use the same root finder; by default with the
-paper's Figure 4 setting, 6(d+1) fixed iterations of the finder for polynomials of degree d.
+the paper compares against in Figure 4. Both use the same root finder, by default iterating to a
+tolerance of 1e-6 of the ray's segment in the box; ``tolerance=0`` runs the paper's Figure 4
+setting instead, 6(d+1) fixed iterations for polynomials of degree d (or ``iterations``).
 """
 
 from __future__ import annotations
@@ -158,17 +159,17 @@ class AlgebraicSurface:
         Args:
             camera: a waveiso.Camera.
             rootfinder: "lr81" (default), "mr07", "rf" or "sturm" (paper Table 2).
-            composition: our method's composition: "sb" (homogeneous scaled Bernstein: degree d,
-                the true degree along the ray), "sb2" (the paper's eq. (3) with the box as one
-                cell: degree 3D, D the largest per-axis degree), or "auto" (default: "sb2" where
-                3D = d, as for tri-linear/-quadratic/-cubic f such as the Figure 4 surfaces,
-                "sb" elsewhere). Ignored by method "frustum".
+            composition: our method's composition (compose_surface.h): "homogeneous" (degree d,
+                the true degree along the ray), "tensor" (the paper's eq. (3) with the box as one
+                cell: degree 3D, D the largest per-axis degree), or "auto" (default: "tensor"
+                where 3D = d, as for tri-linear/-quadratic/-cubic f such as the Figure 4
+                surfaces, "homogeneous" elsewhere). Ignored by method "frustum".
             method: "exact" (our method) or "frustum" (the frustum form [RS08]).
             backend: "cpu"; "cuda" raises BackendUnavailableError in this build.
-            iterations: fixed root-finder iterations; None: the paper's Figure 4 setting,
-                6(n+1) for ray polynomials of degree n (at most MAX_ITERATIONS).
             tolerance: > 0 iterates until the finder's error estimate, in units of the ray's
-                segment in the box, is below it (iterations is then ignored).
+                segment in the box, is below it; None: 1e-6. 0: fixed iterations.
+            iterations: the fixed count when tolerance is 0; None: the paper's Figure 4
+                setting, 6(n+1) for ray polynomials of degree n (at most MAX_ITERATIONS).
             threads: override the surface's thread count for this frame.
 
         Returns:

@@ -34,9 +34,10 @@ def add_surface_command(commands: argparse._SubParsersAction) -> None:
         description="Render the surface {f = 0} of a polynomial f(x, y, z) inside a box to a PNG image (transparent "
                     "where rays miss), optionally with its depth (float32 .npy, world units, inf on a miss) and "
                     "statistics (.json). The formula takes numbers, x, y, z, + - * / ^ (or **), parentheses and "
-                    "implicit products (16xyz, 4(x^2 + y^2)); each variable's degree is at most 6. By default the "
-                    "root finder runs the paper's Figure 4 setting, 6(d+1) iterations for degree d. Without "
-                    "--eye/--target/--up the camera frames the box.")
+                    "implicit products (16xyz, 4(x^2 + y^2)); each variable's degree is at most 6. The root "
+                    "finder iterates to --tolerance; --tolerance 0 runs the paper's Figure 4 setting instead, "
+                    "6(d+1) iterations for degree d (or --iterations). Without --eye/--target/--up the camera "
+                    "frames the box.")
     p.add_argument("polynomial", nargs="?", metavar="EXPR", help="formula in x, y, z (quote it), e.g. 'x^2+y^2+z^2-1'")
     p.add_argument("--example", type=_lower, choices=tuple(EXAMPLES), metavar="NAME",
                    help=f"a built-in surface instead of EXPR: {', '.join(EXAMPLES)} (see --list-examples)")
@@ -50,12 +51,15 @@ def add_surface_command(commands: argparse._SubParsersAction) -> None:
     method.add_argument("--method", type=_lower, choices=SURFACE_METHODS, default="exact",
                         help="exact (our method: composition + first root) or frustum (the frustum form [RS08])")
     method.add_argument("--composition", type=_lower, choices=SURFACE_COMPOSITIONS, default="auto",
-                        help="our method's composition: sb (degree d), sb2 (eq. 3, degree 3D) or auto (default)")
+                        help="our method's composition: homogeneous (degree d), tensor (eq. 3, degree 3D) or "
+                             "auto (default)")
     method.add_argument("--rootfinder", type=_lower, choices=ROOT_FINDERS, default="lr81", help="default lr81")
-    method.add_argument("--iterations", type=int, default=None,
-                        help="fixed root-finder iterations (default: the paper's 6(d+1), at most 64)")
     method.add_argument("--tolerance", type=float, default=None,
-                        help="iterate to this tolerance (in units of the ray's segment in the box) instead")
+                        help="root-finder tolerance in units of the ray's segment in the box, 0 for fixed "
+                             "iterations (default 1e-6)")
+    method.add_argument("--iterations", type=int, default=None,
+                        help="fixed root-finder iterations with --tolerance 0 "
+                             "(default: the paper's 6(d+1), at most 64)")
     method.add_argument("--threads", type=int, default=0, help="threads, 0 for every core (default 0)")
     cam = p.add_argument_group("camera (world coordinates)")
     cam.add_argument("--eye", type=_finite, nargs=3, metavar=("X", "Y", "Z"))

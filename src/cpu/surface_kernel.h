@@ -74,7 +74,9 @@ struct HomogeneousKernel { // n = d, the total degree, for tensor degree D (0: r
   template <int N, RootFinder F>
   static TileCounts tile(const SurfaceTileJob& job, int t) {
     const SurfaceExactMethod<SurfaceComposition::kHomogeneous, N, D, F> m{job.roots};
-    return surface_tile(job, t, [&](int, int, Vec3<float> db, double) { return m.trace(*job.surface, job.eye_box, db); });
+    return surface_tile(job, t, [&](int, int, Vec3<float> db, double) {
+      return m.trace(*job.surface, job.eye_box, db);
+    });
   }
 };
 
@@ -82,7 +84,9 @@ struct TensorKernel { // n = D, the tensor degree; the ray polynomial has degree
   template <int D, RootFinder F>
   static TileCounts tile(const SurfaceTileJob& job, int t) {
     const SurfaceExactMethod<SurfaceComposition::kTensor, 3 * D, D, F> m{job.roots};
-    return surface_tile(job, t, [&](int, int, Vec3<float> db, double) { return m.trace(*job.surface, job.eye_box, db); });
+    return surface_tile(job, t, [&](int, int, Vec3<float> db, double) {
+      return m.trace(*job.surface, job.eye_box, db);
+    });
   }
 };
 

@@ -30,11 +30,12 @@ struct SurfaceSettings {
   SurfaceMethod method = SurfaceMethod::kExact;
   std::optional<SurfaceComposition> composition; // method kExact only; none: default_composition
   RootFinder root_finder = RootFinder::kLR81;
-  // Fixed iteration count; < 0: the paper's Figure 4 setting, 6(N+1) for a polynomial of degree
-  // N along the ray (capped at RootOptions::kMaxIterations). tolerance > 0 iterates to it instead
-  // (in units of the ray's segment in the box).
+  // tolerance > 0 (the default): iterate until the finder's error estimate, in units of the ray's
+  // segment in the box, is below it; 1e-6 is below float resolution of the depth. tolerance = 0:
+  // a fixed iteration count, where iterations < 0 is the paper's Figure 4 setting, 6(N+1) for a
+  // polynomial of degree N along the ray (capped at RootOptions::kMaxIterations).
   int iterations = -1;
-  float tolerance = 0.0f;
+  float tolerance = 1e-6f;
   Material material{};
 };
 

@@ -33,8 +33,8 @@ namespace {
 // "auto": default_composition (surface_render.h).
 inline constexpr std::array<std::pair<std::string_view, int>, 3> kSurfaceCompositions{{
     {"auto", -1},
-    {"sb", int(SurfaceComposition::kHomogeneous)},
-    {"sb2", int(SurfaceComposition::kTensor)},
+    {"homogeneous", int(SurfaceComposition::kHomogeneous)},
+    {"tensor", int(SurfaceComposition::kTensor)},
 }};
 inline constexpr std::array<std::pair<std::string_view, SurfaceMethod>, 2> kSurfaceMethods{{
     {"exact", SurfaceMethod::kExact},
@@ -43,7 +43,7 @@ inline constexpr std::array<std::pair<std::string_view, SurfaceMethod>, 2> kSurf
 inline constexpr int kMaxThreads = 1024;
 
 std::string_view composition_name(SurfaceComposition c) {
-  return c == SurfaceComposition::kHomogeneous ? "sb" : "sb2";
+  return c == SurfaceComposition::kHomogeneous ? "homogeneous" : "tensor";
 }
 
 class SurfaceObject {
@@ -84,8 +84,9 @@ class SurfaceObject {
     settings.method = parse_name(kSurfaceMethods, "method", method);
     const int c = parse_name(kSurfaceCompositions, "composition", composition);
     if (c >= 0) settings.composition = SurfaceComposition(c);
-    // iterations: checked like every root-finder option; None keeps the Figure 4 default
-    const RootOptions<float> opt = make_root_options<float>(iterations_arg.value_or(0), tolerance_arg.value_or(0.0));
+    // checked like every root-finder option; None keeps the defaults (SurfaceSettings)
+    const RootOptions<float> opt = make_root_options<float>(iterations_arg.value_or(0),
+                                                            tolerance_arg.value_or(double(settings.tolerance)));
     settings.iterations = iterations_arg ? opt.iterations : -1;
     settings.tolerance = opt.tolerance;
     const int threads = threads_arg.value_or(m_threads);

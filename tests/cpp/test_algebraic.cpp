@@ -185,13 +185,15 @@ void check_composition(int trials) {
       p1[a] = u(rng);
     }
     Bernstein<N, float> got;
-    if constexpr (C == SurfaceComposition::kHomogeneous && Dynamic) got = unscale(compose_homogeneous_dynamic<N, float>(s, p0, p1));
-    else if constexpr (C == SurfaceComposition::kHomogeneous) got = unscale(compose_homogeneous<N, D, float>(s, p0, p1));
+    using H = SurfaceComposition;
+    if constexpr (C == H::kHomogeneous && Dynamic) got = unscale(compose_homogeneous_dynamic<N, float>(s, p0, p1));
+    else if constexpr (C == H::kHomogeneous) got = unscale(compose_homogeneous<N, D, float>(s, p0, p1));
     else if constexpr (Dynamic) got = unscale(compose_tensor_dynamic<D, float>(s, p0, p1));
     else got = unscale(compose_tensor<D, float>(s, p0, p1));
     // Each term's Bernstein coefficients are products of coordinates in [-1, 1] (times |a|):
     // the rounding scale is the coefficient sum.
-    expect_near_exact<N>(got, to_bernstein_exact(exact_composition(s, p0, p1), N), 8 * N * kEps * coefficient_sum(s), trial);
+    const double tol = 8 * N * kEps * coefficient_sum(s);
+    expect_near_exact<N>(got, to_bernstein_exact(exact_composition(s, p0, p1), N), tol, trial);
   }
 }
 
@@ -414,7 +416,8 @@ void check_sphere(const SurfaceSettings& settings, Vec3<double> eye, double tol,
       ++compared;
       worst = std::max(worst, std::abs(double(got) - ref));
     }
-  EXPECT_LE(mismatched, allowed_mismatch) << "method " << int(settings.method) << " finder " << int(settings.root_finder);
+  EXPECT_LE(mismatched, allowed_mismatch)
+      << "method " << int(settings.method) << " finder " << int(settings.root_finder);
   EXPECT_GT(compared, 300);
   EXPECT_LE(worst, tol) << "method " << int(settings.method) << " finder " << int(settings.root_finder);
 }
@@ -434,6 +437,7 @@ TEST(SurfaceRender, SphereEveryMethodAndFinder) {
   tensor.composition = SurfaceComposition::kTensor;
   check_sphere(tensor, {3, -2.5, 1.5}, 2e-4, 3);
   SurfaceSettings paper; // Figure 4's setting: 6(d+1) LR81 iterations, no tolerance
+  paper.tolerance = 0.0f;
   check_sphere(paper, {3, -2.5, 1.5}, 2e-4, 3);
   paper.method = SurfaceMethod::kFrustum;
   check_sphere(paper, {3, -2.5, 1.5}, 2e-4, 3);

@@ -28,7 +28,7 @@ def test01_outputs_and_their_contents(tmp_path: Path) -> None:
                       tmp_path / "s.json")
     assert run.returncode == 0 and run.stderr == "", run.stderr
     line = run.stdout.strip()
-    assert line.startswith("rendered 64x48 in ") and "degree 2, exact sb, lr81" in line, line
+    assert line.startswith("rendered 64x48 in ") and "degree 2, exact homogeneous, lr81" in line, line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["d.npy", "s.json", "s.png"]
     assert (tmp_path / "s.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     depth = np.load(tmp_path / "d.npy")
@@ -66,11 +66,11 @@ def test03_every_example_and_the_list(tmp_path: Path) -> None:
 def test04_camera_box_and_method_options(tmp_path: Path) -> None:
     run = waveiso_cli("x*y - z", "--box", "-2", "-1", "-1", "2", "1", "1", "--eye", "5", "-4", "3", "--target", "0",
                       "0", "0", "--up", "0", "0", "1", "--fov", "35", "--size", "40x30", "--rootfinder", "sturm",
-                      "--composition", "sb2", "--tolerance", "1e-6", "--threads", "1", "--background", "1", "1", "1",
+                      "--composition", "tensor", "--tolerance", "1e-6", "--threads", "1", "--background", "1", "1", "1",
                       "-o", tmp_path / "o.png", "--stats", tmp_path / "o.json")
     assert run.returncode == 0, run.stderr
     stats = json.loads((tmp_path / "o.json").read_text())
-    assert (stats["rootfinder"], stats["composition"], stats["degree"], stats["threads"]) == ("sturm", "sb2", 3, 1)
+    assert (stats["rootfinder"], stats["composition"], stats["degree"], stats["threads"]) == ("sturm", "tensor", 3, 1)
     assert stats["camera"]["eye"] == [5.0, -4.0, 3.0] and stats["camera"]["fov_y"] == 35.0
     assert stats["box"] == [[-2.0, -1.0, -1.0], [2.0, 1.0, 1.0]] and stats["tolerance"] == pytest.approx(1e-6)
 

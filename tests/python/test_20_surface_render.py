@@ -85,7 +85,8 @@ def test01_depth_matches_mpmath_roots(name: str) -> None:
     size = (20, 15) if surface.degree < 9 else (14, 11)  # mpmath's roots of degree 9 are the slow part
     for trial in range(3):
         camera = random_camera(rng, surface.box, inside=trial == 2, size=size)
-        checked += check_against_mpmath(surface, camera)
+        # the default tolerance mode, and the paper's Figure 4 setting (fixed 6(d+1) iterations)
+        checked += check_against_mpmath(surface, camera, tolerance=0 if trial == 1 else None)
     assert checked > 30, checked
 
 
@@ -110,14 +111,14 @@ def sphere_depth(eye: np.ndarray, d: np.ndarray) -> float:
     return t0 if t0 >= 0 else (t1 if t1 >= 0 else math.inf)
 
 
-@pytest.mark.parametrize("method, composition", [("exact", "auto"), ("exact", "sb"), ("exact", "sb2"),
+@pytest.mark.parametrize("method, composition", [("exact", "auto"), ("exact", "homogeneous"), ("exact", "tensor"),
                                                  ("frustum", "auto")])
 @pytest.mark.parametrize("rootfinder", ["lr81", "mr07", "rf", "sturm"])
 def test03_sphere_every_method_and_finder(method: str, composition: str, rootfinder: str) -> None:
     surface = sphere_surface()
     for eye in ((3.0, -2.5, 1.5), (0.4, -0.1, 0.3)):  # outside the box, inside the sphere
         camera = waveiso.Camera(eye=eye, target=tuple(SPHERE_C), up=(0, 0, 1), fov_y=40, width=40, height=30)
-        frame = surface.render(camera, rootfinder=rootfinder, composition=composition, method=method, tolerance=1e-6)
+        frame = surface.render(camera, rootfinder=rootfinder, composition=composition, method=method)
         ref = np.array([[sphere_depth(np.array(eye), d) for d in row] for row in camera.directions()])
         assert np.count_nonzero(np.isinf(ref) != np.isinf(frame.depth)) <= 3
         both = np.isfinite(ref) & np.isfinite(frame.depth)
@@ -145,7 +146,7 @@ def test05_every_finder_and_composition_draws_the_same_surface() -> None:
     camera = waveiso.Camera.framing(surface, width=64, height=48)
     ref = surface.render(camera, tolerance=1e-6)
     for rootfinder in waveiso.ROOT_FINDERS:
-        for composition in ("sb", "sb2"):
+        for composition in ("homogeneous", "tensor"):
             frame = surface.render(camera, rootfinder=rootfinder, composition=composition, tolerance=1e-6)
             both = frame.mask & ref.mask
             assert np.count_nonzero(frame.mask != ref.mask) <= both.sum() // 100, (rootfinder, composition)
@@ -171,8 +172,8 @@ def test06_frame_contents() -> None:
     s = frame.stats
     assert s["rays"] == 2000 and s["hits"] == int(hit.sum()) and s["box_rays"] >= s["hits"]
     assert (s["method"], s["composition"], s["rootfinder"], s["degree"], s["surface_degree"]) == \
-        ("exact", "sb", "lr81", 2, 2)
-    assert s["iterations"] == 6 * (2 + 1) and s["tolerance"] == 0.0 and s["setup_ms"] >= 0
+        ("exact", "homogeneous", "lr81", 2, 2)
+    assert s["iterations"] == 6 * (2 + 1) and s["tolerance"] == pytest.approx(1e-6) and s["setup_ms"] >= 0
     assert s["render_ms"] > 0 and s["axis_degrees"] == (2, 2, 2) and s["backend"] == "cpu"
     assert "waveiso.Frame 50x40" in repr(frame) and frame.png()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -182,10 +183,11 @@ def test07_defaults_and_stats_of_the_figure4_surfaces() -> None:
         surface = waveiso.AlgebraicSurface.example(name)
         assert surface.degree == degree
         camera = waveiso.Camera.framing(surface, width=16, height=12)
-        s = surface.render(camera).stats
-        assert (s["composition"], s["degree"], s["iterations"]) == ("sb2", degree, min(6 * (degree + 1), 64))
+        s = surface.render(camera, tolerance=0).stats  # the paper's setting
+        assert (s["composition"], s["degree"], s["iterations"]) == ("tensor", degree, min(6 * (degree + 1), 64))
+        assert s["tolerance"] == 0.0 and s["root_iterations"] > 0
         assert surface.render(camera, method="frustum").stats["composition"] is None
-        assert surface.render(camera, composition="sb").stats["degree"] == degree
+        assert surface.render(camera, composition="homogeneous").stats["degree"] == degree
 
 
 def test08_coefficients_and_formula_give_the_same_surface() -> None:
@@ -219,7 +221,8 @@ def test10_threads_do_not_change_the_image() -> None:
 
 CAMERA = waveiso.Camera(eye=(4, -4, 3), target=(0, 0, 0), width=8, height=8)
 ERRORS = {
-    "box shape": (lambda: waveiso.AlgebraicSurface("x", box=(0, 1)), ValueError, ["box", "((x0, y0, z0), (x1, y1, z1))"]),
+    "box shape": (lambda: waveiso.AlgebraicSurface("x", box=(0, 1)), ValueError,
+                  ["box", "((x0, y0, z0), (x1, y1, z1))"]),
     "box order": (lambda: waveiso.AlgebraicSurface("x", box=((0, 0, 0), (1, -1, 1))), ValueError, ["x0 < x1"]),
     "box infinite": (lambda: waveiso.AlgebraicSurface("x", box=((0, 0, 0), (1, math.inf, 1))), ValueError, ["finite"]),
     "box type": (lambda: waveiso.AlgebraicSurface("x", box="cube"), (TypeError, ValueError), ["box"]),
@@ -232,7 +235,7 @@ ERRORS = {
     "method": (lambda: waveiso.AlgebraicSurface("x").render(CAMERA, method="ff"), ValueError,
                ["method", "'exact', 'frustum'", "'ff'"]),
     "composition": (lambda: waveiso.AlgebraicSurface("x").render(CAMERA, composition="pf"), ValueError,
-                    ["composition", "'auto', 'sb', 'sb2'"]),
+                    ["composition", "'auto', 'homogeneous', 'tensor'"]),
     "rootfinder": (lambda: waveiso.AlgebraicSurface("x").render(CAMERA, rootfinder="newton"), ValueError,
                    ["rootfinder", "'lr81'"]),
     "iterations": (lambda: waveiso.AlgebraicSurface("x").render(CAMERA, iterations=65), ValueError,

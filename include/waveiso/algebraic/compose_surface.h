@@ -8,30 +8,31 @@
 // convolution power x~^i [SR03], and multiplying by w~ (degree elevation) costs additions only.
 // Two exact methods, both nested x, then y, then z as eq. (3) nests a cell's sums:
 //
-//   kHomogeneous ("sb", default)  degree N = d, the total degree of f, the true degree of g:
+//   kHomogeneous ("homogeneous")  degree N = d, the total degree of f, the true degree of g:
 //       every monomial is homogenised to degree d with w,
 //           g~ = sum_m w~^(d-m) * F~_m,  F~_m = sum_{i+j+k=m} a_ijk x~^i * y~^j * z~^k,
 //       and summed Horner-like, g~ <- g~ * w~ + F~_m for m = 0..d (d(d+1)/2 additions in all).
 //       No degree is wasted: a sphere composes to degree 2.
-//   kTensor ("sb2")  eq. (3) with the whole box as one cell of degree D (the largest axis
-//       degree) and SB2's precomputed basis products, here per axis P[k] = x~^k * w~^(D-k), the
-//       monomials of f as scaled Bernstein polynomials of degree D on the segment:
-//           g~ = sum_i P_x[i] * sum_j P_y[j] * sum_k a_ijk P_z[k],   degree N = 3D >= d.
-//       The Figure 4 surfaces are tri-linear, tri-quadratic and tri-cubic, where 3D = d;
-//       elsewhere g~ is a degree-elevated form of the same polynomial.
+//   kTensor ("tensor")  eq. (3) with the whole box as one cell of degree D (the largest axis
+//       degree): each axis homogenised to degree D on its own, so that the monomials of f are
+//       x~^i * w~^(D-i) * y~^j * w~^(D-j) * z~^k * w~^(D-k), degree N = 3D >= d, summed by the
+//       paper's per-axis recursion (SB0), here with w~ for q~ and x~ for u~:
+//           f_ij = (..(a_ij0 w~ + a_ij1 z~) w~ + ..) + a_ijD z~^D,  f_i = same over j,  g = same over i.
+//       At D = 1 (8 coefficients) the dense form with precomputed products x~^k * w~^(1-k)
+//       (SB2) is cheaper. The Figure 4 surfaces are tri-linear, tri-quadratic and tri-cubic, where
+//       3D = d; elsewhere g~ is a degree-elevated form of the same polynomial.
 //
 // The exponents of f are data, but their bounds are not. Up to D = kMaxUnrolledDegree (3: the
 // paper's degrees and the Figure 4 surfaces) every loop runs to a compile-time bound (N, D), so
 // that it unrolls into straight-line code with the partial sums in registers and skips at
 // compile time what the bounds exclude. From D = 2 on, the surface's masks also skip every i,
 // (i, j) and k without a term: the same branches for every ray, so they are predicted, and a
-// sparse f (the Figure 4 surfaces have 5 or 6 terms) costs a fraction of a dense one; at D = 1
-// (8 coefficients) the branches would cost more than the multiply-adds they save. Beyond D = 3,
-// the *_dynamic variants run the same sums with run-time bounds: unrolled, their code would grow
-// with D^5 (compile times of many minutes) for degrees that are rare. bench/surface_bench
-// measures the per-ray cost against the frustum form's. Only products and sums of the end-point
-// coordinates occur; tests/cpp/test_algebraic.cpp checks every variant against exact rationals.
-// Nothing is allocated.
+// sparse f (the Figure 4 surfaces have 5 or 6 terms) costs a fraction of a dense one. Beyond
+// D = 3, the *_dynamic variants run the same sums with run-time bounds: unrolled, their code
+// would grow with D^5 (compile times of many minutes) for degrees that are rare. Which form costs
+// least per ray was measured in the renderer's frames (bench/surface_bench times the frames).
+// Only products and sums of the end-point coordinates occur; tests/cpp/test_algebraic.cpp checks
+// every variant against exact rationals. Nothing is allocated.
 #pragma once
 
 #include "waveiso/algebraic/surface.h"
@@ -81,6 +82,18 @@ WAVEISO_HD inline void monomial_products(const T& x0, const T& x1, T (&P)[D + 1]
       WAVEISO_UNROLL
       for (int m = e; m >= 1; --m) P[k][m] = P[k][m] + P[k][m - 1];
     }
+  }
+}
+
+// h <- h * w~: degree n -> n + 1 (h holds at least n + 2 entries). The loop's bound is fixed, so
+// that with n a constant (an unrolled loop's index) it unrolls into n additions.
+template <class T>
+WAVEISO_HD inline void times_w(T* h, int n) {
+  h[n + 1] = h[n];
+  WAVEISO_UNROLL
+  for (int r = 3 * kMaxUnrolledDegree; r >= 1; --r) {
+    if (r > n) continue;
+    h[r] = h[r] + h[r - 1];
   }
 }
 
@@ -167,36 +180,78 @@ WAVEISO_HD inline ScaledBernstein<N, T> compose_homogeneous(const SurfaceView& s
   return g;
 }
 
-// kTensor (eq. 3, SB2). Precondition: D == s.tensor_degree.
+// kTensor. Precondition: D == s.tensor_degree.
 template <int D, class T>
 WAVEISO_HD inline ScaledBernstein<3 * D, T> compose_tensor(const SurfaceView& s, const T (&p0)[3],
                                                           const T (&p1)[3]) {
   static_assert(D >= 1 && D <= kMaxUnrolledDegree);
-  constexpr bool kSkip = D >= 2;
-  T Px[D + 1][D + 1], Py[D + 1][D + 1], Pz[D + 1][D + 1];
-  detail::monomial_products<D>(p0[0], p1[0], Px);
-  detail::monomial_products<D>(p0[1], p1[1], Py);
-  detail::monomial_products<D>(p0[2], p1[2], Pz);
   ScaledBernstein<3 * D, T> g{};
-  WAVEISO_UNROLL
-  for (int i = 0; i <= D; ++i) {
-    if (kSkip && !((s.row_mask >> i) & 1u)) continue;
-    T fi[2 * D + 1] = {}; // sum_j P_y[j] * f_ij
+  if constexpr (D == 1) { // dense, with the products P[k] = x~^k * w~^(1-k) precomputed (SB2)
+    T Px[2][2], Py[2][2], Pz[2][2];
+    detail::monomial_products<1>(p0[0], p1[0], Px);
+    detail::monomial_products<1>(p0[1], p1[1], Py);
+    detail::monomial_products<1>(p0[2], p1[2], Pz);
     WAVEISO_UNROLL
-    for (int j = 0; j <= D; ++j) {
-      const unsigned mask = s.k_mask[i][j];
-      if (kSkip && !mask) continue;
-      T fij[D + 1] = {}; // sum_k a_ijk P_z[k]
+    for (int i = 0; i <= 1; ++i) {
+      T fi[3] = {};
       WAVEISO_UNROLL
-      for (int k = 0; k <= D; ++k) {
-        if (kSkip && !((mask >> k) & 1u)) continue;
-        const T a = T(s.power[i][j][k]);
+      for (int j = 0; j <= 1; ++j) {
+        T fij[2] = {};
         WAVEISO_UNROLL
-        for (int u = 0; u <= D; ++u) fij[u] = fij[u] + a * Pz[k][u];
+        for (int k = 0; k <= 1; ++k) {
+          const T a = T(s.power[i][j][k]);
+          fij[0] = fij[0] + a * Pz[k][0];
+          fij[1] = fij[1] + a * Pz[k][1];
+        }
+        detail::add_product<1, 1>(fij, Py[j], fi);
       }
-      detail::add_product<D, D>(fij, Py[j], fi);
+      detail::add_product<2, 1>(fi, Px[i], g.c);
     }
-    detail::add_product<2 * D, D>(fi, Px[i], g.c);
+  } else { // the per-axis recursion (SB0), skipping absent terms
+    T px[D + 1][D + 1], py[D + 1][D + 1], pz[D + 1][D + 1];
+    detail::linear_powers<D>(p0[0], p1[0], px);
+    detail::linear_powers<D>(p0[1], p1[1], py);
+    detail::linear_powers<D>(p0[2], p1[2], pz);
+    WAVEISO_UNROLL
+    for (int i = 0; i <= D; ++i) { // g: degree 2D + i after row i
+      if (i > 0) detail::times_w(g.c, 2 * D + i - 1);
+      if (!((s.row_mask >> i) & 1u)) continue;
+      T fi[2 * D + 1] = {}; // degree D + j after column j
+      WAVEISO_UNROLL
+      for (int j = 0; j <= D; ++j) {
+        if (j > 0) detail::times_w(fi, D + j - 1);
+        const unsigned mask = s.k_mask[i][j];
+        if (!mask) continue;
+        T fij[D + 1] = {}; // degree k after term k
+        WAVEISO_UNROLL
+        for (int k = 0; k <= D; ++k) {
+          if (k > 0) detail::times_w(fij, k - 1);
+          if (!((mask >> k) & 1u)) continue;
+          const T a = T(s.power[i][j][k]);
+          WAVEISO_UNROLL
+          for (int u = 0; u <= D; ++u) {
+            if (u > k) continue;
+            fij[u] = fij[u] + a * pz[k][u];
+          }
+        }
+        WAVEISO_UNROLL
+        for (int u = 0; u <= D; ++u) {
+          WAVEISO_UNROLL
+          for (int v = 0; v <= D; ++v) {
+            if (v > j) continue;
+            fi[u + v] = fi[u + v] + fij[u] * py[j][v];
+          }
+        }
+      }
+      WAVEISO_UNROLL
+      for (int u = 0; u <= 2 * D; ++u) {
+        WAVEISO_UNROLL
+        for (int v = 0; v <= D; ++v) {
+          if (v > i) continue;
+          g[u + v] = g[u + v] + fi[u] * px[i][v];
+        }
+      }
+    }
   }
   return g;
 }

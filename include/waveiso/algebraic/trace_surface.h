@@ -74,8 +74,9 @@ struct SurfaceExactMethod {
       p1[a] = detail::clamp_unit(ob[a] + t1 * db[a]);
     }
     Bernstein<N, float> g;
-    if constexpr (C == SurfaceComposition::kHomogeneous && D == 0) g = unscale(compose_homogeneous_dynamic<N, float>(s, p0, p1));
-    else if constexpr (C == SurfaceComposition::kHomogeneous) g = unscale(compose_homogeneous<N, D, float>(s, p0, p1));
+    using H = SurfaceComposition;
+    if constexpr (C == H::kHomogeneous && D == 0) g = unscale(compose_homogeneous_dynamic<N, float>(s, p0, p1));
+    else if constexpr (C == H::kHomogeneous) g = unscale(compose_homogeneous<N, D, float>(s, p0, p1));
     else if constexpr (D <= kMaxUnrolledDegree) g = unscale(compose_tensor<D, float>(s, p0, p1));
     else g = unscale(compose_tensor_dynamic<D, float>(s, p0, p1));
     const RootResult<float> r = find_first_root_on<F>(g, t0, t1, roots);
