@@ -158,23 +158,23 @@ int run(int argc, char** argv) {
             all_ok = false;
           }
         }
-        // time: every variant, round-robin (warm-up first), the median of the frames' own times
-        std::vector<double> setup(variants.size(), 0.0);
-        const auto frame_ms = [&](std::size_t v) {
-          const SurfaceFrame f = renderer.render(surface, camera, variants[v].settings);
-          setup[v] = f.setup_ms;
-          return f.frame.render_ms;
-        };
-        for (int w = 0; w < warmup; ++w)
-          for (std::size_t v = 0; v < variants.size(); ++v) frame_ms(v);
-        std::vector<std::vector<double>> runs(variants.size());
-        for (int rep = 0; rep < repetitions; ++rep)
-          for (std::size_t v = 0; v < variants.size(); ++v) runs[v].push_back(frame_ms(v));
-        std::vector<double> median(variants.size());
-        for (std::size_t v = 0; v < variants.size(); ++v) {
-          std::vector<double>& r = runs[v];
+        // time: every variant, round-robin (warm-up first), the medians of the frames' own times
+        std::vector<std::vector<double>> runs(variants.size()), setups(variants.size());
+        for (int rep = -warmup; rep < repetitions; ++rep)
+          for (std::size_t v = 0; v < variants.size(); ++v) {
+            const SurfaceFrame f = renderer.render(surface, camera, variants[v].settings);
+            if (rep < 0) continue;
+            runs[v].push_back(f.frame.render_ms);
+            setups[v].push_back(f.setup_ms);
+          }
+        const auto median_of = [](std::vector<double> r) {
           std::nth_element(r.begin(), r.begin() + std::ptrdiff_t(r.size() / 2), r.end());
-          median[v] = r[r.size() / 2];
+          return r[r.size() / 2];
+        };
+        std::vector<double> median(variants.size()), setup(variants.size());
+        for (std::size_t v = 0; v < variants.size(); ++v) {
+          median[v] = median_of(runs[v]);
+          setup[v] = median_of(setups[v]);
         }
         const double speedup = median[3] / median[0];
         table.rows.push_back({std::string(e.label) + " " + e.formula, fmt_int(d), std::to_string(size) + "²",
