@@ -79,5 +79,13 @@ foreach(_t render_bench render_bench_native lod_bench lod_bench_native)
   endif()
 endforeach()
 
+# Figure 4: single algebraic surfaces, our method against the frustum form [RS08].
+waveiso_add_bench(surface_bench)
+foreach(_t surface_bench surface_bench_native)
+  if(TARGET ${_t})
+    target_link_libraries(${_t} PRIVATE waveiso_cpu)
+  endif()
+endforeach()
+
 # The kernels that machine_code.py inspects (cuda/table_kernels.cu) are built into the GPU
 # benchmark cuda_table_bench (bench/cuda/CMakeLists.txt), so every CUDA build compiles them.
