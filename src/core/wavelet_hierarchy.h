@@ -24,15 +24,15 @@
 #include <vector>
 
 #include "volume.h"
-#include "waveiso/accel/octree.h"
 #include "wavelet_transform.h"
+#include "waveiso/accel/octree.h"
+#include "waveiso/wavelet/gather.h"
 
 namespace waveiso {
 
 inline constexpr int kMaxWaveletLevels = 10;
 
-// floor(a / b) for b > 0.
-constexpr int floor_div(int a, int b) { return (a >= 0) ? a / b : -((b - 1 - a) / b); }
+using wavelet::floor_div;
 
 struct LevelLayout {
   int hi[3];     // last stored node per axis (the first is -kWaveletMargin)
@@ -50,7 +50,7 @@ class WaveletHierarchy {
  public:
   static constexpr int kDefaultChunk = 8;
   static constexpr int kMaxChunk = 32;
-  static constexpr int kDetailBands = 7;
+  static constexpr int kDetailBands = wavelet::kDetailBands;
 
   // The most levels a volume of these sizes allows: the coarsest level keeps at least two real
   // nodes per step of the longest axis (2^levels <= n_max - 1), and at most kMaxWaveletLevels.
@@ -67,7 +67,7 @@ class WaveletHierarchy {
   int levels() const { return levels_; }
   int chunk() const { return chunk_; }
   const LevelLayout& layout(int level) const { return layout_[static_cast<std::size_t>(level)]; }
-  int chunk_of(int node) const { return floor_div(node, chunk_) + 1; }
+  int chunk_of(int node) const { return wavelet::chunk_of(node, chunk_); }
 
   // Level `levels()`: dense over its node window, x fastest.
   const std::vector<float>& coarsest() const { return coarsest_; }

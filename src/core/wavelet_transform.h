@@ -12,10 +12,11 @@
 #include <vector>
 
 #include "volume.h"
+#include "waveiso/wavelet/lifting.h"
 
 namespace waveiso {
 
-inline constexpr int kWaveletMargin = 4; // nodes stored beyond the previous level's image
+inline constexpr int kWaveletMargin = wavelet::kMargin; // nodes stored beyond the previous level's image
 
 struct NodeGrid {
   int hi[3] = {0, 0, 0};  // last stored node per axis; the first is -kWaveletMargin

@@ -15,7 +15,7 @@ namespace {
 using wavelet::half_floor;
 using wavelet::kTapLo;
 
-int half_ceil(int a) { return -half_floor(-a); }
+using wavelet::half_ceil;
 
 wavelet::SynthesisTaps<float> taps_for(int degree) {
   switch (degree) {
@@ -71,35 +71,29 @@ LodReconstruction::LodReconstruction(const WaveletHierarchy& hierarchy, const Vo
 void LodReconstruction::activate(Vec3<double> eye, float iso, float epsilon) {
   const Vec3<double> sp = volume_->spacing(), org = volume_->origin();
   const double spacing_diagonal = std::sqrt(sp.x * sp.x + sp.y * sp.y + sp.z * sp.z);
+  const double eye_xyz[3] = {eye.x, eye.y, eye.z};
   for (int l = levels_; l >= 1; --l) {
     std::swap(active_[l], was_active_[l]);
     const LevelLayout& lay = h_->layout(l);
-    const double scale = std::ldexp(1.0, l);
-    const double dual_shift = (degree_ % 2 == 0) ? (scale - 1.0) / 2.0 : 0.0;
+    const double size = std::ldexp(double(k_), l) * spacing_diagonal;
     for (int cz = 0; cz < lay.chunks[2]; ++cz)
       for (int cy = 0; cy < lay.chunks[1]; ++cy)
         for (int cx = 0; cx < lay.chunks[0]; ++cx) {
           const int c[3] = {cx, cy, cz};
           const std::int64_t idx = lay.chunk_index(cx, cy, cz);
-          bool on = true;
-          if (epsilon > 0.0f) {
-            if (l < levels_) {
-              const LevelLayout& up = h_->layout(l + 1);
-              int p[3];
-              for (int a = 0; a < 3; ++a)
-                p[a] = std::min(h_->chunk_of(half_floor((c[a] - 1) * k_)), up.chunks[a] - 1);
-              on = active_[l + 1][static_cast<std::size_t>(up.chunk_index(p[0], p[1], p[2]))] != 0;
-            }
-            on = on && h_->activation_range(l, idx).contains(iso);
-            if (on) {
-              double centre[3];
-              for (int a = 0; a < 3; ++a)
-                centre[a] = org[a] + sp[a] * (scale * ((c[a] - 1) * k_ + (k_ - 1) / 2.0) + dual_shift);
-              const double dx = centre[0] - eye.x, dy = centre[1] - eye.y, dz = centre[2] - eye.z;
-              const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-              on = scale * k_ * spacing_diagonal > double(epsilon) * dist; // s / dist > ε
-            }
+          bool parent = true;
+          if (l < levels_) {
+            const LevelLayout& up = h_->layout(l + 1);
+            int p[3];
+            for (int a = 0; a < 3; ++a) p[a] = wavelet::parent_chunk(c[a], k_, up.chunks[a]);
+            parent = active_[l + 1][static_cast<std::size_t>(up.chunk_index(p[0], p[1], p[2]))] != 0;
           }
+          double centre[3];
+          for (int a = 0; a < 3; ++a)
+            centre[a] = org[a] + sp[a] * wavelet::chunk_centre(c[a], k_, l, degree_);
+          const MinMax range = h_->activation_range(l, idx);
+          const bool on = wavelet::chunk_is_active(parent, range.lo, range.hi, iso, centre, eye_xyz, size,
+                                                   epsilon);
           active_[l][static_cast<std::size_t>(idx)] = on ? 1 : 0;
         }
   }
@@ -174,47 +168,36 @@ void LodReconstruction::mark_needed() {
   }
 }
 
+wavelet::GatherSource LodReconstruction::gather_source(int coarse_level) const {
+  const LevelLayout& lay = h_->layout(coarse_level);
+  wavelet::GatherSource src;
+  src.coeff = coeff_[static_cast<std::size_t>(coarse_level)].data();
+  src.details = h_->details(coarse_level, 0);
+  src.active = active_[static_cast<std::size_t>(coarse_level)].data();
+  for (int a = 0; a < 3; ++a) {
+    src.nodes[a] = lay.nodes(a);
+    src.chunks[a] = lay.chunks[a];
+  }
+  src.k = k_;
+  return src;
+}
+
+// The steps of wavelet/gather.h, whole planes (z) and rows (y) at a time so that the inner loops
+// vectorise; the CUDA kernels run the same steps one beam per thread.
 void LodReconstruction::reconstruct_chunk(int l, const int (&chunk)[3]) {
   const LevelLayout& fine = h_->layout(l);
-  const LevelLayout& coarse = h_->layout(l + 1);
-  const std::vector<float>& src = coeff_[static_cast<std::size_t>(l + 1)];
-  const Flags& active = active_[static_cast<std::size_t>(l + 1)];
-  const int kk = k_;
-  // Per axis: the fine nodes f0 + [0, nf) of the chunk, the coarse nodes m0 + [0, nm) their
-  // gathers read, and the 1-D synthesis as two nf × nm matrices (low and high pass).
-  int f0[3], nf[3], m0[3], nm[3];
+  const wavelet::GatherSource src = gather_source(l + 1);
+  wavelet::GatherSpan sp[3];
+  for (int a = 0; a < 3; ++a) sp[a] = wavelet::gather_span(chunk[a], k_, fine.hi[a], taps_);
   constexpr int kMaxCoarse = WaveletHierarchy::kMaxChunk / 2 + (wavelet::kTapHi - kTapLo) / 2 + 2;
-  struct Axis {
-    int stored[kMaxCoarse], chunk[kMaxCoarse], local[kMaxCoarse]; // per coarse node: storage, chunk, offset
-    bool inside[kMaxCoarse];
-    float wh[WaveletHierarchy::kMaxChunk * kMaxCoarse], wg[WaveletHierarchy::kMaxChunk * kMaxCoarse]; // [j·nm + i]
-  };
-  thread_local Axis ax[3];
-  for (int a = 0; a < 3; ++a) {
-    f0[a] = std::max((chunk[a] - 1) * kk, -kWaveletMargin);
-    nf[a] = std::min(chunk[a] * kk - 1, fine.hi[a]) - f0[a] + 1;
-    m0[a] = half_ceil(f0[a] - taps_.hi);
-    nm[a] = half_floor(f0[a] + nf[a] - 1 - taps_.lo) - m0[a] + 1;
-    Axis& A = ax[a];
-    for (int i = 0; i < nm[a]; ++i) {
-      const int m = m0[a] + i;
-      A.stored[i] = std::clamp(m, -kWaveletMargin, coarse.hi[a]) + kWaveletMargin;
-      A.inside[i] = A.stored[i] == m + kWaveletMargin;
-      A.chunk[i] = h_->chunk_of(m);
-      A.local[i] = m - (A.chunk[i] - 1) * kk;
-    }
-    for (int j = 0; j < nf[a]; ++j)
-      for (int i = 0; i < nm[a]; ++i) {
-        const int t = f0[a] + j - 2 * (m0[a] + i);
-        const bool tap = t >= kTapLo && t <= wavelet::kTapHi;
-        A.wh[j * nm[a] + i] = tap ? taps_.h[t - kTapLo] : 0.0f;
-        A.wg[j * nm[a] + i] = tap ? taps_.g[t - kTapLo] : 0.0f;
-      }
-  }
-  // Scratch: S = the 8 subbands on the coarse block (band bits: 1 x, 2 y, 4 z high-pass),
-  // Z = 4 after synthesis along z, Y = 2 after y; x last writes the level's coefficients.
-  const std::size_t plane = std::size_t(nm[0]) * nm[1], ns = plane * nm[2];
-  const std::size_t nz = plane * nf[2], ny = std::size_t(nm[0]) * nf[1] * nf[2];
+  thread_local wavelet::SourceIndex index[3][kMaxCoarse];
+  for (int a = 0; a < 3; ++a)
+    for (int i = 0; i < sp[a].nm; ++i) index[a][i] = wavelet::source_index(sp[a].m0 + i, src.nodes[a], k_);
+  // Scratch: S = the 8 subbands on the coarse block, Z = 4 after synthesis along z, Y = 2
+  // after y; x last writes the level's coefficients.
+  const int nx = sp[0].nm;
+  const std::size_t plane = std::size_t(nx) * sp[1].nm, ns = plane * sp[2].nm;
+  const std::size_t nz = plane * sp[2].nf, ny = std::size_t(nx) * sp[1].nf * sp[2].nf;
   thread_local std::vector<float> scratch;
   scratch.assign(8 * ns + 4 * nz + 2 * ny, 0.0f);
   float* S = scratch.data();
@@ -222,43 +205,39 @@ void LodReconstruction::reconstruct_chunk(int l, const int (&chunk)[3]) {
   float* Y = Z + 4 * nz;
 
   bool any_detail = false; // none: plain subdivision, only the low-pass band is non-zero
-  for (int z = 0; z < nm[2]; ++z)
-    for (int y = 0; y < nm[1]; ++y) {
-      const float* row = src.data() + (std::size_t(ax[2].stored[z]) * coarse.nodes(1) + ax[1].stored[y]) * coarse.nodes(0);
-      for (int x = 0; x < nm[0]; ++x) {
-        const std::size_t o = (std::size_t(z) * nm[1] + y) * nm[0] + x;
-        S[o] = row[ax[0].stored[x]];
-        if (!(ax[0].inside[x] && ax[1].inside[y] && ax[2].inside[z])) continue; // details: 0 outside
-        const std::int64_t ci = coarse.chunk_index(ax[0].chunk[x], ax[1].chunk[y], ax[2].chunk[z]);
-        if (!active[static_cast<std::size_t>(ci)]) continue; // inactive: details treated as 0
-        const float* det = h_->details(l + 1, ci) +
-                           ((std::int64_t(ax[2].local[z]) * kk + ax[1].local[y]) * kk + ax[0].local[x]) *
-                               WaveletHierarchy::kDetailBands;
-        for (int band = 1; band < 8; ++band) S[std::size_t(band) * ns + o] = det[band - 1];
-        any_detail = true;
+  for (int z = 0; z < sp[2].nm; ++z)
+    for (int y = 0; y < sp[1].nm; ++y)
+      for (int x = 0; x < nx; ++x) {
+        const std::size_t o = (std::size_t(z) * sp[1].nm + y) * nx + x;
+        float v[8];
+        wavelet::read_source(src, index[0][x], index[1][y], index[2][z], v);
+        for (int band = 0; band < 8; ++band) {
+          S[std::size_t(band) * ns + o] = v[band];
+          any_detail = any_detail || (band > 0 && v[band] != 0.0f);
+        }
       }
-    }
-  // z: Z[b](jz, my, mx) = Σ_mz wh·S[b] + wg·S[b|4], b = x|y bits; whole planes at once
+  int first, last;
+  float wh, wg;
+  // z: Z[b](jz, my, mx) = Σ_mz wh·S[b] + wg·S[b|4], b = x|y bits
   for (int b = 0; b < (any_detail ? 4 : 1); ++b) // Z[1..3] stay 0 without details
-    for (int jz = 0; jz < nf[2]; ++jz) {
+    for (int jz = 0; jz < sp[2].nf; ++jz) {
       float* out = Z + std::size_t(b) * nz + std::size_t(jz) * plane;
-      for (int i = 0; i < nm[2]; ++i) {
-        const float wh = ax[2].wh[jz * nm[2] + i], wg = ax[2].wg[jz * nm[2] + i];
-        if (wh == 0.0f && wg == 0.0f) continue;
+      wavelet::tap_window(taps_, sp[2], jz, first, last);
+      for (int i = first; i <= last; ++i) {
+        wavelet::tap_weights(taps_, sp[2], jz, i, wh, wg);
         const float* lo = S + std::size_t(b) * ns + std::size_t(i) * plane;
         const float* hi = S + std::size_t(b | 4) * ns + std::size_t(i) * plane;
         for (std::size_t p = 0; p < plane; ++p) out[p] += wh * lo[p] + wg * hi[p];
       }
     }
-  // y: Y[b](jz, jy, mx) = Σ_my wh·Z[b] + wg·Z[b|2], b = x bit; whole rows at once
-  const int nx = nm[0];
+  // y: Y[b](jz, jy, mx) = Σ_my wh·Z[b] + wg·Z[b|2], b = x bit
   for (int b = 0; b < (any_detail ? 2 : 1); ++b) // and so does Y[1]
-    for (int jz = 0; jz < nf[2]; ++jz)
-      for (int jy = 0; jy < nf[1]; ++jy) {
-        float* out = Y + std::size_t(b) * ny + (std::size_t(jz) * nf[1] + jy) * nx;
-        for (int i = 0; i < nm[1]; ++i) {
-          const float wh = ax[1].wh[jy * nm[1] + i], wg = ax[1].wg[jy * nm[1] + i];
-          if (wh == 0.0f && wg == 0.0f) continue;
+    for (int jz = 0; jz < sp[2].nf; ++jz)
+      for (int jy = 0; jy < sp[1].nf; ++jy) {
+        float* out = Y + std::size_t(b) * ny + (std::size_t(jz) * sp[1].nf + jy) * nx;
+        wavelet::tap_window(taps_, sp[1], jy, first, last);
+        for (int i = first; i <= last; ++i) {
+          wavelet::tap_weights(taps_, sp[1], jy, i, wh, wg);
           const float* lo = Z + std::size_t(b) * nz + std::size_t(jz) * plane + std::size_t(i) * nx;
           const float* hi = Z + std::size_t(b | 2) * nz + std::size_t(jz) * plane + std::size_t(i) * nx;
           for (int p = 0; p < nx; ++p) out[p] += wh * lo[p] + wg * hi[p];
@@ -266,18 +245,13 @@ void LodReconstruction::reconstruct_chunk(int l, const int (&chunk)[3]) {
       }
   // x: the level's coefficients
   std::vector<float>& dst = coeff_[static_cast<std::size_t>(l)];
-  for (int jz = 0; jz < nf[2]; ++jz)
-    for (int jy = 0; jy < nf[1]; ++jy) {
-      const float* lo = Y + (std::size_t(jz) * nf[1] + jy) * nx;
-      const float* hi = lo + ny;
-      float* out = dst.data() + (std::size_t(f0[2] + jz + kWaveletMargin) * fine.nodes(1) +
-                                 std::size_t(f0[1] + jy + kWaveletMargin)) * fine.nodes(0) +
-                   std::size_t(f0[0] + kWaveletMargin);
-      for (int jx = 0; jx < nf[0]; ++jx) {
-        float acc = 0.0f;
-        for (int i = 0; i < nx; ++i) acc += ax[0].wh[jx * nx + i] * lo[i] + ax[0].wg[jx * nx + i] * hi[i];
-        out[jx] = acc;
-      }
+  for (int jz = 0; jz < sp[2].nf; ++jz)
+    for (int jy = 0; jy < sp[1].nf; ++jy) {
+      const float* lo = Y + (std::size_t(jz) * sp[1].nf + jy) * nx;
+      float* out = dst.data() + (std::size_t(sp[2].f0 + jz + kWaveletMargin) * fine.nodes(1) +
+                                 std::size_t(sp[1].f0 + jy + kWaveletMargin)) * fine.nodes(0) +
+                   std::size_t(sp[0].f0 + kWaveletMargin);
+      for (int jx = 0; jx < sp[0].nf; ++jx) out[jx] = wavelet::synthesize_beam(taps_, sp[0], jx, lo, lo + ny, 1);
     }
 }
 

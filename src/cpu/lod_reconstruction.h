@@ -28,7 +28,7 @@
 #include "../core/wavelet_hierarchy.h"
 #include "thread_pool.h"
 #include "waveiso/render/trace_lod.h"
-#include "waveiso/wavelet/lifting.h"
+#include "waveiso/wavelet/gather.h"
 
 namespace waveiso {
 
@@ -69,6 +69,7 @@ class LodReconstruction {
   Box gather_chunks(int fine_level, const int (&chunk)[3]) const; // level fine_level+1 chunks
   bool any(const Flags& f, int level, const Box& b) const;
   void mark(Flags& f, int level, Box b);
+  wavelet::GatherSource gather_source(int coarse_level) const;
   void reconstruct_chunk(int level, const int (&chunk)[3]);
   void update_tree(ThreadPool& pool);
 

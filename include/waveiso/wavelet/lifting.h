@@ -34,6 +34,10 @@
 
 namespace waveiso::wavelet {
 
+// Nodes each level stores beyond its parent's image (see Boundaries above): the window of a
+// level is [-kMargin, hi] per axis.
+inline constexpr int kMargin = 4;
+
 // floor(a / 2) for negative a too.
 WAVEISO_HD constexpr int half_floor(int a) { return (a >= 0) ? a / 2 : -((1 - a) / 2); }
 
