@@ -18,6 +18,7 @@ if(WAVEISO_BUILD_CPP_TESTS)
     cpp/test_render.cpp
     cpp/test_scene_blob.cpp
     cpp/test_wavelet.cpp
+    cpp/test_gather_job.cpp
     cpp/test_algebraic.cpp)
   target_include_directories(waveiso_tests PRIVATE cpp ${GMP_INCLUDE_DIR})
   target_link_libraries(waveiso_tests PRIVATE waveiso::core waveiso_cpu waveiso_warnings GTest::gtest_main

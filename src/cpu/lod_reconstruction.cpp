@@ -357,7 +357,8 @@ void LodReconstruction::update_tree(ThreadPool& pool) {
   }
 }
 
-LodStats LodReconstruction::update(Vec3<double> eye, float iso, float epsilon, ThreadPool& pool) {
+LodStats LodReconstruction::update(Vec3<double> eye, float iso, float epsilon, ThreadPool& pool,
+                                   ChunkReconstructor* device) {
   if (!(epsilon >= 0.0f) || !std::isfinite(epsilon))
     throw std::invalid_argument("lod: expected a finite ε >= 0, got " + std::to_string(epsilon));
   if (!std::isfinite(iso)) throw std::invalid_argument("isovalue is not finite");
@@ -365,12 +366,14 @@ LodStats LodReconstruction::update(Vec3<double> eye, float iso, float epsilon, T
     throw std::invalid_argument("eye position is not finite");
   const auto t0 = std::chrono::steady_clock::now();
   LodStats stats;
+  // Another executor's copy of the levels is stale: redo everything there.
+  if (device != last_device_ || (device && !device->holds(*this))) first_ = true;
   activate(eye, iso, epsilon);
   mark_needed();
   for (int l = levels_ - 1; l >= 0; --l) {
     const LevelLayout& lay = h_->layout(l);
     Flags& redo = recomputed_[static_cast<std::size_t>(l)];
-    std::vector<std::array<int, 3>> work;
+    ChunkReconstructor::Work work;
     for (int cz = 0; cz < lay.chunks[2]; ++cz)
       for (int cy = 0; cy < lay.chunks[1]; ++cy)
         for (int cx = 0; cx < lay.chunks[0]; ++cx) {
@@ -395,12 +398,18 @@ LodStats LodReconstruction::update(Vec3<double> eye, float iso, float epsilon, T
             work.push_back({cx, cy, cz});
           }
         }
-    pool.parallel_for(int(work.size()), [&](int w) {
-      const int c[3] = {work[std::size_t(w)][0], work[std::size_t(w)][1], work[std::size_t(w)][2]};
-      reconstruct_chunk(l, c);
-    });
+    if (device) {
+      device->reconstruct(*this, l, work);
+    } else {
+      pool.parallel_for(int(work.size()), [&](int w) {
+        const int c[3] = {work[std::size_t(w)][0], work[std::size_t(w)][1], work[std::size_t(w)][2]};
+        reconstruct_chunk(l, c);
+      });
+    }
     stats.chunks_reconstructed += std::int64_t(work.size());
   }
+  if (device) device->finish(*this, coeff_);
+  last_device_ = device;
   update_tree(pool);
   first_ = false;
   for (int l = 1; l <= levels_; ++l) {

@@ -40,13 +40,36 @@ struct LodStats {
   std::int64_t chunks_valid = 0;         // reconstructed chunks in use this frame
 };
 
+class LodReconstruction;
+
+// Where step 3 runs. Without one, update() reconstructs on the host's thread pool; a backend
+// that implements this (the CUDA kernels, src/cuda/cuda_lod.h) runs the same gathers
+// (wavelet/gather.h) elsewhere and must leave the chunks' values in the host's coefficients by
+// the time finish() returns, because step 4's min/max are computed from them.
+class ChunkReconstructor {
+ public:
+  using Work = std::vector<std::array<int, 3>>;
+  virtual ~ChunkReconstructor() = default;
+  // Whether this reconstructor's own copy of the levels is `lod`'s of the previous frame (else
+  // update() redoes every chunk).
+  virtual bool holds(const LodReconstruction& lod) const = 0;
+  // Level `level`'s chunks `work`, coarse to fine: level + 1 is complete, and lod's active flags
+  // are this frame's.
+  virtual void reconstruct(const LodReconstruction& lod, int level, const Work& work) = 0;
+  // After the last level: the values of every chunk given since the last finish() into
+  // `coefficients` ([level], the layout of LodReconstruction::coefficients()).
+  virtual void finish(const LodReconstruction& lod, std::vector<std::vector<float>>& coefficients) = 0;
+};
+
 class LodReconstruction {
  public:
   // The hierarchy and volume must outlive this object. leaf_cells: b of the traversal octree.
   LodReconstruction(const WaveletHierarchy& hierarchy, const Volume& volume, int leaf_cells);
 
-  // Throws std::invalid_argument for ε < 0 or NaN, or a non-finite isovalue or eye.
-  LodStats update(Vec3<double> eye, float iso, float epsilon, ThreadPool& pool);
+  // Throws std::invalid_argument for ε < 0 or NaN, or a non-finite isovalue or eye. Step 3 runs
+  // on `device` when given (see ChunkReconstructor), else on the pool.
+  LodStats update(Vec3<double> eye, float iso, float epsilon, ThreadPool& pool,
+                  ChunkReconstructor* device = nullptr);
 
   LodSceneView view() const;
   const WaveletHierarchy& hierarchy() const { return *h_; }
@@ -56,6 +79,9 @@ class LodReconstruction {
   const std::vector<float>& coefficients(int level) const { return coeff_[static_cast<std::size_t>(level)]; }
   bool chunk_valid(int level, std::int64_t chunk) const { return valid_[static_cast<std::size_t>(level)][static_cast<std::size_t>(chunk)] != 0; }
   bool chunk_active(int level, std::int64_t chunk) const { return active_[static_cast<std::size_t>(level)][static_cast<std::size_t>(chunk)] != 0; }
+  // This frame's activation of level l >= 1, one flag per chunk.
+  const std::vector<std::uint8_t>& active_flags(int level) const { return active_[static_cast<std::size_t>(level)]; }
+  const wavelet::SynthesisTaps<float>& taps() const { return taps_; }
   std::size_t memory_bytes() const;
 
  private:
@@ -80,6 +106,7 @@ class LodReconstruction {
   std::vector<std::vector<float>> coeff_;  // [level]
   std::vector<Flags> valid_, was_valid_, recomputed_, active_, was_active_; // [level][chunk]
   bool first_ = true;
+  const ChunkReconstructor* last_device_ = nullptr; // of the previous frame
   // traversal octree
   int tree_levels_ = 0;
   std::vector<std::int64_t> tree_offset_;

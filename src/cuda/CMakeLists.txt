@@ -38,6 +38,7 @@ target_compile_options(waveiso_cuda_sturm3 PRIVATE
 add_library(waveiso_cuda STATIC
   cuda_status.cu
   cuda_renderer.cu
+  cuda_lod.cu
   render_d1.cu
   render_d2.cu
   render_d3.cu

@@ -5,6 +5,7 @@
 
 #include "../core/scene_blob.h"
 #include "cuda_backend.h"
+#include "cuda_lod.h"
 
 namespace waveiso {
 
@@ -47,5 +48,15 @@ Frame CudaRenderer::render(const Volume&, const Octree& tree, const Camera& came
   check_render_inputs(camera, iso, settings, tree.degree());
   unavailable();
 }
+
+struct CudaChunkReconstructor::Impl {};
+CudaChunkReconstructor::CudaChunkReconstructor(const WaveletHierarchy&) { unavailable(); }
+CudaChunkReconstructor::~CudaChunkReconstructor() = default;
+// No CudaChunkReconstructor can exist in this build.
+bool CudaChunkReconstructor::holds(const LodReconstruction&) const { unavailable(); }
+void CudaChunkReconstructor::reconstruct(const LodReconstruction&, int, const Work&) { unavailable(); }
+void CudaChunkReconstructor::finish(const LodReconstruction&, std::vector<std::vector<float>>&) { unavailable(); }
+const CudaLodTimings& CudaChunkReconstructor::timings() const { unavailable(); }
+std::size_t CudaChunkReconstructor::device_bytes() const { unavailable(); }
 
 } // namespace waveiso

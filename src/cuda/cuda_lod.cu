@@ -1,0 +1,170 @@
+// CudaChunkReconstructor: the hierarchy and every level's coefficients on the device, the gather
+// kernels per level (wavelet_kernels.cuh), and the reconstructed chunks back to the host.
+#include <algorithm>
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "cuda_lod.h"
+#include "device_memory.h"
+#include "wavelet_kernels.cuh"
+
+namespace waveiso {
+
+using cuda::check;
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// Chunks per launch: bounds the scratch (about 15 KB per chunk at k = 8, D = 3).
+constexpr std::size_t kMaxBatch = 8192;
+
+template <class T>
+void upload(cuda::DeviceMemory& dst, const T* src, std::size_t count, const char* what) {
+  if (dst.bytes() < count * sizeof(T)) dst = cuda::DeviceMemory(count * sizeof(T));
+  if (count) check(cudaMemcpy(dst.get(), src, count * sizeof(T), cudaMemcpyHostToDevice), what);
+}
+} // namespace
+
+struct CudaChunkReconstructor::Impl {
+  const WaveletHierarchy* h = nullptr;
+  std::vector<cuda::DeviceMemory> coeff, details, active; // [level]
+  cuda::DeviceMemory chunks, scratch, staging;
+  cuda::Event start, stop;
+  const LodReconstruction* owner = nullptr; // whose previous frame the levels hold
+  struct Pending {
+    int level;
+    Work work;
+    std::vector<float> values; // k³ per chunk
+  };
+  std::vector<Pending> pending;
+  CudaLodTimings timings;
+};
+
+CudaChunkReconstructor::CudaChunkReconstructor(const WaveletHierarchy& h) {
+  const CudaStatus& s = cuda_status();
+  if (!s.available) throw BackendUnavailable("CUDA backend not available: " + s.reason);
+  impl_ = std::make_unique<Impl>(); // its events need the device
+  Impl& m = *impl_;
+  m.h = &h;
+  const int L = h.levels();
+  const std::int64_t k3 = std::int64_t(h.chunk()) * h.chunk() * h.chunk();
+  m.coeff.resize(std::size_t(L) + 1);
+  m.details.resize(std::size_t(L) + 1);
+  m.active.resize(std::size_t(L) + 1);
+  for (int l = 0; l <= L; ++l) {
+    const LevelLayout& lay = h.layout(l);
+    const std::size_t nodes = std::size_t(lay.nodes(0)) * lay.nodes(1) * lay.nodes(2);
+    m.coeff[std::size_t(l)] = cuda::DeviceMemory(nodes * sizeof(float));
+    check(cudaMemset(m.coeff[std::size_t(l)].get(), 0, nodes * sizeof(float)), "cudaMemset (level)");
+    if (l >= 1) {
+      upload(m.details[std::size_t(l)], h.details(l, 0),
+             std::size_t(lay.chunk_count() * k3 * WaveletHierarchy::kDetailBands), "cudaMemcpy (details)");
+      m.active[std::size_t(l)] = cuda::DeviceMemory(std::size_t(lay.chunk_count()));
+    }
+  }
+  upload(m.coeff[std::size_t(L)], h.coarsest().data(), h.coarsest().size(), "cudaMemcpy (coarsest level)");
+}
+
+CudaChunkReconstructor::~CudaChunkReconstructor() = default;
+
+bool CudaChunkReconstructor::holds(const LodReconstruction& lod) const { return impl_->owner == &lod; }
+const CudaLodTimings& CudaChunkReconstructor::timings() const { return impl_->timings; }
+
+std::size_t CudaChunkReconstructor::device_bytes() const {
+  std::size_t bytes = impl_->chunks.bytes() + impl_->scratch.bytes() + impl_->staging.bytes();
+  for (const auto* v : {&impl_->coeff, &impl_->details, &impl_->active})
+    for (const auto& d : *v) bytes += d.bytes();
+  return bytes;
+}
+
+void CudaChunkReconstructor::reconstruct(const LodReconstruction& lod, int l, const Work& work) {
+  Impl& m = *impl_;
+  if (&lod.hierarchy() != m.h)
+    throw std::invalid_argument("CUDA reconstruction: the LodReconstruction is of another hierarchy");
+  if (m.pending.empty()) m.timings = {};
+  if (work.empty()) return;
+  const WaveletHierarchy& h = *m.h;
+  const int k = h.chunk();
+  const std::int64_t k3 = std::int64_t(k) * k * k;
+  const LevelLayout& fine = h.layout(l);
+  const LevelLayout& coarse = h.layout(l + 1);
+
+  auto t0 = Clock::now();
+  const std::vector<std::uint8_t>& flags = lod.active_flags(l + 1);
+  upload(m.active[std::size_t(l) + 1], flags.data(), flags.size(), "cudaMemcpy (active flags)");
+  std::vector<int> list(work.size() * 3);
+  for (std::size_t w = 0; w < work.size(); ++w)
+    for (int a = 0; a < 3; ++a) list[3 * w + std::size_t(a)] = work[w][std::size_t(a)];
+  upload(m.chunks, list.data(), list.size(), "cudaMemcpy (work list)");
+  m.timings.transfer_ms += ms_since(t0);
+
+  wavelet::GatherJob job{};
+  job.src.coeff = m.coeff[std::size_t(l) + 1].get<float>();
+  job.src.details = m.details[std::size_t(l) + 1].get<float>();
+  job.src.active = m.active[std::size_t(l) + 1].get<std::uint8_t>();
+  for (int a = 0; a < 3; ++a) {
+    job.src.nodes[a] = coarse.nodes(a);
+    job.src.chunks[a] = coarse.chunks[a];
+    job.fine_hi[a] = fine.hi[a];
+    job.fine_nodes[a] = fine.nodes(a);
+  }
+  job.src.k = k;
+  job.taps = lod.taps();
+  job.fine = m.coeff[std::size_t(l)].get<float>();
+  job.scratch_per_chunk = wavelet::gather_scratch_floats(k, job.taps);
+  const std::size_t batch = std::min(work.size(), kMaxBatch);
+  if (m.scratch.bytes() < batch * std::size_t(job.scratch_per_chunk) * sizeof(float))
+    m.scratch = cuda::DeviceMemory(batch * std::size_t(job.scratch_per_chunk) * sizeof(float));
+  if (m.staging.bytes() < work.size() * std::size_t(k3) * sizeof(float))
+    m.staging = cuda::DeviceMemory(work.size() * std::size_t(k3) * sizeof(float));
+  job.scratch = m.scratch.get<float>();
+
+  const dim3 threads(static_cast<unsigned>(k), static_cast<unsigned>(k));
+  check(cudaEventRecord(m.start.get()), "cudaEventRecord");
+  for (std::size_t first = 0; first < work.size(); first += batch) {
+    const unsigned n = unsigned(std::min(batch, work.size() - first));
+    job.chunks = m.chunks.get<int>() + 3 * first;
+    job.staging = m.staging.get<float>() + first * std::size_t(k3);
+    cuda::gather_z<<<n, threads>>>(job);
+    cuda::gather_y<<<n, threads>>>(job);
+    cuda::gather_x<<<n, threads>>>(job);
+    m.timings.launches += 3;
+  }
+  check(cudaGetLastError(), "gather kernels (launch)");
+  check(cudaEventRecord(m.stop.get()), "cudaEventRecord");
+  check(cudaEventSynchronize(m.stop.get()), "gather kernels");
+  float kernel_ms = 0;
+  check(cudaEventElapsedTime(&kernel_ms, m.start.get(), m.stop.get()), "cudaEventElapsedTime");
+  m.timings.kernel_ms += kernel_ms;
+
+  t0 = Clock::now();
+  Impl::Pending p{l, work, std::vector<float>(work.size() * std::size_t(k3))};
+  check(cudaMemcpy(p.values.data(), m.staging.get(), p.values.size() * sizeof(float), cudaMemcpyDeviceToHost),
+        "cudaMemcpy (reconstructed chunks)");
+  m.timings.transfer_ms += ms_since(t0);
+  m.pending.push_back(std::move(p));
+}
+
+void CudaChunkReconstructor::finish(const LodReconstruction& lod, std::vector<std::vector<float>>& coefficients) {
+  Impl& m = *impl_;
+  if (m.pending.empty()) m.timings = {};
+  const int k = m.h->chunk();
+  for (const Impl::Pending& p : m.pending) {
+    const LevelLayout& fine = m.h->layout(p.level);
+    const int nodes[3] = {fine.nodes(0), fine.nodes(1), fine.nodes(2)};
+    for (std::size_t w = 0; w < p.work.size(); ++w) {
+      wavelet::GatherSpan sp[3];
+      for (int a = 0; a < 3; ++a) sp[a] = wavelet::gather_span(p.work[w][std::size_t(a)], k, fine.hi[a], lod.taps());
+      wavelet::unpack_chunk(p.values.data() + w * std::size_t(k) * k * k, k, sp, nodes,
+                            coefficients[std::size_t(p.level)].data());
+    }
+  }
+  m.pending.clear();
+  m.owner = &lod;
+}
+
+} // namespace waveiso

@@ -1,0 +1,186 @@
+// The CUDA reconstruction kernels' bodies (wavelet/gather_job.h) run on the host, beam by beam
+// and launch by launch as the kernels run them, behind LodReconstruction's ChunkReconstructor
+// seam, against the CPU's own reconstruction: the same coefficients, bit for bit (both sum the
+// same products in the same order), over a sequence of frames that exercises the incremental
+// plan, a switch of executor (which must redo everything) and every degree. On a GPU,
+// tests/cuda/test_cuda_wavelet.cpp checks the kernels themselves against the CPU.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "../../src/core/wavelet_hierarchy.h"
+#include "../../src/cpu/lod_reconstruction.h"
+#include "../../src/cpu/render.h"
+#include "waveiso/wavelet/gather_job.h"
+
+namespace waveiso {
+namespace {
+
+// What CudaChunkReconstructor does, with host memory for device memory and loops for launches.
+class HostBeamReconstructor final : public ChunkReconstructor {
+ public:
+  explicit HostBeamReconstructor(const WaveletHierarchy& h) : h_(h), level_(std::size_t(h.levels()) + 1) {
+    for (int l = 0; l <= h.levels(); ++l) {
+      const LevelLayout& lay = h.layout(l);
+      level_[std::size_t(l)].assign(std::size_t(lay.nodes(0)) * lay.nodes(1) * lay.nodes(2), 0.0f);
+    }
+    level_[std::size_t(h.levels())] = h.coarsest();
+  }
+
+  bool holds(const LodReconstruction& lod) const override { return owner_ == &lod; }
+
+  void reconstruct(const LodReconstruction& lod, int l, const Work& work) override {
+    if (work.empty()) return;
+    const int k = h_.chunk();
+    const LevelLayout& fine = h_.layout(l);
+    const LevelLayout& coarse = h_.layout(l + 1);
+    active_ = lod.active_flags(l + 1); // the upload
+    std::vector<int> list;
+    for (const auto& c : work) list.insert(list.end(), c.begin(), c.end());
+    wavelet::GatherJob job{};
+    job.src.coeff = level_[std::size_t(l) + 1].data();
+    job.src.details = h_.details(l + 1, 0);
+    job.src.active = active_.data();
+    for (int a = 0; a < 3; ++a) {
+      job.src.nodes[a] = coarse.nodes(a);
+      job.src.chunks[a] = coarse.chunks[a];
+      job.fine_hi[a] = fine.hi[a];
+      job.fine_nodes[a] = fine.nodes(a);
+    }
+    job.src.k = k;
+    job.taps = lod.taps();
+    job.fine = level_[std::size_t(l)].data();
+    job.chunks = list.data();
+    job.scratch_per_chunk = wavelet::gather_scratch_floats(k, job.taps);
+    std::vector<float> scratch(work.size() * std::size_t(job.scratch_per_chunk), -1.0f);
+    Pending p{l, work, std::vector<float>(work.size() * std::size_t(k) * k * k)};
+    job.scratch = scratch.data();
+    job.staging = p.values.data();
+    const int n = int(work.size());
+    auto launch = [&](auto beams, auto body) { // one block per chunk, its threads over the beams
+      for (int w = 0; w < n; ++w) {
+        wavelet::GatherSpan sp[3];
+        wavelet::job_spans(job, w, sp);
+        for (int beam = 0; beam < beams(sp); ++beam) body(job, w, sp, beam);
+      }
+    };
+    launch([](const wavelet::GatherSpan(&sp)[3]) { return wavelet::z_beams(sp); }, wavelet::gather_z_beam);
+    launch([](const wavelet::GatherSpan(&sp)[3]) { return wavelet::y_beams(sp); }, wavelet::gather_y_beam);
+    launch([](const wavelet::GatherSpan(&sp)[3]) { return wavelet::x_beams(sp); }, wavelet::gather_x_beam);
+    pending_.push_back(std::move(p));
+  }
+
+  void finish(const LodReconstruction& lod, std::vector<std::vector<float>>& coefficients) override {
+    const int k = h_.chunk();
+    for (const Pending& p : pending_) {
+      const LevelLayout& fine = h_.layout(p.level);
+      const int nodes[3] = {fine.nodes(0), fine.nodes(1), fine.nodes(2)};
+      for (std::size_t w = 0; w < p.work.size(); ++w) {
+        wavelet::GatherSpan sp[3];
+        for (int a = 0; a < 3; ++a) sp[a] = wavelet::gather_span(p.work[w][std::size_t(a)], k, fine.hi[a], lod.taps());
+        wavelet::unpack_chunk(p.values.data() + w * std::size_t(k) * k * k, k, sp, nodes,
+                              coefficients[std::size_t(p.level)].data());
+      }
+      chunks_ += std::int64_t(p.work.size());
+    }
+    pending_.clear();
+    owner_ = &lod;
+  }
+
+  std::int64_t chunks() const { return chunks_; }
+
+ private:
+  struct Pending {
+    int level;
+    Work work;
+    std::vector<float> values;
+  };
+  const WaveletHierarchy& h_;
+  std::vector<std::vector<float>> level_;
+  std::vector<std::uint8_t> active_;
+  std::vector<Pending> pending_;
+  const LodReconstruction* owner_ = nullptr;
+  std::int64_t chunks_ = 0;
+};
+
+Volume bumpy_ball(int n) {
+  std::vector<float> v(std::size_t(n) * n * n);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double x = i - 24.3, y = j - 22.9, z = k - 25.6;
+        v[(std::size_t(k) * n + j) * n + i] =
+            float(std::sqrt(x * x + y * y + z * z) + 1.5 * std::sin(0.7 * i) * std::cos(0.5 * j + 0.3 * k));
+      }
+  return Volume::from_samples(v.data(), n, n, n, {1, 1, 1}, {0, 0, 0});
+}
+
+void expect_same_levels(const LodReconstruction& a, const LodReconstruction& b, const char* frame) {
+  for (int l = 0; l <= a.hierarchy().levels(); ++l) {
+    const LevelLayout& lay = a.hierarchy().layout(l);
+    for (std::int64_t c = 0; c < lay.chunk_count(); ++c) ASSERT_EQ(a.chunk_valid(l, c), b.chunk_valid(l, c)) << frame;
+    const std::vector<float>& x = a.coefficients(l);
+    const std::vector<float>& y = b.coefficients(l);
+    ASSERT_EQ(x.size(), y.size());
+    for (std::size_t i = 0; i < x.size(); ++i) ASSERT_EQ(x[i], y[i]) << frame << ", level " << l << ", node " << i;
+  }
+  const OctreeView& ta = a.view().level[0].tree;
+  const OctreeView& tb = b.view().level[0].tree;
+  const std::int64_t nodes = ta.level_offset[ta.levels - 1] + (std::int64_t(1) << (3 * (ta.levels - 1)));
+  for (std::int64_t i = 0; i < nodes; ++i) {
+    ASSERT_EQ(ta.stop[i], tb.stop[i]) << frame;
+    ASSERT_EQ(ta.nodes[i].lo, tb.nodes[i].lo) << frame;
+    ASSERT_EQ(ta.nodes[i].hi, tb.nodes[i].hi) << frame;
+  }
+}
+
+class GatherJob : public ::testing::TestWithParam<int> {};
+
+TEST_P(GatherJob, KernelBodiesEqualTheCpuReconstruction) {
+  const int D = GetParam();
+  const Volume v = bumpy_ball(50);
+  const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, 8);
+  ThreadPool pool(2);
+  LodReconstruction cpu(h, v, 4), beams(h, v, 4);
+  HostBeamReconstructor device(h);
+  struct Step {
+    Vec3<double> eye;
+    float epsilon;
+    bool on_device;
+    const char* name;
+  };
+  const Step steps[] = {
+      {{-40, 10, 30}, 0.0f, true, "full resolution"},
+      {{-40, 10, 30}, 0.25f, true, "mixed levels"},
+      {{-36, 16, 33}, 0.25f, true, "after a small move (incremental)"},
+      {{-20, 60, 30}, 0.4f, false, "a frame on the CPU"},
+      {{-22, 58, 28}, 0.4f, true, "back on the device (stale: everything redone)"},
+  };
+  for (const Step& s : steps) {
+    const LodStats a = cpu.update(s.eye, 20.0f, s.epsilon, pool);
+    const std::int64_t before = device.chunks();
+    const LodStats b = beams.update(s.eye, 20.0f, s.epsilon, pool, s.on_device ? &device : nullptr);
+    EXPECT_EQ(a.chunks_active, b.chunks_active) << s.name;
+    EXPECT_EQ(a.chunks_valid, b.chunks_valid) << s.name;
+    if (s.on_device) {
+      EXPECT_EQ(device.chunks() - before, b.chunks_reconstructed) << s.name;
+    }
+    if (s.epsilon > 0.0f) {
+      EXPECT_LT(b.chunks_active, b.chunks_total) << s.name << ": no mixed levels";
+    }
+    if (&s == &steps[4]) {
+      EXPECT_EQ(b.chunks_reconstructed, b.chunks_valid) << s.name;
+    }
+    expect_same_levels(cpu, beams, s.name);
+  }
+  // Nothing changed: nothing is redone.
+  const LodStats again = beams.update(steps[4].eye, 20.0f, steps[4].epsilon, pool, &device);
+  EXPECT_EQ(again.chunks_reconstructed, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Degrees, GatherJob, ::testing::Values(1, 2, 3));
+
+} // namespace
+} // namespace waveiso

@@ -1,0 +1,100 @@
+// The wavelet reconstruction kernels (src/cuda/cuda_lod.h) against the CPU's reconstruction, on
+// a device: the same chunks valid and active, the same octree stop flags, and coefficients equal
+// to rounding, over a sequence of frames (full resolution, mixed levels, an incremental move, a
+// frame on the CPU in between) and every degree. Without a device the suite checks that asking
+// for the kernels is a clear error. tests/cpp/test_gather_job.cpp runs the kernels' bodies on the
+// host, bit for bit against the CPU, on every machine.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "../../src/cuda/cuda_lod.h"
+
+namespace waveiso {
+namespace {
+
+Volume bumpy_ball(int n) {
+  std::vector<float> v(std::size_t(n) * n * n);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double x = i - 30.3, y = j - 28.9, z = k - 31.6;
+        v[(std::size_t(k) * n + j) * n + i] =
+            float(std::sqrt(x * x + y * y + z * z) + 1.5 * std::sin(0.7 * i) * std::cos(0.5 * j + 0.3 * k));
+      }
+  return Volume::from_samples(v.data(), n, n, n, {1, 1, 1}, {0, 0, 0});
+}
+
+TEST(CudaWavelet, UnavailableIsAClearError) {
+  if (cuda_status().available) GTEST_SKIP() << "a device is present";
+  const Volume v = bumpy_ball(20);
+  const WaveletHierarchy h = WaveletHierarchy::build(v, 3, 1, 8);
+  try {
+    CudaChunkReconstructor r(h);
+    ADD_FAILURE() << "constructed without a device";
+  } catch (const BackendUnavailable& e) {
+    EXPECT_EQ(std::string(e.what()), "CUDA backend not available: " + cuda_status().reason);
+  }
+}
+
+// Tolerance: the kernels sum the same products in the same order as the CPU, but nvcc contracts
+// a·b + c into fused multiply-adds; three stages of at most 5 taps × 2 terms bound the drift
+// to about 30 roundings of the largest coefficient: 30 · 2^-24 < 2e-6 relative, taken as 1e-5.
+class CudaWaveletDegree : public ::testing::TestWithParam<int> {
+ protected:
+  void SetUp() override {
+    if (!cuda_status().available) GTEST_SKIP() << "CUDA backend not available: " << cuda_status().reason;
+  }
+};
+
+TEST_P(CudaWaveletDegree, KernelsEqualTheCpuReconstruction) {
+  const int D = GetParam();
+  const Volume v = bumpy_ball(64);
+  const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, 8);
+  ThreadPool pool(2);
+  LodReconstruction cpu(h, v, 4), gpu(h, v, 4);
+  CudaChunkReconstructor device(h);
+  struct Step {
+    Vec3<double> eye;
+    float epsilon;
+    bool on_device;
+  };
+  const Step steps[] = {{{-50, 10, 40}, 0.0f, true},
+                        {{-50, 10, 40}, 0.25f, true},
+                        {{-45, 18, 42}, 0.25f, true},
+                        {{-25, 80, 40}, 0.4f, false},
+                        {{-27, 78, 38}, 0.4f, true}};
+  int n = 0;
+  for (const Step& s : steps) {
+    SCOPED_TRACE("frame " + std::to_string(n++));
+    const LodStats a = cpu.update(s.eye, 25.0f, s.epsilon, pool);
+    const LodStats b = gpu.update(s.eye, 25.0f, s.epsilon, pool, s.on_device ? &device : nullptr);
+    EXPECT_EQ(a.chunks_active, b.chunks_active);
+    EXPECT_EQ(a.chunks_valid, b.chunks_valid);
+    if (s.on_device && b.chunks_reconstructed > 0) {
+      EXPECT_GT(device.timings().kernel_ms, 0.0);
+      EXPECT_GT(device.timings().launches, 0);
+    }
+    for (int l = 0; l <= h.levels(); ++l) {
+      const LevelLayout& lay = h.layout(l);
+      for (std::int64_t c = 0; c < lay.chunk_count(); ++c) ASSERT_EQ(cpu.chunk_valid(l, c), gpu.chunk_valid(l, c));
+      const std::vector<float>& x = cpu.coefficients(l);
+      const std::vector<float>& y = gpu.coefficients(l);
+      float scale = 0;
+      for (float f : x) scale = std::max(scale, std::fabs(f));
+      for (std::size_t i = 0; i < x.size(); ++i) ASSERT_NEAR(x[i], y[i], 1e-5f * scale) << "level " << l << ", node " << i;
+    }
+    const OctreeView& ta = cpu.view().level[0].tree;
+    const OctreeView& tb = gpu.view().level[0].tree;
+    const std::int64_t nodes = ta.level_offset[ta.levels - 1] + (std::int64_t(1) << (3 * (ta.levels - 1)));
+    for (std::int64_t i = 0; i < nodes; ++i) ASSERT_EQ(ta.stop[i], tb.stop[i]) << "octree node " << i;
+  }
+  EXPECT_GT(device.device_bytes(), h.memory_bytes() / 2);
+}
+
+INSTANTIATE_TEST_SUITE_P(Degrees, CudaWaveletDegree, ::testing::Values(1, 2, 3));
+
+} // namespace
+} // namespace waveiso
