@@ -22,3 +22,11 @@ target_compile_definitions(cuda_table_bench PRIVATE
   WAVEISO_BENCH_CXX_FLAGS="${_waveiso_cxx_flags}"
   WAVEISO_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   WAVEISO_BENCH_RESULTS_DIR="${PROJECT_SOURCE_DIR}/bench/results")
+
+# Table 4's reconstruction on the GPU: the wavelet gather kernels against the CPU's.
+add_executable(cuda_lod_bench cuda_lod_bench.cpp)
+target_link_libraries(cuda_lod_bench PRIVATE waveiso_cuda waveiso_warnings)
+target_compile_definitions(cuda_lod_bench PRIVATE
+  WAVEISO_BENCH_CXX_FLAGS="${_waveiso_cxx_flags}"
+  WAVEISO_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  WAVEISO_BENCH_RESULTS_DIR="${PROJECT_SOURCE_DIR}/bench/results")
