@@ -7,9 +7,8 @@
 // same interface from cuda_unavailable.cpp, where cuda_status() says so and every entry point
 // throws BackendUnavailable; nothing here touches a device before upload() or render().
 //
-// The wavelet hierarchy (issue 5, part 3) plugs in at CudaScene: its sections join the blob and
-// its reconstruction kernels write the current level's coefficients into the blob's grid
-// section on the device; the render kernels read whatever that grid holds.
+// The wavelet hierarchy's reconstruction kernels are cuda_lod.h's CudaChunkReconstructor, a
+// step of LodReconstruction; frames of its mixed-level scene still render on the CPU.
 #pragma once
 
 #include <memory>

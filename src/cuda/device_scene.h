@@ -1,10 +1,10 @@
 // What a CudaScene holds (CUDA-side code only): the scene blob in device memory and its view.
 //
-// The seam for the wavelet hierarchy's kernels (issue 5, part 3): they receive a CudaScene,
-// write the coefficients of the level to render into the grid section, at
-// blob.get<std::byte>() + layout.grid_offset (float, padded, the strides of layout), and
-// read their own sections, which scene_blob.h's layout adds after the octree nodes. The render
-// kernels read the grid through `view` and never see where its values came from.
+// The wavelet hierarchy's reconstruction kernels live apart (cuda_lod.h) and keep every level's
+// coefficients on the device; rendering that mixed-level scene on the device (a LodSceneView
+// over those levels plus the LOD octree) is the next step, and would rebase a LodSceneView as
+// `view` is rebased here. The render kernels read the grid through `view` and never see where
+// its values came from.
 #pragma once
 
 #include "../core/scene_blob.h"
