@@ -1,9 +1,11 @@
-// Table 4's reconstruction on a GPU: the wavelet gather kernels (src/cuda/cuda_lod.h) against the
-// CPU's reconstruction, for hydrogen 128³ and foot 256³ (tri-cubic, default levels, k = 8) and a
-// sweep of ε: a frame's reconstruction from scratch and after a 2° orbit, split into the gather
-// kernels, the transfers (flags and work lists up, redone chunks down) and the host's part
-// (activation, plan, the octree's min/max). Before timing, every ε's coefficients are compared
-// with the CPU's (max |Δ| over the largest coefficient; above 1e-5 the run stops, exit 1).
+// Table 4 on a GPU: the wavelet gather kernels (src/cuda/cuda_lod.h) against the CPU's
+// reconstruction, and the mixed-level frame's render kernel against the plain one, for hydrogen
+// 128³ and foot 256³ (tri-cubic, default levels, k = 8, 1024×768, SB2 + LR81) and a sweep of ε:
+// a frame's reconstruction from scratch and after a 2° orbit, split into the gather kernels, the
+// transfers (flags and work lists up, redone chunks down) and the host's part (activation, plan,
+// the octree's min/max), then the render kernel's time. Before timing, every ε's coefficients are
+// compared with the CPU's (max |Δ| over the largest coefficient; above 1e-5 the run stops, exit
+// 1), and its GPU frame with the CPU frame (frame_agreement.h; a disagreement stops the run).
 // The eye is bench/table3.h's framing camera (lod_bench aims at the surface instead, so the
 // activation percentages differ from Table 4's).
 //
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "../../src/cuda/cuda_lod.h"
+#include "../../src/cuda/frame_agreement.h"
 #include "../cli.h"
 #include "../report.h"
 #include "dataset_files.h"
@@ -54,6 +57,8 @@ int run(int argc, char** argv) {
   const std::vector<float> eps = opt.quick ? std::vector<float>{0.0f, 0.1f}
                                            : std::vector<float>{0.0f, 0.03f, 0.06f, 0.1f, 0.2f, 0.4f};
   ThreadPool pool(0);
+  CpuRenderer cpu_renderer(0);
+  CudaRenderer gpu_renderer;
   std::cout << "# Table 4's reconstruction on the GPU (tri-cubic, k = 8)\n\ndevice: " << status.device
             << "\nhost: " << cpu_model() << ", " << pool.size() << " threads\nload average: " << load_average()
             << "\nbest of " << reps << "\n";
@@ -70,11 +75,22 @@ int run(int argc, char** argv) {
     const int levels = WaveletHierarchy::default_levels(n, WaveletHierarchy::kDefaultChunk);
     const WaveletHierarchy h = WaveletHierarchy::build(v, 3, levels);
     const Camera cam = framing_camera(v, 1024, 768);
-    CudaChunkReconstructor device(h);
-    Table t{ds->label + ", iso " + fmt(ds->iso) + ", " + std::to_string(levels) + " levels; device memory " +
-                fmt(double(device.device_bytes()) / (1 << 20)) + " MiB",
+    std::size_t device_bytes = 0; // of the largest frame
+    double plain_kernel = 1e300;
+    {
+      const Octree tree = Octree::build(v.grid(), 3, Octree::kDefaultLeafCells);
+      const CudaScene scene = gpu_renderer.upload(v, tree);
+      for (int r = 0; r <= reps; ++r) { // the first is a warm-up
+        CudaTimings t;
+        gpu_renderer.render(scene, cam, ds->iso, RenderSettings{}, &t);
+        if (r > 0) plain_kernel = std::min(plain_kernel, t.kernel_ms);
+      }
+    }
+    Table t{ds->label + ", iso " + fmt(ds->iso) + ", " + std::to_string(levels) + " levels; plain render kernel " +
+                fmt(plain_kernel) + " ms",
             {"ε", "chunks active %", "CPU scratch ms", "GPU scratch ms", "of which kernels", "transfers",
-             "host", "CPU orbit ms", "GPU orbit ms", "of which kernels", "chunks redone (orbit)", "max |Δ| / max |c|"},
+             "host", "CPU orbit ms", "GPU orbit ms", "of which kernels", "chunks redone (orbit)", "max |Δ| / max |c|",
+             "render kernel ms", "render / plain"},
             {}};
     Json rows = Json::array();
     for (const float e : eps) {
@@ -106,22 +122,48 @@ int run(int argc, char** argv) {
                   << diff << " of the largest (limit 1e-5)\n";
         return 1;
       }
+      // The frame of the last reconstruction (the orbit's eye), on both backends.
+      Camera moved_cam = cam;
+      moved_cam.eye = orbit_eye(cam, 2.0);
+      LodReconstruction lod(h, v, Octree::kDefaultLeafCells);
+      CudaChunkReconstructor on_device(h);
+      lod.update(moved_cam.eye, ds->iso, e, pool, &on_device);
+      device_bytes = std::max(device_bytes, on_device.device_bytes());
+      const Frame ref = cpu_renderer.render(lod, moved_cam, ds->iso, RenderSettings{});
+      double render_kernel = 1e300;
+      for (int r = 0; r <= reps; ++r) {
+        CudaTimings tm;
+        const Frame got = gpu_renderer.render(lod, on_device, moved_cam, ds->iso, RenderSettings{}, &tm);
+        if (r == 0) {
+          const FrameAgreementLimits limits;
+          const std::string problem = compare_frames(ref, got, limits).problem(limits);
+          if (!problem.empty()) {
+            std::cerr << "cuda_lod_bench: " << ds->label << ", ε " << e << ": GPU frame differs from the CPU's: "
+                      << problem << '\n';
+            return 1;
+          }
+        } else {
+          render_kernel = std::min(render_kernel, tm.kernel_ms);
+        }
+      }
       const double active = st.chunks_total ? 100.0 * double(st.chunks_active) / double(st.chunks_total) : 100.0;
       t.rows.push_back({fmt(e), fmt(active), fmt(cpu_scratch), fmt(gpu_scratch), fmt(scratch_t.kernel_ms),
                         fmt(scratch_t.transfer_ms), fmt(gpu_scratch - scratch_t.kernel_ms - scratch_t.transfer_ms),
                         fmt(cpu_orbit), fmt(gpu_orbit), fmt(orbit_t.kernel_ms),
-                        fmt_int(moved.chunks_reconstructed) + " / " + fmt_int(moved.chunks_valid), fmt(diff, 2)});
+                        fmt_int(moved.chunks_reconstructed) + " / " + fmt_int(moved.chunks_valid), fmt(diff, 2),
+                        fmt(render_kernel), fmt(render_kernel / plain_kernel)});
       rows.push(Json::object().set("epsilon", e).set("chunks_active_percent", active)
                     .set("cpu_scratch_ms", cpu_scratch).set("gpu_scratch_ms", gpu_scratch)
                     .set("gpu_scratch_kernel_ms", scratch_t.kernel_ms).set("gpu_scratch_transfer_ms", scratch_t.transfer_ms)
                     .set("cpu_orbit_ms", cpu_orbit).set("gpu_orbit_ms", gpu_orbit)
                     .set("gpu_orbit_kernel_ms", orbit_t.kernel_ms).set("gpu_orbit_transfer_ms", orbit_t.transfer_ms)
                     .set("chunks_redone_orbit", moved.chunks_reconstructed).set("chunks_valid", moved.chunks_valid)
-                    .set("max_relative_difference", diff));
+                    .set("max_relative_difference", diff).set("render_kernel_ms", render_kernel)
+                    .set("plain_render_kernel_ms", plain_kernel));
     }
     t.print();
-    results.push(Json::object().set("dataset", ds->label).set("levels", levels)
-                     .set("device_bytes", double(device.device_bytes())).set("rows", rows));
+    results.push(Json::object().set("dataset", ds->label).set("levels", levels).set("plain_render_kernel_ms", plain_kernel)
+                     .set("device_bytes", double(device_bytes)).set("rows", rows));
   }
   write_json(opt.json_path, Json::object().set("device", status.device).set("host", machine_json())
                                 .set("threads", pool.size()).set("datasets", results));

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Registers, stack frame and spills of every CUDA render kernel, per degree (no GPU needed).
+"""Registers, stack frame and spills of every CUDA render kernel, per degree (no GPU needed),
+the multiresolution kernels (SB2 and sampling over a LodSceneView) included.
 
 Compiles src/cuda/render_d{1,2,3}.cu and render_d3_sturm.cu (every composition) to sm_90 cubins
 with the build's nvcc flags plus `-Xptxas -v`, reads ptxas's report per kernel (machine_code.py's
@@ -36,13 +37,15 @@ SAMPLING = re.compile(r"SamplingMethodILi(\d)E")
 
 
 def kernel_key(mangled: str) -> tuple[int, str] | None:
-    """(degree, "composition finder" or "sampling") of a render_pixels instantiation."""
+    """(degree, "composition finder" or "sampling") of a render_pixels instantiation, prefixed
+    "lod " for the multiresolution kernels (a LodSceneView scene)."""
     if "render_pixels" not in mangled:
         return None
+    lod = "lod " if "LodSceneView" in mangled else ""
     if m := EXACT.search(mangled):
-        return int(m.group(1)), f"{COMPOSITIONS[int(m.group(2))]} {FINDERS[int(m.group(3))]}"
+        return int(m.group(1)), f"{lod}{COMPOSITIONS[int(m.group(2))]} {FINDERS[int(m.group(3))]}"
     if m := SAMPLING.search(mangled):
-        return int(m.group(1)), "sampling"
+        return int(m.group(1)), f"{lod}sampling"
     return None
 
 
@@ -98,18 +101,21 @@ def main() -> int:
     print(note)
     for degree in (1, 2, 3):
         print(f"\nDegree {degree} (tri-{['linear', 'quadratic', 'cubic'][degree - 1]}); "
-              f"sampling: {cell(kernels.get((degree, 'sampling')))}\n")
+              f"sampling: {cell(kernels.get((degree, 'sampling')))}; "
+              f"multiresolution sampling: {cell(kernels.get((degree, 'lod sampling')))}\n")
         print("| composition | " + " | ".join(FINDERS) + " |")
         print("|" + " --- |" * (len(FINDERS) + 1))
         for c in COMPOSITIONS:
             print(f"| {c} | " + " | ".join(cell(kernels.get((degree, f"{c} {f}"))) for f in FINDERS) + " |")
+        print("| SB2, multiresolution | " + " | ".join(cell(kernels.get((degree, f"lod SB2 {f}"))) for f in FINDERS)
+              + " |")
     path = Path(args.json)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({"note": note, "kernels": [
         {"degree": d, "kernel": k, **v} for (d, k), v in sorted(kernels.items())]}, indent=2) + "\n")
     print(f"\nwrote {path}")
-    missing = [(d, f"{c} {f}") for d in (1, 2, 3) for c in COMPOSITIONS for f in FINDERS
-               if (d, f"{c} {f}") not in kernels]
+    expected = [f"{c} {f}" for c in COMPOSITIONS for f in FINDERS] + [f"lod SB2 {f}" for f in FINDERS]
+    missing = [(d, k) for d in (1, 2, 3) for k in expected + ["sampling", "lod sampling"] if (d, k) not in kernels]
     if missing:
         sys.exit(f"render_resources: no ptxas report for {missing}")
     return 0

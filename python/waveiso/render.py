@@ -381,7 +381,9 @@ class Renderer:
                 the view-dependent wavelet reconstruction (paper §3.5): a chunk of the hierarchy
                 is refined where it may hold the isovalue and its size over its distance from
                 the eye exceeds ε; ε = 0 refines everything (full resolution, through the
-                hierarchy). The surface stays continuous at every ε.
+                hierarchy). The surface stays continuous at every ε. With backend="cuda" the
+                gathers and the frame run on the device (SB2 or sampling), activation, the
+                plan and the octree's min/max on the host.
         Defaults of iterations .. bisections: render_defaults().
 
         Returns:
@@ -394,7 +396,8 @@ class Renderer:
             hierarchy_bytes, reconstruction_bytes (bytes_per_voxel then counts the hierarchy
             and the reconstruction buffers instead of the octree); with backend="cuda" also
             device, kernel_ms, download_ms (render_ms is their sum as the host sees it),
-            scene_uploaded, upload_ms and device_scene_bytes.
+            device_scene_bytes, and scene_uploaded and upload_ms (without a lod) or
+            reconstruct_kernel_ms and reconstruct_transfer_ms (with one).
         """
         backend = _require_backend(backend)
         exact = isinstance(method, str) and method.lower() == "exact"

@@ -82,6 +82,8 @@ class LodReconstruction {
   // This frame's activation of level l >= 1, one flag per chunk.
   const std::vector<std::uint8_t>& active_flags(int level) const { return active_[static_cast<std::size_t>(level)]; }
   const wavelet::SynthesisTaps<float>& taps() const { return taps_; }
+  // Where the last update()'s step 3 ran (nullptr: on the host).
+  const ChunkReconstructor* device() const { return last_device_; }
   std::size_t memory_bytes() const;
 
  private:

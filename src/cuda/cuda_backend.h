@@ -48,6 +48,9 @@ struct CudaTimings {
   double download_ms = 0; // depth, normal and RGBA back to host memory
 };
 
+class CudaChunkReconstructor; // cuda_lod.h
+class LodReconstruction;      // src/cpu/lod_reconstruction.h
+
 // A scene (volume + octree of one degree) on the device. Move-only; frees the device memory.
 class CudaScene {
  public:
@@ -103,9 +106,16 @@ class CudaRenderer {
   Frame render(const Volume& volume, const Octree& tree, const Camera& camera, float iso,
                const RenderSettings& settings, CudaTimings* timings = nullptr);
 
+  // A multiresolution frame: the levels that `device` reconstructed in lod's last update()
+  // (std::invalid_argument if that update ran elsewhere), with lod's octree uploaded per frame.
+  // SB2 with every root finder, or the sampling method; BackendUnavailable for the others.
+  Frame render(const LodReconstruction& lod, CudaChunkReconstructor& device, const Camera& camera, float iso,
+               const RenderSettings& settings, CudaTimings* timings = nullptr);
+
+  struct Buffers; // frame outputs on the device (defined where CUDA is)
+
  private:
-  struct Buffers;
-  std::unique_ptr<Buffers> buffers_; // frame outputs on the device, grown as needed
+  std::unique_ptr<Buffers> buffers_; // grown as needed
   int block_x_ = kDefaultBlockX, block_y_ = kDefaultBlockY;
 };
 

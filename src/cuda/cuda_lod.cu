@@ -32,7 +32,7 @@ void upload(cuda::DeviceMemory& dst, const T* src, std::size_t count, const char
 struct CudaChunkReconstructor::Impl {
   const WaveletHierarchy* h = nullptr;
   std::vector<cuda::DeviceMemory> coeff, details, active; // [level]
-  cuda::DeviceMemory chunks, scratch, staging;
+  cuda::DeviceMemory chunks, scratch, staging, tree_nodes, tree_stop;
   cuda::Event start, stop;
   const LodReconstruction* owner = nullptr; // whose previous frame the levels hold
   struct Pending {
@@ -76,6 +76,7 @@ const CudaLodTimings& CudaChunkReconstructor::timings() const { return impl_->ti
 
 std::size_t CudaChunkReconstructor::device_bytes() const {
   std::size_t bytes = impl_->chunks.bytes() + impl_->scratch.bytes() + impl_->staging.bytes();
+  bytes += impl_->tree_nodes.bytes() + impl_->tree_stop.bytes();
   for (const auto* v : {&impl_->coeff, &impl_->details, &impl_->active})
     for (const auto& d : *v) bytes += d.bytes();
   return bytes;
@@ -165,6 +166,24 @@ void CudaChunkReconstructor::finish(const LodReconstruction& lod, std::vector<st
   }
   m.pending.clear();
   m.owner = &lod;
+}
+
+LodSceneView CudaChunkReconstructor::upload_view(const LodReconstruction& lod) {
+  Impl& m = *impl_;
+  if (!holds(lod)) throw std::invalid_argument("CUDA multiresolution view: this reconstructor holds another scene");
+  LodSceneView v = lod.view();
+  for (int l = 0; l < v.levels; ++l) { // the same offset into the device's copy of each level
+    const float* host = lod.coefficients(l).data();
+    v.level[l].grid.data = m.coeff[std::size_t(l)].get<float>() + (v.level[l].grid.data - host);
+  }
+  OctreeView& t = v.level[0].tree;
+  const std::size_t nodes =
+      std::size_t(t.level_offset[t.levels - 1]) + (std::size_t(1) << (3 * (t.levels - 1)));
+  upload(m.tree_nodes, t.nodes, nodes, "cudaMemcpy (octree)");
+  upload(m.tree_stop, t.stop, nodes, "cudaMemcpy (octree stop flags)");
+  t.nodes = m.tree_nodes.get<MinMax>();
+  t.stop = m.tree_stop.get<std::uint8_t>();
+  return v;
 }
 
 } // namespace waveiso

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "cuda_backend.h"
+#include "cuda_lod.h"
 #include "device_memory.h"
 #include "device_scene.h"
 #include "render_launch.h"
@@ -59,7 +60,7 @@ CudaScene CudaRenderer::upload(const Volume& volume, const Octree& tree) {
 
 struct CudaRenderer::Buffers {
   std::size_t pixels = 0; // capacity
-  cuda::DeviceMemory depth, normal, rgba, hits;
+  cuda::DeviceMemory depth, normal, rgba, level, hits;
   cuda::Event start, stop;
 
   void reserve(std::size_t n) {
@@ -67,10 +68,12 @@ struct CudaRenderer::Buffers {
     depth = cuda::DeviceMemory(); // free first: the old and new buffers need not fit together
     normal = cuda::DeviceMemory();
     rgba = cuda::DeviceMemory();
+    level = cuda::DeviceMemory();
     pixels = 0;
     depth = cuda::DeviceMemory(n * sizeof(float));
     normal = cuda::DeviceMemory(3 * n * sizeof(float));
     rgba = cuda::DeviceMemory(n * sizeof(uchar4));
+    level = cuda::DeviceMemory(n);
     pixels = n;
   }
 };
@@ -84,27 +87,25 @@ Frame CudaRenderer::render(const Volume& volume, const Octree& tree, const Camer
   return render(upload(volume, tree), camera, iso, settings, timings);
 }
 
-Frame CudaRenderer::render(const CudaScene& scene, const Camera& camera, float iso,
-                           const RenderSettings& settings, CudaTimings* timings) {
-  const CudaScene::Impl& s = scene.impl();
-  check_render_inputs(camera, iso, settings, s.layout.degree);
-  require_device();
-  cuda::LaunchFn launch = nullptr;
-  switch (s.layout.degree) {
-    case 1: launch = cuda::select_launch<1>(settings.composition, settings.root_finder, settings.method); break;
-    case 2: launch = cuda::select_launch<2>(settings.composition, settings.root_finder, settings.method); break;
-    case 3: launch = cuda::select_launch<3>(settings.composition, settings.root_finder, settings.method); break;
-    default: break; // excluded by check_render_inputs
-  }
-  if (!launch)
-    throw BackendUnavailable("this build's CUDA backend has kernels for the SB2 composition only "
-                             "(built with WAVEISO_CUDA_KERNELS=default; rebuild with =all for every one)");
+namespace {
+// The degree's launcher, or BackendUnavailable when this build has no kernel for the settings.
+template <class Scene, class Select>
+cuda::LaunchFnOf<Scene> pick(int degree, const RenderSettings& s, Select&& select, const char* missing) {
+  cuda::LaunchFnOf<Scene> launch = select(degree, s);
+  if (!launch) throw BackendUnavailable(missing);
+  return launch;
+}
 
-  if (!buffers_) {
-    buffers_ = std::make_unique<Buffers>();
-    buffers_->hits = cuda::DeviceMemory(sizeof(unsigned long long));
+// One frame of `scene` (device pointers) with `launch`: the kernel, its time, the download.
+template <class Scene>
+Frame run_frame(std::unique_ptr<CudaRenderer::Buffers>& buffers, dim3 block, const Scene& scene, int degree,
+                Vec3<double> origin, Vec3<double> spacing, cuda::LaunchFnOf<Scene> launch, const Camera& camera,
+                float iso, const RenderSettings& settings, CudaTimings* timings) {
+  if (!buffers) {
+    buffers = std::make_unique<CudaRenderer::Buffers>();
+    buffers->hits = cuda::DeviceMemory(sizeof(unsigned long long));
   }
-  Buffers& b = *buffers_;
+  CudaRenderer::Buffers& b = *buffers;
   const std::size_t pixels = std::size_t(camera.width) * camera.height;
   b.reserve(pixels);
 
@@ -114,15 +115,16 @@ Frame CudaRenderer::render(const CudaScene& scene, const Camera& camera, float i
   frame.depth.resize(pixels);
   frame.normal.resize(3 * pixels);
   frame.rgba.resize(4 * pixels);
+  frame.level.resize(pixels);
 
-  const Vec3<double> inv{1.0 / s.spacing.x, 1.0 / s.spacing.y, 1.0 / s.spacing.z};
+  const Vec3<double> inv{1.0 / spacing.x, 1.0 / spacing.y, 1.0 / spacing.z};
   const CameraFrame cam = make_camera_frame(camera);
-  cuda::FrameJob job{};
-  job.scene = s.view;
-  switch (s.layout.degree) {
-    case 1: job.rays = make_pixel_rays<1>(cam, s.origin, inv); break;
-    case 2: job.rays = make_pixel_rays<2>(cam, s.origin, inv); break;
-    default: job.rays = make_pixel_rays<3>(cam, s.origin, inv); break;
+  cuda::FrameJobOf<Scene> job{};
+  job.scene = scene;
+  switch (degree) {
+    case 1: job.rays = make_pixel_rays<1>(cam, origin, inv); break;
+    case 2: job.rays = make_pixel_rays<2>(cam, origin, inv); break;
+    default: job.rays = make_pixel_rays<3>(cam, origin, inv); break;
   }
   job.iso = iso;
   job.material = settings.material;
@@ -131,10 +133,9 @@ Frame CudaRenderer::render(const CudaScene& scene, const Camera& camera, float i
   job.depth = b.depth.get<float>();
   job.normal = b.normal.get<float>();
   job.rgba = b.rgba.get<uchar4>();
+  job.level = b.level.get<std::uint8_t>();
   job.hits = b.hits.get<unsigned long long>();
-  const dim3 block{unsigned(block_x_), unsigned(block_y_)};
-  const dim3 grid{unsigned((camera.width + block_x_ - 1) / block_x_),
-                  unsigned((camera.height + block_y_ - 1) / block_y_)};
+  const dim3 grid{(unsigned(camera.width) + block.x - 1) / block.x, (unsigned(camera.height) + block.y - 1) / block.y};
 
   const auto t0 = Clock::now();
   check(cudaMemsetAsync(job.hits, 0, sizeof(unsigned long long)), "cudaMemsetAsync");
@@ -150,6 +151,7 @@ Frame CudaRenderer::render(const CudaScene& scene, const Camera& camera, float i
         "cudaMemcpy (normal)");
   check(cudaMemcpy(frame.rgba.data(), job.rgba, pixels * sizeof(uchar4), cudaMemcpyDeviceToHost),
         "cudaMemcpy (rgba)");
+  check(cudaMemcpy(frame.level.data(), job.level, pixels, cudaMemcpyDeviceToHost), "cudaMemcpy (level)");
   check(cudaMemcpy(&hits, job.hits, sizeof hits, cudaMemcpyDeviceToHost), "cudaMemcpy (hits)");
   frame.render_ms = ms_since(t0);
   float kernel_ms = 0;
@@ -160,10 +162,52 @@ Frame CudaRenderer::render(const CudaScene& scene, const Camera& camera, float i
   }
   frame.rays = std::int64_t(pixels);
   frame.hits = std::int64_t(hits);
-  // Single-resolution frames: every hit is at level 0.
-  frame.level.resize(pixels);
-  for (std::size_t p = 0; p < pixels; ++p) frame.level[p] = frame.depth[p] < INFINITY ? 0 : kNoLevel;
   return frame;
+}
+} // namespace
+
+Frame CudaRenderer::render(const CudaScene& scene, const Camera& camera, float iso,
+                           const RenderSettings& settings, CudaTimings* timings) {
+  const CudaScene::Impl& s = scene.impl();
+  check_render_inputs(camera, iso, settings, s.layout.degree);
+  require_device();
+  const cuda::LaunchFn launch = pick<SceneView>(
+      s.layout.degree, settings,
+      [](int d, const RenderSettings& rs) {
+        switch (d) {
+          case 1: return cuda::select_launch<1>(rs.composition, rs.root_finder, rs.method);
+          case 2: return cuda::select_launch<2>(rs.composition, rs.root_finder, rs.method);
+          default: return cuda::select_launch<3>(rs.composition, rs.root_finder, rs.method);
+        }
+      },
+      "this build's CUDA backend has kernels for the SB2 composition only "
+      "(built with WAVEISO_CUDA_KERNELS=default; rebuild with =all for every one)");
+  return run_frame(buffers_, dim3(unsigned(block_x_), unsigned(block_y_)), s.view, s.layout.degree, s.origin,
+                   s.spacing, launch, camera, iso, settings, timings);
+}
+
+Frame CudaRenderer::render(const LodReconstruction& lod, CudaChunkReconstructor& device, const Camera& camera,
+                           float iso, const RenderSettings& settings, CudaTimings* timings) {
+  const int degree = lod.hierarchy().degree();
+  check_render_inputs(camera, iso, settings, degree);
+  require_device();
+  if (lod.device() != &device)
+    throw std::invalid_argument("CUDA multiresolution frame: the reconstruction's last update did not run on "
+                                "this device reconstructor");
+  const cuda::LodLaunchFn launch = pick<LodSceneView>(
+      degree, settings,
+      [](int d, const RenderSettings& rs) {
+        switch (d) {
+          case 1: return cuda::select_lod_launch<1>(rs.composition, rs.root_finder, rs.method);
+          case 2: return cuda::select_lod_launch<2>(rs.composition, rs.root_finder, rs.method);
+          default: return cuda::select_lod_launch<3>(rs.composition, rs.root_finder, rs.method);
+        }
+      },
+      "the CUDA backend renders multiresolution frames with the SB2 composition only (or the "
+      "sampling method)");
+  const LodSceneView view = device.upload_view(lod);
+  return run_frame(buffers_, dim3(unsigned(block_x_), unsigned(block_y_)), view, degree, lod.volume().origin(),
+                   lod.volume().spacing(), launch, camera, iso, settings, timings);
 }
 
 } // namespace waveiso

@@ -49,6 +49,11 @@ Frame CudaRenderer::render(const Volume&, const Octree& tree, const Camera& came
   unavailable();
 }
 
+Frame CudaRenderer::render(const LodReconstruction&, CudaChunkReconstructor&, const Camera&, float,
+                           const RenderSettings&, CudaTimings*) {
+  unavailable(); // no CudaChunkReconstructor can exist in this build
+}
+
 struct CudaChunkReconstructor::Impl {};
 CudaChunkReconstructor::CudaChunkReconstructor(const WaveletHierarchy&) { unavailable(); }
 CudaChunkReconstructor::~CudaChunkReconstructor() = default;
@@ -57,6 +62,7 @@ bool CudaChunkReconstructor::holds(const LodReconstruction&) const { unavailable
 void CudaChunkReconstructor::reconstruct(const LodReconstruction&, int, const Work&) { unavailable(); }
 void CudaChunkReconstructor::finish(const LodReconstruction&, std::vector<std::vector<float>>&) { unavailable(); }
 const CudaLodTimings& CudaChunkReconstructor::timings() const { unavailable(); }
+LodSceneView CudaChunkReconstructor::upload_view(const LodReconstruction&) { unavailable(); }
 std::size_t CudaChunkReconstructor::device_bytes() const { unavailable(); }
 
 } // namespace waveiso

@@ -3,4 +3,5 @@
 
 namespace waveiso::cuda {
 template LaunchFn select_launch<2>(Composition, RootFinder, Method);
+template LodLaunchFn select_lod_launch<2>(Composition, RootFinder, Method);
 } // namespace waveiso::cuda

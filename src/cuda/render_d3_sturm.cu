@@ -7,11 +7,12 @@
 #include "render_kernel.cuh"
 
 namespace waveiso::cuda {
-WAVEISO_STURM_LAUNCHER(, 3, kSB2)
+WAVEISO_STURM_LAUNCHER(, 3, kSB2, SceneView)
+WAVEISO_STURM_LAUNCHER(, 3, kSB2, LodSceneView)
 #if WAVEISO_CUDA_ALL_COMPOSITIONS
-WAVEISO_STURM_LAUNCHER(, 3, kNaive)
-WAVEISO_STURM_LAUNCHER(, 3, kPF)
-WAVEISO_STURM_LAUNCHER(, 3, kSB0)
-WAVEISO_STURM_LAUNCHER(, 3, kSB1)
+WAVEISO_STURM_LAUNCHER(, 3, kNaive, SceneView)
+WAVEISO_STURM_LAUNCHER(, 3, kPF, SceneView)
+WAVEISO_STURM_LAUNCHER(, 3, kSB0, SceneView)
+WAVEISO_STURM_LAUNCHER(, 3, kSB1, SceneView)
 #endif
 } // namespace waveiso::cuda

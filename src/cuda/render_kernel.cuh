@@ -9,6 +9,7 @@
 
 #include "render_launch.h"
 #include "waveiso/render/trace.h"
+#include "waveiso/render/trace_lod.h"
 
 #ifndef WAVEISO_CUDA_ALL_COMPOSITIONS
 #error "WAVEISO_CUDA_ALL_COMPOSITIONS (0 or 1) must be defined by the build"
@@ -16,8 +17,8 @@
 
 namespace waveiso::cuda {
 
-template <class CellMethod>
-__global__ void render_pixels(FrameJob job, CellMethod method) {
+template <class Scene, class CellMethod>
+__global__ void render_pixels(FrameJobOf<Scene> job, CellMethod method) {
   const int c = int(blockIdx.x * blockDim.x + threadIdx.x), r = int(blockIdx.y * blockDim.y + threadIdx.y);
   const bool inside = c < job.width && r < job.height;
   bool hit = false;
@@ -32,6 +33,7 @@ __global__ void render_pixels(FrameJob job, CellMethod method) {
     job.normal[3 * px + 1] = p.normal[1];
     job.normal[3 * px + 2] = p.normal[2];
     job.rgba[px] = make_uchar4(p.rgba[0], p.rgba[1], p.rgba[2], p.rgba[3]);
+    job.level[px] = h.hit ? std::uint8_t(h.level) : kNoLevel;
     hit = h.hit;
   }
   const int block_hits = __syncthreads_count(hit); // every thread of the block reaches this
@@ -39,15 +41,15 @@ __global__ void render_pixels(FrameJob job, CellMethod method) {
     atomicAdd(job.hits, static_cast<unsigned long long>(block_hits));
 }
 
-template <int D, Composition C, RootFinder F>
-cudaError_t launch_exact(const FrameJob& job, const RenderSettings& s, dim3 grid, dim3 block,
+template <int D, Composition C, RootFinder F, class Scene>
+cudaError_t launch_exact(const FrameJobOf<Scene>& job, const RenderSettings& s, dim3 grid, dim3 block,
                          cudaStream_t stream) {
   render_pixels<<<grid, block, 0, stream>>>(job, ExactMethod<D, C, F>{s.roots});
   return cudaGetLastError();
 }
 
-template <int D>
-cudaError_t launch_sampling(const FrameJob& job, const RenderSettings& s, dim3 grid, dim3 block,
+template <int D, class Scene>
+cudaError_t launch_sampling(const FrameJobOf<Scene>& job, const RenderSettings& s, dim3 grid, dim3 block,
                             cudaStream_t stream) {
   const Vec3<double> inv = job.rays.inv_spacing;
   const SamplingMethod<D> m{sampling_step_t(s, {1.0 / inv.x, 1.0 / inv.y, 1.0 / inv.z}), s.sampling_bisections};
@@ -55,13 +57,13 @@ cudaError_t launch_sampling(const FrameJob& job, const RenderSettings& s, dim3 g
   return cudaGetLastError();
 }
 
-template <int D, Composition C>
-LaunchFn select_finder(RootFinder f) {
+template <int D, Composition C, class Scene = SceneView>
+LaunchFnOf<Scene> select_finder(RootFinder f) {
   switch (f) {
-    case RootFinder::kLR81: return &launch_exact<D, C, RootFinder::kLR81>;
-    case RootFinder::kMR07: return &launch_exact<D, C, RootFinder::kMR07>;
-    case RootFinder::kRegulaFalsi: return &launch_exact<D, C, RootFinder::kRegulaFalsi>;
-    case RootFinder::kSturm: return &launch_exact<D, C, RootFinder::kSturm>;
+    case RootFinder::kLR81: return &launch_exact<D, C, RootFinder::kLR81, Scene>;
+    case RootFinder::kMR07: return &launch_exact<D, C, RootFinder::kMR07, Scene>;
+    case RootFinder::kRegulaFalsi: return &launch_exact<D, C, RootFinder::kRegulaFalsi, Scene>;
+    case RootFinder::kSturm: return &launch_exact<D, C, RootFinder::kSturm, Scene>;
   }
   return nullptr;
 }
@@ -71,7 +73,7 @@ LaunchFn select_finder(RootFinder f) {
 // nullptr for a composition not compiled in.
 template <int D>
 LaunchFn select_launch(Composition c, RootFinder f, Method m) {
-  if (m == Method::kSampling) return &launch_sampling<D>;
+  if (m == Method::kSampling) return &launch_sampling<D, SceneView>;
   switch (c) {
 #if WAVEISO_CUDA_ALL_COMPOSITIONS
     case Composition::kNaive: return select_finder<D, Composition::kNaive>(f);
@@ -84,10 +86,17 @@ LaunchFn select_launch(Composition c, RootFinder f, Method m) {
   }
 }
 
+template <int D>
+LodLaunchFn select_lod_launch(Composition c, RootFinder f, Method m) {
+  if (m == Method::kSampling) return &launch_sampling<D, LodSceneView>;
+  if (c != Composition::kSB2) return nullptr;
+  return select_finder<D, Composition::kSB2, LodSceneView>(f);
+}
+
 // Explicit instantiation (EXTERN empty) or its declaration (EXTERN = extern) of Sturm's launcher
-// of degree D and composition C.
-#define WAVEISO_STURM_LAUNCHER(EXTERN, D, C)                                               \
-  EXTERN template cudaError_t launch_exact<D, Composition::C, RootFinder::kSturm>(         \
-      const FrameJob&, const RenderSettings&, dim3, dim3, cudaStream_t);
+// of degree D and composition C for scenes of type SCENE.
+#define WAVEISO_STURM_LAUNCHER(EXTERN, D, C, SCENE)                                               \
+  EXTERN template cudaError_t launch_exact<D, Composition::C, RootFinder::kSturm, SCENE>(         \
+      const FrameJobOf<SCENE>&, const RenderSettings&, dim3, dim3, cudaStream_t);
 
 } // namespace waveiso::cuda

@@ -25,6 +25,7 @@
 
 #include "../cpu/render.h"
 #include "../cuda/cuda_backend.h"
+#include "../cuda/cuda_lod.h"
 #include "array_args.h"
 #include "bindings.h"
 #include "errors.h"
@@ -166,15 +167,13 @@ class RendererObject {
       if (m_levels == 0)
         throw_value_error("lod: this renderer has no wavelet levels (levels=0); create it with "
                           "levels >= 1 or render with lod=None");
-      if (backend == Backend::kCuda)
-        throw_value_error("lod: the cuda backend renders single-resolution frames only (yet); use "
-                          "backend='cpu' or lod=None");
     }
 
     auto frame = std::make_unique<Frame>();
     bool built_now = false, uploaded_now = false, hierarchy_built = false;
     int threads_used = 0;
     CudaTimings cuda_times;
+    CudaLodTimings lod_times;
     LodStats lod_stats;
     {
       nb::gil_scoped_release release;
@@ -183,8 +182,15 @@ class RendererObject {
         CpuRenderer& cpu = pool(threads);
         threads_used = cpu.threads();
         LodReconstruction& rec = reconstruction(degree, hierarchy_built);
-        lod_stats = rec.update(camera.eye, iso_f, float(*lod), cpu.pool());
-        *frame = cpu.render(rec, camera, iso_f, settings);
+        if (backend == Backend::kCuda) { // the gathers and the frame on the device, the plan here
+          CudaChunkReconstructor& dev = cuda_reconstructor(degree);
+          lod_stats = rec.update(camera.eye, iso_f, float(*lod), cpu.pool(), &dev);
+          lod_times = dev.timings();
+          *frame = m_cuda.render(rec, dev, camera, iso_f, settings, &cuda_times);
+        } else {
+          lod_stats = rec.update(camera.eye, iso_f, float(*lod), cpu.pool());
+          *frame = cpu.render(rec, camera, iso_f, settings);
+        }
       } else if (backend == Backend::kCuda) {
         const Octree& octree = tree(degree, built_now);
         const CudaScene& scene = cuda_scene(degree, octree, uploaded_now);
@@ -200,13 +206,19 @@ class RendererObject {
     nb::dict stats;
     stats["backend"] = std::string(name_of(kBackends, backend));
     if (backend == Backend::kCuda) {
-      const CudaScene& scene = *m_cuda_scenes[degree];
       stats["device"] = cuda_status().device;
       stats["kernel_ms"] = cuda_times.kernel_ms;
       stats["download_ms"] = cuda_times.download_ms;
-      stats["scene_uploaded"] = uploaded_now;
-      stats["upload_ms"] = scene.upload_ms();
-      stats["device_scene_bytes"] = scene.bytes();
+      if (lod) {
+        stats["reconstruct_kernel_ms"] = lod_times.kernel_ms;
+        stats["reconstruct_transfer_ms"] = lod_times.transfer_ms;
+        stats["device_scene_bytes"] = m_cuda_lods[degree]->device_bytes();
+      } else {
+        const CudaScene& scene = *m_cuda_scenes[degree];
+        stats["scene_uploaded"] = uploaded_now;
+        stats["upload_ms"] = scene.upload_ms();
+        stats["device_scene_bytes"] = scene.bytes();
+      }
     }
     stats["render_ms"] = frame->render_ms;
     stats["rays"] = frame->rays;
@@ -274,6 +286,12 @@ class RendererObject {
     }
     return *slot;
   }
+  // The wavelet reconstruction kernels for `degree`'s hierarchy (built), created unless cached.
+  CudaChunkReconstructor& cuda_reconstructor(int degree) {
+    std::unique_ptr<CudaChunkReconstructor>& slot = m_cuda_lods[degree];
+    if (!slot) slot = std::make_unique<CudaChunkReconstructor>(*m_hierarchies[degree]);
+    return *slot;
+  }
   CpuRenderer& pool(int threads) {
     if (!m_cpu || m_cpu_threads != threads) {
       m_cpu = std::make_unique<CpuRenderer>(threads);
@@ -335,6 +353,7 @@ class RendererObject {
   int m_cpu_threads = -1;
   CudaRenderer m_cuda; // touches no device until its first render
   std::optional<CudaScene> m_cuda_scenes[4];
+  std::unique_ptr<CudaChunkReconstructor> m_cuda_lods[4]; // after m_hierarchies: destroyed first
 };
 
 std::optional<std::string> camera_problem_py(nb::handle eye, nb::handle target, nb::handle up,

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "../../src/cuda/cuda_lod.h"
+#include "../../src/cuda/frame_agreement.h"
 
 namespace waveiso {
 namespace {
@@ -92,6 +93,53 @@ TEST_P(CudaWaveletDegree, KernelsEqualTheCpuReconstruction) {
     for (std::int64_t i = 0; i < nodes; ++i) ASSERT_EQ(ta.stop[i], tb.stop[i]) << "octree node " << i;
   }
   EXPECT_GT(device.device_bytes(), h.memory_bytes() / 2);
+}
+
+// A mixed-level frame on the device against the CPU's frame of the same reconstruction: SB2 with
+// every root finder and the sampling method (the tolerances of test_cuda_render.cpp), the level
+// of each pixel included.
+TEST_P(CudaWaveletDegree, MultiresolutionFramesEqualTheCpuFrames) {
+  const int D = GetParam();
+  const Volume v = bumpy_ball(64);
+  const WaveletHierarchy h = WaveletHierarchy::build(v, D, 2, 8);
+  ThreadPool pool(2);
+  LodReconstruction lod(h, v, 4);
+  CudaChunkReconstructor device(h);
+  CpuRenderer cpu(2);
+  CudaRenderer gpu;
+  const Camera cam{{-20, 10, 55}, {30, 29, 31}, {0, 0, 1}, 55.0, 160, 120};
+  lod.update(cam.eye, 25.0f, 0.9f, pool, &device); // about half the hits at level 1
+  std::vector<RenderSettings> configs;
+  for (RootFinder f : {RootFinder::kLR81, RootFinder::kMR07, RootFinder::kRegulaFalsi, RootFinder::kSturm}) {
+    RenderSettings s;
+    s.root_finder = f;
+    configs.push_back(s);
+  }
+  RenderSettings sampling;
+  sampling.method = Method::kSampling;
+  configs.push_back(sampling);
+  bool mixed = false;
+  for (const RenderSettings& s : configs) {
+    const Frame ref = cpu.render(lod, cam, 25.0f, s);
+    const Frame got = gpu.render(lod, device, cam, 25.0f, s);
+    FrameAgreementLimits limits;
+    limits.depth_tol = (s.method == Method::kExact && s.root_finder == RootFinder::kMR07) ? 1e-2 : 1e-3;
+    const FrameAgreement a = compare_frames(ref, got, limits);
+    EXPECT_EQ(a.problem(limits), "") << "finder " << int(s.root_finder) << ", method " << int(s.method);
+    EXPECT_GT(a.hits_ref, a.pixels / 10);
+    std::int64_t level_differs = 0;
+    for (std::size_t p = 0; p < ref.level.size(); ++p) {
+      level_differs += (ref.level[p] != got.level[p]);
+      mixed = mixed || (ref.level[p] != 0 && ref.level[p] != kNoLevel);
+    }
+    EXPECT_LE(level_differs, a.mask_differs + a.depth_outliers) << "only where the hits differ";
+  }
+  EXPECT_TRUE(mixed) << "the frame should show a coarse level";
+  RenderSettings other;
+  other.composition = Composition::kSB0;
+  EXPECT_THROW(gpu.render(lod, device, cam, 25.0f, other), BackendUnavailable);
+  lod.update(cam.eye, 25.0f, 0.8f, pool); // on the CPU: the device's levels are stale now
+  EXPECT_THROW(gpu.render(lod, device, cam, 25.0f, RenderSettings{}), std::invalid_argument);
 }
 
 INSTANTIATE_TEST_SUITE_P(Degrees, CudaWaveletDegree, ::testing::Values(1, 2, 3));

@@ -123,3 +123,39 @@ def test06_a_cuda_frame_agrees_with_the_cpu_frame() -> None:
     assert again.stats["scene_uploaded"] is False  # the device scene of degree 3 was kept
     with pytest.raises(ValueError, match="threads: the cuda backend has no thread count, got 2"):
         renderer.render(cam, ISO, backend="cuda", threads=2)
+
+
+@needs_no_gpu
+def test07_multiresolution_on_cuda_where_it_cannot_run_says_why() -> None:
+    renderer = waveiso.Renderer(waveiso.Volume(r2_field(SHAPE, CENTRE).astype(np.float32)), levels=1)
+    expected = f"CUDA backend not available: {STATUS['reason']}"
+    with pytest.raises(waveiso.BackendUnavailableError, match=f"^{re.escape(expected)}$"):
+        renderer.render(camera(), ISO, lod=0.1, backend="cuda")
+    assert renderer.render(camera(), ISO, lod=0.1).stats["hits"] > 0  # the CPU path is untouched
+
+
+@needs_gpu
+def test08_a_cuda_multiresolution_frame_agrees_with_the_cpu_frame() -> None:
+    """The wavelet gathers and the mixed-level frame on the device against the CPU (the C++ suite in
+    tests/cuda compares the reconstructed coefficients themselves)."""
+    # test_16_lod's mixed-level ball: its near half renders at level 0, its far half coarser
+    n, c, radius = 64, np.array([31.5, 32.2, 30.8]), 24.0
+    z, y, x = np.mgrid[0:n, 0:n, 0:n].astype(np.float64)
+    volume = waveiso.Volume(np.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2 + (z - c[2]) ** 2).astype(np.float32))
+    cam = waveiso.Camera(eye=(-25.0, 20.0, 45.0), target=tuple(c), up=(0, 0, 1), fov_y=50.0, width=160, height=120)
+    cpu_renderer, gpu_renderer = waveiso.Renderer(volume), waveiso.Renderer(volume)
+    for lod in (0.0, 0.8, 0.8):  # the last one incremental
+        cpu = cpu_renderer.render(cam, radius, lod=lod)
+        gpu = gpu_renderer.render(cam, radius, lod=lod, backend="cuda")
+        assert gpu.stats["backend"] == "cuda" and gpu.stats["reconstruct_kernel_ms"] >= 0
+        assert gpu.stats["chunks_active"] == cpu.stats["chunks_active"]
+        assert gpu.stats["chunks_reconstructed"] == cpu.stats["chunks_reconstructed"]
+        differ = int(np.count_nonzero(cpu.mask != gpu.mask))
+        assert differ <= 4, f"lod {lod}: {differ} pixels differ in hit or miss"
+        both = cpu.mask & gpu.mask
+        assert both.sum() > 2000
+        assert np.count_nonzero(np.abs(cpu.depth[both] - gpu.depth[both]) > 1e-3) <= 4
+        assert np.count_nonzero(cpu.level[both] != gpu.level[both]) <= 4
+    assert {0, 1} <= set(np.unique(gpu.level[gpu.mask]).tolist()), "mixed levels expected at lod 0.8"
+    with pytest.raises(waveiso.BackendUnavailableError, match="SB2 composition only|kernels for sb2 only"):
+        gpu_renderer.render(cam, radius, lod=0.8, composition="sb1", backend="cuda")
