@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <utility>
 
+#include "flush_denormals.h"
 #include "pixel.h"
 #include "screen_bounds.h"
 #include "surface_render.h"
@@ -38,9 +39,10 @@ using SurfaceTileFn = TileCounts (*)(const SurfaceTileJob&, int tile);
 
 // Every pixel of the tile: its ray (DESIGN §1), trace(r, c, direction in box coordinates, length
 // of the unnormalised frustum direction), and the pixel written from the hit; a miss outside the
-// screen bounds.
+// screen bounds. Denormals are flushed while the tile runs (flush_denormals.h), for every method.
 template <class Trace>
 TileCounts surface_tile(const SurfaceTileJob& job, int tile, const Trace& trace) {
+  const FlushDenormals flush;
   const CameraFrame& cam = *job.camera;
   const SurfaceView& s = *job.surface;
   const ScreenBounds& b = *job.bounds;

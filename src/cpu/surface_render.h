@@ -19,12 +19,11 @@ namespace waveiso {
 
 enum class SurfaceMethod { kExact, kFrustum };
 
-// The composition of our method when none is asked for: kTensor where its degree 3D is the true
-// degree d (tri-linear, -quadratic, -cubic f such as the Figure 4 surfaces: the cheaper of the
-// two there), kHomogeneous elsewhere (no degree elevation: a lower-degree root problem).
-inline SurfaceComposition default_composition(const SurfaceView& s) {
-  return 3 * s.tensor_degree == s.degree ? SurfaceComposition::kTensor : SurfaceComposition::kHomogeneous;
-}
+// The composition of our method when none is asked for: kHomogeneous. Its degree is the true
+// degree d <= 3D (no degree elevation: never a higher-degree root problem than kTensor's), and
+// where the two coincide (3D = d, the Figure 4 surfaces) it was also the cheaper per ray from
+// D = 2 on, and as cheap at D = 1 (bench/surface_bench, per-ray steps).
+inline SurfaceComposition default_composition(const SurfaceView&) { return SurfaceComposition::kHomogeneous; }
 
 struct SurfaceSettings {
   SurfaceMethod method = SurfaceMethod::kExact;

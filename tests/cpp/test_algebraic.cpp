@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "../../src/cpu/flush_denormals.h"
 #include "../../src/cpu/frustum_form.h"
 #include "../../src/cpu/screen_bounds.h"
 #include "../../src/cpu/surface_render.h"
@@ -222,6 +223,38 @@ TEST(SurfaceComposition, TensorMatchesExactRationals) {
   check_composition<SurfaceComposition::kTensor, 18, 6>(50);
 }
 
+// The Figure 4 surfaces (sparse, with gaps in their term degrees: (c) has terms of degree 0, 2,
+// 3 and 9 only), which the renderer composes homogeneously by default, in both forms.
+template <int D>
+void check_figure4_composition(const AlgebraicSurface& surface, std::uint64_t seed) {
+  const SurfaceView& s = surface.view();
+  ASSERT_EQ(s.degree, 3 * D);
+  ASSERT_EQ(s.tensor_degree, D);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  const double tol = 8 * 3 * D * kEps * coefficient_sum(s);
+  for (int trial = 0; trial < 200; ++trial) {
+    float p0[3], p1[3];
+    for (int a = 0; a < 3; ++a) {
+      p0[a] = u(rng);
+      p1[a] = u(rng);
+    }
+    const std::vector<Q> exact = to_bernstein_exact(exact_composition(s, p0, p1), 3 * D);
+    expect_near_exact<3 * D>(unscale(compose_homogeneous<3 * D, D, float>(s, p0, p1)), exact, tol, trial);
+    expect_near_exact<3 * D>(unscale(compose_tensor<D, float>(s, p0, p1)), exact, tol, trial);
+  }
+}
+
+TEST(SurfaceComposition, Figure4SurfacesMatchExactRationals) {
+  const std::uint64_t seed = test::test_seed();
+  check_figure4_composition<1>(make_surface({{1, 1, 0, 0}, {1, 0, 1, 0}, {1, 0, 0, 1}, {1, 1, 1, 1}, {-1, 0, 0, 0}},
+                                            {-2, -2, -2}, {2, 2, 2}), seed);
+  check_figure4_composition<2>(make_surface({{4, 2, 0, 0}, {4, 0, 2, 0}, {4, 0, 0, 2}, {16, 1, 1, 1}, {1, 2, 2, 2},
+                                             {-1, 0, 0, 0}}, {-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}), seed + 1);
+  check_figure4_composition<3>(make_surface({{1, 2, 0, 0}, {1, 0, 2, 0}, {1, 0, 0, 2}, {-1, 3, 3, 3}, {-1, 2, 1, 0},
+                                             {-1, 0, 0, 0}}, {-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}), seed + 2);
+}
+
 // The tensor form of a surface whose total degree is below 3D is the elevated homogeneous one.
 TEST(SurfaceComposition, TensorIsTheElevatedHomogeneousForm) {
   const AlgebraicSurface sphere = make_surface({{1, 2, 0, 0}, {1, 0, 2, 0}, {1, 0, 0, 2}, {-0.5, 0, 0, 0}},
@@ -424,6 +457,25 @@ void check_sphere(const SurfaceSettings& settings, Vec3<double> eye, double tol,
 
 // float rays over a box of size ~2.5 seen from ~4 away: 2e-4 world units is ~100 ulps of the
 // depth; silhouette rays that graze the sphere within rounding may flip (a handful).
+// The renderer's denormal flushing (flush_denormals.h): on inside the scope, off again after it.
+TEST(SurfaceRender, DenormalsAreFlushedInsideTheTileScopeOnly) {
+#ifdef WAVEISO_HAS_MXCSR
+  volatile float tiny = std::numeric_limits<float>::min(); // 2^-126, the smallest normal float
+  volatile float half = 0.5f;
+  const unsigned before = _mm_getcsr();
+  {
+    const cpu::FlushDenormals flush;
+    EXPECT_EQ(tiny * half, 0.0f); // flush to zero: the denormal result 2^-127 becomes 0
+    volatile float denormal_bits = std::numeric_limits<float>::denorm_min();
+    EXPECT_EQ(denormal_bits * 1.0f, 0.0f); // denormals are zero: an operand too
+  }
+  EXPECT_EQ(_mm_getcsr(), before);
+  EXPECT_GT(tiny * half, 0.0f); // gradual underflow again
+#else
+  GTEST_SKIP() << "no MXCSR on this architecture: FlushDenormals does nothing";
+#endif
+}
+
 TEST(SurfaceRender, SphereEveryMethodAndFinder) {
   for (SurfaceMethod m : {SurfaceMethod::kExact, SurfaceMethod::kFrustum})
     for (RootFinder f : {RootFinder::kLR81, RootFinder::kRegulaFalsi, RootFinder::kSturm, RootFinder::kMR07}) {

@@ -11,8 +11,9 @@
 //   kHomogeneous ("homogeneous")  degree N = d, the total degree of f, the true degree of g:
 //       every monomial is homogenised to degree d with w,
 //           g~ = sum_m w~^(d-m) * F~_m,  F~_m = sum_{i+j+k=m} a_ijk x~^i * y~^j * z~^k,
-//       and summed Horner-like, g~ <- g~ * w~ + F~_m for m = 0..d (d(d+1)/2 additions in all).
-//       No degree is wasted: a sphere composes to degree 2.
+//       and summed Horner-like, g~ <- g~ * w~ + F~_m for m = 0..d (d(d+1)/2 additions in all),
+//       each term of degree m added into g~ at step m (no F~_m is stored). No degree is
+//       wasted: a sphere composes to degree 2.
 //   kTensor ("tensor")  eq. (3) with the whole box as one cell of degree D (the largest axis
 //       degree): each axis homogenised to degree D on its own, so that the monomials of f are
 //       x~^i * w~^(D-i) * y~^j * w~^(D-j) * z~^k * w~^(D-k), degree N = 3D >= d, summed by the
@@ -109,72 +110,55 @@ WAVEISO_HD inline void add_product(const T* a, const T* b, T* out) {
 
 } // namespace detail
 
-// kHomogeneous, for a surface of total degree N whose axis degrees are at most D. The skips on
-// i, j, k below are compile-time once the loops are unrolled; those on the masks are the
-// surface's. Precondition: N == s.degree, D == s.tensor_degree (renderers dispatch on both).
+// kHomogeneous, for a surface of total degree N whose axis degrees are at most D: Horner in w~
+// over the degrees m = 0..N, each term a·x~^i·y~^j·z~^k of degree m added straight into g~ as
+// (a·x~^i * y~^j) * z~^k, so that no per-degree sums F~_m are stored. The skips on i, j, k
+// below are compile-time once the loops are unrolled; those on the masks are the surface's.
+// Precondition: N == s.degree, D == s.tensor_degree (renderers dispatch on both).
 template <int N, int D, class T>
 WAVEISO_HD inline ScaledBernstein<N, T> compose_homogeneous(const SurfaceView& s, const T (&p0)[3],
                                                            const T (&p1)[3]) {
   static_assert(D >= 1 && D <= kMaxUnrolledDegree && D <= N && N <= 3 * D);
-  constexpr bool kSkip = D >= 2;
   T px[D + 1][D + 1], py[D + 1][D + 1], pz[D + 1][D + 1];
   detail::linear_powers<D>(p0[0], p1[0], px);
   detail::linear_powers<D>(p0[1], p1[1], py);
   detail::linear_powers<D>(p0[2], p1[2], pz);
-  T F[(N + 1) * (N + 2) / 2] = {}; // F~_m at F + m(m+1)/2, m = 0..N (packed triangle)
+  ScaledBernstein<N, T> g{}; // degree m after step m
   WAVEISO_UNROLL
-  for (int i = 0; i <= D; ++i) {
-    if (kSkip && !((s.row_mask >> i) & 1u)) continue;
+  for (int m = 0; m <= N; ++m) {
+    if (m > 0) detail::times_w(g.c, m - 1);
+    if (!((s.degree_mask >> m) & 1u)) continue;
     WAVEISO_UNROLL
-    for (int j = 0; j <= D; ++j) {
-      if (i + j > N) continue;
-      const unsigned mask = s.k_mask[i][j];
-      if (kSkip && !mask) continue;
-      T xy[2 * D + 1]; // x~^i * y~^j, once per pair
+    for (int i = 0; i <= D; ++i) {
+      if (i > m || !((s.row_mask >> i) & 1u)) continue;
       WAVEISO_UNROLL
-      for (int u = 0; u <= 2 * D; ++u) xy[u] = T(0);
-      WAVEISO_UNROLL
-      for (int u = 0; u <= D; ++u) {
-        if (u > i) continue;
-        WAVEISO_UNROLL
-        for (int v = 0; v <= D; ++v) {
-          if (v > j) continue;
-          xy[u + v] = xy[u + v] + px[i][u] * py[j][v];
-        }
-      }
-      WAVEISO_UNROLL
-      for (int k = 0; k <= D; ++k) {
-        if (i + j + k > N || (kSkip && !((mask >> k) & 1u))) continue;
+      for (int j = 0; j <= D; ++j) {
+        const int k = m - i - j;
+        if (k < 0 || k > D || !((s.k_mask[i][j] >> k) & 1u)) continue;
         const T a = T(s.power[i][j][k]);
+        T xy[2 * D + 1]; // a·x~^i * y~^j
+        WAVEISO_UNROLL
+        for (int u = 0; u <= 2 * D; ++u) xy[u] = T(0);
+        WAVEISO_UNROLL
+        for (int u = 0; u <= D; ++u) {
+          if (u > i) continue;
+          const T au = a * px[i][u];
+          WAVEISO_UNROLL
+          for (int v = 0; v <= D; ++v) {
+            if (v > j) continue;
+            xy[u + v] = xy[u + v] + au * py[j][v];
+          }
+        }
         WAVEISO_UNROLL
         for (int u = 0; u <= 2 * D; ++u) {
           if (u > i + j) continue;
-          const T c = a * xy[u];
           WAVEISO_UNROLL
           for (int v = 0; v <= D; ++v) {
             if (v > k) continue;
-            T& f = F[(i + j + k) * (i + j + k + 1) / 2 + u + v];
-            f = f + c * pz[k][v];
+            g[u + v] = g[u + v] + xy[u] * pz[k][v];
           }
         }
       }
-    }
-  }
-  ScaledBernstein<N, T> g{}; // Horner in w: g <- g * w~ + F~_m
-  g[0] = F[0];
-  WAVEISO_UNROLL
-  for (int m = 1; m <= N; ++m) {
-    g[m] = g[m - 1];
-    WAVEISO_UNROLL
-    for (int r = N - 1; r >= 1; --r) {
-      if (r > m - 1) continue;
-      g[r] = g[r] + g[r - 1];
-    }
-    if (kSkip && !((s.degree_mask >> m) & 1u)) continue;
-    WAVEISO_UNROLL
-    for (int u = 0; u <= N; ++u) {
-      if (u > m) continue;
-      g[u] = g[u] + F[m * (m + 1) / 2 + u];
     }
   }
   return g;
