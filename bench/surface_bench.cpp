@@ -11,9 +11,9 @@
 // a disagreement is an error (exit 1).
 //
 // Columns beside the two methods: our method with each composition ("homogeneous", degree d;
-// "tensor", the paper's eq. (3) on the box as one cell, degree 3D; "auto", the default, is
-// homogeneous; for these surfaces 3D = d, so both give the same polynomial), and the frustum
-// form's setup. A second table repeats the
+// "tensor", the paper's eq. (3) on the box as one cell, degree 3D; "auto", the default, picks
+// tensor for (a) and (b), homogeneous for (c); for these surfaces 3D = d, so both give the same
+// polynomial), and the frustum form's setup. A second table repeats the
 // comparison at one viewport with the finders' tolerance mode (1e-6 of the segment) instead of
 // the fixed iterations. A third splits the frame into its per-ray steps (see measure_steps).
 #include <algorithm>
@@ -113,13 +113,14 @@ Agreement compare(const Frame& a, const Frame& b, double box_size) {
 //   ours        the composition along the segment (compose_surface.h), both forms
 //   FF table    the frustum form's two table products (frustum_ray_polynomial)
 //   FF splits   the segment's w-range and the two de Casteljau splits (restrict_to)
-//   roots       LR81 on our polynomials (the frustum form's are the same polynomials), fixed
-//               6(d+1) iterations and the tolerance mode
+//   roots       LR81 on our polynomials, fixed 6(d+1) iterations and the tolerance mode, and
+//               with fixed iterations on the frustum form's (the same polynomials up to rounding)
 // The steps run round-robin (timing.h), `rounds` times, under the renderer's denormal flushing.
 // What the steps leave out of a frame: ray generation, the cull, the hit's gradient, shading and
 // the pixel store, and the frustum form's setup.
 struct StepTimes {
   double clip = 0, homogeneous = 0, tensor = 0, ff_table = 0, ff_splits = 0, roots_fixed = 0, roots_tol = 0;
+  double roots_fixed_ff = 0; // the same finder on the frustum form's polynomials
   long long rays = 0;
 };
 
@@ -157,9 +158,9 @@ StepTimes measure_steps(const SurfaceView& s, const Camera& camera, int rounds) 
   std::vector<Bernstein<N, float>> ours(n), table(n), ff(n);
   const RootOptions<float> fixed{figure4_iterations(N), 0.0f}, tolerance{figure4_iterations(N), 1e-6f};
   double sink = 0; // keeps the root finding from being optimised away
-  const auto roots = [&](const RootOptions<float>& opt) {
+  const auto roots = [&](const std::vector<Bernstein<N, float>>& g, const RootOptions<float>& opt) {
     for (std::size_t i = 0; i < n; ++i)
-      sink += find_first_root_on<RootFinder::kLR81>(ours[i], rays[i].t0, rays[i].t1, opt).s;
+      sink += find_first_root_on<RootFinder::kLR81>(g[i], rays[i].t0, rays[i].t1, opt).s;
   };
   const std::vector<std::function<void()>> steps{
       [&] { // clip
@@ -190,15 +191,15 @@ StepTimes measure_steps(const SurfaceView& s, const Camera& camera, int rounds) 
           ff[i] = restrict_to(table[i], w0, w1);
         }
       },
-      [&] { roots(fixed); },
-      [&] { roots(tolerance); },
+      [&] { roots(ours, fixed); },
+      [&] { roots(ours, tolerance); },
+      [&] { roots(ff, fixed); },
   };
   const std::vector<double> ns = median_pass_ns(steps, TimingOptions{1, rounds});
   do_not_optimize(&sink);
-  do_not_optimize(ff.data());
   std::vector<double> per_ray(ns.size());
   for (std::size_t k = 0; k < ns.size(); ++k) per_ray[k] = ns[k] / double(n);
-  return {per_ray[0], per_ray[2], per_ray[1], per_ray[3], per_ray[4], per_ray[5], per_ray[6], (long long)n};
+  return {per_ray[0], per_ray[2], per_ray[1], per_ray[3], per_ray[4], per_ray[5], per_ray[6], per_ray[7], (long long)n};
 }
 
 StepTimes measure_steps(const SurfaceView& s, const Camera& camera, int rounds) {
@@ -226,7 +227,7 @@ int run(int argc, char** argv) {
   }
   const BenchOptions opt = parse_options(int(rest.size()), rest.data(), "surface");
   const std::vector<int> sizes = opt.quick ? std::vector<int>{64, 128} : std::vector<int>{256, 512, 768, 1024};
-  const int warmup = 1, repetitions = opt.quick ? 1 : 5;
+  const int warmup = 1, repetitions = opt.quick ? 1 : 15;
   CpuSurfaceRenderer renderer(threads);
   print_context("Figure 4: single algebraic surfaces, our method vs the frustum form [RS08]",
                 "none (polynomials of the paper's Figure 4)");
@@ -316,7 +317,7 @@ int run(int argc, char** argv) {
 
   Table steps{"Per-ray steps at " + std::to_string(step_size) + "² in ns per box ray (1 thread), and the frame per box ray",
               {"surface", "d", "box rays", "clip", "ours homogeneous", "ours tensor", "FF table", "FF splits",
-               "roots 6(d+1)", "roots tol 1e-6", "frame ours (auto)", "frame FF"},
+               "roots 6(d+1)", "roots tol 1e-6", "roots 6(d+1) on FF's", "frame ours (auto)", "frame FF"},
               {}};
   Json step_results = Json::array();
   for (std::size_t ei = 0; ei < examples.size(); ++ei) {
@@ -326,11 +327,12 @@ int run(int argc, char** argv) {
     const double ours_frame = step_frames[ei][0] * 1e6 / double(t.rays), ff_frame = step_frames[ei][1] * 1e6 / double(t.rays);
     steps.rows.push_back({e.label, fmt_int(surface.degree()), fmt_int(t.rays), fmt(t.clip), fmt(t.homogeneous),
                           fmt(t.tensor), fmt(t.ff_table), fmt(t.ff_splits), fmt(t.roots_fixed), fmt(t.roots_tol),
-                          fmt(ours_frame), fmt(ff_frame)});
+                          fmt(t.roots_fixed_ff), fmt(ours_frame), fmt(ff_frame)});
     step_results.push(Json::object().set("surface", e.label).set("degree", surface.degree()).set("viewport", step_size)
                           .set("box_rays", double(t.rays)).set("clip_ns", t.clip).set("ours_homogeneous_ns", t.homogeneous)
                           .set("ours_tensor_ns", t.tensor).set("ff_table_ns", t.ff_table).set("ff_splits_ns", t.ff_splits)
                           .set("roots_fixed_ns", t.roots_fixed).set("roots_tolerance_ns", t.roots_tol)
+                          .set("roots_fixed_on_ff_ns", t.roots_fixed_ff)
                           .set("frame_ours_auto_ns", ours_frame).set("frame_ff_ns", ff_frame));
   }
   steps.print();

@@ -161,9 +161,10 @@ class AlgebraicSurface:
             rootfinder: "lr81" (default), "mr07", "rf" or "sturm" (paper Table 2).
             composition: our method's composition (compose_surface.h): "homogeneous" (degree d,
                 the true degree along the ray), "tensor" (the paper's eq. (3) with the box as one
-                cell: degree 3D, D the largest per-axis degree), or "auto" (default:
-                "homogeneous", never of higher degree and, where the two coincide as for the
-                Figure 4 surfaces, the cheaper). Ignored by method "frustum".
+                cell: degree 3D, D the largest per-axis degree), or "auto" (default: "tensor"
+                where 3D = d and D <= 2, as for tri-linear and tri-quadratic f such as the
+                Figure 4 surfaces (a) and (b), "homogeneous" elsewhere: the cheaper of the two
+                where they coincide). Ignored by method "frustum".
             method: "exact" (our method) or "frustum" (the frustum form [RS08]).
             backend: "cpu"; "cuda" raises BackendUnavailableError (surfaces render on the CPU only).
             tolerance: > 0 iterates until the finder's error estimate, in units of the ray's

@@ -19,11 +19,15 @@ namespace waveiso {
 
 enum class SurfaceMethod { kExact, kFrustum };
 
-// The composition of our method when none is asked for: kHomogeneous. Its degree is the true
-// degree d <= 3D (no degree elevation: never a higher-degree root problem than kTensor's), and
-// where the two coincide (3D = d, the Figure 4 surfaces) it was also the cheaper per ray from
-// D = 2 on, and as cheap at D = 1 (bench/surface_bench, per-ray steps).
-inline SurfaceComposition default_composition(const SurfaceView&) { return SurfaceComposition::kHomogeneous; }
+// The composition of our method when none is asked for: kTensor where its degree 3D is the true
+// degree d and D <= 2 (tri-linear and tri-quadratic f), kHomogeneous elsewhere. Both give the
+// same polynomial where 3D = d; kHomogeneous never has a higher degree (no degree elevation), and
+// it was the cheaper per frame from D = 3 on, kTensor (the dense SB2 form at D = 1) below
+// (bench/surface_bench, Figure 4 in BENCHMARKS.md).
+inline SurfaceComposition default_composition(const SurfaceView& s) {
+  return 3 * s.tensor_degree == s.degree && s.tensor_degree <= 2 ? SurfaceComposition::kTensor
+                                                                 : SurfaceComposition::kHomogeneous;
+}
 
 struct SurfaceSettings {
   SurfaceMethod method = SurfaceMethod::kExact;
