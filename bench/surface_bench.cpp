@@ -115,12 +115,14 @@ Agreement compare(const Frame& a, const Frame& b, double box_size) {
 //   FF splits   the segment's w-range and the two de Casteljau splits (restrict_to)
 //   roots       LR81 on our polynomials, fixed 6(d+1) iterations and the tolerance mode, and
 //               with fixed iterations on the frustum form's (the same polynomials up to rounding)
+//               and on ours without flushing denormals (what the flushing saves)
 // The steps run round-robin (timing.h), `rounds` times, under the renderer's denormal flushing.
 // What the steps leave out of a frame: ray generation, the cull, the hit's gradient, shading and
 // the pixel store, and the frustum form's setup.
 struct StepTimes {
   double clip = 0, homogeneous = 0, tensor = 0, ff_table = 0, ff_splits = 0, roots_fixed = 0, roots_tol = 0;
-  double roots_fixed_ff = 0; // the same finder on the frustum form's polynomials
+  double roots_fixed_ff = 0;        // the same finder on the frustum form's polynomials
+  double roots_fixed_unflushed = 0; // on ours, without flushing denormals
   long long rays = 0;
 };
 
@@ -194,12 +196,22 @@ StepTimes measure_steps(const SurfaceView& s, const Camera& camera, int rounds) 
       [&] { roots(ours, fixed); },
       [&] { roots(ours, tolerance); },
       [&] { roots(ff, fixed); },
+      [&] { // as the first, with gradual underflow (the default floating-point environment)
+#ifdef WAVEISO_HAS_MXCSR
+        const unsigned flushing = _mm_getcsr();
+        _mm_setcsr(flushing & ~(cpu::FlushDenormals::kFlushToZero | cpu::FlushDenormals::kDenormalsAreZero));
+        roots(ours, fixed);
+        _mm_setcsr(flushing);
+#else
+        roots(ours, fixed);
+#endif
+      },
   };
   const std::vector<double> ns = median_pass_ns(steps, TimingOptions{1, rounds});
   do_not_optimize(&sink);
   std::vector<double> per_ray(ns.size());
   for (std::size_t k = 0; k < ns.size(); ++k) per_ray[k] = ns[k] / double(n);
-  return {per_ray[0], per_ray[2], per_ray[1], per_ray[3], per_ray[4], per_ray[5], per_ray[6], per_ray[7], (long long)n};
+  return {per_ray[0], per_ray[2], per_ray[1], per_ray[3], per_ray[4], per_ray[5], per_ray[6], per_ray[7], per_ray[8], (long long)n};
 }
 
 StepTimes measure_steps(const SurfaceView& s, const Camera& camera, int rounds) {
@@ -317,7 +329,7 @@ int run(int argc, char** argv) {
 
   Table steps{"Per-ray steps at " + std::to_string(step_size) + "² in ns per box ray (1 thread), and the frame per box ray",
               {"surface", "d", "box rays", "clip", "ours homogeneous", "ours tensor", "FF table", "FF splits",
-               "roots 6(d+1)", "roots tol 1e-6", "roots 6(d+1) on FF's", "frame ours (auto)", "frame FF"},
+               "roots 6(d+1)", "roots tol 1e-6", "roots 6(d+1) on FF's", "roots 6(d+1) unflushed", "frame ours (auto)", "frame FF"},
               {}};
   Json step_results = Json::array();
   for (std::size_t ei = 0; ei < examples.size(); ++ei) {
@@ -327,12 +339,13 @@ int run(int argc, char** argv) {
     const double ours_frame = step_frames[ei][0] * 1e6 / double(t.rays), ff_frame = step_frames[ei][1] * 1e6 / double(t.rays);
     steps.rows.push_back({e.label, fmt_int(surface.degree()), fmt_int(t.rays), fmt(t.clip), fmt(t.homogeneous),
                           fmt(t.tensor), fmt(t.ff_table), fmt(t.ff_splits), fmt(t.roots_fixed), fmt(t.roots_tol),
-                          fmt(t.roots_fixed_ff), fmt(ours_frame), fmt(ff_frame)});
+                          fmt(t.roots_fixed_ff), fmt(t.roots_fixed_unflushed), fmt(ours_frame), fmt(ff_frame)});
     step_results.push(Json::object().set("surface", e.label).set("degree", surface.degree()).set("viewport", step_size)
                           .set("box_rays", double(t.rays)).set("clip_ns", t.clip).set("ours_homogeneous_ns", t.homogeneous)
                           .set("ours_tensor_ns", t.tensor).set("ff_table_ns", t.ff_table).set("ff_splits_ns", t.ff_splits)
                           .set("roots_fixed_ns", t.roots_fixed).set("roots_tolerance_ns", t.roots_tol)
                           .set("roots_fixed_on_ff_ns", t.roots_fixed_ff)
+                          .set("roots_fixed_unflushed_ns", t.roots_fixed_unflushed)
                           .set("frame_ours_auto_ns", ours_frame).set("frame_ff_ns", ff_frame));
   }
   steps.print();
