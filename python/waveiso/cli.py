@@ -197,18 +197,7 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
                      help="also write the image tinted by the wavelet level of each pixel")
     method.add_argument("--backend", type=_lower, choices=("cpu", "cuda"), default="cpu",
                         help="cpu (default) or cuda: an error says why where cuda cannot run")
-    cam = p.add_argument_group("camera (world coordinates)")
-    cam.add_argument("--eye", type=_finite, nargs=3, metavar=("X", "Y", "Z"))
-    cam.add_argument("--target", type=_finite, nargs=3, metavar=("X", "Y", "Z"),
-                     help="default: the centre of the volume's box")
-    cam.add_argument("--up", type=_finite, nargs=3, metavar=("X", "Y", "Z"),
-                     help="default 0 0 1 (0 1 0 looking along z)")
-    cam.add_argument("--fov", type=_finite, default=DEFAULT_FOV_Y, metavar="DEG",
-                     help=f"vertical field of view in degrees (default {DEFAULT_FOV_Y:g})")
-    cam.add_argument("--size", type=_image_size, default=_RENDER_SIZE, metavar="WxH",
-                     help=f"image size (default {_RENDER_SIZE[0]}x{_RENDER_SIZE[1]})")
-    p.add_argument("--background", type=_finite, nargs=3, metavar=("R", "G", "B"),
-                   help="opaque background colour in [0, 1] (default: transparent)")
+    _add_camera_options(p, target_help="default: the centre of the volume's box")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success, no progress bars")
     _add_script_options(p, json_help="print the statistics (as --stats writes them) as JSON on stdout")
     anim = p.add_argument_group("orbit animation")
@@ -218,6 +207,22 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
                            "(N, H, W) array and --stats every frame's statistics")
     anim.add_argument("--fps", type=_finite, default=30.0, help="frame rate of a GIF or MP4 (default 30)")
     p.set_defaults(run=_run_render)
+
+
+def _add_camera_options(p: argparse.ArgumentParser, target_help: str) -> None:
+    """The camera group (--eye, --target, --up, --fov, --size) and --background of the commands that
+    render an image (render, surface)."""
+    cam = p.add_argument_group("camera (world coordinates)")
+    cam.add_argument("--eye", type=_finite, nargs=3, metavar=("X", "Y", "Z"))
+    cam.add_argument("--target", type=_finite, nargs=3, metavar=("X", "Y", "Z"), help=target_help)
+    cam.add_argument("--up", type=_finite, nargs=3, metavar=("X", "Y", "Z"),
+                     help="default 0 0 1 (0 1 0 looking along z)")
+    cam.add_argument("--fov", type=_finite, default=DEFAULT_FOV_Y, metavar="DEG",
+                     help=f"vertical field of view in degrees (default {DEFAULT_FOV_Y:g})")
+    cam.add_argument("--size", type=_image_size, default=_RENDER_SIZE, metavar="WxH",
+                     help=f"image size (default {_RENDER_SIZE[0]}x{_RENDER_SIZE[1]})")
+    p.add_argument("--background", type=_finite, nargs=3, metavar=("R", "G", "B"),
+                   help="opaque background colour in [0, 1] (default: transparent)")
 
 
 def _add_script_options(p: argparse.ArgumentParser, json_help: str) -> None:

@@ -19,9 +19,9 @@ import sys
 from pathlib import Path
 
 from waveiso import ROOT_FINDERS
-from waveiso.cli import _RENDER_SIZE, _camera, _check_outputs, _finite, _image_size, _lower, _npy_bytes
+from waveiso.cli import _add_camera_options, _camera, _check_outputs, _finite, _lower, _npy_bytes
 from waveiso.image import write_files
-from waveiso.render import DEFAULT_FOV_Y, DEFAULT_VIEW_DIRECTION
+from waveiso.render import DEFAULT_VIEW_DIRECTION
 from waveiso.surface import DEFAULT_BOX, SURFACE_COMPOSITIONS, SURFACE_METHODS, AlgebraicSurface
 from waveiso.surface_examples import EXAMPLES, example
 
@@ -61,17 +61,7 @@ def add_surface_command(commands: argparse._SubParsersAction) -> None:
                         help="fixed root-finder iterations with --tolerance 0 "
                              "(default: the paper's 6(d+1), at most 64)")
     method.add_argument("--threads", type=int, default=0, help="threads, 0 for every core (default 0)")
-    cam = p.add_argument_group("camera (world coordinates)")
-    cam.add_argument("--eye", type=_finite, nargs=3, metavar=("X", "Y", "Z"))
-    cam.add_argument("--target", type=_finite, nargs=3, metavar=("X", "Y", "Z"), help="default: the box's centre")
-    cam.add_argument("--up", type=_finite, nargs=3, metavar=("X", "Y", "Z"),
-                     help="default 0 0 1 (0 1 0 looking along z)")
-    cam.add_argument("--fov", type=_finite, default=DEFAULT_FOV_Y, metavar="DEG",
-                     help=f"vertical field of view in degrees (default {DEFAULT_FOV_Y:g})")
-    cam.add_argument("--size", type=_image_size, default=_RENDER_SIZE, metavar="WxH",
-                     help=f"image size (default {_RENDER_SIZE[0]}x{_RENDER_SIZE[1]})")
-    p.add_argument("--background", type=_finite, nargs=3, metavar=("R", "G", "B"),
-                   help="opaque background colour in [0, 1] (default: transparent)")
+    _add_camera_options(p, target_help="default: the box's centre")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(run=_run_surface)
 
