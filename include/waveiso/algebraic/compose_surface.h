@@ -43,9 +43,10 @@ namespace waveiso {
 
 enum class SurfaceComposition { kHomogeneous, kTensor };
 
-// The unrolled compositions and their helpers are inlined into the ray's trace: out of line
-// (GCC's choice for these large bodies), the power tables and the result pass through memory on
-// every call (measured in the renderer's frames: bench/surface_bench).
+// The homogeneous composition and its helpers are inlined into the ray's trace: out of line
+// (GCC's choice for these large bodies) the power tables and the result passed through memory on
+// every ray, and the Figure 4 (c) frame at 512² took 48 ms instead of 44 ms. (Forced inlining made
+// the tensor form slower, so it is left to the compiler.)
 #if defined(__CUDACC__)
 #define WAVEISO_COMPOSE_INLINE __forceinline__
 #elif defined(__GNUC__)
