@@ -20,10 +20,13 @@ namespace waveiso {
 enum class SurfaceMethod { kExact, kFrustum };
 
 // The composition of our method when none is asked for: kTensor where its degree 3D is the true
-// degree d (tri-linear, -quadratic, -cubic f such as the Figure 4 surfaces: the cheaper of the
-// two there), kHomogeneous elsewhere (no degree elevation: a lower-degree root problem).
+// degree d and D <= 2 (tri-linear and tri-quadratic f), kHomogeneous elsewhere. Both give the
+// same polynomial where 3D = d; kHomogeneous never has a higher degree (no degree elevation), and
+// it was the cheaper per frame from D = 3 on, kTensor (the dense SB2 form at D = 1) below
+// (bench/surface_bench, Figure 4 in BENCHMARKS.md).
 inline SurfaceComposition default_composition(const SurfaceView& s) {
-  return 3 * s.tensor_degree == s.degree ? SurfaceComposition::kTensor : SurfaceComposition::kHomogeneous;
+  return 3 * s.tensor_degree == s.degree && s.tensor_degree <= 2 ? SurfaceComposition::kTensor
+                                                                 : SurfaceComposition::kHomogeneous;
 }
 
 struct SurfaceSettings {
