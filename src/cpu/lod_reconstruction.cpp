@@ -168,25 +168,30 @@ void LodReconstruction::mark_needed() {
   }
 }
 
-wavelet::GatherSource LodReconstruction::gather_source(int coarse_level) const {
-  const LevelLayout& lay = h_->layout(coarse_level);
-  wavelet::GatherSource src;
-  src.coeff = coeff_[static_cast<std::size_t>(coarse_level)].data();
-  src.details = h_->details(coarse_level, 0);
-  src.active = active_[static_cast<std::size_t>(coarse_level)].data();
+wavelet::GatherJob LodReconstruction::gather_job(int l) const {
+  const LevelLayout& fine = h_->layout(l);
+  const LevelLayout& coarse = h_->layout(l + 1);
+  wavelet::GatherJob job{};
+  job.src.coeff = coeff_[static_cast<std::size_t>(l + 1)].data();
+  job.src.details = h_->details(l + 1, 0);
+  job.src.active = active_[static_cast<std::size_t>(l + 1)].data();
   for (int a = 0; a < 3; ++a) {
-    src.nodes[a] = lay.nodes(a);
-    src.chunks[a] = lay.chunks[a];
+    job.src.nodes[a] = coarse.nodes(a);
+    job.src.chunks[a] = coarse.chunks[a];
+    job.fine_hi[a] = fine.hi[a];
+    job.fine_nodes[a] = fine.nodes(a);
   }
-  src.k = k_;
-  return src;
+  job.src.k = k_;
+  job.taps = taps_;
+  job.scratch_per_chunk = wavelet::gather_scratch_floats(k_, taps_);
+  return job;
 }
 
 // The steps of wavelet/gather.h, whole planes (z) and rows (y) at a time so that the inner loops
 // vectorise; the CUDA kernels run the same steps one beam per thread.
 void LodReconstruction::reconstruct_chunk(int l, const int (&chunk)[3]) {
   const LevelLayout& fine = h_->layout(l);
-  const wavelet::GatherSource src = gather_source(l + 1);
+  const wavelet::GatherSource src = gather_job(l).src;
   wavelet::GatherSpan sp[3];
   for (int a = 0; a < 3; ++a) sp[a] = wavelet::gather_span(chunk[a], k_, fine.hi[a], taps_);
   constexpr int kMaxCoarse = WaveletHierarchy::kMaxChunk / 2 + (wavelet::kTapHi - kTapLo) / 2 + 2;

@@ -28,7 +28,7 @@
 #include "../core/wavelet_hierarchy.h"
 #include "thread_pool.h"
 #include "waveiso/render/trace_lod.h"
-#include "waveiso/wavelet/gather.h"
+#include "waveiso/wavelet/gather_job.h"
 
 namespace waveiso {
 
@@ -82,6 +82,10 @@ class LodReconstruction {
   // This frame's activation of level l >= 1, one flag per chunk.
   const std::vector<std::uint8_t>& active_flags(int level) const { return active_[static_cast<std::size_t>(level)]; }
   const wavelet::SynthesisTaps<float>& taps() const { return taps_; }
+  // The geometry of level l's gathers from level l+1 (wavelet/gather_job.h), its source pointing
+  // at this object's host buffers and this frame's flags; no work list, scratch or output yet.
+  // Another executor keeps the geometry and points the rest at its own copies.
+  wavelet::GatherJob gather_job(int level) const;
   // Where the last update()'s step 3 ran (nullptr: on the host).
   const ChunkReconstructor* device() const { return last_device_; }
   std::size_t memory_bytes() const;
@@ -97,7 +101,6 @@ class LodReconstruction {
   Box gather_chunks(int fine_level, const int (&chunk)[3]) const; // level fine_level+1 chunks
   bool any(const Flags& f, int level, const Box& b) const;
   void mark(Flags& f, int level, Box b);
-  wavelet::GatherSource gather_source(int coarse_level) const;
   void reconstruct_chunk(int level, const int (&chunk)[3]);
   void update_tree(ThreadPool& pool);
 

@@ -1,24 +1,21 @@
 // CudaChunkReconstructor: the hierarchy and every level's coefficients on the device, the gather
 // kernels per level (wavelet_kernels.cuh), and the reconstructed chunks back to the host.
 #include <algorithm>
-#include <chrono>
 #include <string>
 #include <vector>
 
 #include "cuda_lod.h"
 #include "device_memory.h"
+#include "host_timing.h"
 #include "wavelet_kernels.cuh"
 
 namespace waveiso {
 
 using cuda::check;
+using cuda::Clock;
+using cuda::ms_since;
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
 // Chunks per launch: bounds the scratch (about 15 KB per chunk at k = 8, D = 3).
 constexpr std::size_t kMaxBatch = 8192;
 
@@ -37,7 +34,7 @@ struct CudaChunkReconstructor::Impl {
   const LodReconstruction* owner = nullptr; // whose previous frame the levels hold
   struct Pending {
     int level;
-    Work work;
+    std::vector<int> chunks;   // the work list, 3 ints per chunk
     std::vector<float> values; // k³ per chunk
   };
   std::vector<Pending> pending;
@@ -45,8 +42,7 @@ struct CudaChunkReconstructor::Impl {
 };
 
 CudaChunkReconstructor::CudaChunkReconstructor(const WaveletHierarchy& h) {
-  const CudaStatus& s = cuda_status();
-  if (!s.available) throw BackendUnavailable("CUDA backend not available: " + s.reason);
+  cuda::require_device();
   impl_ = std::make_unique<Impl>(); // its events need the device
   Impl& m = *impl_;
   m.h = &h;
@@ -91,8 +87,6 @@ void CudaChunkReconstructor::reconstruct(const LodReconstruction& lod, int l, co
   const WaveletHierarchy& h = *m.h;
   const int k = h.chunk();
   const std::int64_t k3 = std::int64_t(k) * k * k;
-  const LevelLayout& fine = h.layout(l);
-  const LevelLayout& coarse = h.layout(l + 1);
 
   auto t0 = Clock::now();
   const std::vector<std::uint8_t>& flags = lod.active_flags(l + 1);
@@ -103,20 +97,11 @@ void CudaChunkReconstructor::reconstruct(const LodReconstruction& lod, int l, co
   upload(m.chunks, list.data(), list.size(), "cudaMemcpy (work list)");
   m.timings.transfer_ms += ms_since(t0);
 
-  wavelet::GatherJob job{};
+  wavelet::GatherJob job = lod.gather_job(l); // the geometry; the pointers are the device's
   job.src.coeff = m.coeff[std::size_t(l) + 1].get<float>();
   job.src.details = m.details[std::size_t(l) + 1].get<float>();
   job.src.active = m.active[std::size_t(l) + 1].get<std::uint8_t>();
-  for (int a = 0; a < 3; ++a) {
-    job.src.nodes[a] = coarse.nodes(a);
-    job.src.chunks[a] = coarse.chunks[a];
-    job.fine_hi[a] = fine.hi[a];
-    job.fine_nodes[a] = fine.nodes(a);
-  }
-  job.src.k = k;
-  job.taps = lod.taps();
   job.fine = m.coeff[std::size_t(l)].get<float>();
-  job.scratch_per_chunk = wavelet::gather_scratch_floats(k, job.taps);
   const std::size_t batch = std::min(work.size(), kMaxBatch);
   if (m.scratch.bytes() < batch * std::size_t(job.scratch_per_chunk) * sizeof(float))
     m.scratch = cuda::DeviceMemory(batch * std::size_t(job.scratch_per_chunk) * sizeof(float));
@@ -143,7 +128,7 @@ void CudaChunkReconstructor::reconstruct(const LodReconstruction& lod, int l, co
   m.timings.kernel_ms += kernel_ms;
 
   t0 = Clock::now();
-  Impl::Pending p{l, work, std::vector<float>(work.size() * std::size_t(k3))};
+  Impl::Pending p{l, std::move(list), std::vector<float>(work.size() * std::size_t(k3))};
   check(cudaMemcpy(p.values.data(), m.staging.get(), p.values.size() * sizeof(float), cudaMemcpyDeviceToHost),
         "cudaMemcpy (reconstructed chunks)");
   m.timings.transfer_ms += ms_since(t0);
@@ -153,17 +138,9 @@ void CudaChunkReconstructor::reconstruct(const LodReconstruction& lod, int l, co
 void CudaChunkReconstructor::finish(const LodReconstruction& lod, std::vector<std::vector<float>>& coefficients) {
   Impl& m = *impl_;
   if (m.pending.empty()) m.timings = {};
-  const int k = m.h->chunk();
-  for (const Impl::Pending& p : m.pending) {
-    const LevelLayout& fine = m.h->layout(p.level);
-    const int nodes[3] = {fine.nodes(0), fine.nodes(1), fine.nodes(2)};
-    for (std::size_t w = 0; w < p.work.size(); ++w) {
-      wavelet::GatherSpan sp[3];
-      for (int a = 0; a < 3; ++a) sp[a] = wavelet::gather_span(p.work[w][std::size_t(a)], k, fine.hi[a], lod.taps());
-      wavelet::unpack_chunk(p.values.data() + w * std::size_t(k) * k * k, k, sp, nodes,
-                            coefficients[std::size_t(p.level)].data());
-    }
-  }
+  for (const Impl::Pending& p : m.pending)
+    wavelet::unpack_chunks(lod.gather_job(p.level), p.chunks.data(), int(p.chunks.size() / 3), p.values.data(),
+                           coefficients[std::size_t(p.level)].data());
   m.pending.clear();
   m.owner = &lod;
 }

@@ -1,5 +1,4 @@
 // CudaScene (the scene blob on the device) and CudaRenderer (frame buffers, launch, download).
-#include <chrono>
 #include <cstring>
 #include <string>
 
@@ -7,23 +6,15 @@
 #include "cuda_lod.h"
 #include "device_memory.h"
 #include "device_scene.h"
+#include "host_timing.h"
 #include "render_launch.h"
 
 namespace waveiso {
 
 using cuda::check;
-
-namespace {
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-void require_device() {
-  const CudaStatus& s = cuda_status();
-  if (!s.available) throw BackendUnavailable("CUDA backend not available: " + s.reason);
-}
-} // namespace
+using cuda::Clock;
+using cuda::ms_since;
+using cuda::require_device;
 
 // ---- the scene on the device ----------------------------------------------------------------
 

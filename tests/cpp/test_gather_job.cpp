@@ -13,6 +13,7 @@
 #include "../../src/core/wavelet_hierarchy.h"
 #include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/render.h"
+#include "../wavelet_scene.h"
 #include "waveiso/wavelet/gather_job.h"
 
 namespace waveiso {
@@ -34,28 +35,16 @@ class HostBeamReconstructor final : public ChunkReconstructor {
   void reconstruct(const LodReconstruction& lod, int l, const Work& work) override {
     if (work.empty()) return;
     const int k = h_.chunk();
-    const LevelLayout& fine = h_.layout(l);
-    const LevelLayout& coarse = h_.layout(l + 1);
     active_ = lod.active_flags(l + 1); // the upload
     std::vector<int> list;
     for (const auto& c : work) list.insert(list.end(), c.begin(), c.end());
-    wavelet::GatherJob job{};
+    wavelet::GatherJob job = lod.gather_job(l); // the geometry; the pointers are this "device"'s
     job.src.coeff = level_[std::size_t(l) + 1].data();
-    job.src.details = h_.details(l + 1, 0);
     job.src.active = active_.data();
-    for (int a = 0; a < 3; ++a) {
-      job.src.nodes[a] = coarse.nodes(a);
-      job.src.chunks[a] = coarse.chunks[a];
-      job.fine_hi[a] = fine.hi[a];
-      job.fine_nodes[a] = fine.nodes(a);
-    }
-    job.src.k = k;
-    job.taps = lod.taps();
     job.fine = level_[std::size_t(l)].data();
     job.chunks = list.data();
-    job.scratch_per_chunk = wavelet::gather_scratch_floats(k, job.taps);
     std::vector<float> scratch(work.size() * std::size_t(job.scratch_per_chunk), -1.0f);
-    Pending p{l, work, std::vector<float>(work.size() * std::size_t(k) * k * k)};
+    Pending p{l, list, std::vector<float>(work.size() * std::size_t(k) * k * k)};
     job.scratch = scratch.data();
     job.staging = p.values.data();
     const int n = int(work.size());
@@ -73,17 +62,10 @@ class HostBeamReconstructor final : public ChunkReconstructor {
   }
 
   void finish(const LodReconstruction& lod, std::vector<std::vector<float>>& coefficients) override {
-    const int k = h_.chunk();
     for (const Pending& p : pending_) {
-      const LevelLayout& fine = h_.layout(p.level);
-      const int nodes[3] = {fine.nodes(0), fine.nodes(1), fine.nodes(2)};
-      for (std::size_t w = 0; w < p.work.size(); ++w) {
-        wavelet::GatherSpan sp[3];
-        for (int a = 0; a < 3; ++a) sp[a] = wavelet::gather_span(p.work[w][std::size_t(a)], k, fine.hi[a], lod.taps());
-        wavelet::unpack_chunk(p.values.data() + w * std::size_t(k) * k * k, k, sp, nodes,
-                              coefficients[std::size_t(p.level)].data());
-      }
-      chunks_ += std::int64_t(p.work.size());
+      wavelet::unpack_chunks(lod.gather_job(p.level), p.chunks.data(), int(p.chunks.size() / 3), p.values.data(),
+                             coefficients[std::size_t(p.level)].data());
+      chunks_ += std::int64_t(p.chunks.size() / 3);
     }
     pending_.clear();
     owner_ = &lod;
@@ -94,7 +76,7 @@ class HostBeamReconstructor final : public ChunkReconstructor {
  private:
   struct Pending {
     int level;
-    Work work;
+    std::vector<int> chunks;
     std::vector<float> values;
   };
   const WaveletHierarchy& h_;
@@ -105,17 +87,7 @@ class HostBeamReconstructor final : public ChunkReconstructor {
   std::int64_t chunks_ = 0;
 };
 
-Volume bumpy_ball(int n) {
-  std::vector<float> v(std::size_t(n) * n * n);
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const double x = i - 24.3, y = j - 22.9, z = k - 25.6;
-        v[(std::size_t(k) * n + j) * n + i] =
-            float(std::sqrt(x * x + y * y + z * z) + 1.5 * std::sin(0.7 * i) * std::cos(0.5 * j + 0.3 * k));
-      }
-  return Volume::from_samples(v.data(), n, n, n, {1, 1, 1}, {0, 0, 0});
-}
+Volume bumpy_ball(int n) { return test::rippled_ball(n, {24.3, 22.9, 25.6}); }
 
 void expect_same_levels(const LodReconstruction& a, const LodReconstruction& b, const char* frame) {
   for (int l = 0; l <= a.hierarchy().levels(); ++l) {

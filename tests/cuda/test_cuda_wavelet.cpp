@@ -12,21 +12,12 @@
 
 #include "../../src/cuda/cuda_lod.h"
 #include "../../src/cuda/frame_agreement.h"
+#include "../wavelet_scene.h"
 
 namespace waveiso {
 namespace {
 
-Volume bumpy_ball(int n) {
-  std::vector<float> v(std::size_t(n) * n * n);
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const double x = i - 30.3, y = j - 28.9, z = k - 31.6;
-        v[(std::size_t(k) * n + j) * n + i] =
-            float(std::sqrt(x * x + y * y + z * z) + 1.5 * std::sin(0.7 * i) * std::cos(0.5 * j + 0.3 * k));
-      }
-  return Volume::from_samples(v.data(), n, n, n, {1, 1, 1}, {0, 0, 0});
-}
+Volume bumpy_ball(int n) { return test::rippled_ball(n, {30.3, 28.9, 31.6}); }
 
 TEST(CudaWavelet, UnavailableIsAClearError) {
   if (cuda_status().available) GTEST_SKIP() << "a device is present";

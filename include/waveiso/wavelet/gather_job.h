@@ -93,17 +93,24 @@ WAVEISO_HD inline void gather_x_beam(const GatherJob& j, int w, const GatherSpan
   }
 }
 
-// The host's side: chunk w's dense copy (k³ floats at `copy`) into a level's coefficients
-// (window [-kMargin, hi], `nodes` per axis, x fastest).
-WAVEISO_HD inline void unpack_chunk(const float* copy, int k, const GatherSpan (&sp)[3], const int (&nodes)[3],
-                                    float* level) {
-  for (int jz = 0; jz < sp[2].nf; ++jz)
-    for (int jy = 0; jy < sp[1].nf; ++jy) {
-      const float* src = copy + (std::int64_t(jz) * k + jy) * k;
-      float* dst = level + (std::int64_t(sp[2].f0 + jz + kMargin) * nodes[1] + (sp[1].f0 + jy + kMargin)) * nodes[0] +
-                   (sp[0].f0 + kMargin);
-      for (int jx = 0; jx < sp[0].nf; ++jx) dst[jx] = src[jx];
-    }
+// The host's side of a launch: the dense copies (k³ floats per chunk, from gather_x_beam) of the
+// n chunks of `chunks` (3 ints each) into `level`, a fine level of job's geometry (window
+// [-kMargin, fine_hi], fine_nodes per axis, x fastest).
+WAVEISO_HD inline void unpack_chunks(const GatherJob& job, const int* chunks, int n, const float* copies,
+                                     float* level) {
+  const int k = job.src.k;
+  for (int w = 0; w < n; ++w) {
+    GatherSpan sp[3];
+    for (int a = 0; a < 3; ++a) sp[a] = gather_span(chunks[3 * w + a], k, job.fine_hi[a], job.taps);
+    for (int jz = 0; jz < sp[2].nf; ++jz)
+      for (int jy = 0; jy < sp[1].nf; ++jy) {
+        const float* src = copies + ((std::int64_t(w) * k + jz) * k + jy) * k;
+        float* dst = level + (std::int64_t(sp[2].f0 + jz + kMargin) * job.fine_nodes[1] + (sp[1].f0 + jy + kMargin)) *
+                                 job.fine_nodes[0] +
+                     (sp[0].f0 + kMargin);
+        for (int jx = 0; jx < sp[0].nf; ++jx) dst[jx] = src[jx];
+      }
+  }
 }
 
 } // namespace waveiso::wavelet
