@@ -72,23 +72,31 @@ Camera surface_camera(const Volume& v, float iso, int w, int h) {
   return Camera{centre + radius / std::sin(fov * 3.14159265358979 / 360.0) * dir, centre, {0, 0, 1}, fov, w, h};
 }
 
-// Cells visited and cells whose B-spline range holds the isovalue (then transformed and tested
-// again before composing), per ray, over every 4th pixel of the frame: the work that the level
-// of detail can take away.
+// Per ray, over every 4th pixel of the frame: cells visited, cells whose B-spline range holds
+// the isovalue, and cells composed (their Bernstein range holds it too; ExactMethod's tests in
+// that order): the work that the level of detail can take away.
+struct CellWork {
+  double visited = 0, in_range = 0, composed = 0;
+};
+
 struct CellCounter {
   static constexpr int kDegree = 3;
   ExactMethod<3, Composition::kSB2, RootFinder::kLR81> exact;
-  mutable long long cells = 0, passed = 0;
+  mutable long long cells = 0, passed = 0, composed = 0;
   bool cell(const SceneView& s, const int (&c)[3], Vec3<float> o, Vec3<float> d, float ta, float tb, float iso,
             RayHit& out) const {
     ++cells;
-    if (may_contain(gather_cell<3, float>(s.grid, c[0], c[1], c[2], iso), 0.0f)) ++passed;
+    const BSplineCell<3, float> bc = gather_cell<3, float>(s.grid, c[0], c[1], c[2], iso);
+    if (may_contain(bc, 0.0f)) {
+      ++passed;
+      if (may_contain(to_scaled_bernstein(bc), 0.0f)) ++composed;
+    }
     return exact.cell(s, c, o, d, ta, tb, iso, out);
   }
 };
 
 template <class Scene>
-std::pair<double, double> cells_per_ray(const Scene& scene, const Camera& cam, const Volume& v, float iso) {
+CellWork cells_per_ray(const Scene& scene, const Camera& cam, const Volume& v, float iso) {
   const CameraFrame cf = make_camera_frame(cam);
   CellCounter counter{{RenderSettings{}.roots}};
   long long rays = 0;
@@ -100,7 +108,8 @@ std::pair<double, double> cells_per_ray(const Scene& scene, const Camera& cam, c
       const Vec3<float> d{float(dw.x / v.spacing().x), float(dw.y / v.spacing().y), float(dw.z / v.spacing().z)};
       trace_first_hit(scene, o, d, 0.0f, INFINITY, iso, counter);
     }
-  return {double(counter.cells) / double(rays), double(counter.passed) / double(rays)};
+  return {double(counter.cells) / double(rays), double(counter.passed) / double(rays),
+          double(counter.composed) / double(rays)};
 }
 
 // The camera rotated about the vertical axis through the target by `degrees`.
@@ -150,26 +159,28 @@ int run(int argc, char** argv) {
     const Octree tree = Octree::build(v.grid(), 3, Octree::kDefaultLeafCells);
     const Camera cam = surface_camera(v, ds.iso, W, H);
     const RenderSettings rs;
-    double plain_ms = 1e300;
-    Frame plain;
-    for (int r = 0; r < reps; ++r) {
-      plain = renderer.render(v, tree, cam, ds.iso, rs);
-      plain_ms = std::min(plain_ms, plain.render_ms);
-    }
+    // The plain frame is rendered again beside each ε's frames (alternating, best of `reps`
+    // each), so that each row's ratio compares frames taken under the same load.
+    double plain_best = 1e300;
     Json jd = Json::object().set("dataset", ds.label).set("iso", ds.iso).set("width", W).set("height", H)
-                  .set("levels", levels).set("analysis_ms", h.build_ms()).set("plain_render_ms", plain_ms);
-    Table t{ds.label + ", iso " + fmt(ds.iso) + ", " + std::to_string(levels) + " levels; plain renderer " +
-                fmt(plain_ms) + " ms",
-            {"ε", "reconstruction ms (scratch)", "reconstruction ms (2° orbit)", "chunks redone (orbit)", "rendering ms", "rendering / plain", "MSE ×10³", "chunks active %", "pixels at level 0 %", "cells visited / ray", "cells in range / ray"}, {}};
+                  .set("levels", levels).set("analysis_ms", h.build_ms());
+    SceneView plain_scene{v.grid(), tree.view(), {}};
+    for (int a = 0; a < 3; ++a) plain_scene.cells[a] = v.size(a) - 1; // tri-cubic: odd degree
+    const CellWork plain_work = cells_per_ray(plain_scene, cam, v, ds.iso);
+    Table t{ds.label + ", iso " + fmt(ds.iso) + ", " + std::to_string(levels) + " levels; plain renderer: " +
+                fmt(plain_work.visited) + " cells visited, " + fmt(plain_work.in_range) + " in range, " +
+                fmt(plain_work.composed) + " composed per ray",
+            {"ε", "reconstruction ms (scratch)", "reconstruction ms (2° orbit)", "chunks redone (orbit)", "rendering ms", "plain ms (same run)", "rendering / plain", "MSE ×10³", "chunks active %", "pixels at level 0 %", "cells visited / ray", "cells in range / ray", "cells composed / ray"}, {}};
     Frame full;
     Json rows = Json::array();
     std::size_t work_bytes = 0;
     for (const float e : eps) {
-      double scratch_ms = 1e300, orbit_ms = 1e300, render_ms = 1e300;
+      double scratch_ms = 1e300, orbit_ms = 1e300, render_ms = 1e300, plain_ms = 1e300;
       LodStats st, moved;
       Frame f;
-      std::pair<double, double> work{0, 0};
+      CellWork work;
       for (int r = 0; r < reps; ++r) {
+        plain_ms = std::min(plain_ms, renderer.render(v, tree, cam, ds.iso, rs).render_ms);
         LodReconstruction lod(h, v, Octree::kDefaultLeafCells);
         moved = lod.update(orbit(cam, -2.0).eye, ds.iso, e, renderer.pool());
         st = lod.update(cam.eye, ds.iso, e, renderer.pool()); // incremental: 2° from the last frame
@@ -195,14 +206,15 @@ int run(int argc, char** argv) {
       const double mse = image_mse(f, full);
       const double active = 100.0 * double(st.chunks_active) / double(std::max<std::int64_t>(st.chunks_total, 1));
       t.rows.push_back({fmt(e), fmt(scratch_ms), fmt(orbit_ms), fmt_int(st.chunks_reconstructed) + " / " + fmt_int(st.chunks_valid),
-                        fmt(render_ms), fmt(render_ms / plain_ms), fmt(mse), fmt(active), fmt(hits ? 100.0 * double(level0) / double(hits) : 0.0),
-                        fmt(work.first), fmt(work.second)});
+                        fmt(render_ms), fmt(plain_ms), fmt(render_ms / plain_ms), fmt(mse), fmt(active), fmt(hits ? 100.0 * double(level0) / double(hits) : 0.0),
+                        fmt(work.visited), fmt(work.in_range), fmt(work.composed)});
+      plain_best = std::min(plain_best, plain_ms);
       rows.push(Json::object().set("epsilon", e).set("reconstruct_ms_scratch", scratch_ms)
                     .set("reconstruct_ms_orbit", orbit_ms).set("chunks_redone_orbit", st.chunks_reconstructed)
-                    .set("chunks_valid", st.chunks_valid).set("render_ms", render_ms).set("mse_e3", mse)
+                    .set("chunks_valid", st.chunks_valid).set("render_ms", render_ms).set("plain_render_ms", plain_ms).set("mse_e3", mse)
                     .set("chunks_active", st.chunks_active).set("chunks_total", st.chunks_total)
-                    .set("hits", f.hits).set("level0_pixels", level0).set("cells_per_ray", work.first)
-                    .set("cells_in_range_per_ray", work.second));
+                    .set("hits", f.hits).set("level0_pixels", level0).set("cells_per_ray", work.visited)
+                    .set("cells_in_range_per_ray", work.in_range).set("cells_composed_per_ray", work.composed));
     }
     t.print();
     const double voxels = double(n[0]) * n[1] * n[2];
@@ -210,6 +222,8 @@ int run(int argc, char** argv) {
     for (int l = 1; l <= levels; ++l) chunks += h.layout(l).chunk_count();
     memory.rows.push_back({ds.label, fmt_int(levels), fmt_int(chunks), fmt(h.build_ms()), fmt(double(h.memory_bytes()) / voxels),
                            fmt(double(work_bytes) / voxels), fmt(double(v.memory_bytes() + tree.memory_bytes()) / voxels)});
+    jd.set("plain_render_ms", plain_best).set("plain_cells_per_ray", plain_work.visited)
+        .set("plain_cells_in_range_per_ray", plain_work.in_range).set("plain_cells_composed_per_ray", plain_work.composed);
     jd.set("hierarchy_bytes", double(h.memory_bytes())).set("reconstruction_bytes", double(work_bytes))
         .set("voxels", voxels).set("rows", rows);
     results.push(jd);

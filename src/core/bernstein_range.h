@@ -58,6 +58,71 @@ MinMax bernstein_range(const CoefficientGrid& g, const int (&lo)[3], const int (
   return r;
 }
 
+namespace detail {
+
+// The Bernstein coefficients of p (degree D on [0, 1]) on [a, b] ⊆ [0, 1]: de Casteljau at b
+// keeps the left part [0, b], then at a / b its right part.
+template <int D>
+void bernstein_restrict(double (&p)[D + 1], double a, double b) {
+  double left[D + 1];
+  left[0] = p[0];
+  for (int r = 1; r <= D; ++r) {
+    for (int i = 0; i + r <= D; ++i) p[i] = (1 - b) * p[i] + b * p[i + 1];
+    left[r] = p[0];
+  }
+  const double s = a / b;
+  for (int i = 0; i <= D; ++i) p[i] = left[i];
+  for (int r = 1; r <= D; ++r) // entry i keeps its value once i = D - r: the right part
+    for (int i = 0; i + r <= D; ++i) p[i] = (1 - s) * p[i] + s * p[i + 1];
+}
+
+} // namespace detail
+
+// The field of cell c of grid g over the part [u0, u1] of it (cell-local coordinates per axis,
+// 0 <= u0 < u1 <= 1): the range of the cell's Bernstein coefficients subdivided to that box,
+// which bounds the field there more tightly than the whole cell's. In double from the float
+// coefficients, rounded outwards to float.
+template <int D>
+MinMax bernstein_subcell_range(const CoefficientGrid& g, const int (&c)[3], const double (&u0)[3],
+                               const double (&u1)[3]) {
+  double t[D + 1][D + 1][D + 1];
+  for (int i = 0; i <= D; ++i)
+    for (int j = 0; j <= D; ++j)
+      for (int k = 0; k <= D; ++k) t[i][j][k] = *g.at(c[0] - D / 2 + i, c[1] - D / 2 + j, c[2] - D / 2 + k);
+  double line[D + 1], out[D + 1];
+  for (int axis = 0; axis < 3; ++axis)
+    for (int p = 0; p <= D; ++p)
+      for (int q = 0; q <= D; ++q) {
+        auto at = [&](int r) -> double& {
+          return axis == 0 ? t[r][p][q] : axis == 1 ? t[p][r][q] : t[p][q][r];
+        };
+        for (int r = 0; r <= D; ++r) line[r] = at(r);
+        bspline_to_bernstein_1d<D, double>(line, out);
+        detail::bernstein_restrict<D>(out, u0[axis], u1[axis]);
+        for (int r = 0; r <= D; ++r) at(r) = out[r];
+      }
+  double lo = INFINITY, hi = -INFINITY;
+  for (int i = 0; i <= D; ++i)
+    for (int j = 0; j <= D; ++j)
+      for (int k = 0; k <= D; ++k) {
+        lo = std::min(lo, t[i][j][k]);
+        hi = std::max(hi, t[i][j][k]);
+      }
+  float flo = float(lo), fhi = float(hi);
+  if (double(flo) > lo) flo = std::nextafter(flo, -INFINITY);
+  if (double(fhi) < hi) fhi = std::nextafter(fhi, INFINITY);
+  return {flo, fhi};
+}
+
+inline MinMax bernstein_subcell_range(int degree, const CoefficientGrid& g, const int (&c)[3],
+                                      const double (&u0)[3], const double (&u1)[3]) {
+  switch (degree) {
+    case 1: return bernstein_subcell_range<1>(g, c, u0, u1);
+    case 2: return bernstein_subcell_range<2>(g, c, u0, u1);
+    default: return bernstein_subcell_range<3>(g, c, u0, u1);
+  }
+}
+
 inline MinMax bernstein_range(int degree, const CoefficientGrid& g, const int (&lo)[3], const int (&hi)[3]) {
   switch (degree) {
     case 1: return bernstein_range<1>(g, lo, hi);

@@ -63,9 +63,22 @@ LodReconstruction::LodReconstruction(const WaveletHierarchy& hierarchy, const Vo
   for (int d = 0; d <= tree_levels_; ++d) tree_offset_.push_back(nodes_before(d));
   const std::size_t nodes = static_cast<std::size_t>(tree_offset_.back());
   nodes_.assign(nodes, MinMax{INFINITY, -INFINITY});
+  own_.assign(nodes, MinMax{INFINITY, -INFINITY});
   stop_.assign(nodes, 0);
   state_.assign(nodes, 0);
+  level_.assign(nodes, 0);
   cached_.assign(nodes, 0);
+  // The deepest depth at which level l's nodes still have whole level-l cells or lie inside
+  // one (b a power of two: the leaf depth for every level).
+  for (int l = 0; l <= levels_; ++l) {
+    int d = tree_levels_ - 1 - l;
+    auto aligned = [&](int depth) {
+      const int node = b_ << (tree_levels_ - 1 - depth), cell = 1 << l;
+      return node % cell == 0 || cell % node == 0;
+    };
+    while (d + 1 < tree_levels_ && aligned(d + 1)) ++d;
+    deepest_.push_back(d);
+  }
 }
 
 void LodReconstruction::activate(Vec3<double> eye, float iso, float epsilon) {
@@ -281,22 +294,31 @@ void LodReconstruction::reconstruct_chunk(int l, const int (&chunk)[3]) {
     }
 }
 
-void LodReconstruction::update_tree(ThreadPool& pool) {
+void LodReconstruction::update_tree(float iso, ThreadPool& pool) {
   const int T = tree_levels_;
   const int half = degree_ / 2;
-  // The chunks holding the coefficients of a node's cells at level lc (the node's own level l
-  // or the next finer one), or false when the node lies outside the volume's cells.
-  auto support = [&](int depth, const int (&q)[3], int lc, Box& box) {
-    const int l = T - 1 - depth;
+  // The level-lc cells [c0, c1] under node q at `depth` (one cell when the node is a part of a
+  // level-lc cell), or false when the node lies outside the volume's cells.
+  auto cells_of = [&](int depth, const int (&q)[3], int lc, int (&c0)[3], int (&c1)[3]) {
     const LevelLayout& lay = h_->layout(lc);
+    const int side = b_ << (T - 1 - depth); // level-0 cells per node side
+    bool inside = true;
     for (int a = 0; a < 3; ++a) {
-      const int per = b_ << (l - lc); // level-lc cells per node side
-      const int c0 = q[a] * per, c1 = std::min(c0 + per, lay.cells[a]) - 1;
-      if (c0 > c1) return false;
-      box.lo[a] = h_->chunk_of(std::max(c0 - half, -kWaveletMargin));
-      box.hi[a] = h_->chunk_of(std::min(c1 - half + degree_, lay.hi[a]));
+      c0[a] = (q[a] * side) >> lc;
+      c1[a] = std::min(((q[a] + 1) * side - 1) >> lc, lay.cells[a] - 1);
+      inside = inside && c0[a] <= c1[a];
     }
-    return true;
+    return inside;
+  };
+  // The chunks holding the coefficients of level-lc cells [c0, c1].
+  auto support = [&](int lc, const int (&c0)[3], const int (&c1)[3]) {
+    const LevelLayout& lay = h_->layout(lc);
+    Box box;
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = h_->chunk_of(std::max(c0[a] - half, -kWaveletMargin));
+      box.hi[a] = h_->chunk_of(std::min(c1[a] - half + degree_, lay.hi[a]));
+    }
+    return box;
   };
   auto all_valid = [&](int lc, const Box& box) {
     const LevelLayout& lay = h_->layout(lc);
@@ -306,61 +328,91 @@ void LodReconstruction::update_tree(ThreadPool& pool) {
           if (!valid_[static_cast<std::size_t>(lc)][static_cast<std::size_t>(lay.chunk_index(x, y, z))]) return false;
     return true;
   };
-  // Top-down: 0 = not reached or outside, 1 = rendered here (stop), 2 = descend.
-  std::vector<std::int64_t> to_compute;
+  // Top-down, one depth at a time: a node at its level's own depth whose finer coefficients are
+  // not all reconstructed is rendered at that level; such a node, and each of its descendants
+  // at the same level, is split further while its range holds the isovalue and the leaf depth
+  // (or the deepest depth whose nodes stay aligned with that level's cells) is not reached, so
+  // that rays only step through the cells near the surface. Min/max of a level-l node: the
+  // Bernstein coefficients of its cells (src/core/bernstein_range.h), subdivided to the node
+  // for a part of one cell; they bound the field actually rendered there.
+  // state: 0 = not reached or outside, 1 = leaf (stop), 2 = descend, level still open,
+  // 3 = descend at level level_ - 1.
+  std::vector<std::int64_t> pending;
   for (int depth = 0; depth < T; ++depth) {
-    const int l = T - 1 - depth, side = 1 << depth;
+    const int natural = T - 1 - depth, side = 1 << depth;
+    pending.clear();
     for (int k = 0; k < side; ++k)
       for (int j = 0; j < side; ++j)
         for (int i = 0; i < side; ++i) {
-          const std::int64_t id = tree_offset_[depth] + (std::int64_t(k) * side + j) * side + i;
-          const std::int64_t parent = depth == 0 ? -1
-              : tree_offset_[depth - 1] + (std::int64_t(k / 2) * (side / 2) + j / 2) * (side / 2) + i / 2;
-          std::uint8_t st = 0;
+          const std::size_t id = static_cast<std::size_t>(tree_offset_[depth] + (std::int64_t(k) * side + j) * side + i);
+          const std::uint8_t ps = depth == 0 ? 2
+              : state_[static_cast<std::size_t>(tree_offset_[depth - 1] + (std::int64_t(k / 2) * (side / 2) + j / 2) * (side / 2) + i / 2)];
+          const std::uint8_t plevel = depth == 0 ? 0
+              : level_[static_cast<std::size_t>(tree_offset_[depth - 1] + (std::int64_t(k / 2) * (side / 2) + j / 2) * (side / 2) + i / 2)];
           const int q[3] = {i, j, k};
-          if (parent < 0 || state_[static_cast<std::size_t>(parent)] == 2) {
-            if (l > levels_) {
+          int lev = -1;
+          std::uint8_t st = 0;
+          int c0[3], c1[3];
+          if (ps == 2) {
+            if (natural > levels_) {
               st = 2;
-            } else {
-              Box own, finer;
-              if (support(depth, q, l, own))
-                st = (l >= 1 && support(depth, q, l - 1, finer) && all_valid(l - 1, finer)) ? 2 : 1;
-              if (st == 1 && !(cached_[static_cast<std::size_t>(id)] && !any(recomputed_[l], l, own)))
-                to_compute.push_back(id);
+            } else if (cells_of(depth, q, natural, c0, c1)) {
+              int f0[3], f1[3];
+              if (natural >= 1 && cells_of(depth, q, natural - 1, f0, f1) && all_valid(natural - 1, support(natural - 1, f0, f1)))
+                st = 2;
+              else
+                lev = natural;
             }
+          } else if (ps == 3) {
+            if (cells_of(depth, q, plevel - 1, c0, c1)) lev = plevel - 1;
           }
-          state_[static_cast<std::size_t>(id)] = st;
-          stop_[static_cast<std::size_t>(id)] = st == 1 ? 1 : 0;
-          if (st != 1) cached_[static_cast<std::size_t>(id)] = 0;
+          state_[id] = st;
+          level_[id] = 0;
+          stop_[id] = 0;
+          if (lev < 0) {
+            cached_[id] = 0; // its coefficients may change unseen: recompute when it is back
+            continue;
+          }
+          level_[id] = std::uint8_t(lev + 1);
+          pending.push_back(std::int64_t(id));
+          if (!(cached_[id] == lev + 1 && !any(recomputed_[static_cast<std::size_t>(lev)], lev, support(lev, c0, c1))))
+            cached_[id] = 0;
         }
-  }
-  // Min/max of the field over each stop node's cells, from their Bernstein coefficients
-  // (src/core/bernstein_range.h), as the single-resolution octree has them. At coarse levels
-  // it matters even more than at level 0: there a node's B-spline coefficient window is 1.75
-  // nodes wide (D = 3, b = 4) and admits the isovalue in a shell several coarse cells thick (on
-  // the 256³ foot at ε = 0.06, 7 cells composed per ray against 1.3).
-  const LodSceneView grids = view();
-  const int batch = 64;
-  pool.parallel_for(int((to_compute.size() + batch - 1) / batch), [&](int t) {
-    const std::size_t end = std::min(to_compute.size(), std::size_t(t + 1) * batch);
-    for (std::size_t n = std::size_t(t) * batch; n < end; ++n) {
-      const std::int64_t id = to_compute[n];
-      int depth = 0;
-      while (depth + 1 < T && tree_offset_[depth + 1] <= id) ++depth;
-      const int side = 1 << depth, l = T - 1 - depth;
-      const std::int64_t local = id - tree_offset_[depth];
-      const int q[3] = {int(local % side), int((local / side) % side), int(local / (std::int64_t(side) * side))};
-      const LevelLayout& lay = h_->layout(l);
-      int lo[3], hi[3];
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = q[a] * b_;
-        hi[a] = std::min(lo[a] + b_, lay.cells[a]) - 1;
+    const LodSceneView grids = view();
+    const int batch = 64;
+    pool.parallel_for(int((pending.size() + batch - 1) / batch), [&](int t) {
+      const std::size_t end = std::min(pending.size(), std::size_t(t + 1) * batch);
+      for (std::size_t n = std::size_t(t) * batch; n < end; ++n) {
+        const std::size_t id = static_cast<std::size_t>(pending[n]);
+        const int lev = level_[id] - 1;
+        if (cached_[id] == 0) {
+          const std::int64_t local = std::int64_t(id) - tree_offset_[depth];
+          const int q[3] = {int(local % side), int((local / side) % side), int(local / (std::int64_t(side) * side))};
+          int c0[3], c1[3];
+          cells_of(depth, q, lev, c0, c1);
+          const CoefficientGrid& g = grids.level[lev].grid;
+          const int node = b_ << (T - 1 - depth), cell = 1 << lev; // in level-0 cells
+          if (node >= cell) {
+            own_[id] = bernstein_range(degree_, g, c0, c1);
+          } else {
+            double u0[3], u1[3];
+            for (int a = 0; a < 3; ++a) {
+              u0[a] = double(q[a] * node - c0[a] * cell) / cell;
+              u1[a] = u0[a] + double(node) / cell;
+            }
+            own_[id] = bernstein_subcell_range(degree_, g, c0, u0, u1);
+          }
+          cached_[id] = std::uint8_t(lev + 1);
+        }
+        const bool split = depth < deepest_[static_cast<std::size_t>(lev)] && own_[id].contains(iso);
+        state_[id] = split ? 3 : 1;
+        if (!split) {
+          stop_[id] = std::uint8_t(lev + 1);
+          nodes_[id] = own_[id];
+        }
       }
-      const MinMax r = bernstein_range(degree_, grids.level[l].grid, lo, hi);
-      nodes_[static_cast<std::size_t>(id)] = r;
-      cached_[static_cast<std::size_t>(id)] = 1;
-    }
-  });
+    });
+  }
   // Bottom-up: inner nodes bound their children; the rest are empty.
   for (int depth = T - 1; depth >= 0; --depth) {
     const int side = 1 << depth;
@@ -370,7 +422,7 @@ void LodReconstruction::update_tree(ThreadPool& pool) {
           const std::size_t id = static_cast<std::size_t>(tree_offset_[depth] + (std::int64_t(k) * side + j) * side + i);
           if (state_[id] == 1) continue;
           MinMax r{INFINITY, -INFINITY};
-          if (state_[id] == 2 && depth + 1 < T) {
+          if (state_[id] >= 2 && depth + 1 < T) {
             const int cs = 2 * side;
             for (int c = 0; c < 8; ++c) {
               const MinMax& m = nodes_[static_cast<std::size_t>(
@@ -427,7 +479,7 @@ LodStats LodReconstruction::update(Vec3<double> eye, float iso, float epsilon, T
     });
     stats.chunks_reconstructed += std::int64_t(work.size());
   }
-  update_tree(pool);
+  update_tree(iso, pool);
   first_ = false;
   for (int l = 1; l <= levels_; ++l) {
     stats.chunks_total += std::int64_t(active_[l].size());
@@ -465,7 +517,7 @@ LodSceneView LodReconstruction::view() const {
 }
 
 std::size_t LodReconstruction::memory_bytes() const {
-  std::size_t bytes = nodes_.size() * (sizeof(MinMax) + 3);
+  std::size_t bytes = nodes_.size() * (2 * sizeof(MinMax) + 4);
   for (const auto& c : coeff_) bytes += c.size() * sizeof(float);
   for (const auto* f : {&valid_, &was_valid_, &recomputed_, &active_, &was_active_})
     for (const auto& v : *f) bytes += v.size();

@@ -13,11 +13,14 @@
 //     the coarser level's coefficients and the details of active chunks (zero elsewhere): the
 //     mixed field is one spline, continuous across every chunk and level boundary. A chunk is
 //     redone only when it was not valid before or its inputs changed (incremental).
-//  4. The traversal octree: a node of b level-l cells stops the walk (is rendered at level l)
-//     when all of its cells' coefficients are reconstructed at level l but not at level l-1.
-//     Where no finer level is reconstructed no active wavelet reaches, so the level-l spline is
-//     the mixed field there (DESIGN §6). Min/max come from the reconstructed coefficients: they
-//     bound the field actually rendered.
+//  4. The traversal octree: a node of b level-l cells is rendered at level l when all of its
+//     cells' coefficients are reconstructed at level l but not at level l-1. Where no finer
+//     level is reconstructed no active wavelet reaches, so the level-l spline is the mixed
+//     field there (DESIGN §6). Such a node is split, at level l, while its range holds the
+//     isovalue, down to the tree's leaf depth (a part of one level-l cell at coarse levels):
+//     with only the node's b level-l cells to skip by, a coarse frame steps through a shell of
+//     cells many voxels thick around the surface. Min/max come from the reconstructed
+//     coefficients (subdivided to the node inside a cell): they bound the field rendered.
 #pragma once
 
 #include <array>
@@ -70,7 +73,7 @@ class LodReconstruction {
   bool any(const Flags& f, int level, const Box& b) const;
   void mark(Flags& f, int level, Box b);
   void reconstruct_chunk(int level, const int (&chunk)[3]);
-  void update_tree(ThreadPool& pool);
+  void update_tree(float iso, ThreadPool& pool);
 
   const WaveletHierarchy* h_;
   const Volume* volume_;
@@ -82,8 +85,9 @@ class LodReconstruction {
   // traversal octree
   int tree_levels_ = 0;
   std::vector<std::int64_t> tree_offset_;
-  std::vector<MinMax> nodes_;
-  Flags stop_, state_, cached_;
+  std::vector<MinMax> nodes_, own_; // what the walk reads; a level's range over the node itself
+  std::vector<int> deepest_;          // [level]: the deepest depth its nodes may be split to
+  Flags stop_, state_, level_, cached_; // cached_: level + 1 whose range own_ holds, or 0
 };
 
 } // namespace waveiso

@@ -205,16 +205,21 @@ TEST(WaveletHierarchy, EpsilonErrors) {
   EXPECT_THROW(lod.update({40, 40, 40}, NAN, 0.1f, pool), std::invalid_argument);
 }
 
-// The mixed field where the LOD octree's stop node containing cell-space point y renders it.
+// The mixed field where the LOD octree's stop node containing cell-space point y renders it,
+// at the level the node names.
 double mixed_field(const LodReconstruction& lod, int D, const double (&y0)[3]) {
   const LodSceneView s = lod.view();
   const OctreeView& t = s.level[0].tree;
   for (int depth = 0; depth < t.levels; ++depth) {
-    const int l = t.levels - 1 - depth;
-    const double size = double(t.leaf_cells) * std::ldexp(1.0, l); // node side in level-0 cells
+    const double size = double(t.leaf_cells) * std::ldexp(1.0, t.levels - 1 - depth); // node side in level-0 cells
     int q[3];
     for (int a = 0; a < 3; ++a) q[a] = int(std::floor(y0[a] / size));
     if (t.is_leaf(depth, q[0], q[1], q[2])) {
+      const int l = int(t.stop[t.node_index(depth, q[0], q[1], q[2])]) - 1;
+      if (l < 0) {
+        ADD_FAILURE() << "a leaf inside the volume without a level";
+        return 0;
+      }
       const SceneView& ls = s.level[l];
       double yl[3];
       for (int a = 0; a < 3; ++a) yl[a] = std::min(y0[a] * std::ldexp(1.0, -l), ls.cells[a] - 1e-9);
@@ -284,7 +289,7 @@ TEST_P(LodDegree, MixedFieldIsTheMaskedSynthesisEverywhere) {
   for (int depth = 0; depth < s.level[0].tree.levels; ++depth) {
     const int side = 1 << depth;
     for (int q = 0; q < side * side * side; ++q)
-      if (s.level[0].tree.stop[s.level[0].tree.level_offset[depth] + q]) ++levels_seen[s.level[0].tree.levels - 1 - depth];
+      if (const int stop = s.level[0].tree.stop[s.level[0].tree.level_offset[depth] + q]) ++levels_seen[stop - 1];
   }
   EXPECT_GT(levels_seen[0], 0);
   EXPECT_GT(levels_seen[1] + levels_seen[2] + levels_seen[3], 0);
@@ -323,35 +328,125 @@ TEST_P(LodDegree, ClosedSurfaceHasNoHolesAtMixedLevels) {
   const Vec3<double> c{23.6, 24.2, 23.1};
   const Volume v = ball_volume(n, c);
   const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, 8);
-  LodReconstruction lod(h, v, 4);
   CpuRenderer r(2);
-  for (const Vec3<double> eye : {Vec3<double>{-40, 20, 30}, Vec3<double>{24, 90, 24}, Vec3<double>{30, 30, -45}}) {
-    const Camera cam{eye, c, {0, 0, 1}, 30.0, 96, 96};
-    const LodStats st = lod.update(eye, 12.0f, 0.6f, r.pool());
-    EXPECT_LT(st.chunks_active, st.chunks_total);
-    RenderSettings exact, sampling;
-    sampling.method = Method::kSampling;
-    sampling.sampling_step = 0.25f;
-    for (const RenderSettings& rs : {exact, sampling}) {
-      const Frame f = r.render(lod, cam, 12.0f, rs);
-      const CameraFrame cf = make_camera_frame(cam);
-      int holes = 0, deep = 0, levels_hit[8] = {};
-      for (int row = 0; row < cam.height; ++row)
-        for (int col = 0; col < cam.width; ++col) {
-          const Vec3<double> d = cf.direction(row, col);
-          const Vec3<double> o = eye - c;
-          const double b = dot(o, d), disc = b * b - (dot(o, o) - 144.0);
-          const std::size_t px = std::size_t(row) * cam.width + col;
-          if (disc > 36.0) { // chord longer than 12 voxels
-            ++deep;
-            if (!std::isfinite(f.depth[px])) ++holes;
+  for (const int leaf : {4, 2}) { // 2: level-2 leaves of half a cell
+    LodReconstruction lod(h, v, leaf);
+    for (const Vec3<double> eye : {Vec3<double>{-40, 20, 30}, Vec3<double>{24, 90, 24}, Vec3<double>{30, 30, -45}}) {
+      const Camera cam{eye, c, {0, 0, 1}, 30.0, 96, 96};
+      const LodStats st = lod.update(eye, 12.0f, 0.6f, r.pool());
+      EXPECT_LT(st.chunks_active, st.chunks_total);
+      RenderSettings exact, sampling;
+      sampling.method = Method::kSampling;
+      sampling.sampling_step = 0.25f;
+      for (const RenderSettings& rs : {exact, sampling}) {
+        const Frame f = r.render(lod, cam, 12.0f, rs);
+        const CameraFrame cf = make_camera_frame(cam);
+        int holes = 0, deep = 0, levels_hit[8] = {};
+        for (int row = 0; row < cam.height; ++row)
+          for (int col = 0; col < cam.width; ++col) {
+            const Vec3<double> d = cf.direction(row, col);
+            const Vec3<double> o = eye - c;
+            const double b = dot(o, d), disc = b * b - (dot(o, o) - 144.0);
+            const std::size_t px = std::size_t(row) * cam.width + col;
+            if (disc > 36.0) { // chord longer than 12 voxels
+              ++deep;
+              if (!std::isfinite(f.depth[px])) ++holes;
+            }
+            if (f.level[px] != kNoLevel) ++levels_hit[f.level[px]];
           }
-          if (f.level[px] != kNoLevel) ++levels_hit[f.level[px]];
-        }
-      EXPECT_EQ(holes, 0) << "D=" << D;
-      EXPECT_GT(deep, 1000);
-      EXPECT_GT(levels_hit[1] + levels_hit[2] + levels_hit[3], 0) << "some pixels at coarser levels";
+        EXPECT_EQ(holes, 0) << "D=" << D << " b=" << leaf;
+        EXPECT_GT(deep, 1000);
+        EXPECT_GT(levels_hit[1] + levels_hit[2] + levels_hit[3], 0) << "some pixels at coarser levels";
+      }
     }
+  }
+}
+
+TEST_P(LodDegree, NodeRangesBoundTheRenderedField) {
+  // Skipping is only safe if every leaf's range holds the field rendered in it: the spline of
+  // the leaf's level, sampled on a 7³ grid over the leaf's box (faces included), lies within
+  // [lo, hi] up to float rounding, for leaves of whole cells and for parts of one coarse cell
+  // (subdivided Bernstein ranges), at leaf sizes 4, 2 and 1.
+  const int D = GetParam();
+  const int n = 48;
+  const Volume v = ball_volume(n, {20.3, 24.1, 22.7});
+  const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, 8);
+  ThreadPool pool(2);
+  for (const int b : {4, 2, 1}) {
+    LodReconstruction lod(h, v, b);
+    lod.update({-30, 10, 25}, 12.0f, 0.6f, pool);
+    const LodSceneView s = lod.view();
+    const OctreeView& t = s.level[0].tree;
+    int coarse_split = 0, part_of_cell = 0;
+    double worst = 0;
+    for (int depth = 0; depth < t.levels; ++depth) {
+      const int side = 1 << depth, node = b << (t.levels - 1 - depth); // node side in level-0 cells
+      for (int k = 0; k < side; ++k)
+        for (int j = 0; j < side; ++j)
+          for (int i = 0; i < side; ++i) {
+            const int l = int(t.stop[t.node_index(depth, i, j, k)]) - 1;
+            if (l < 0) continue;
+            const MinMax r = t.node(depth, i, j, k);
+            const SceneView& ls = s.level[l];
+            const double cell = std::ldexp(1.0, l);
+            coarse_split += l > 0 && depth > t.levels - 1 - l;
+            part_of_cell += node < cell;
+            const int q[3] = {i, j, k};
+            double lo[3], hi[3];
+            for (int a = 0; a < 3; ++a) {
+              lo[a] = q[a] * node / cell;
+              hi[a] = std::min((q[a] + 1) * node / cell, double(ls.cells[a]));
+              ASSERT_LT(lo[a], hi[a]);
+            }
+            for (int z = 0; z <= 6; ++z)
+              for (int y = 0; y <= 6; ++y)
+                for (int x = 0; x <= 6; ++x) {
+                  const int p[3] = {x, y, z};
+                  double yl[3];
+                  for (int a = 0; a < 3; ++a)
+                    yl[a] = std::min(lo[a] + (hi[a] - lo[a]) * p[a] / 6.0, ls.cells[a] - 1e-9);
+                  const double f = spline_at(D, [&](int ci, int cj, int ck) { return double(*ls.grid.at(ci, cj, ck)); }, yl);
+                  worst = std::max({worst, double(r.lo) - f, f - double(r.hi)});
+                }
+          }
+    }
+    EXPECT_LT(worst, 1e-4) << "D=" << D << " b=" << b; // values up to ~40: a few float ulps
+    EXPECT_GT(coarse_split, 0) << "b=" << b;          // coarse levels are split below b cells
+    if (b == 1) { // (at b = 2 this view renders only level 1 near the surface: whole cells)
+      EXPECT_GT(part_of_cell, 0) << "b=" << b; // down to parts of one cell
+    }
+  }
+}
+
+TEST_P(LodDegree, LeafSizeDoesNotChangeTheImage) {
+  // The leaf size only changes how finely the walk skips, not the mixed field: frames with
+  // b = 4 and b = 1 (coarse leaves down to a quarter of a cell) agree.
+  const int D = GetParam();
+  const Vec3<double> c{23.6, 24.2, 23.1};
+  const Volume v = ball_volume(48, c);
+  const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, 8);
+  CpuRenderer r(2);
+  const Camera cam{{-40, 20, 30}, c, {0, 0, 1}, 30.0, 80, 80};
+  LodReconstruction coarse_leaves(h, v, 4), fine_leaves(h, v, 1);
+  coarse_leaves.update(cam.eye, 12.0f, 0.6f, r.pool());
+  fine_leaves.update(cam.eye, 12.0f, 0.6f, r.pool());
+  RenderSettings exact, sampling;
+  sampling.method = Method::kSampling;
+  sampling.sampling_step = 0.25f;
+  for (const RenderSettings& rs : {exact, sampling}) {
+    const Frame a = r.render(coarse_leaves, cam, 12.0f, rs), b = r.render(fine_leaves, cam, 12.0f, rs);
+    int mismatched = 0, coarse = 0;
+    for (std::size_t p = 0; p < a.depth.size(); ++p) {
+      const bool ha = std::isfinite(a.depth[p]), hb = std::isfinite(b.depth[p]);
+      if (ha != hb) { ++mismatched; continue; }
+      if (!ha) continue;
+      // sampling: its samples lie on one grid per ray, but bisection brackets depend on leaf ends
+      EXPECT_NEAR(a.depth[p], b.depth[p], rs.method == Method::kExact ? 1e-3 : 0.05) << p;
+      EXPECT_EQ(a.level[p], b.level[p]);
+      coarse += a.level[p] > 0;
+    }
+    EXPECT_LE(mismatched, 2);
+    EXPECT_GT(coarse, 100);
   }
 }
 

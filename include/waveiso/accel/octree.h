@@ -9,11 +9,13 @@
 //   nodes:  | level 0: 1 node | level 1: 8 | level 2: 64 | ... | leaf level: (2^(levels-1))^3 |
 //            each level a dense grid, x fastest; level_offset[l] indexes its first node
 //
-// Multiresolution scenes (wavelet hierarchy, DESIGN §6) add a `stop` flag per node: a flagged
-// node is a leaf of the traversal although it sits above the leaf level. Depth δ has nodes of
-// b·2^(levels-1-δ) level-0 cells, i.e. b cells of wavelet level levels-1-δ, so a stop node at
-// depth δ is rendered with the cells of that level. Without flags (nullptr) every leaf is at the
-// leaf level, level 0.
+// Multiresolution scenes (wavelet hierarchy, DESIGN §6) add a `stop` byte per node: a non-zero
+// one makes the node a leaf of the traversal although it may sit above the leaf level, and
+// names the wavelet level it is rendered with (stop = level + 1). Depth δ has nodes of
+// b·2^(levels-1-δ) level-0 cells; a level-l leaf sits at depth levels-1-l (b level-l cells) or
+// deeper, down to the leaf level, where a coarse level's node is a fraction of one of its
+// cells (src/cpu/lod_reconstruction.h). Without flags (nullptr) every leaf is at the leaf
+// level, level 0.
 #pragma once
 
 #include <cstdint>
@@ -35,7 +37,7 @@ struct OctreeView {
   int levels = 0;     // leaf level is levels - 1
   int leaf_cells = 0; // b
   std::int64_t level_offset[kMaxOctreeLevels] = {};
-  const std::uint8_t* stop = nullptr; // per node, same layout as nodes; optional
+  const std::uint8_t* stop = nullptr; // per node, same layout as nodes: 0 or level + 1; optional
 
   WAVEISO_HD std::int64_t node_index(int level, int i, int j, int k) const {
     const std::int64_t side = std::int64_t(1) << level;

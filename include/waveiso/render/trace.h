@@ -65,16 +65,20 @@ class LeafCellWalker {
                             Vec3<float> d, float t_enter, float t_exit)
       : o_(o), d_(d), t_(t_enter), t_exit_(t_exit), done_(false) {
     const int b = s.tree.leaf_cells;
-    const Vec3<float> p = o + t_enter * d;
+    int lo[3], hi[3];
     for (int a = 0; a < 3; ++a) {
-      lo_[a] = leaf[a] * b;
-      hi_[a] = lo_[a] + b - 1;
-      if (hi_[a] > s.cells[a] - 1) hi_[a] = s.cells[a] - 1;
-      // rounding can put the entry point a hair outside the leaf: clamp into it
-      const int ci = int(floorf(p[a]));
-      c_[a] = ci < lo_[a] ? lo_[a] : (ci > hi_[a] ? hi_[a] : ci);
-      step_[a] = d[a] > 0.0f ? 1 : (d[a] < 0.0f ? -1 : 0);
+      lo[a] = leaf[a] * b;
+      hi[a] = lo[a] + b - 1;
+      if (hi[a] > s.cells[a] - 1) hi[a] = s.cells[a] - 1;
     }
+    start(lo, hi);
+  }
+
+  // The cells [lo, hi] per axis (a multiresolution leaf of any size: trace_lod.h).
+  WAVEISO_HD LeafCellWalker(const int (&lo)[3], const int (&hi)[3], Vec3<float> o, Vec3<float> d,
+                            float t_enter, float t_exit)
+      : o_(o), d_(d), t_(t_enter), t_exit_(t_exit), done_(false) {
+    start(lo, hi);
   }
 
   WAVEISO_HD bool next_cell(int (&c)[3], float& ta, float& tb) {
@@ -108,6 +112,18 @@ class LeafCellWalker {
   }
 
  private:
+  WAVEISO_HD void start(const int (&lo)[3], const int (&hi)[3]) {
+    const Vec3<float> p = o_ + t_ * d_;
+    for (int a = 0; a < 3; ++a) {
+      lo_[a] = lo[a];
+      hi_[a] = hi[a];
+      // rounding can put the entry point a hair outside the leaf: clamp into it
+      const int ci = int(floorf(p[a]));
+      c_[a] = ci < lo_[a] ? lo_[a] : (ci > hi_[a] ? hi_[a] : ci);
+      step_[a] = d_[a] > 0.0f ? 1 : (d_[a] < 0.0f ? -1 : 0);
+    }
+  }
+
   Vec3<float> o_{0, 0, 0}, d_{0, 0, 0};
   int lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0}, c_[3] = {0, 0, 0}, step_[3] = {0, 0, 0};
   float t_ = 0, t_exit_ = 0;

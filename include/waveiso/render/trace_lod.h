@@ -3,12 +3,14 @@
 //
 // The scene is one SceneView per wavelet level, all in nested cell spaces (y_l = y_0 / 2^l,
 // src/core/wavelet_hierarchy.h), and one octree over level 0 whose stop nodes say where each
-// level is rendered (accel/octree.h): a stop node at depth δ holds b cells of level
-// levels-1-δ. The walk is the single-resolution one (trace.h) with one change per leaf: the ray
-// is scaled into the leaf's level, which leaves the ray parameter t unchanged (and the scaling
-// by 2^-l is exact in float), so depth, the root finders' cell-local accuracy and the sampling
-// grid are the same at every level. Where levels meet, their fields agree (the reconstruction
-// makes them one continuous spline), so crossing from one level to the next loses nothing.
+// level is rendered (accel/octree.h): a stop node holds the level it renders (stop = level + 1)
+// at any depth from its level's own one (b cells of that level) down to the leaf depth, where
+// a coarse level's node may be a fraction of one of its cells. The walk is the
+// single-resolution one (trace.h) with one change per leaf: the ray is scaled into the leaf's
+// level, which leaves the ray parameter t unchanged (and the scaling by 2^-l is exact in
+// float), so depth, the root finders' cell-local accuracy and the sampling grid are the same
+// at every level. Where levels meet, their fields agree (the reconstruction makes them one
+// continuous spline), so crossing from one level to the next loses nothing.
 #pragma once
 
 #include "waveiso/render/trace.h"
@@ -26,8 +28,10 @@ struct LodSceneView {
 
 namespace detail {
 
-// leaf_fn(scene_of_level, level, leaf, o_l, d_l, enter, exit) for each leaf in ray order, with
-// the ray in that level's cell space; stops when leaf_fn returns true.
+// leaf_fn(scene_of_level, level, lo, hi, o_l, d_l, enter, exit) for each leaf in ray order:
+// the leaf's cells [lo, hi] of its level (one cell for a leaf smaller than a cell; the ray's
+// [enter, exit] then covers only the leaf's part of it) and the ray in that level's cell
+// space; stops when leaf_fn returns true.
 template <class LeafFn>
 WAVEISO_HD inline bool for_each_lod_leaf(const LodSceneView& s, Vec3<float> o, Vec3<float> d,
                                          float t_min, float t_max, float iso, LeafFn&& leaf_fn) {
@@ -36,9 +40,17 @@ WAVEISO_HD inline bool for_each_lod_leaf(const LodSceneView& s, Vec3<float> o, V
   int leaf[3], depth;
   float enter, exit;
   while (walker.next_leaf(leaf, enter, exit, depth)) {
-    const int l = tree.levels - 1 - depth;
+    const int l = int(tree.stop[tree.node_index(depth, leaf[0], leaf[1], leaf[2])]) - 1;
+    const SceneView& ls = s.level[l];
+    const int side = tree.leaf_cells << (tree.levels - 1 - depth); // level-0 cells per node side
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) { // node boundaries fall on level-l cell boundaries or inside cells
+      lo[a] = (leaf[a] * side) >> l;
+      hi[a] = ((leaf[a] + 1) * side - 1) >> l;
+      if (hi[a] > ls.cells[a] - 1) hi[a] = ls.cells[a] - 1;
+    }
     const float scale = ldexpf(1.0f, -l);
-    if (leaf_fn(s.level[l], l, leaf, scale * o, scale * d, enter, exit)) return true;
+    if (leaf_fn(ls, l, lo, hi, scale * o, scale * d, enter, exit)) return true;
   }
   return false;
 }
@@ -63,9 +75,9 @@ WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, V
   float t_min = t_start, t_max = t_end;
   if (!detail::clip_to_box<CellMethod::kDegree>(s.level[0], o, d, t_min, t_max)) return hit;
   detail::for_each_lod_leaf(s, o, d, t_min, t_max, iso,
-                            [&](const SceneView& ls, int l, const int (&leaf)[3], Vec3<float> ol,
-                                Vec3<float> dl, float ta, float tb) {
-    detail::LeafCellWalker cells(ls, leaf, ol, dl, ta, tb);
+                            [&](const SceneView& ls, int l, const int (&lo)[3], const int (&hi)[3],
+                                Vec3<float> ol, Vec3<float> dl, float ta, float tb) {
+    detail::LeafCellWalker cells(lo, hi, ol, dl, ta, tb);
     int c[3];
     float a, b;
     while (cells.next_cell(c, a, b))
@@ -88,8 +100,8 @@ WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, V
   if (!detail::clip_to_box<D>(s.level[0], o, d, t_min, t_max)) return hit;
   detail::SampleMarch<D> march{method, t_min, iso};
   detail::for_each_lod_leaf(s, o, d, t_min, t_max, iso,
-                            [&](const SceneView& ls, int l, const int (&)[3], Vec3<float> ol,
-                                Vec3<float> dl, float ta, float tb) {
+                            [&](const SceneView& ls, int l, const int (&)[3], const int (&)[3],
+                                Vec3<float> ol, Vec3<float> dl, float ta, float tb) {
     if (!march.leaf(ls, ol, dl, ta, tb, hit)) return false;
     hit.level = l;
     return true;
