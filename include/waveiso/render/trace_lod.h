@@ -74,19 +74,51 @@ WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, V
   RayHit hit;
   float t_min = t_start, t_max = t_end;
   if (!detail::clip_to_box<CellMethod::kDegree>(s.level[0], o, d, t_min, t_max)) return hit;
-  detail::for_each_lod_leaf(s, o, d, t_min, t_max, iso,
-                            [&](const SceneView& ls, int l, const int (&lo)[3], const int (&hi)[3],
-                                Vec3<float> ol, Vec3<float> dl, float ta, float tb) {
-    detail::LeafCellWalker cells(lo, hi, ol, dl, ta, tb);
-    int c[3];
-    float a, b;
-    while (cells.next_cell(c, a, b))
-      if (method.cell(ls, c, ol, dl, a, b, iso, hit)) {
-        hit.level = l;
-        return true;
-      }
-    return false;
-  });
+  // Consecutive leaves in one cell (parts of a coarse cell) are composed once, over the ray's
+  // piece from the first one's entry to the last one's exit: the parts between them that the
+  // walk skipped hold no root, so the first root is the same, for one composition instead of
+  // one per part. A ray meets a cell in one interval, so no other leaf comes between.
+  int piece_level = -1, piece[3] = {0, 0, 0};
+  float piece_a = 0.0f, piece_b = 0.0f;
+  auto compose_piece = [&]() {
+    if (piece_level < 0) return false;
+    const int l = piece_level;
+    piece_level = -1;
+    const float scale = ldexpf(1.0f, -l);
+    if (!(piece_b > piece_a) ||
+        !method.cell(s.level[l], piece, scale * o, scale * d, piece_a, piece_b, iso, hit))
+      return false;
+    hit.level = l;
+    return true;
+  };
+  const bool found = detail::for_each_lod_leaf(
+      s, o, d, t_min, t_max, iso,
+      [&](const SceneView& ls, int l, const int (&lo)[3], const int (&hi)[3], Vec3<float> ol,
+          Vec3<float> dl, float ta, float tb) {
+        const bool one_cell = lo[0] == hi[0] && lo[1] == hi[1] && lo[2] == hi[2];
+        if (one_cell && l == piece_level && lo[0] == piece[0] && lo[1] == piece[1] && lo[2] == piece[2]) {
+          piece_b = tb;
+          return false;
+        }
+        if (compose_piece()) return true;
+        if (one_cell) {
+          piece_level = l;
+          for (int a = 0; a < 3; ++a) piece[a] = lo[a];
+          piece_a = ta;
+          piece_b = tb;
+          return false;
+        }
+        detail::LeafCellWalker cells(lo, hi, ol, dl, ta, tb);
+        int c[3];
+        float a, b;
+        while (cells.next_cell(c, a, b))
+          if (method.cell(ls, c, ol, dl, a, b, iso, hit)) {
+            hit.level = l;
+            return true;
+          }
+        return false;
+      });
+  if (!found) compose_piece();
   if (hit.hit) detail::finish_lod_hit<CellMethod::kDegree>(s, o, d, iso, hit);
   return hit;
 }
