@@ -80,33 +80,46 @@ void bernstein_restrict(double (&p)[D + 1], double a, double b) {
 
 // The field of cell c of grid g over the part [u0, u1] of it (cell-local coordinates per axis,
 // 0 <= u0 < u1 <= 1): the range of the cell's Bernstein coefficients subdivided to that box,
-// which bounds the field there more tightly than the whole cell's. In double from the float
-// coefficients, rounded outwards to float.
+// which bounds the field there more tightly than the whole cell's. Per axis, the B-spline to
+// Bernstein transform and the restriction are one (D+1)² matrix, applied separably; in double
+// from the float coefficients, rounded outwards to float.
 template <int D>
 MinMax bernstein_subcell_range(const CoefficientGrid& g, const int (&c)[3], const double (&u0)[3],
                                const double (&u1)[3]) {
-  double t[D + 1][D + 1][D + 1];
-  for (int i = 0; i <= D; ++i)
-    for (int j = 0; j <= D; ++j)
-      for (int k = 0; k <= D; ++k) t[i][j][k] = *g.at(c[0] - D / 2 + i, c[1] - D / 2 + j, c[2] - D / 2 + k);
-  double line[D + 1], out[D + 1];
-  for (int axis = 0; axis < 3; ++axis)
-    for (int p = 0; p <= D; ++p)
-      for (int q = 0; q <= D; ++q) {
-        auto at = [&](int r) -> double& {
-          return axis == 0 ? t[r][p][q] : axis == 1 ? t[p][r][q] : t[p][q][r];
-        };
-        for (int r = 0; r <= D; ++r) line[r] = at(r);
-        bspline_to_bernstein_1d<D, double>(line, out);
-        detail::bernstein_restrict<D>(out, u0[axis], u1[axis]);
-        for (int r = 0; r <= D; ++r) at(r) = out[r];
+  double m[3][D + 1][D + 1]; // [axis][restricted Bernstein i][B-spline j]
+  for (int a = 0; a < 3; ++a)
+    for (int j = 0; j <= D; ++j) {
+      double e[D + 1] = {}, col[D + 1];
+      e[j] = 1.0;
+      bspline_to_bernstein_1d<D, double>(e, col);
+      detail::bernstein_restrict<D>(col, u0[a], u1[a]);
+      for (int i = 0; i <= D; ++i) m[a][i][j] = col[i];
+    }
+  double t[D + 1][D + 1][D + 1], u[D + 1][D + 1][D + 1]; // [z][y][x]
+  for (int z = 0; z <= D; ++z)
+    for (int y = 0; y <= D; ++y) {
+      const float* row = g.at(c[0] - D / 2, c[1] - D / 2 + y, c[2] - D / 2 + z);
+      for (int i = 0; i <= D; ++i) {
+        double acc = 0;
+        for (int j = 0; j <= D; ++j) acc += m[0][i][j] * row[j];
+        t[z][y][i] = acc;
+      }
+    }
+  for (int z = 0; z <= D; ++z)
+    for (int i = 0; i <= D; ++i)
+      for (int x = 0; x <= D; ++x) {
+        double acc = 0;
+        for (int j = 0; j <= D; ++j) acc += m[1][i][j] * t[z][j][x];
+        u[z][i][x] = acc;
       }
   double lo = INFINITY, hi = -INFINITY;
   for (int i = 0; i <= D; ++i)
-    for (int j = 0; j <= D; ++j)
-      for (int k = 0; k <= D; ++k) {
-        lo = std::min(lo, t[i][j][k]);
-        hi = std::max(hi, t[i][j][k]);
+    for (int y = 0; y <= D; ++y)
+      for (int x = 0; x <= D; ++x) {
+        double acc = 0;
+        for (int j = 0; j <= D; ++j) acc += m[2][i][j] * u[j][y][x];
+        lo = std::min(lo, acc);
+        hi = std::max(hi, acc);
       }
   float flo = float(lo), fhi = float(hi);
   if (double(flo) > lo) flo = std::nextafter(flo, -INFINITY);
