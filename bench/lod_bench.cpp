@@ -3,7 +3,7 @@
 // time (from scratch, and incremental after a small camera move), rendering time, the image MSE
 // against the full-resolution frame over coloured pixels (×10³, as the paper), and the fraction
 // of chunks active; then the hierarchy's memory and preprocessing time. The plain
-// single-resolution renderer's frame time is measured in the same run for the ratio.
+// single-resolution renderer's frame is timed beside each ε's (alternating) for the ratio.
 //
 //   lod_bench [--quick] [--data DIR] [--json PATH]
 #include <chrono>
@@ -112,6 +112,52 @@ CellWork cells_per_ray(const Scene& scene, const Camera& cam, const Volume& v, f
           double(counter.composed) / double(rays)};
 }
 
+// The share of the octree walk in tracing, on one thread over every 4th pixel: each ray traced
+// (the frame's method), then walked again through the same leaves up to its hit without any
+// cell work; best of 3 each. What is left after the walk is the cells' work.
+struct Walk {
+  double share = 0, leaves = 0; // walk time / trace time; leaves entered per ray
+};
+
+Walk walk_share(const LodSceneView* lod, const SceneView* plain, const Camera& cam, const Volume& v, float iso) {
+  const CameraFrame cf = make_camera_frame(cam);
+  const ExactMethod<3, Composition::kSB2, RootFinder::kLR81> exact{RenderSettings{}.roots};
+  const Vec3<float> o{float((cam.eye.x - v.origin().x) / v.spacing().x), float((cam.eye.y - v.origin().y) / v.spacing().y),
+                      float((cam.eye.z - v.origin().z) / v.spacing().z)};
+  std::vector<Vec3<float>> dirs;
+  for (int r = 0; r < cam.height; r += 2)
+    for (int c = 0; c < cam.width; c += 2) {
+      const Vec3<double> dw = cf.direction(r, c);
+      dirs.push_back({float(dw.x / v.spacing().x), float(dw.y / v.spacing().y), float(dw.z / v.spacing().z)});
+    }
+  std::vector<float> t_hit(dirs.size());
+  double trace_ms = 1e300, walk_ms = 1e300;
+  long long leaves = 0;
+  for (int rep = 0; rep < 3; ++rep) {
+    auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      const RayHit h = lod ? trace_first_hit(*lod, o, dirs[i], 0.0f, INFINITY, iso, exact)
+                           : trace_first_hit(*plain, o, dirs[i], 0.0f, INFINITY, iso, exact);
+      t_hit[i] = h.hit ? h.t : INFINITY;
+    }
+    auto t1 = std::chrono::steady_clock::now();
+    leaves = 0;
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      const SceneView& box = lod ? lod->level[0] : *plain;
+      float t_min = 0.0f, t_max = t_hit[i];
+      if (!detail::clip_to_box<3>(box, o, dirs[i], t_min, t_max)) continue;
+      OctreeWalker walker(box.tree, o, dirs[i], t_min, t_max, iso);
+      int leaf[3], depth;
+      float enter, exit;
+      while (walker.next_leaf(leaf, enter, exit, depth)) ++leaves;
+    }
+    auto t2 = std::chrono::steady_clock::now();
+    trace_ms = std::min(trace_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
+    walk_ms = std::min(walk_ms, std::chrono::duration<double, std::milli>(t2 - t1).count());
+  }
+  return {walk_ms / trace_ms, double(leaves) / double(dirs.size())};
+}
+
 // The camera rotated about the vertical axis through the target by `degrees`.
 Camera orbit(const Camera& c, double degrees) {
   const double r = degrees * 3.14159265358979 / 180.0;
@@ -167,10 +213,11 @@ int run(int argc, char** argv) {
     SceneView plain_scene{v.grid(), tree.view(), {}};
     for (int a = 0; a < 3; ++a) plain_scene.cells[a] = v.size(a) - 1; // tri-cubic: odd degree
     const CellWork plain_work = cells_per_ray(plain_scene, cam, v, ds.iso);
+    const Walk plain_walk = walk_share(nullptr, &plain_scene, cam, v, ds.iso);
     Table t{ds.label + ", iso " + fmt(ds.iso) + ", " + std::to_string(levels) + " levels; plain renderer: " +
                 fmt(plain_work.visited) + " cells visited, " + fmt(plain_work.in_range) + " in range, " +
-                fmt(plain_work.composed) + " composed per ray",
-            {"ε", "reconstruction ms (scratch)", "reconstruction ms (2° orbit)", "chunks redone (orbit)", "rendering ms", "plain ms (same run)", "rendering / plain", "MSE ×10³", "chunks active %", "pixels at level 0 %", "cells visited / ray", "cells in range / ray", "cells composed / ray"}, {}};
+                fmt(plain_work.composed) + " composed per ray, octree walk " + fmt(100.0 * plain_walk.share) + " % of tracing",
+            {"ε", "reconstruction ms (scratch)", "reconstruction ms (2° orbit)", "chunks redone (orbit)", "rendering ms", "plain ms (same run)", "rendering / plain", "MSE ×10³", "chunks active %", "pixels at level 0 %", "cells visited / ray", "cells in range / ray", "cells composed / ray", "octree walk % of tracing"}, {}};
     Frame full;
     Json rows = Json::array();
     std::size_t work_bytes = 0;
@@ -179,6 +226,7 @@ int run(int argc, char** argv) {
       LodStats st, moved;
       Frame f;
       CellWork work;
+      Walk walk;
       for (int r = 0; r < reps; ++r) {
         plain_ms = std::min(plain_ms, renderer.render(v, tree, cam, ds.iso, rs).render_ms);
         LodReconstruction lod(h, v, Octree::kDefaultLeafCells);
@@ -194,6 +242,7 @@ int run(int argc, char** argv) {
         if (r == 0) {
           const LodSceneView view = fresh.view();
           work = cells_per_ray(view, cam, v, ds.iso);
+          walk = walk_share(&view, nullptr, cam, v, ds.iso);
         }
       }
       if (e == 0.0f) full = f;
@@ -207,14 +256,14 @@ int run(int argc, char** argv) {
       const double active = 100.0 * double(st.chunks_active) / double(std::max<std::int64_t>(st.chunks_total, 1));
       t.rows.push_back({fmt(e), fmt(scratch_ms), fmt(orbit_ms), fmt_int(st.chunks_reconstructed) + " / " + fmt_int(st.chunks_valid),
                         fmt(render_ms), fmt(plain_ms), fmt(render_ms / plain_ms), fmt(mse), fmt(active), fmt(hits ? 100.0 * double(level0) / double(hits) : 0.0),
-                        fmt(work.visited), fmt(work.in_range), fmt(work.composed)});
+                        fmt(work.visited), fmt(work.in_range), fmt(work.composed), fmt(100.0 * walk.share)});
       plain_best = std::min(plain_best, plain_ms);
       rows.push(Json::object().set("epsilon", e).set("reconstruct_ms_scratch", scratch_ms)
                     .set("reconstruct_ms_orbit", orbit_ms).set("chunks_redone_orbit", st.chunks_reconstructed)
                     .set("chunks_valid", st.chunks_valid).set("render_ms", render_ms).set("plain_render_ms", plain_ms).set("mse_e3", mse)
                     .set("chunks_active", st.chunks_active).set("chunks_total", st.chunks_total)
                     .set("hits", f.hits).set("level0_pixels", level0).set("cells_per_ray", work.visited)
-                    .set("cells_in_range_per_ray", work.in_range).set("cells_composed_per_ray", work.composed));
+                    .set("cells_in_range_per_ray", work.in_range).set("cells_composed_per_ray", work.composed).set("walk_share", walk.share).set("leaves_per_ray", walk.leaves));
     }
     t.print();
     const double voxels = double(n[0]) * n[1] * n[2];
@@ -223,7 +272,7 @@ int run(int argc, char** argv) {
     memory.rows.push_back({ds.label, fmt_int(levels), fmt_int(chunks), fmt(h.build_ms()), fmt(double(h.memory_bytes()) / voxels),
                            fmt(double(work_bytes) / voxels), fmt(double(v.memory_bytes() + tree.memory_bytes()) / voxels)});
     jd.set("plain_render_ms", plain_best).set("plain_cells_per_ray", plain_work.visited)
-        .set("plain_cells_in_range_per_ray", plain_work.in_range).set("plain_cells_composed_per_ray", plain_work.composed);
+        .set("plain_cells_in_range_per_ray", plain_work.in_range).set("plain_cells_composed_per_ray", plain_work.composed).set("plain_walk_share", plain_walk.share).set("plain_leaves_per_ray", plain_walk.leaves);
     jd.set("hierarchy_bytes", double(h.memory_bytes())).set("reconstruction_bytes", double(work_bytes))
         .set("voxels", voxels).set("rows", rows);
     results.push(jd);

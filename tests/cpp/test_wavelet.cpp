@@ -329,7 +329,7 @@ TEST_P(LodDegree, ClosedSurfaceHasNoHolesAtMixedLevels) {
   const Volume v = ball_volume(n, c);
   const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, 8);
   CpuRenderer r(2);
-  for (const int leaf : {4, 2}) { // 2: level-2 leaves of half a cell
+  for (const int leaf : {4, 1}) { // 1: coarse leaves of half and a quarter of a cell
     LodReconstruction lod(h, v, leaf);
     for (const Vec3<double> eye : {Vec3<double>{-40, 20, 30}, Vec3<double>{24, 90, 24}, Vec3<double>{30, 30, -45}}) {
       const Camera cam{eye, c, {0, 0, 1}, 30.0, 96, 96};
