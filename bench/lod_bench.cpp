@@ -3,9 +3,11 @@
 // time (from scratch, and incremental after a small camera move), rendering time, the image MSE
 // against the full-resolution frame over coloured pixels (×10³, as the paper), and the fraction
 // of chunks active; then the hierarchy's memory and preprocessing time. The plain
-// single-resolution renderer's frame is timed beside each ε's (alternating) for the ratio.
+// single-resolution renderer's frame is timed right before each multiresolution frame for the
+// ratio (median over the repetitions of these pairs).
 //
 //   lod_bench [--quick] [--data DIR] [--json PATH]
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -205,8 +207,9 @@ int run(int argc, char** argv) {
     const Octree tree = Octree::build(v.grid(), 3, Octree::kDefaultLeafCells);
     const Camera cam = surface_camera(v, ds.iso, W, H);
     const RenderSettings rs;
-    // The plain frame is rendered again beside each ε's frames (alternating, best of `reps`
-    // each), so that each row's ratio compares frames taken under the same load.
+    // The plain frame is rendered again right before each multiresolution frame, and a row's
+    // ratio is the median over the repetitions of these adjacent pairs: on a shared machine
+    // the load moves within seconds, and two best-of times taken apart would not compare.
     double plain_best = 1e300;
     Json jd = Json::object().set("dataset", ds.label).set("iso", ds.iso).set("width", W).set("height", H)
                   .set("levels", levels).set("analysis_ms", h.build_ms());
@@ -223,12 +226,12 @@ int run(int argc, char** argv) {
     std::size_t work_bytes = 0;
     for (const float e : eps) {
       double scratch_ms = 1e300, orbit_ms = 1e300, render_ms = 1e300, plain_ms = 1e300;
+      std::vector<double> ratios;
       LodStats st, moved;
       Frame f;
       CellWork work;
       Walk walk;
       for (int r = 0; r < reps; ++r) {
-        plain_ms = std::min(plain_ms, renderer.render(v, tree, cam, ds.iso, rs).render_ms);
         LodReconstruction lod(h, v, Octree::kDefaultLeafCells);
         moved = lod.update(orbit(cam, -2.0).eye, ds.iso, e, renderer.pool());
         st = lod.update(cam.eye, ds.iso, e, renderer.pool()); // incremental: 2° from the last frame
@@ -236,8 +239,11 @@ int run(int argc, char** argv) {
         LodReconstruction fresh(h, v, Octree::kDefaultLeafCells);
         const LodStats s0 = fresh.update(cam.eye, ds.iso, e, renderer.pool());
         scratch_ms = std::min(scratch_ms, s0.reconstruct_ms);
+        const double plain_now = renderer.render(v, tree, cam, ds.iso, rs).render_ms;
         f = renderer.render(fresh, cam, ds.iso, rs);
+        plain_ms = std::min(plain_ms, plain_now);
         render_ms = std::min(render_ms, f.render_ms);
+        ratios.push_back(f.render_ms / plain_now);
         work_bytes = fresh.memory_bytes();
         if (r == 0) {
           const LodSceneView view = fresh.view();
@@ -245,6 +251,8 @@ int run(int argc, char** argv) {
           walk = walk_share(&view, nullptr, cam, v, ds.iso);
         }
       }
+      std::sort(ratios.begin(), ratios.end());
+      const double ratio = ratios[ratios.size() / 2];
       if (e == 0.0f) full = f;
       long long level0 = 0, hits = 0;
       for (std::size_t p = 0; p < f.level.size(); ++p)
@@ -255,12 +263,12 @@ int run(int argc, char** argv) {
       const double mse = image_mse(f, full);
       const double active = 100.0 * double(st.chunks_active) / double(std::max<std::int64_t>(st.chunks_total, 1));
       t.rows.push_back({fmt(e), fmt(scratch_ms), fmt(orbit_ms), fmt_int(st.chunks_reconstructed) + " / " + fmt_int(st.chunks_valid),
-                        fmt(render_ms), fmt(plain_ms), fmt(render_ms / plain_ms), fmt(mse), fmt(active), fmt(hits ? 100.0 * double(level0) / double(hits) : 0.0),
+                        fmt(render_ms), fmt(plain_ms), fmt(ratio), fmt(mse), fmt(active), fmt(hits ? 100.0 * double(level0) / double(hits) : 0.0),
                         fmt(work.visited), fmt(work.in_range), fmt(work.composed), fmt(100.0 * walk.share)});
       plain_best = std::min(plain_best, plain_ms);
       rows.push(Json::object().set("epsilon", e).set("reconstruct_ms_scratch", scratch_ms)
                     .set("reconstruct_ms_orbit", orbit_ms).set("chunks_redone_orbit", st.chunks_reconstructed)
-                    .set("chunks_valid", st.chunks_valid).set("render_ms", render_ms).set("plain_render_ms", plain_ms).set("mse_e3", mse)
+                    .set("chunks_valid", st.chunks_valid).set("render_ms", render_ms).set("plain_render_ms", plain_ms).set("render_over_plain", ratio).set("mse_e3", mse)
                     .set("chunks_active", st.chunks_active).set("chunks_total", st.chunks_total)
                     .set("hits", f.hits).set("level0_pixels", level0).set("cells_per_ray", work.visited)
                     .set("cells_in_range_per_ray", work.in_range).set("cells_composed_per_ray", work.composed).set("walk_share", walk.share).set("leaves_per_ray", walk.leaves));
