@@ -58,6 +58,84 @@ MinMax bernstein_range(const CoefficientGrid& g, const int (&lo)[3], const int (
   return r;
 }
 
+namespace detail {
+
+// The Bernstein coefficients of p (degree D on [0, 1]) on [a, b] ⊆ [0, 1]: de Casteljau at b
+// keeps the left part [0, b], then at a / b its right part.
+template <int D>
+void bernstein_restrict(double (&p)[D + 1], double a, double b) {
+  double left[D + 1];
+  left[0] = p[0];
+  for (int r = 1; r <= D; ++r) {
+    for (int i = 0; i + r <= D; ++i) p[i] = (1 - b) * p[i] + b * p[i + 1];
+    left[r] = p[0];
+  }
+  const double s = a / b;
+  for (int i = 0; i <= D; ++i) p[i] = left[i];
+  for (int r = 1; r <= D; ++r) // entry i keeps its value once i = D - r: the right part
+    for (int i = 0; i + r <= D; ++i) p[i] = (1 - s) * p[i] + s * p[i + 1];
+}
+
+} // namespace detail
+
+// The field of cell c of grid g over the part [u0, u1] of it (cell-local coordinates per axis,
+// 0 <= u0 < u1 <= 1): the range of the cell's Bernstein coefficients subdivided to that box,
+// which bounds the field there more tightly than the whole cell's. Per axis, the B-spline to
+// Bernstein transform and the restriction are one (D+1)² matrix, applied separably; in double
+// from the float coefficients, rounded outwards to float.
+template <int D>
+MinMax bernstein_subcell_range(const CoefficientGrid& g, const int (&c)[3], const double (&u0)[3],
+                               const double (&u1)[3]) {
+  double m[3][D + 1][D + 1]; // [axis][restricted Bernstein i][B-spline j]
+  for (int a = 0; a < 3; ++a)
+    for (int j = 0; j <= D; ++j) {
+      double e[D + 1] = {}, col[D + 1];
+      e[j] = 1.0;
+      bspline_to_bernstein_1d<D, double>(e, col);
+      detail::bernstein_restrict<D>(col, u0[a], u1[a]);
+      for (int i = 0; i <= D; ++i) m[a][i][j] = col[i];
+    }
+  double t[D + 1][D + 1][D + 1], u[D + 1][D + 1][D + 1]; // [z][y][x]
+  for (int z = 0; z <= D; ++z)
+    for (int y = 0; y <= D; ++y) {
+      const float* row = g.at(c[0] - D / 2, c[1] - D / 2 + y, c[2] - D / 2 + z);
+      for (int i = 0; i <= D; ++i) {
+        double acc = 0;
+        for (int j = 0; j <= D; ++j) acc += m[0][i][j] * row[j];
+        t[z][y][i] = acc;
+      }
+    }
+  for (int z = 0; z <= D; ++z)
+    for (int i = 0; i <= D; ++i)
+      for (int x = 0; x <= D; ++x) {
+        double acc = 0;
+        for (int j = 0; j <= D; ++j) acc += m[1][i][j] * t[z][j][x];
+        u[z][i][x] = acc;
+      }
+  double lo = INFINITY, hi = -INFINITY;
+  for (int i = 0; i <= D; ++i)
+    for (int y = 0; y <= D; ++y)
+      for (int x = 0; x <= D; ++x) {
+        double acc = 0;
+        for (int j = 0; j <= D; ++j) acc += m[2][i][j] * u[j][y][x];
+        lo = std::min(lo, acc);
+        hi = std::max(hi, acc);
+      }
+  float flo = float(lo), fhi = float(hi);
+  if (double(flo) > lo) flo = std::nextafter(flo, -INFINITY);
+  if (double(fhi) < hi) fhi = std::nextafter(fhi, INFINITY);
+  return {flo, fhi};
+}
+
+inline MinMax bernstein_subcell_range(int degree, const CoefficientGrid& g, const int (&c)[3],
+                                      const double (&u0)[3], const double (&u1)[3]) {
+  switch (degree) {
+    case 1: return bernstein_subcell_range<1>(g, c, u0, u1);
+    case 2: return bernstein_subcell_range<2>(g, c, u0, u1);
+    default: return bernstein_subcell_range<3>(g, c, u0, u1);
+  }
+}
+
 inline MinMax bernstein_range(int degree, const CoefficientGrid& g, const int (&lo)[3], const int (&hi)[3]) {
   switch (degree) {
     case 1: return bernstein_range<1>(g, lo, hi);
