@@ -41,7 +41,7 @@ def kernel_key(mangled: str) -> tuple[int, str] | None:
     "lod " for the multiresolution kernels (a LodSceneView scene)."""
     if "render_pixels" not in mangled:
         return None
-    lod = "lod " if "LodSceneView" in mangled else ""
+    lod = "lod " if "LodSceneView" in mangled else ""  # FrameJobOf<const LodSceneView*>
     if m := EXACT.search(mangled):
         return int(m.group(1)), f"{lod}{COMPOSITIONS[int(m.group(2))]} {FINDERS[int(m.group(3))]}"
     if m := SAMPLING.search(mangled):

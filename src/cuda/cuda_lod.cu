@@ -29,7 +29,7 @@ void upload(cuda::DeviceMemory& dst, const T* src, std::size_t count, const char
 struct CudaChunkReconstructor::Impl {
   const WaveletHierarchy* h = nullptr;
   std::vector<cuda::DeviceMemory> coeff, details, active; // [level]
-  cuda::DeviceMemory chunks, scratch, staging, tree_nodes, tree_stop;
+  cuda::DeviceMemory chunks, scratch, staging, tree_nodes, tree_stop, view;
   cuda::Event start, stop;
   const LodReconstruction* owner = nullptr; // whose previous frame the levels hold
   struct Pending {
@@ -72,7 +72,7 @@ const CudaLodTimings& CudaChunkReconstructor::timings() const { return impl_->ti
 
 std::size_t CudaChunkReconstructor::device_bytes() const {
   std::size_t bytes = impl_->chunks.bytes() + impl_->scratch.bytes() + impl_->staging.bytes();
-  bytes += impl_->tree_nodes.bytes() + impl_->tree_stop.bytes();
+  bytes += impl_->tree_nodes.bytes() + impl_->tree_stop.bytes() + impl_->view.bytes();
   for (const auto* v : {&impl_->coeff, &impl_->details, &impl_->active})
     for (const auto& d : *v) bytes += d.bytes();
   return bytes;
@@ -145,7 +145,7 @@ void CudaChunkReconstructor::finish(const LodReconstruction& lod, std::vector<st
   m.owner = &lod;
 }
 
-LodSceneView CudaChunkReconstructor::upload_view(const LodReconstruction& lod) {
+const LodSceneView* CudaChunkReconstructor::upload_view(const LodReconstruction& lod) {
   Impl& m = *impl_;
   if (!holds(lod)) throw std::invalid_argument("CUDA multiresolution view: this reconstructor holds another scene");
   LodSceneView v = lod.view();
@@ -160,7 +160,8 @@ LodSceneView CudaChunkReconstructor::upload_view(const LodReconstruction& lod) {
   upload(m.tree_stop, t.stop, nodes, "cudaMemcpy (octree stop flags)");
   t.nodes = m.tree_nodes.get<MinMax>();
   t.stop = m.tree_stop.get<std::uint8_t>();
-  return v;
+  upload(m.view, &v, 1, "cudaMemcpy (multiresolution view)");
+  return m.view.get<LodSceneView>();
 }
 
 } // namespace waveiso

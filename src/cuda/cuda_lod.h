@@ -42,9 +42,10 @@ class CudaChunkReconstructor final : public ChunkReconstructor {
   void reconstruct(const LodReconstruction& lod, int level, const Work& work) override;
   void finish(const LodReconstruction& lod, std::vector<std::vector<float>>& coefficients) override;
 
-  // lod's scene with device pointers: the levels this reconstructor holds, and lod's octree
-  // (min/max and stop flags), uploaded now. For CudaRenderer's multiresolution frames.
-  LodSceneView upload_view(const LodReconstruction& lod);
+  // lod's scene on the device: the levels this reconstructor holds and lod's octree (min/max
+  // and stop flags), uploaded now with the view itself; the device address of that view, valid
+  // until the next call. For CudaRenderer's multiresolution frames.
+  const LodSceneView* upload_view(const LodReconstruction& lod);
 
   const CudaLodTimings& timings() const; // of the frame since the last finish()
   std::size_t device_bytes() const;      // hierarchy + levels + scratch on the device

@@ -185,7 +185,7 @@ Frame CudaRenderer::render(const LodReconstruction& lod, CudaChunkReconstructor&
   if (lod.device() != &device)
     throw std::invalid_argument("CUDA multiresolution frame: the reconstruction's last update did not run on "
                                 "this device reconstructor");
-  const cuda::LodLaunchFn launch = pick<LodSceneView>(
+  const cuda::LodLaunchFn launch = pick<const LodSceneView*>(
       degree, settings,
       [](int d, const RenderSettings& rs) {
         switch (d) {
@@ -196,7 +196,7 @@ Frame CudaRenderer::render(const LodReconstruction& lod, CudaChunkReconstructor&
       },
       "the CUDA backend renders multiresolution frames with the SB2 composition only (or the "
       "sampling method)");
-  const LodSceneView view = device.upload_view(lod);
+  const LodSceneView* view = device.upload_view(lod);
   return run_frame(buffers_, dim3(unsigned(block_x_), unsigned(block_y_)), view, degree, lod.volume().origin(),
                    lod.volume().spacing(), launch, camera, iso, settings, timings);
 }

@@ -62,7 +62,7 @@ bool CudaChunkReconstructor::holds(const LodReconstruction&) const { unavailable
 void CudaChunkReconstructor::reconstruct(const LodReconstruction&, int, const Work&) { unavailable(); }
 void CudaChunkReconstructor::finish(const LodReconstruction&, std::vector<std::vector<float>>&) { unavailable(); }
 const CudaLodTimings& CudaChunkReconstructor::timings() const { unavailable(); }
-LodSceneView CudaChunkReconstructor::upload_view(const LodReconstruction&) { unavailable(); }
+const LodSceneView* CudaChunkReconstructor::upload_view(const LodReconstruction&) { unavailable(); }
 std::size_t CudaChunkReconstructor::device_bytes() const { unavailable(); }
 
 } // namespace waveiso

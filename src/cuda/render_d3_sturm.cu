@@ -8,7 +8,7 @@
 
 namespace waveiso::cuda {
 WAVEISO_STURM_LAUNCHER(, 3, kSB2, SceneView)
-WAVEISO_STURM_LAUNCHER(, 3, kSB2, LodSceneView)
+WAVEISO_STURM_LAUNCHER(, 3, kSB2, const LodSceneView*)
 #if WAVEISO_CUDA_ALL_COMPOSITIONS
 WAVEISO_STURM_LAUNCHER(, 3, kNaive, SceneView)
 WAVEISO_STURM_LAUNCHER(, 3, kPF, SceneView)

@@ -17,6 +17,9 @@
 
 namespace waveiso::cuda {
 
+__device__ inline const SceneView& scene_of(const SceneView& s) { return s; }
+__device__ inline const LodSceneView& scene_of(const LodSceneView* s) { return *s; }
+
 template <class Scene, class CellMethod>
 __global__ void render_pixels(FrameJobOf<Scene> job, CellMethod method) {
   const int c = int(blockIdx.x * blockDim.x + threadIdx.x), r = int(blockIdx.y * blockDim.y + threadIdx.y);
@@ -24,7 +27,7 @@ __global__ void render_pixels(FrameJobOf<Scene> job, CellMethod method) {
   bool hit = false;
   if (inside) {
     const Vec3<double> dw = job.rays.world_direction(r, c);
-    const RayHit h = trace_first_hit(job.scene, job.rays.eye, job.rays.cell_direction(dw), 0.0f,
+    const RayHit h = trace_first_hit(scene_of(job.scene), job.rays.eye, job.rays.cell_direction(dw), 0.0f,
                                      __builtin_huge_valf(), job.iso, method);
     const PixelValue p = pixel_value(h, dw, job.rays.inv_spacing, job.material);
     const std::int64_t px = std::int64_t(r) * job.width + c;
@@ -88,9 +91,9 @@ LaunchFn select_launch(Composition c, RootFinder f, Method m) {
 
 template <int D>
 LodLaunchFn select_lod_launch(Composition c, RootFinder f, Method m) {
-  if (m == Method::kSampling) return &launch_sampling<D, LodSceneView>;
+  if (m == Method::kSampling) return &launch_sampling<D, const LodSceneView*>;
   if (c != Composition::kSB2) return nullptr;
-  return select_finder<D, Composition::kSB2, LodSceneView>(f);
+  return select_finder<D, Composition::kSB2, const LodSceneView*>(f);
 }
 
 // Explicit instantiation (EXTERN empty) or its declaration (EXTERN = extern) of Sturm's launcher

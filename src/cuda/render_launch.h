@@ -13,11 +13,14 @@
 
 namespace waveiso::cuda {
 
-// Kernel arguments, passed by value (constant memory): the scene as seen on the device (one
-// level, or the levels of a multiresolution frame) and where the frame goes.
+// Kernel arguments, passed by value (constant memory): the scene as seen on the device and
+// where the frame goes. A single-resolution SceneView travels by value; a multiresolution
+// frame's LodSceneView (eleven of them, 2.3 KB) by a pointer to its device copy, because the
+// tracer indexes its levels at run time, and a by-value argument indexed at run time is first
+// copied into every thread's local memory.
 template <class Scene>
 struct FrameJobOf {
-  Scene scene; // pointers into device memory
+  Scene scene; // SceneView (pointers into device memory), or a device pointer to a LodSceneView
   PixelRays rays;
   float iso;
   Material material;
@@ -29,17 +32,14 @@ struct FrameJobOf {
   unsigned long long* hits;    // incremented by each block's hit count
 };
 using FrameJob = FrameJobOf<SceneView>;
-using LodFrameJob = FrameJobOf<LodSceneView>;
-// Kernel parameters are limited to 4 KB (before CUDA 12.1 and Volta); the eleven levels of a
-// LodSceneView take about 2.3 KB of it.
-static_assert(sizeof(LodFrameJob) <= 4096, "multiresolution kernel arguments exceed 4 KB");
+using LodFrameJob = FrameJobOf<const LodSceneView*>;
 
 // Launches the kernel of one configuration; returns the launch's error.
 template <class Scene>
 using LaunchFnOf = cudaError_t (*)(const FrameJobOf<Scene>& job, const RenderSettings& settings, dim3 grid,
                                    dim3 block, cudaStream_t stream);
 using LaunchFn = LaunchFnOf<SceneView>;
-using LodLaunchFn = LaunchFnOf<LodSceneView>;
+using LodLaunchFn = LaunchFnOf<const LodSceneView*>;
 
 // The launcher of (composition, root finder, method) for degree D: one of 21 kernels; nullptr
 // for a composition this build has no kernels for.
