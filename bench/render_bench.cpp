@@ -17,11 +17,13 @@
 #include <vector>
 
 #include "../src/cpu/render.h"
+#include "../src/cpu/render_kernel.h"
 #include "cli.h"
 #include "datasets.h"
 #include "report.h"
 #include "table3.h"
 #include "timing.h"
+#include "waveiso/render/pixel.h"
 #include "waveiso/render/trace.h"
 
 namespace waveiso::bench {
@@ -123,6 +125,81 @@ double median_render_ms(CpuRenderer& r, const Volume& v, const Octree& t, const 
   return ms[ms.size() / 2];
 }
 
+// ---- the transformed-cell cache ------------------------------------------------------------------
+//
+// Frame times with and without the cache (src/cpu/transformed_cell_cache.h) from frames that
+// alternate in one run, so that both see the same load; the ratio is the median of the pairs'.
+struct CachePair {
+  double plain_ms, cached_ms, ratio;
+};
+
+CachePair cache_pair(CpuRenderer& r, const Volume& v, const Octree& t, const Camera& cam, float iso,
+                     int pairs) {
+  RenderSettings plain, cached;
+  plain.cell_cache = false;
+  cached.cell_cache = true;
+  r.render(v, t, cam, iso, plain); // warm-up
+  r.render(v, t, cam, iso, cached);
+  std::vector<double> a, b, q;
+  for (int i = 0; i < pairs; ++i) {
+    const bool cached_first = i % 2 == 1; // neither always goes first
+    const double x = r.render(v, t, cam, iso, cached_first ? cached : plain).render_ms;
+    const double y = r.render(v, t, cam, iso, cached_first ? plain : cached).render_ms;
+    a.push_back(cached_first ? y : x);
+    b.push_back(cached_first ? x : y);
+    q.push_back(b.back() / a.back());
+  }
+  auto median = [](std::vector<double> x) {
+    std::sort(x.begin(), x.end());
+    return x[x.size() / 2];
+  };
+  return {median(a), median(b), median(q)};
+}
+
+// The cache's lookups and misses over a frame, tile by tile as the renderer does (one cache of
+// kEntries per tile, tiles of cpu::kTile pixels), single-threaded.
+template <int D, int kEntries>
+std::pair<long long, long long> cache_counts(const Volume& v, const Octree& tree, const Camera& cam, float iso) {
+  SceneView scene;
+  scene.grid = v.grid();
+  scene.tree = tree.view();
+  for (int a = 0; a < 3; ++a) scene.cells[a] = cell_count<D>(v.size(a));
+  const PixelRays rays = make_pixel_rays<D>(make_camera_frame(cam), v.origin(),
+                                            {1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z});
+  const ExactMethod<D, Composition::kSB2, RootFinder::kLR81> exact{RenderSettings{}.roots};
+  long long lookups = 0, misses = 0;
+  for (int ty = 0; ty < cam.height; ty += cpu::kTile)
+    for (int tx = 0; tx < cam.width; tx += cpu::kTile) {
+      cpu::TransformedCellCache<Composition::kSB2, D, kEntries> cache;
+      const cpu::CachedExactMethod<D, Composition::kSB2, RootFinder::kLR81, kEntries> m{exact, &cache};
+      for (int r = ty; r < std::min(ty + cpu::kTile, cam.height); ++r)
+        for (int c = tx; c < std::min(tx + cpu::kTile, cam.width); ++c) {
+          const RayHit h = trace_first_hit(scene, rays.eye, rays.cell_direction(rays.world_direction(r, c)),
+                                           0.0f, std::numeric_limits<float>::infinity(), iso, m);
+          do_not_optimize(&h);
+        }
+      lookups += cache.lookups();
+      misses += cache.misses();
+    }
+  return {lookups, misses};
+}
+
+template <int D>
+std::string hit_rates(const Volume& v, const Octree& tree, const Camera& cam, float iso, Json& j) {
+  std::string out;
+  Json js = Json::array();
+  auto add = [&](int entries, std::pair<long long, long long> lm) {
+    const double rate = lm.first ? 1.0 - double(lm.second) / double(lm.first) : 0.0;
+    out += (out.empty() ? "" : " / ") + fmt(100.0 * rate, 3) + " %";
+    js.push(Json::object().set("entries", entries).set("lookups", double(lm.first)).set("misses", double(lm.second)));
+  };
+  add(64, cache_counts<D, 64>(v, tree, cam, iso));
+  add(cpu::kCellCacheEntries, cache_counts<D, cpu::kCellCacheEntries>(v, tree, cam, iso));
+  add(1024, cache_counts<D, 1024>(v, tree, cam, iso));
+  j.set("hit_rates", js);
+  return out;
+}
+
 // ---- accuracy on the analytic sphere ------------------------------------------------------------
 
 struct Accuracy {
@@ -188,6 +265,8 @@ int run(int argc, char** argv) {
   Table fps{"Frames per second (paper: GTX 285) and Mrays/s", {"dataset", "stands for", "tri-linear", "tri-quadratic", "tri-cubic", "sampling (tri-cubic, 0.5 voxel)"}, {}};
   Table detail{"Scene, memory, isovalue change, frame-time split (tri-cubic, single thread)", {"dataset", "hits", "volume build ms", "octree build ms (d=3)", "bytes/voxel", "first frame after iso change ms", "octree + cell walk", "cell gather + B-spline range", "basis transform", "composition", "roots+normal+shading"}, {}};
   Table work{"Work per ray, tri-cubic frame (rays traced up to their hit)", {"dataset", "leaves with the isovalue", "cells visited", "pass B-spline range (transformed)", "pass Bernstein range (composed)", "hits"}, {}};
+  Table cache{"Transformed-cell cache (SB2 + LR81): frame ms without / with, alternating frames, median of 5 pairs", {"dataset", "degree", "ms without", "ms with", "with / without (median of pairs)", "hit rate, 64 / " + std::to_string(cpu::kCellCacheEntries) + " / 1024 entries", "KiB per thread"}, {}};
+  Json jcache = Json::array();
   Table leaves{"Octree leaf size b (cells per leaf side): tri-cubic frame time in ms, octree bytes/voxel", {"dataset", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
   int column = 0;
   for (const Dataset& ds : kDatasets) {
@@ -219,6 +298,21 @@ int run(int argc, char** argv) {
       static const char* names[] = {"tri-linear", "tri-quadratic", "tri-cubic", "sampling"};
       jd.set(names[m], Json::object().set("ms", ms).set("fps", 1000.0 / ms).set("mrays_per_s", mrays)
                            .set("hits", double(f.hits)).set("paper_fps", kPaperFps[m][col]));
+      if (m < 3) {
+        const CachePair p = cache_pair(renderer, v, tree, cam, ds.iso, opt.quick ? 2 : 5);
+        Json jc = Json::object().set("degree", degree).set("plain_ms", p.plain_ms).set("cached_ms", p.cached_ms)
+                      .set("ratio", p.ratio);
+        const std::string rates = degree == 1 ? hit_rates<1>(v, tree, cam, ds.iso, jc)
+                                  : degree == 2 ? hit_rates<2>(v, tree, cam, ds.iso, jc)
+                                                : hit_rates<3>(v, tree, cam, ds.iso, jc);
+        const std::size_t bytes = degree == 1   ? sizeof(cpu::TransformedCellCache<Composition::kSB2, 1>)
+                                  : degree == 2 ? sizeof(cpu::TransformedCellCache<Composition::kSB2, 2>)
+                                                : sizeof(cpu::TransformedCellCache<Composition::kSB2, 3>);
+        jc.set("cache_bytes_per_thread", double(bytes));
+        jcache.push(jc);
+        cache.rows.push_back({ds.label, std::to_string(degree), fmt(p.plain_ms, 3), fmt(p.cached_ms, 3),
+                              fmt(p.ratio, 3), rates, fmt(double(bytes) / 1024.0, 3)});
+      }
       if (m == 2) {
         octree3_ms = tree_ms;
         octree3_bytes = tree.memory_bytes();
@@ -287,6 +381,7 @@ int run(int argc, char** argv) {
   detail.print();
   work.print();
   leaves.print();
+  cache.print();
 
   // accuracy against the analytic sphere
   const int n = opt.quick ? 48 : 128, w = opt.quick ? 160 : 512, h = opt.quick ? 120 : 384;
@@ -311,7 +406,7 @@ int run(int argc, char** argv) {
   }
   acc.print();
   write_json(opt.json_path, Json::object().set("machine", machine_json()).set("threads", renderer.threads())
-                                .set("datasets", results).set("sphere_accuracy", jacc));
+                                .set("datasets", results).set("cell_cache", jcache).set("sphere_accuracy", jacc));
   return 0;
 }
 

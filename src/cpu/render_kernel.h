@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "render.h"
+#include "transformed_cell_cache.h"
 #include "waveiso/render/pixel.h"
 #include "waveiso/render/trace_lod.h"
 
@@ -66,9 +67,19 @@ std::int64_t render_tile(const TileJob& job, int tile, const Method& method) {
     return render_tile<D>(job, tile, *job.scene, method);
 }
 
+// The exact method; on a single-resolution scene, with the tile's transformed-cell cache unless
+// the settings turn it off. (A multiresolution trace reads cells of several levels, which the
+// cache's key, the cell index, does not tell apart.)
 template <int D, bool Lod, Composition C, RootFinder F>
 std::int64_t exact_tile(const TileJob& job, int tile) {
-  return render_tile<D, Lod>(job, tile, ExactMethod<D, C, F>{job.settings->roots});
+  const ExactMethod<D, C, F> exact{job.settings->roots};
+  if constexpr (!Lod) {
+    if (job.settings->cell_cache) {
+      TransformedCellCache<C, D> cache; // one tile: one scene, one isovalue
+      return render_tile<D>(job, tile, *job.scene, CachedExactMethod<D, C, F>{exact, &cache});
+    }
+  }
+  return render_tile<D, Lod>(job, tile, exact);
 }
 
 template <int D, bool Lod>

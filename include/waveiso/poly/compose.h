@@ -16,6 +16,8 @@
 // depends on D only, so everything unrolls and stays in registers.
 #pragma once
 
+#include <type_traits>
+
 #include "waveiso/core/config.h"
 #include "waveiso/poly/polynomial.h"
 #include "waveiso/spline/cell.h"
@@ -288,9 +290,52 @@ WAVEISO_HD constexpr Bernstein<3 * D, T> compose_bernstein(const BSplineCell<D, 
   return minus_iso<D>(as_bernstein(compose_cell<C>(cell, seg)), iso);
 }
 
-// The same, but only where the cell's Bernstein range holds iso (spline/cell.h): false means the
-// cell is rejected and g is untouched. For the SBx methods the range test reads the scaled
-// Bernstein cell that the composition starts from, so it costs only comparisons.
+// kCellScale3<D> · (f(s) - iso) in standard Bernstein form only where the cell's Bernstein range
+// holds iso, in two steps: one per cell (the basis transform and the range test), one per ray (the
+// composition), so that a renderer may reuse a cell's transform across rays
+// (src/cpu/transformed_cell_cache.h). The same arithmetic as compose_bernstein_if_may_contain
+// below (tests/cpp/test_cell_cache.cpp checks the frames bit for bit). TransformedCell<C, D, T>
+// is the basis method C composes from: the power form for naive and PF, the kCellScale3-scaled
+// Bernstein form for SBx.
+template <Composition C, int D, class T>
+using TransformedCell = std::conditional_t<C == Composition::kNaive || C == Composition::kPF,
+                                           PowerCell<D, T>, ScaledBernsteinCell<D, T>>;
+
+// Step 1, per cell: the basis transform, and whether the cell's Bernstein range holds iso
+// (spline/cell.h); t is only written when it does. For the SBx methods the range test reads the
+// scaled Bernstein cell that the composition starts from, so it costs only comparisons.
+template <Composition C, int D, class T>
+WAVEISO_HD constexpr bool transform_if_may_contain(const BSplineCell<D, T>& cell, const T& iso,
+                                                   TransformedCell<C, D, T>& t) {
+  if constexpr (C == Composition::kNaive || C == Composition::kPF) {
+    if (!may_contain(to_bernstein(cell), iso)) return false;
+    t = to_power(cell);
+  } else {
+    const ScaledBernsteinCell<D, T> sb = to_scaled_bernstein(cell);
+    if (!may_contain(sb, iso)) return false;
+    t = sb;
+  }
+  return true;
+}
+
+// Step 2, per ray and cell: kCellScale3<D> · (f(s) - iso) in standard Bernstein form.
+template <Composition C, int D, class T>
+WAVEISO_HD constexpr Bernstein<3 * D, T> compose_transformed(const TransformedCell<C, D, T>& t,
+                                                             const CellSegment<T>& seg, const T& iso) {
+  if constexpr (C == Composition::kNaive) return minus_iso<D>(to_bernstein(compose_naive(t, seg)), iso);
+  else if constexpr (C == Composition::kPF) return minus_iso<D>(to_bernstein(compose_power_form(t, seg)), iso);
+  else {
+    constexpr int kPre = (C == Composition::kSB0) ? 0 : (C == Composition::kSB1) ? 1 : 2;
+    return minus_iso<D>(unscale(compose_scaled_bernstein<kPre>(t, seg)), iso);
+  }
+}
+
+// kCellScale3<D> · (f(s) - iso) in standard Bernstein form, but only where the cell's Bernstein
+// range holds iso (spline/cell.h): false means the cell is rejected and g is untouched. For the
+// SBx methods the range test reads the scaled Bernstein cell that the composition starts from, so
+// it costs only comparisons. The two steps above, written as one: in this form ptxas
+// keeps the tri-cubic naive and PF render kernels free of spills, and the steps' form, tried in
+// render/trace.h's ExactMethod, spilled 8–16 bytes there.
 template <Composition C, int D, class T>
 WAVEISO_HD constexpr bool compose_bernstein_if_may_contain(const BSplineCell<D, T>& cell,
                                                            const CellSegment<T>& seg, const T& iso,

@@ -1,0 +1,90 @@
+// A per-tile memo of the per-cell work of the exact method (CPU only).
+//
+// Neighbouring rays of a screen tile cross the same cells, and for each of them ExactMethod
+// gathers the (D+1)^3 coefficients, tests their B-spline range, transforms them (poly/compose.h
+// transform_if_may_contain) and tests the Bernstein range, all independent of the ray. The cache
+// keeps that outcome per cell for the rays of one tile: whether the cell is rejected, or its
+// transformed coefficients. A hit then costs only the ray's composition and root finding.
+//
+// Why this is not per-cell polynomial storage (issue 3 forbids that in the scene): the scene stays
+// the coefficient grid and the octree's value ranges; the cache is a fixed-size scratch array on the
+// rendering thread's stack (kEntries entries, sizeof(TransformedCellCache) bytes whatever the
+// volume), filled by the same on-the-fly transform and dropped after the tile. Its key is the
+// cell index alone: one cache serves one tile of one frame, i.e. one scene and one isovalue.
+//
+// Results are bitwise those of ExactMethod: a hit returns what the same function computed from
+// the same inputs (poly/compose.h: the two steps of compose_bernstein_if_may_contain), and the
+// cache's contents never depend on another tile or thread. The CUDA kernels keep ExactMethod:
+// per-thread arrays of this size would live in local memory there.
+#pragma once
+
+#include <cstdint>
+
+#include "waveiso/render/trace.h"
+
+namespace waveiso::cpu {
+
+// 256 entries hold the cells of a 16×16-pixel tile on the Table 3 volumes (bench/render_bench,
+// "transformed-cell cache": hit rates and the size sweep).
+inline constexpr int kCellCacheEntries = 256;
+
+template <Composition C, int D, int kEntries = kCellCacheEntries>
+class TransformedCellCache {
+  static_assert(kEntries > 0 && (kEntries & (kEntries - 1)) == 0, "a power of two");
+
+ public:
+  TransformedCellCache() {
+    for (std::int64_t& k : key_) k = -1;
+  }
+
+  // The transformed cell c of scene s (coefficients shifted by iso), or null when the cell is
+  // rejected; computes and stores it on a miss, evicting whatever shared its slot.
+  const TransformedCell<C, D, float>* find(const SceneView& s, const int (&c)[3], float iso) {
+    const std::int64_t key = (std::int64_t(c[2]) * s.cells[1] + c[1]) * s.cells[0] + c[0];
+    // Fibonacci hashing: neighbouring cells land in different slots
+    const int slot = int((std::uint64_t(key) * 0x9E3779B97F4A7C15ull) >> (64 - kLog2));
+    if (key_[slot] != key) {
+      ++misses_;
+      key_[slot] = key;
+      // ExactMethod::cell's per-cell steps: gather f - iso, the B-spline range (cheapest test
+      // first), the transform and the Bernstein range
+      const BSplineCell<D, float> cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2], iso);
+      pass_[slot] = may_contain(cell, 0.0f) && transform_if_may_contain<C>(cell, 0.0f, cell_[slot]);
+    }
+    ++lookups_;
+    return pass_[slot] ? &cell_[slot] : nullptr;
+  }
+
+  std::int64_t lookups() const { return lookups_; }
+  std::int64_t misses() const { return misses_; }
+
+ private:
+  static constexpr int kLog2 = __builtin_ctz(unsigned(kEntries));
+  std::int64_t key_[kEntries]; // linear cell index, -1: empty
+  bool pass_[kEntries];
+  TransformedCell<C, D, float> cell_[kEntries];
+  std::int64_t lookups_ = 0, misses_ = 0;
+};
+
+// ExactMethod with the per-cell part taken from a cache (which outlives the method's use).
+template <int D, Composition C, RootFinder F, int kEntries = kCellCacheEntries>
+struct CachedExactMethod {
+  static constexpr int kDegree = D;
+  ExactMethod<D, C, F> exact;
+  TransformedCellCache<C, D, kEntries>* cache;
+
+  bool cell(const SceneView& s, const int (&c)[3], Vec3<float> o, Vec3<float> d, float ta,
+            float tb, float iso, RayHit& out) const {
+    const TransformedCell<C, D, float>* t = cache->find(s, c, iso);
+    if (t == nullptr) return false;
+    // ExactMethod::cell's per-ray steps
+    const CellSegment<float> seg = detail::cell_segment(o, d, ta, tb, c);
+    const Bernstein<3 * D, float> g = compose_transformed<C, D>(*t, seg, 0.0f);
+    const RootResult<float> r = find_first_root<F>(g, exact.roots);
+    if (!r.hit()) return false;
+    detail::set_hit(out, ta + r.s * (tb - ta), c);
+    return true;
+  }
+};
+
+} // namespace waveiso::cpu
