@@ -193,8 +193,8 @@ std::string hit_rates(const Volume& v, const Octree& tree, const Camera& cam, fl
     out += (out.empty() ? "" : " / ") + fmt(100.0 * rate, 3) + " %";
     js.push(Json::object().set("entries", entries).set("lookups", double(lm.first)).set("misses", double(lm.second)));
   };
-  add(64, cache_counts<D, 64>(v, tree, cam, iso));
-  add(cpu::kCellCacheEntries, cache_counts<D, cpu::kCellCacheEntries>(v, tree, cam, iso));
+  add(256, cache_counts<D, 256>(v, tree, cam, iso));
+  add(512, cache_counts<D, 512>(v, tree, cam, iso));
   add(1024, cache_counts<D, 1024>(v, tree, cam, iso));
   j.set("hit_rates", js);
   return out;
@@ -263,9 +263,9 @@ int run(int argc, char** argv) {
 
   Json results = Json::array();
   Table fps{"Frames per second (paper: GTX 285) and Mrays/s", {"dataset", "stands for", "tri-linear", "tri-quadratic", "tri-cubic", "sampling (tri-cubic, 0.5 voxel)"}, {}};
-  Table detail{"Scene, memory, isovalue change, frame-time split (tri-cubic, single thread)", {"dataset", "hits", "volume build ms", "octree build ms (d=3)", "bytes/voxel", "first frame after iso change ms", "octree + cell walk", "cell gather + B-spline range", "basis transform", "composition", "roots+normal+shading"}, {}};
+  Table detail{"Scene, memory, isovalue change, frame-time split (tri-cubic, single thread, without the transformed-cell cache)", {"dataset", "hits", "volume build ms", "octree build ms (d=3)", "bytes/voxel", "first frame after iso change ms", "octree + cell walk", "cell gather + B-spline range", "basis transform", "composition", "roots+normal+shading"}, {}};
   Table work{"Work per ray, tri-cubic frame (rays traced up to their hit)", {"dataset", "leaves with the isovalue", "cells visited", "pass B-spline range (transformed)", "pass Bernstein range (composed)", "hits"}, {}};
-  Table cache{"Transformed-cell cache (SB2 + LR81): frame ms without / with, alternating frames, median of 5 pairs", {"dataset", "degree", "ms without", "ms with", "with / without (median of pairs)", "hit rate, 64 / " + std::to_string(cpu::kCellCacheEntries) + " / 1024 entries", "KiB per thread"}, {}};
+  Table cache{"Transformed-cell cache (SB2 + LR81): frame ms without / with, alternating frames, median of 5 pairs", {"dataset", "degree", "ms without", "ms with", "with / without (median of pairs)", "hit rate, 256 / 512 / 1024 entries (renderer: " + std::to_string(cpu::kCellCacheEntries) + ")", "KiB per thread"}, {}};
   Json jcache = Json::array();
   Table leaves{"Octree leaf size b (cells per leaf side): tri-cubic frame time in ms, octree bytes/voxel", {"dataset", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
   int column = 0;
@@ -341,7 +341,9 @@ int run(int argc, char** argv) {
         const double t_tran = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kTransform>{});
         const double t_comp = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kCompose>{});
         CpuRenderer single(1);
-        const double t_full = median_render_ms(single, v, tree, cam, ds.iso, RenderSettings{}, 1);
+        RenderSettings uncached; // the partial methods do every cell's work anew, as it does
+        uncached.cell_cache = false;
+        const double t_full = median_render_ms(single, v, tree, cam, ds.iso, uncached, 1);
         auto pct = [&](double x) { return fmt(100.0 * std::max(x, 0.0) / t_full, 2) + " %"; };
         // first frame after an isovalue change: the octree stores min/max only, so a new
         // isovalue needs no rebuild; the next frame is one render

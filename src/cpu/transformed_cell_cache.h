@@ -24,9 +24,10 @@
 
 namespace waveiso::cpu {
 
-// 256 entries hold the cells of a 16×16-pixel tile on the Table 3 volumes (bench/render_bench,
-// "transformed-cell cache": hit rates and the size sweep).
-inline constexpr int kCellCacheEntries = 256;
+// Entries per cache, by the hit rates of bench/render_bench's transformed-cell cache table: on the
+// tri-cubic Bucky frame 91 / 97 / 98 % at 256 / 512 / 1024 entries, on the foot 64 / 69 / 73 %
+// (whose bound is the cells each tile sees only once). 512 tri-cubic entries are 132 KiB.
+inline constexpr int kCellCacheEntries = 512;
 
 template <Composition C, int D, int kEntries = kCellCacheEntries>
 class TransformedCellCache {
