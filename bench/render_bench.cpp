@@ -298,16 +298,14 @@ int run(int argc, char** argv) {
       static const char* names[] = {"tri-linear", "tri-quadratic", "tri-cubic", "sampling"};
       jd.set(names[m], Json::object().set("ms", ms).set("fps", 1000.0 / ms).set("mrays_per_s", mrays)
                            .set("hits", double(f.hits)).set("paper_fps", kPaperFps[m][col]));
-      if (m < 3) {
+      if (m == 1 || m == 2) { // the renderer caches degrees 2 and 3 (cpu/render_kernel.h)
         const CachePair p = cache_pair(renderer, v, tree, cam, ds.iso, opt.quick ? 2 : 5);
         Json jc = Json::object().set("degree", degree).set("plain_ms", p.plain_ms).set("cached_ms", p.cached_ms)
                       .set("ratio", p.ratio);
-        const std::string rates = degree == 1 ? hit_rates<1>(v, tree, cam, ds.iso, jc)
-                                  : degree == 2 ? hit_rates<2>(v, tree, cam, ds.iso, jc)
-                                                : hit_rates<3>(v, tree, cam, ds.iso, jc);
-        const std::size_t bytes = degree == 1   ? sizeof(cpu::TransformedCellCache<Composition::kSB2, 1>)
-                                  : degree == 2 ? sizeof(cpu::TransformedCellCache<Composition::kSB2, 2>)
-                                                : sizeof(cpu::TransformedCellCache<Composition::kSB2, 3>);
+        const std::string rates = degree == 2 ? hit_rates<2>(v, tree, cam, ds.iso, jc)
+                                              : hit_rates<3>(v, tree, cam, ds.iso, jc);
+        const std::size_t bytes = degree == 2 ? sizeof(cpu::TransformedCellCache<Composition::kSB2, 2>)
+                                              : sizeof(cpu::TransformedCellCache<Composition::kSB2, 3>);
         jc.set("cache_bytes_per_thread", double(bytes));
         jcache.push(jc);
         cache.rows.push_back({ds.label, std::to_string(degree), fmt(p.plain_ms, 3), fmt(p.cached_ms, 3),

@@ -67,7 +67,7 @@ TEST(CellCache, FramesAreBitwiseTheUncachedOnesOnAnyThreadCount) {
   CpuRenderer one(1), two(2);
   for (const Scene& s : scenes()) {
     const Camera cam = view_of(s.volume, 150, 110); // not a multiple of the tile size
-    for (int degree = 1; degree <= 3; ++degree) {
+    for (int degree = 1; degree <= 3; ++degree) { // degree 1 is never cached: thread counts only
       const Octree tree = Octree::build(s.volume.grid(), degree, 4);
       for (Composition comp : {Composition::kSB2, Composition::kSB0, Composition::kPF, Composition::kNaive}) {
         RenderSettings plain;
