@@ -125,35 +125,62 @@ double median_render_ms(CpuRenderer& r, const Volume& v, const Octree& t, const 
   return ms[ms.size() / 2];
 }
 
-// ---- the transformed-cell cache ------------------------------------------------------------------
+// ---- A/B frame times ---------------------------------------------------------------------------
 //
-// Frame times with and without the cache (src/cpu/transformed_cell_cache.h) from frames that
-// alternate in one run, so that both see the same load; the ratio is the median of the pairs'.
-struct CachePair {
-  double plain_ms, cached_ms, ratio;
+// Frame times of two settings from frames that alternate in one run (which one goes first
+// alternates too), so that both see the same load; the ratio is the median of the pairs'.
+struct FramePair {
+  double a_ms, b_ms, ratio; // ratio: b / a
 };
 
-CachePair cache_pair(CpuRenderer& r, const Volume& v, const Octree& t, const Camera& cam, float iso,
-                     int pairs) {
-  RenderSettings plain, cached;
-  plain.cell_cache = false;
-  cached.cell_cache = true;
-  r.render(v, t, cam, iso, plain); // warm-up
-  r.render(v, t, cam, iso, cached);
-  std::vector<double> a, b, q;
+FramePair frame_pair(CpuRenderer& r, const Volume& v, const Octree& t, const Camera& cam, float iso,
+                     const RenderSettings& a, const RenderSettings& b, int pairs) {
+  r.render(v, t, cam, iso, a); // warm-up
+  r.render(v, t, cam, iso, b);
+  std::vector<double> ta, tb, q;
   for (int i = 0; i < pairs; ++i) {
-    const bool cached_first = i % 2 == 1; // neither always goes first
-    const double x = r.render(v, t, cam, iso, cached_first ? cached : plain).render_ms;
-    const double y = r.render(v, t, cam, iso, cached_first ? plain : cached).render_ms;
-    a.push_back(cached_first ? y : x);
-    b.push_back(cached_first ? x : y);
-    q.push_back(b.back() / a.back());
+    const bool b_first = i % 2 == 1;
+    const double x = r.render(v, t, cam, iso, b_first ? b : a).render_ms;
+    const double y = r.render(v, t, cam, iso, b_first ? a : b).render_ms;
+    ta.push_back(b_first ? y : x);
+    tb.push_back(b_first ? x : y);
+    q.push_back(tb.back() / ta.back());
   }
   auto median = [](std::vector<double> x) {
     std::sort(x.begin(), x.end());
     return x[x.size() / 2];
   };
-  return {median(a), median(b), median(q)};
+  return {median(ta), median(tb), median(q)};
+}
+
+// ---- the transformed-cell cache ------------------------------------------------------------------
+
+FramePair cache_pair(CpuRenderer& r, const Volume& v, const Octree& t, const Camera& cam, float iso, int pairs) {
+  RenderSettings plain, cached;
+  plain.cell_cache = false;
+  cached.cell_cache = true;
+  return frame_pair(r, v, t, cam, iso, plain, cached, pairs);
+}
+
+// ---- block culling -------------------------------------------------------------------------------
+
+// The share of pixels whose block of `block`² pixels is culled (accel/ray_cone.h), as the
+// renderer tiles the frame.
+double culled_share(const Volume& v, const Octree& tree, const Camera& cam, float iso, int block, int degree) {
+  const CameraFrame cf = make_camera_frame(cam);
+  const Vec3<double> inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
+  const PixelRays rays = degree == 1 ? make_pixel_rays<1>(cf, v.origin(), inv)
+                                     : (degree == 2 ? make_pixel_rays<2>(cf, v.origin(), inv)
+                                                    : make_pixel_rays<3>(cf, v.origin(), inv));
+  const OctreeView view = tree.view();
+  long long culled = 0;
+  for (int r0 = 0; r0 < cam.height; r0 += block)
+    for (int c0 = 0; c0 < cam.width; c0 += block) {
+      const int r1 = std::min(r0 + block, cam.height), c1 = std::min(c0 + block, cam.width);
+      if (!cone_leaf_span(view, make_tile_cone(cf, rays.eye, inv, r0, r1, c0, c1), iso).any)
+        culled += (long long)(r1 - r0) * (c1 - c0);
+    }
+  return double(culled) / (double(cam.width) * cam.height);
 }
 
 // The cache's lookups and misses over a frame, tile by tile as the renderer does (one cache of
@@ -263,10 +290,12 @@ int run(int argc, char** argv) {
 
   Json results = Json::array();
   Table fps{"Frames per second (paper: GTX 285) and Mrays/s", {"dataset", "stands for", "tri-linear", "tri-quadratic", "tri-cubic", "sampling (tri-cubic, 0.5 voxel)"}, {}};
-  Table detail{"Scene, memory, isovalue change, frame-time split (tri-cubic, single thread, without the transformed-cell cache)", {"dataset", "hits", "volume build ms", "octree build ms (d=3)", "bytes/voxel", "first frame after iso change ms", "octree + cell walk", "cell gather + B-spline range", "basis transform", "composition", "roots+normal+shading"}, {}};
+  Table detail{"Scene, memory, isovalue change, frame-time split (tri-cubic, single thread, without the transformed-cell cache and block culling)", {"dataset", "hits", "volume build ms", "octree build ms (d=3)", "bytes/voxel", "first frame after iso change ms", "octree + cell walk", "cell gather + B-spline range", "basis transform", "composition", "roots+normal+shading"}, {}};
   Table work{"Work per ray, tri-cubic frame (rays traced up to their hit)", {"dataset", "leaves with the isovalue", "cells visited", "pass B-spline range (transformed)", "pass Bernstein range (composed)", "hits"}, {}};
   Table cache{"Transformed-cell cache (SB2 + LR81): frame ms without / with, alternating frames, median of 5 pairs", {"dataset", "degree", "ms without", "ms with", "with / without (median of pairs)", "hit rate, 256 / 512 / 1024 entries (renderer: " + std::to_string(cpu::kCellCacheEntries) + ")", "KiB per thread"}, {}};
   Json jcache = Json::array();
+  Table culling{"Block culling (accel/ray_cone.h): frame ms without, and with blocks of 4, 8, 16 pixels (with / without, median of 5 alternating pairs), share of pixels culled", {"dataset", "method", "ms without", "blocks of 4", "blocks of 8", "blocks of 16"}, {}};
+  Json jculling = Json::array();
   Table leaves{"Octree leaf size b (cells per leaf side): tri-cubic frame time in ms, octree bytes/voxel", {"dataset", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
   int column = 0;
   for (const Dataset& ds : kDatasets) {
@@ -284,6 +313,7 @@ int run(int argc, char** argv) {
     double octree3_ms = 0;
     std::size_t octree3_bytes = 0;
     Frame cubic;
+    static const char* names[] = {"tri-linear", "tri-quadratic", "tri-cubic", "sampling"};
     for (int m = 0; m < 4; ++m) {
       const int degree = m < 3 ? m + 1 : 3;
       t0 = Clock::now();
@@ -295,20 +325,39 @@ int run(int argc, char** argv) {
       const double ms = median_render_ms(renderer, v, tree, cam, ds.iso, s, reps, &f);
       const double mrays = double(f.rays) / (ms * 1e3);
       row.push_back(fmt(1000.0 / ms, 3) + " fps (" + fmt(kPaperFps[m][col], 3) + "), " + fmt(mrays, 3) + " Mrays/s");
-      static const char* names[] = {"tri-linear", "tri-quadratic", "tri-cubic", "sampling"};
       jd.set(names[m], Json::object().set("ms", ms).set("fps", 1000.0 / ms).set("mrays_per_s", mrays)
                            .set("hits", double(f.hits)).set("paper_fps", kPaperFps[m][col]));
+      { // block culling: off against blocks of 4, 8 and 16 pixels, alternating frames
+        RenderSettings off = s;
+        off.cull_block = 0;
+        std::vector<std::string> crow{ds.label, names[m]};
+        Json jb = Json::array();
+        double off_ms = 0;
+        for (int block : {4, 8, 16}) {
+          RenderSettings on = s;
+          on.cull_block = block;
+          const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, off, on, opt.quick ? 2 : 5);
+          if (block == 4) off_ms = p.a_ms;
+          const double share = culled_share(v, tree, cam, ds.iso, block, degree);
+          crow.push_back(fmt(p.b_ms, 3) + " (" + fmt(p.ratio, 3) + "), " + fmt(100.0 * share, 3) + " %");
+          jb.push(Json::object().set("block", block).set("off_ms", p.a_ms).set("on_ms", p.b_ms).set("ratio", p.ratio)
+                      .set("culled_pixel_share", share));
+        }
+        crow.insert(crow.begin() + 2, fmt(off_ms, 3));
+        culling.rows.push_back(crow);
+        jculling.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("blocks", jb));
+      }
       if (m == 1 || m == 2) { // the renderer caches degrees 2 and 3 (cpu/render_kernel.h)
-        const CachePair p = cache_pair(renderer, v, tree, cam, ds.iso, opt.quick ? 2 : 5);
-        Json jc = Json::object().set("degree", degree).set("plain_ms", p.plain_ms).set("cached_ms", p.cached_ms)
-                      .set("ratio", p.ratio);
+        const FramePair p = cache_pair(renderer, v, tree, cam, ds.iso, opt.quick ? 2 : 5);
+        Json jc = Json::object().set("dataset", ds.label).set("degree", degree).set("plain_ms", p.a_ms)
+                      .set("cached_ms", p.b_ms).set("ratio", p.ratio);
         const std::string rates = degree == 2 ? hit_rates<2>(v, tree, cam, ds.iso, jc)
                                               : hit_rates<3>(v, tree, cam, ds.iso, jc);
         const std::size_t bytes = degree == 2 ? sizeof(cpu::TransformedCellCache<Composition::kSB2, 2>)
                                               : sizeof(cpu::TransformedCellCache<Composition::kSB2, 3>);
         jc.set("cache_bytes_per_thread", double(bytes));
         jcache.push(jc);
-        cache.rows.push_back({ds.label, std::to_string(degree), fmt(p.plain_ms, 3), fmt(p.cached_ms, 3),
+        cache.rows.push_back({ds.label, std::to_string(degree), fmt(p.a_ms, 3), fmt(p.b_ms, 3),
                               fmt(p.ratio, 3), rates, fmt(double(bytes) / 1024.0, 3)});
       }
       if (m == 2) {
@@ -339,8 +388,9 @@ int run(int argc, char** argv) {
         const double t_tran = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kTransform>{});
         const double t_comp = trace_all_ms(v, tree, cam, ds.iso, cubic.depth, PartialMethod<Stage::kCompose>{});
         CpuRenderer single(1);
-        RenderSettings uncached; // the partial methods do every cell's work anew, as it does
+        RenderSettings uncached; // the partial methods do every cell's and every ray's work anew, as it does
         uncached.cell_cache = false;
+        uncached.cull_block = 0;
         const double t_full = median_render_ms(single, v, tree, cam, ds.iso, uncached, 1);
         auto pct = [&](double x) { return fmt(100.0 * std::max(x, 0.0) / t_full, 2) + " %"; };
         // first frame after an isovalue change: the octree stores min/max only, so a new
@@ -382,6 +432,7 @@ int run(int argc, char** argv) {
   work.print();
   leaves.print();
   cache.print();
+  culling.print();
 
   // accuracy against the analytic sphere
   const int n = opt.quick ? 48 : 128, w = opt.quick ? 160 : 512, h = opt.quick ? 120 : 384;
@@ -406,7 +457,7 @@ int run(int argc, char** argv) {
   }
   acc.print();
   write_json(opt.json_path, Json::object().set("machine", machine_json()).set("threads", renderer.threads())
-                                .set("datasets", results).set("cell_cache", jcache).set("sphere_accuracy", jacc));
+                                .set("datasets", results).set("cell_cache", jcache).set("block_culling", jculling).set("sphere_accuracy", jacc));
   return 0;
 }
 

@@ -21,6 +21,10 @@ void check_render_inputs(const Camera& camera, float iso, const RenderSettings& 
   if (!std::isfinite(iso)) throw std::invalid_argument("isovalue is not finite");
   if (!(settings.sampling_step > 0.0f) || !std::isfinite(settings.sampling_step))
     throw std::invalid_argument("sampling step must be finite and > 0");
+  const int block = settings.cull_block;
+  if (block < 0 || block > cpu::kTile || (block > 0 && cpu::kTile % block != 0))
+    throw std::invalid_argument("cull block of " + std::to_string(block) + " pixels: expected 0 (off) or a divisor of " +
+                                std::to_string(cpu::kTile));
   if (degree < 1 || degree > 3) throw std::invalid_argument("octree degree must be 1, 2 or 3");
 }
 

@@ -31,6 +31,11 @@ struct RenderSettings {
   // across the rays of a tile (transformed_cell_cache.h). Same results either way; the CUDA
   // backend ignores it.
   bool cell_cache = true;
+  // Cull each block of cull_block² pixels by one octree walk for its cone of rays, and bound its
+  // rays' searches by the leaves found (accel/ray_cone.h); 0 turns it off. A divisor of the
+  // CPU's 16-pixel tile; 8 measured best (BENCHMARKS.md, Table 3). Same results either way; the
+  // CUDA backend ignores it.
+  int cull_block = 8;
   Material material{};
 };
 

@@ -251,8 +251,9 @@ WAVEISO_HD inline RayHit trace_first_hit(const SceneView& s, Vec3<float> o, Vec3
 
 namespace detail {
 
-// The sampling method's march along one ray, leaf by leaf. Samples lie on the grid
-// t_min + k·step plus each leaf's exit point, and the first leaf's entry point. The last sample
+// The sampling method's march along one ray, leaf by leaf. Samples lie on the grid k·step from
+// the eye (so where a ray's search starts does not move them) plus each leaf's exit point, and
+// the first leaf's entry point. The last sample
 // is kept across skipped leaves: the field is continuous and keeps one side of iso in a skipped
 // region, so the sign carries over and no crossing is lost at a leaf boundary; for the same
 // reason a crossing found in a leaf lies between the leaf's entry and the sample, and bisection
@@ -260,7 +261,7 @@ namespace detail {
 template <int D>
 struct SampleMarch {
   const SamplingMethod<D>& method;
-  float t_min, iso;
+  float iso;
   bool has_prev = false;
   float prev_t = 0.0f, prev_f = 0.0f;
 
@@ -279,8 +280,8 @@ struct SampleMarch {
       prev_f = f;
     }
     // an integer sample counter: a float one stops growing at 2^24 and would never end the loop
-    for (long long k = (long long)ceilf((ta - t_min) / h);; ++k) {
-      float t = t_min + float(k) * h;
+    for (long long k = (long long)ceilf(ta / h);; ++k) {
+      float t = float(k) * h;
       const bool last = !(t < tb);
       if (last) t = tb;
       const float f = field_minus_iso<D>(s, o + t * d, iso);
@@ -321,7 +322,7 @@ WAVEISO_HD inline RayHit trace_first_hit(const SceneView& s, Vec3<float> o, Vec3
   RayHit hit;
   float t_min = t_start, t_max = t_end;
   if (!detail::clip_to_box<D>(s, o, d, t_min, t_max)) return hit;
-  detail::SampleMarch<D> march{method, t_min, iso};
+  detail::SampleMarch<D> march{method, iso};
   traverse_octree(s.tree, o, d, t_min, t_max, iso, [&](int, int, int, float ta, float tb) {
     return march.leaf(s, o, d, ta, tb, hit);
   });

@@ -130,7 +130,7 @@ WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, V
   RayHit hit;
   float t_min = t_start, t_max = t_end;
   if (!detail::clip_to_box<D>(s.level[0], o, d, t_min, t_max)) return hit;
-  detail::SampleMarch<D> march{method, t_min, iso};
+  detail::SampleMarch<D> march{method, iso};
   detail::for_each_lod_leaf(s, o, d, t_min, t_max, iso,
                             [&](const SceneView& ls, int l, const int (&)[3], const int (&)[3],
                                 Vec3<float> ol, Vec3<float> dl, float ta, float tb) {

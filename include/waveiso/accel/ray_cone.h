@@ -1,0 +1,138 @@
+// The octree walked once for a bundle of rays instead of once per ray: screen-tile culling.
+//
+// All rays of a screen tile start at the eye and run inside the pyramid (the cone) spanned by
+// the rays through the tile's four corners. Walking the octree once for the cone finds the
+// traversal leaves that any of its rays can enter and whose range holds the isovalue; no ray of
+// the tile can find its surface anywhere else. So:
+//   - a cone that reaches no such leaf means every ray of the tile misses, with no walk at all;
+//   - otherwise the leaves' distances from the eye bound each ray's search to [t_near, t_far],
+//     and a ray's own walk (traverse.h) drops every node outside that interval at its level.
+// Per-ray walks through empty space were most of the large volumes' frame time (BENCHMARKS.md,
+// Table 3: 50–68 % on the 256³ scans, where most rays meet no leaf with the isovalue).
+//
+// The answer is conservative, so a ray's first hit is unchanged: the side planes pass through
+// the tile's pixel edges (half a pixel outside every pixel-centre ray), boxes are kept unless
+// wholly outside a plane by more than kConeSlack cells, and the interval handed to the rays is
+// widened by ConeSpan's margins, which exceed the float rounding of the rays' own slab
+// parameters. The renderer's frames are bitwise those without culling (tests/cpp/test_ray_cone.cpp).
+#pragma once
+
+#include "waveiso/accel/octree.h"
+#include "waveiso/math/vec3.h"
+#include "waveiso/render/camera.h"
+
+namespace waveiso {
+
+inline constexpr double kConeSlack = 1e-3; // cells: a box this close outside a plane is kept
+
+// The cone in cell space, where the octree lives (node (l, i, j, k) covers [i·s, (i+1)·s) on x,
+// s = domain_cells >> l). t, the ray parameter, is the world distance from the eye.
+struct RayCone {
+  Vec3<double> apex;      // the eye
+  Vec3<double> normal[4]; // unit inward normals of the side planes: p is inside iff all n·(p − apex) >= 0
+  Vec3<double> spacing;   // world units per cell along each axis (distances in cells -> t)
+};
+
+// Where a cone's rays can hit: any = some leaf with the isovalue lies in the cone, and every such
+// leaf lies within world distance [t_near, t_far] of the eye.
+struct ConeSpan {
+  bool any = false;
+  double t_near = 0, t_far = 0;
+
+  // The interval handed to the rays, widened against the rays' float arithmetic: a ray's slab
+  // parameters carry relative errors of a few 1e-7 and absolute ones of an ulp of the domain's
+  // coordinates (2.4e-4 cells at 4096); the margins are a thousand times that.
+  WAVEISO_HD float ray_start(double cell_size) const {
+    const double t = t_near * (1.0 - 1e-4) - 0.05 * cell_size;
+    return t > 0.0 ? float(t) : 0.0f;
+  }
+  WAVEISO_HD float ray_end(double cell_size) const { return float(t_far * (1.0 + 1e-4) + 0.05 * cell_size); }
+};
+
+// The cone of the pixels in rows [r0, r1) and columns [c0, c1) of `cam`: the rays through the
+// corners of that pixel rectangle (DESIGN §1 camera), mapped into cell space by
+// cell = (world − origin) · inv_spacing + shift, whose apex `eye` the caller has computed
+// exactly as its rays' origin.
+WAVEISO_HD inline RayCone make_tile_cone(const CameraFrame& cam, Vec3<float> eye, Vec3<double> inv_spacing,
+                                         int r0, int r1, int c0, int c1) {
+  auto corner = [&](int r, int c) { // unnormalised, cell space
+    const double ndc_x = (double(c) / cam.width * 2.0 - 1.0) * cam.scale_x;
+    const double ndc_y = (1.0 - double(r) / cam.height * 2.0) * cam.scale_y;
+    const Vec3<double> w = cam.forward + ndc_x * cam.right + ndc_y * cam.up;
+    return Vec3<double>{w.x * inv_spacing.x, w.y * inv_spacing.y, w.z * inv_spacing.z};
+  };
+  const Vec3<double> u[4] = {corner(r0, c0), corner(r0, c1), corner(r1, c1), corner(r1, c0)};
+  const Vec3<double> centre = u[0] + u[1] + u[2] + u[3];
+  RayCone cone;
+  cone.apex = {double(eye.x), double(eye.y), double(eye.z)};
+  cone.spacing = {1.0 / inv_spacing.x, 1.0 / inv_spacing.y, 1.0 / inv_spacing.z};
+  for (int k = 0; k < 4; ++k) {
+    Vec3<double> n = normalize(cross(u[k], u[(k + 1) % 4]));
+    if (dot(n, centre) < 0.0) n = -1.0 * n;
+    cone.normal[k] = n;
+  }
+  return cone;
+}
+
+namespace detail {
+
+// Whether the box [lo, hi] may meet the cone: it is dropped only when it lies wholly outside
+// one side plane (its corner farthest along the inward normal is still outside).
+WAVEISO_HD inline bool box_may_meet_cone(const RayCone& cone, const double (&lo)[3], const double (&hi)[3]) {
+  for (const Vec3<double>& n : cone.normal) {
+    double s = 0.0;
+    for (int a = 0; a < 3; ++a) s += n[a] * ((n[a] >= 0.0 ? hi[a] : lo[a]) - cone.apex[a]);
+    if (s < -kConeSlack) return false;
+  }
+  return true;
+}
+
+} // namespace detail
+
+// The leaves of `tree` whose range holds `iso` and that the cone may meet, as a ConeSpan: one
+// walk over the nodes the cone meets (an explicit stack, any order: only the extremes count).
+WAVEISO_HD inline ConeSpan cone_leaf_span(const OctreeView& tree, const RayCone& cone, float iso) {
+  struct Item {
+    int level, i, j, k;
+  };
+  Item stack[7 * kMaxOctreeLevels + 1]; // depth first: at most 7 siblings wait per level
+  int sp = 0;
+  stack[sp++] = {0, 0, 0, 0};
+  ConeSpan span;
+  double near2 = 0.0, far2 = 0.0;
+  while (sp > 0) {
+    const Item n = stack[--sp];
+    if (!tree.node(n.level, n.i, n.j, n.k).contains(iso)) continue;
+    const double side = double(tree.domain_cells() >> n.level);
+    const int idx[3] = {n.i, n.j, n.k};
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = idx[a] * side;
+      hi[a] = lo[a] + side;
+    }
+    if (!detail::box_may_meet_cone(cone, lo, hi)) continue;
+    if (!tree.is_leaf(n.level, n.i, n.j, n.k)) {
+      for (int c = 0; c < 8; ++c)
+        stack[sp++] = {n.level + 1, 2 * n.i + (c & 1), 2 * n.j + ((c >> 1) & 1), 2 * n.k + (c >> 2)};
+      continue;
+    }
+    double g2 = 0.0, f2 = 0.0; // squared world distances from the eye: nearest point, farthest corner
+    for (int a = 0; a < 3; ++a) {
+      const double e = cone.apex[a];
+      const double gap = (e < lo[a] ? lo[a] - e : (e > hi[a] ? e - hi[a] : 0.0)) * cone.spacing[a];
+      const double reach = (e - lo[a] > hi[a] - e ? e - lo[a] : hi[a] - e) * cone.spacing[a];
+      g2 += gap * gap;
+      f2 += reach * reach;
+    }
+    if (!span.any || g2 < near2) near2 = g2;
+    if (!span.any || f2 > far2) far2 = f2;
+    span.any = true;
+  }
+  if (span.any) {
+    span.t_near = sqrt(near2);
+    span.t_far = sqrt(far2);
+  }
+  return span;
+}
+
+} // namespace waveiso

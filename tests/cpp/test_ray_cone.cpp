@@ -1,0 +1,190 @@
+// Screen-block culling (include/waveiso/accel/ray_cone.h) is conservative: every leaf that a
+// block's rays walk into lies inside the block's ConeSpan, a block with no leaf in its cone has
+// only rays that meet none, and so the renderer's frames are bitwise those without culling, for
+// single- and multiresolution scenes, exact and sampling methods, and an eye inside the volume.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "../../src/core/wavelet_hierarchy.h"
+#include "../../src/cpu/lod_reconstruction.h"
+#include "../../src/cpu/render.h"
+#include "waveiso/accel/ray_cone.h"
+#include "waveiso/render/pixel.h"
+
+namespace waveiso {
+namespace {
+
+template <class F>
+Volume sampled(int n, Vec3<double> spacing, F f) {
+  std::vector<float> v(std::size_t(n) * n * n);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) v[(std::size_t(k) * n + j) * n + i] = float(f(i, j, k));
+  return Volume::from_samples(v.data(), n, n, n, spacing, {-2.0, 1.0, 0.5});
+}
+
+// A small ball off-centre in an anisotropic grid: most of the screen sees the box but no leaf
+// with the isovalue, the case culling is for.
+Volume small_ball() {
+  return sampled(40, {1.0, 1.25, 0.8}, [](int i, int j, int k) {
+    return (i - 12.2) * (i - 12.2) + (j - 25.1) * (j - 25.1) + (k - 19.7) * (k - 19.7);
+  });
+}
+constexpr float kBallIso = 30.0f;
+
+Vec3<double> centre(const Volume& v) {
+  return {v.origin().x + 0.5 * (v.size(0) - 1) * v.spacing().x, v.origin().y + 0.5 * (v.size(1) - 1) * v.spacing().y,
+          v.origin().z + 0.5 * (v.size(2) - 1) * v.spacing().z};
+}
+
+// From outside (the Table 3 direction), and from an eye inside the volume looking across it.
+std::vector<std::pair<std::string, Camera>> cameras(const Volume& v) {
+  const Vec3<double> c = centre(v);
+  const double r = 1.6 * v.size(0);
+  return {{"outside", Camera{{c.x + r, c.y - 1.3 * r, c.z + 0.9 * r}, c, {0, 0, 1}, 30.0, 150, 110}},
+          {"inside", Camera{{c.x + 6.0, c.y - 9.0, c.z + 2.0}, {c.x - 9.0, c.y + 8.0, c.z}, {0, 0, 1}, 70.0, 130, 100}}};
+}
+
+bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+void expect_same_frame(const Frame& a, const Frame& b, const std::string& what) {
+  EXPECT_TRUE(same_bits(a.depth, b.depth)) << what;
+  EXPECT_TRUE(same_bits(a.normal, b.normal)) << what;
+  EXPECT_EQ(a.rgba, b.rgba) << what;
+  EXPECT_EQ(a.level, b.level) << what;
+  EXPECT_EQ(a.hits, b.hits) << what;
+}
+
+TEST(RayCone, FramesAreBitwiseTheUnculledOnes) {
+  CpuRenderer renderer(2);
+  const Volume v = small_ball();
+  for (const auto& [name, cam] : cameras(v)) {
+    for (int degree = 1; degree <= 3; ++degree) {
+      const Octree tree = Octree::build(v.grid(), degree, 4);
+      for (Method m : {Method::kExact, Method::kSampling}) {
+        RenderSettings plain;
+        plain.method = m;
+        plain.cull_block = 0;
+        const Frame ref = renderer.render(v, tree, cam, kBallIso, plain);
+        const std::string what = name + ", degree " + std::to_string(degree) +
+                                 (m == Method::kExact ? ", exact" : ", sampling");
+        EXPECT_GT(ref.hits, 200) << what;
+        for (int block : {1, 4, 8, 16}) {
+          RenderSettings culled = plain;
+          culled.cull_block = block;
+          expect_same_frame(renderer.render(v, tree, cam, kBallIso, culled), ref,
+                            what + ", blocks of " + std::to_string(block));
+        }
+      }
+    }
+  }
+}
+
+TEST(RayCone, MultiresolutionFramesAreBitwiseTheUnculledOnes) {
+  const Volume v = sampled(48, {1, 1, 1}, [](int i, int j, int k) { // a distance field: smooth, so coarse levels suffice
+    return std::sqrt((i - 23.6) * (i - 23.6) + (j - 24.2) * (j - 24.2) + (k - 23.1) * (k - 23.1));
+  });
+  ThreadPool pool(2);
+  CpuRenderer renderer(2);
+  for (int degree : {1, 3}) {
+    const WaveletHierarchy h = WaveletHierarchy::build(v, degree, 3, 8);
+    LodReconstruction lod(h, v, 4);
+    const Vec3<double> eye = centre(v) + Vec3<double>{-64.0, -4.0, 7.0};
+    lod.update(eye, 12.0f, 0.6f, pool);
+    const Camera cam{eye, centre(v), {0, 0, 1}, 35.0, 120, 90};
+    for (Method m : {Method::kExact, Method::kSampling}) {
+      RenderSettings plain;
+      plain.method = m;
+      plain.cull_block = 0;
+      RenderSettings culled = plain;
+      culled.cull_block = 8;
+      const Frame ref = renderer.render(lod, cam, 12.0f, plain);
+      const std::string what = "degree " + std::to_string(degree) + (m == Method::kExact ? ", exact" : ", sampling");
+      EXPECT_GT(ref.hits, 500) << what;
+      bool coarse = false;
+      for (std::uint8_t l : ref.level) coarse |= l != kNoLevel && l > 0;
+      EXPECT_TRUE(coarse) << what << ": the view should render some pixels at a coarse level";
+      expect_same_frame(renderer.render(lod, cam, 12.0f, culled), ref, what);
+    }
+  }
+}
+
+// The property the frames rest on, ray by ray: for each 8×8 block, every leaf the per-ray walk
+// yields (from t = 0 on, unbounded) lies inside the span handed to the block's rays; a block
+// whose cone holds no leaf has rays that yield none. Both kinds of block occur.
+TEST(RayCone, SpanHoldsEveryLeafTheBlocksRaysWalkInto) {
+  const Volume v = small_ball();
+  const Octree tree = Octree::build(v.grid(), 3, 2);
+  const OctreeView view = tree.view(); // the walker keeps a pointer to it
+  const Vec3<double> inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
+  const double cell = std::max({v.spacing().x, v.spacing().y, v.spacing().z});
+  for (const auto& [name, cam] : cameras(v)) {
+    const CameraFrame frame = make_camera_frame(cam);
+    const PixelRays rays = make_pixel_rays<3>(frame, v.origin(), inv);
+    int empty = 0, full = 0;
+    for (int r0 = 0; r0 < cam.height; r0 += 8)
+      for (int c0 = 0; c0 < cam.width; c0 += 8) {
+        const int r1 = std::min(r0 + 8, cam.height), c1 = std::min(c0 + 8, cam.width);
+        const ConeSpan span = cone_leaf_span(view, make_tile_cone(frame, rays.eye, inv, r0, r1, c0, c1), kBallIso);
+        (span.any ? full : empty) += 1;
+        for (int r = r0; r < r1; ++r)
+          for (int c = c0; c < c1; ++c) {
+            OctreeWalker walk(view, rays.eye, rays.cell_direction(rays.world_direction(r, c)), 0.0f, INFINITY,
+                              kBallIso);
+            int leaf[3];
+            float enter, exit;
+            while (walk.next_leaf(leaf, enter, exit)) {
+              const std::string where = name + " pixel " + std::to_string(r) + ", " + std::to_string(c);
+              ASSERT_TRUE(span.any) << where << ": a leaf in a block culled as empty";
+              EXPECT_GE(enter, span.ray_start(cell)) << where;
+              EXPECT_LE(exit, span.ray_end(cell)) << where;
+            }
+          }
+      }
+    EXPECT_GT(empty, 10) << name;
+    EXPECT_GT(full, 10) << name;
+  }
+}
+
+TEST(RayCone, BlockSizeMustDivideTheTile) {
+  const Volume v = small_ball();
+  const Octree tree = Octree::build(v.grid(), 1, 4);
+  CpuRenderer renderer(1);
+  for (int bad : {-1, 3, 32}) {
+    RenderSettings s;
+    s.cull_block = bad;
+    EXPECT_THROW(renderer.render(v, tree, cameras(v)[0].second, kBallIso, s), std::invalid_argument) << bad;
+  }
+}
+
+// Looking away from the volume, no cone reaches it; the eye inside a leaf with the isovalue
+// gives t_near = 0.
+TEST(RayCone, EmptyAndEnclosingCones) {
+  const Volume v = small_ball();
+  const Octree tree = Octree::build(v.grid(), 3, 4);
+  const Vec3<double> inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
+  const Vec3<double> c = centre(v);
+  const Vec3<double> eye{c.x + 100, c.y, c.z};
+  const CameraFrame away = make_camera_frame(Camera{eye, {eye.x + 10, eye.y, eye.z}, {0, 0, 1}, 60.0, 64, 64});
+  const PixelRays rays = make_pixel_rays<3>(away, v.origin(), inv);
+  EXPECT_FALSE(cone_leaf_span(tree.view(), make_tile_cone(away, rays.eye, inv, 0, 64, 0, 64), kBallIso).any);
+
+  // the eye on the ball's surface (world point of sample (12.2 + sqrt(30), 25.1, 19.7))
+  const Vec3<double> on{v.origin().x + (12.2 + std::sqrt(30.0)) * v.spacing().x, v.origin().y + 25.1 * v.spacing().y,
+                        v.origin().z + 19.7 * v.spacing().z};
+  const CameraFrame at = make_camera_frame(Camera{on, c, {0, 0, 1}, 60.0, 64, 64});
+  const PixelRays at_rays = make_pixel_rays<3>(at, v.origin(), inv);
+  const ConeSpan span = cone_leaf_span(tree.view(), make_tile_cone(at, at_rays.eye, inv, 0, 64, 0, 64), kBallIso);
+  ASSERT_TRUE(span.any);
+  EXPECT_EQ(span.t_near, 0.0);
+  EXPECT_GT(span.t_far, 0.0);
+}
+
+} // namespace
+} // namespace waveiso
