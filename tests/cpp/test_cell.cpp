@@ -94,10 +94,13 @@ void check_cells(std::uint64_t seed) {
                                     << x[1] << "," << x[2] << ")");
     EXPECT_EQ(r.value, spline_reference(vol, D, x));
     EXPECT_EQ(evaluate(cell, u[0], u[1], u[2]), r.value);
+    const auto direct = evaluate_with_gradient(cell, u[0], u[1], u[2]); // from the B-spline basis
+    EXPECT_EQ(direct.value, r.value);
     for (int a = 0; a < 3; ++a) {
       // For D = 1 the derivative jumps at integer coordinates (knots): one-sided values differ.
       if (D == 1 && x[a].get_den() == 1) continue;
       EXPECT_EQ(r.gradient[a], spline_reference(vol, D, x, a)) << a;
+      EXPECT_EQ(direct.gradient[a], r.gradient[a]) << a;
     }
 
     // The fast scaled transforms are kCellScale3 times the exact ones, in their own bases.

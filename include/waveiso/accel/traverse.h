@@ -13,14 +13,15 @@
 #pragma once
 
 #include "waveiso/accel/octree.h"
+#include "waveiso/core/scalar.h"
 #include "waveiso/math/vec3.h"
 
 namespace waveiso {
 
 namespace detail {
 
-WAVEISO_HD inline float max3(const float (&v)[3]) { return fmaxf(v[0], fmaxf(v[1], v[2])); }
-WAVEISO_HD inline float min3(const float (&v)[3]) { return fminf(v[0], fminf(v[1], v[2])); }
+WAVEISO_HD inline float max3(const float (&v)[3]) { return max_value(v[0], max_value(v[1], v[2])); }
+WAVEISO_HD inline float min3(const float (&v)[3]) { return min_value(v[0], min_value(v[1], v[2])); }
 
 // [RUL00] Table 1: the first child entered, from the entry plane.
 WAVEISO_HD inline int first_child(const float (&t0)[3], const float (&tm)[3]) {
@@ -96,8 +97,8 @@ class OctreeWalker {
     const int root[3] = {0, 0, 0};
     if (tree.is_leaf(0, 0, 0, 0)) { // the root is the only leaf
       root_leaf_ = true;
-      root_enter_ = fmaxf(detail::max3(t0), t_min);
-      root_exit_ = fminf(detail::min3(t1), t_max);
+      root_enter_ = max_value(detail::max3(t0), t_min);
+      root_exit_ = min_value(detail::min3(t1), t_max);
       return;
     }
     push(t0, t1, root, 0);
@@ -133,7 +134,7 @@ class OctreeWalker {
         cm[a] = 2 * f.m[a] + (upper ? 1 : 0);
         real[a] = (mask_ & (4 >> a)) ? side - 1 - cm[a] : cm[a];
       }
-      const float en = fmaxf(detail::max3(c0), t_min_), ex = fminf(detail::min3(c1), t_max_);
+      const float en = max_value(detail::max3(c0), t_min_), ex = min_value(detail::min3(c1), t_max_);
       if (en > ex) continue;
       if (!tree_->node(level, real[0], real[1], real[2]).contains(iso_)) continue;
       if (tree_->is_leaf(level, real[0], real[1], real[2])) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "waveiso/math/vec3.h"
+#include "waveiso/core/scalar.h"
 
 namespace waveiso {
 
@@ -23,7 +24,7 @@ WAVEISO_HD inline Vec3<float> shade(Vec3<float> normal, Vec3<float> view, const 
   const Vec3<float> base = front ? m.front : m.back;
   const float spec = m.specular * powf(ndl, m.shininess); // H = L for a headlight
   const float k = m.ambient + m.diffuse * ndl;
-  return {fminf(base.x * k + spec, 1.0f), fminf(base.y * k + spec, 1.0f), fminf(base.z * k + spec, 1.0f)};
+  return {min_value(base.x * k + spec, 1.0f), min_value(base.y * k + spec, 1.0f), min_value(base.z * k + spec, 1.0f)};
 }
 
 } // namespace waveiso

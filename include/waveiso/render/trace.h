@@ -46,8 +46,8 @@ WAVEISO_HD inline void finish_hit(const SceneView& s, Vec3<float> o, Vec3<float>
   const BSplineCell<D, float> cell = gather_cell<D, float>(s.grid, h.cell[0], h.cell[1], h.cell[2], iso);
   const Vec3<float> y = o + h.t * d;
   float u[3];
-  for (int a = 0; a < 3; ++a) u[a] = fminf(fmaxf(y[a] - float(h.cell[a]), 0.0f), 1.0f);
-  const auto vg = evaluate_with_gradient(to_bernstein(cell), u[0], u[1], u[2]);
+  for (int a = 0; a < 3; ++a) u[a] = min_value(max_value(y[a] - float(h.cell[a]), 0.0f), 1.0f);
+  const auto vg = evaluate_with_gradient(cell, u[0], u[1], u[2]);
   for (int a = 0; a < 3; ++a) h.gradient[a] = vg.gradient[a];
 }
 
@@ -82,16 +82,12 @@ class LeafCellWalker {
   }
 
   WAVEISO_HD bool next_cell(int (&c)[3], float& ta, float& tb) {
-    constexpr float kInf = __builtin_huge_valf();
     while (!done_) {
-      float next[3];
-      for (int a = 0; a < 3; ++a)
-        next[a] = step_[a] == 0 ? kInf : (float(c_[a] + (step_[a] > 0 ? 1 : 0)) - o_[a]) / d_[a];
       int axis = 0;
-      if (next[1] < next[axis]) axis = 1;
-      if (next[2] < next[axis]) axis = 2;
-      const float t_cell_exit = next[axis];
-      const float t_end = fminf(t_cell_exit, t_exit_);
+      if (next_[1] < next_[axis]) axis = 1;
+      if (next_[2] < next_[axis]) axis = 2;
+      const float t_cell_exit = next_[axis];
+      const float t_end = min_value(t_cell_exit, t_exit_);
       const float t_start = t_;
       for (int a = 0; a < 3; ++a) c[a] = c_[a];
       // advance to the next cell for the following call
@@ -99,6 +95,7 @@ class LeafCellWalker {
         done_ = true;
       } else {
         c_[axis] += step_[axis];
+        next_[axis] = exit_of(axis);
         if (c_[axis] < lo_[axis] || c_[axis] > hi_[axis]) done_ = true;
         if (t_cell_exit > t_) t_ = t_cell_exit;
       }
@@ -121,11 +118,20 @@ class LeafCellWalker {
       const int ci = int(floorf(p[a]));
       c_[a] = ci < lo_[a] ? lo_[a] : (ci > hi_[a] ? hi_[a] : ci);
       step_[a] = d_[a] > 0.0f ? 1 : (d_[a] < 0.0f ? -1 : 0);
+      next_[a] = exit_of(a);
     }
+  }
+
+  // The ray parameter where it leaves the current cell across axis a's next plane (+inf when
+  // it runs parallel to them). Kept per axis and redone only for the axis stepped: one division
+  // per cell instead of three.
+  WAVEISO_HD float exit_of(int a) const {
+    return step_[a] == 0 ? __builtin_huge_valf() : (float(c_[a] + (step_[a] > 0 ? 1 : 0)) - o_[a]) / d_[a];
   }
 
   Vec3<float> o_{0, 0, 0}, d_{0, 0, 0};
   int lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0}, c_[3] = {0, 0, 0}, step_[3] = {0, 0, 0};
+  float next_[3] = {0, 0, 0}; // exit_of(a) for the current cell
   float t_ = 0, t_exit_ = 0;
   bool done_ = true;
 };
@@ -150,8 +156,8 @@ WAVEISO_HD inline CellSegment<float> cell_segment(Vec3<float> o, Vec3<float> d, 
   CellSegment<float> seg;
   const Vec3<float> pa = o + ta * d, pb = o + tb * d;
   for (int a = 0; a < 3; ++a) {
-    seg.u0[a] = fminf(fmaxf(pa[a] - float(c[a]), 0.0f), 1.0f);
-    seg.u1[a] = fminf(fmaxf(pb[a] - float(c[a]), 0.0f), 1.0f);
+    seg.u0[a] = min_value(max_value(pa[a] - float(c[a]), 0.0f), 1.0f);
+    seg.u1[a] = min_value(max_value(pb[a] - float(c[a]), 0.0f), 1.0f);
   }
   return seg;
 }
@@ -173,8 +179,8 @@ WAVEISO_HD inline bool clip_to_box(const SceneView& s, Vec3<float> o, Vec3<float
       ta = tb;
       tb = x;
     }
-    t_min = fmaxf(t_min, ta);
-    t_max = fminf(t_max, tb);
+    t_min = max_value(t_min, ta);
+    t_max = min_value(t_max, tb);
   }
   return t_min <= t_max;
 }
@@ -226,7 +232,7 @@ WAVEISO_HD inline float field_minus_iso(const SceneView& s, Vec3<float> y, float
   int c[3];
   cell_at(s, y, c);
   float u[3];
-  for (int a = 0; a < 3; ++a) u[a] = fminf(fmaxf(y[a] - float(c[a]), 0.0f), 1.0f);
+  for (int a = 0; a < 3; ++a) u[a] = min_value(max_value(y[a] - float(c[a]), 0.0f), 1.0f);
   return evaluate(gather_cell<D, float>(s.grid, c[0], c[1], c[2], iso), u[0], u[1], u[2]);
 }
 
@@ -286,7 +292,7 @@ struct SampleMarch {
       if (last) t = tb;
       const float f = field_minus_iso<D>(s, o + t * d, iso);
       if (f == 0.0f || (f > 0.0f) != (prev_f > 0.0f)) {
-        float a = fmaxf(prev_t, ta), b = t, fa = prev_f;
+        float a = max_value(prev_t, ta), b = t, fa = prev_f;
         for (int i = 0; f != 0.0f && i < method.bisections; ++i) {
           const float m = 0.5f * (a + b);
           const float fm = field_minus_iso<D>(s, o + m * d, iso);

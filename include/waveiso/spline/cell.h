@@ -277,6 +277,61 @@ struct ValueAndGradient {
   T gradient[3]; // d/du, d/dv, d/dw in the cell's local coordinates (= index-space units)
 };
 
+// The B-spline weights and their derivatives d/du.
+template <int D, class T>
+WAVEISO_HD constexpr void bspline_weights_and_derivatives(const T& u, T (&w)[D + 1], T (&dw)[D + 1]) {
+  bspline_weights<D>(u, w);
+  const T q = T(1) - u;
+  if constexpr (D == 1) {
+    dw[0] = T(-1);
+    dw[1] = T(1);
+  } else if constexpr (D == 2) {
+    dw[0] = -q;
+    dw[2] = u;
+    dw[1] = q - u;
+  } else {
+    dw[0] = T(-0.5) * q * q;
+    dw[3] = T(0.5) * u * u;
+    dw[1] = (T(1.5) * u - T(2)) * u;
+    dw[2] = T(0) - dw[0] - dw[1] - dw[3];
+  }
+}
+
+// Value and analytic gradient straight from the B-spline basis: the weights and their
+// derivatives per axis, then two (D+1)^3 contractions along z and smaller ones along y and x.
+// For one point per cell (a hit's normal) this is cheaper than a basis transform followed by
+// de Casteljau below: 192 multiply-adds against about 600 for D = 3.
+template <int D, class T>
+WAVEISO_HD constexpr ValueAndGradient<T> evaluate_with_gradient(const BSplineCell<D, T>& cell, const T& u,
+                                                                const T& v, const T& w) {
+  T wu[D + 1], du[D + 1], wv[D + 1], dv[D + 1], ww[D + 1], dw[D + 1];
+  bspline_weights_and_derivatives<D>(u, wu, du);
+  bspline_weights_and_derivatives<D>(v, wv, dv);
+  bspline_weights_and_derivatives<D>(w, ww, dw);
+  ValueAndGradient<T> r{T(0), {T(0), T(0), T(0)}};
+  WAVEISO_UNROLL
+  for (int i = 0; i <= D; ++i) {
+    T s = T(0), s_v = T(0), s_w = T(0); // along j: value, d/dv, d/dw
+    WAVEISO_UNROLL
+    for (int j = 0; j <= D; ++j) {
+      T z = T(0), z_w = T(0); // along k: value, d/dw
+      WAVEISO_UNROLL
+      for (int k = 0; k <= D; ++k) {
+        z = z + cell.c[i][j][k] * ww[k];
+        z_w = z_w + cell.c[i][j][k] * dw[k];
+      }
+      s = s + z * wv[j];
+      s_v = s_v + z * dv[j];
+      s_w = s_w + z_w * wv[j];
+    }
+    r.value = r.value + s * wu[i];
+    r.gradient[0] = r.gradient[0] + s * du[i];
+    r.gradient[1] = r.gradient[1] + s_v * wu[i];
+    r.gradient[2] = r.gradient[2] + s_w * wu[i];
+  }
+  return r;
+}
+
 // Value and analytic gradient of a cell polynomial at local coordinates (u, v, w), by tensor
 // de Casteljau: reduce along z, then y, then x, carrying derivatives. Used for normals: never a
 // central difference of samples (DESIGN §4).
