@@ -27,8 +27,8 @@ struct RenderSettings {
   RootOptions<float> roots{5, 1e-5f};
   float sampling_step = 0.5f; // sampling method: distance between samples, in voxels
   int sampling_bisections = 10;
-  // Exact method of degree 2 or 3, single-resolution scenes: reuse each cell's basis transform
-  // across the rays of a tile (transformed_cell_cache.h). Same results either way; the CUDA
+  // Exact method of degree 2 or 3: reuse each cell's basis transform across the rays of a tile
+  // (transformed_cell_cache.h). Same results either way; the CUDA
   // backend ignores it.
   bool cell_cache = true;
   // Cull each block of cull_block² pixels by one octree walk for its cone of rays, and bound its

@@ -94,18 +94,16 @@ std::int64_t render_tile(const TileJob& job, int tile, const Method& method) {
     return render_tile<D>(job, tile, *job.scene, method);
 }
 
-// The exact method; for degrees 2 and 3 on a single-resolution scene, with the tile's
-// transformed-cell cache unless the settings turn it off. A tri-linear cell's transform is the
-// identity, so there the cache would save only the gather: 0.96–1.03 of the uncached frame time
-// (BENCHMARKS.md, Table 3). A multiresolution trace reads cells of several levels, which the
-// cache's key, the cell index, does not tell apart.
+// The exact method; for degrees 2 and 3, with the tile's transformed-cell cache unless the
+// settings turn it off. A tri-linear cell's transform is the identity, so there the cache would
+// save only the gather: 0.96–1.03 of the uncached frame time (BENCHMARKS.md, Table 3).
 template <int D, bool Lod, Composition C, RootFinder F>
 std::int64_t exact_tile(const TileJob& job, int tile) {
   const ExactMethod<D, C, F> exact{job.settings->roots};
-  if constexpr (!Lod && D >= 2) {
+  if constexpr (D >= 2) {
     if (job.settings->cell_cache) {
-      TransformedCellCache<C, D> cache; // one tile: one scene, one isovalue
-      return render_tile<D>(job, tile, *job.scene, CachedExactMethod<D, C, F>{exact, &cache});
+      TransformedCellCache<C, D> cache; // one tile: one isovalue
+      return render_tile<D, Lod>(job, tile, CachedExactMethod<D, C, F>{exact, &cache});
     }
   }
   return render_tile<D, Lod>(job, tile, exact);

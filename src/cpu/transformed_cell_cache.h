@@ -9,8 +9,10 @@
 // Why this is not per-cell polynomial storage (issue 3 forbids that in the scene): the scene stays
 // the coefficient grid and the octree's value ranges; the cache is a fixed-size scratch array on the
 // rendering thread's stack (kEntries entries, sizeof(TransformedCellCache) bytes whatever the
-// volume), filled by the same on-the-fly transform and dropped after the tile. Its key is the
-// cell index alone: one cache serves one tile of one frame, i.e. one scene and one isovalue.
+// volume), filled by the same on-the-fly transform and dropped after the tile. One cache serves
+// one tile of one frame, i.e. one isovalue; its key is the cell index and the coefficient grid
+// the cell is read from, so that a multiresolution frame's levels (render/trace_lod.h, one grid
+// per wavelet level) share it without mixing their cells.
 //
 // Results are bitwise those of ExactMethod: a hit returns what the same function computed from
 // the same inputs (poly/compose.h: the two steps of compose_bernstein_if_may_contain), and the
@@ -36,6 +38,7 @@ class TransformedCellCache {
  public:
   TransformedCellCache() {
     for (std::int64_t& k : key_) k = -1;
+    for (const float*& g : grid_) g = nullptr;
   }
 
   // The transformed cell c of scene s (coefficients shifted by iso), or null when the cell is
@@ -44,9 +47,10 @@ class TransformedCellCache {
     const std::int64_t key = (std::int64_t(c[2]) * s.cells[1] + c[1]) * s.cells[0] + c[0];
     // Fibonacci hashing: neighbouring cells land in different slots
     const int slot = int((std::uint64_t(key) * 0x9E3779B97F4A7C15ull) >> (64 - kLog2));
-    if (key_[slot] != key) {
+    if (key_[slot] != key || grid_[slot] != s.grid.data) {
       ++misses_;
       key_[slot] = key;
+      grid_[slot] = s.grid.data;
       // ExactMethod::cell's per-cell steps: gather f - iso, the B-spline range (cheapest test
       // first), the transform and the Bernstein range
       const BSplineCell<D, float> cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2], iso);
@@ -62,6 +66,7 @@ class TransformedCellCache {
  private:
   static constexpr int kLog2 = __builtin_ctz(unsigned(kEntries));
   std::int64_t key_[kEntries]; // linear cell index, -1: empty
+  const float* grid_[kEntries]; // the grid it was read from (CoefficientGrid::data)
   bool pass_[kEntries];
   TransformedCell<C, D, float> cell_[kEntries];
   std::int64_t lookups_ = 0, misses_ = 0;

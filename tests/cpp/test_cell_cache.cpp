@@ -1,6 +1,7 @@
 // The transformed-cell cache (src/cpu/transformed_cell_cache.h) is a memo: frames rendered with
-// it are bitwise those rendered without it, whatever the thread count, and a cache so small that
-// it evicts all the time changes nothing either.
+// it are bitwise those rendered without it, whatever the thread count, multiresolution frames
+// (cells of several levels in one cache) included, and a cache so small that it evicts all the
+// time changes nothing either.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "../../src/core/wavelet_hierarchy.h"
+#include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/render.h"
 #include "../../src/cpu/transformed_cell_cache.h"
 #include "waveiso/render/pixel.h"
@@ -92,6 +95,35 @@ TEST(CellCache, FramesAreBitwiseTheUncachedOnesOnAnyThreadCount) {
         }
       }
     }
+  }
+}
+
+TEST(CellCache, MultiresolutionFramesAreBitwiseTheUncachedOnes) {
+  const Volume v = sampled(48, {1, 1, 1}, [](int i, int j, int k) { // smooth: coarse levels suffice
+    return std::sqrt((i - 23.6) * (i - 23.6) + (j - 24.2) * (j - 24.2) + (k - 23.1) * (k - 23.1));
+  });
+  ThreadPool pool(2);
+  CpuRenderer renderer(2);
+  for (int degree : {2, 3}) {
+    const WaveletHierarchy h = WaveletHierarchy::build(v, degree, 3, 8);
+    LodReconstruction lod(h, v, 4);
+    const Vec3<double> c{v.origin().x + 23.5, v.origin().y + 23.5, v.origin().z + 23.5};
+    const Vec3<double> eye = c + Vec3<double>{-64.0, -4.0, 7.0};
+    lod.update(eye, 12.0f, 0.6f, pool);
+    const Camera cam{eye, c, {0, 0, 1}, 35.0, 120, 90};
+    RenderSettings plain, cached;
+    plain.cell_cache = false;
+    cached.cell_cache = true;
+    const Frame ref = renderer.render(lod, cam, 12.0f, plain);
+    const Frame f = renderer.render(lod, cam, 12.0f, cached);
+    const std::string what = "degree " + std::to_string(degree);
+    int coarse = 0;
+    for (std::uint8_t l : ref.level) coarse += l != kNoLevel && l > 0;
+    EXPECT_GT(coarse, 100) << what << ": the view should render pixels at coarse levels";
+    EXPECT_TRUE(same_bits(f.depth, ref.depth)) << what;
+    EXPECT_TRUE(same_bits(f.normal, ref.normal)) << what;
+    EXPECT_EQ(f.rgba, ref.rgba) << what;
+    EXPECT_EQ(f.level, ref.level) << what;
   }
 }
 
