@@ -15,4 +15,24 @@ WAVEISO_HD constexpr int binomial(int n, int k) {
 
 static_assert(binomial(9, 4) == 126 && binomial(18, 9) == 48620 && binomial(3, 0) == 1);
 
+// Pascal's triangle up to row N as a table, for loops whose index picks the coefficient:
+// `constexpr BinomialTable<N> C = binomial_table<N>();` then C(n, k), a compile-time constant
+// once the loop is unrolled. binomial() called with a loop index was left a run-time call with
+// its own loop by GCC (3 % of a tri-cubic frame in perf, in the hit gradient's basis change).
+template <int N>
+struct BinomialTable {
+  int c[N + 1][N + 1];
+  WAVEISO_HD constexpr int operator()(int n, int k) const { return c[n][k]; }
+};
+
+template <int N>
+WAVEISO_HD constexpr BinomialTable<N> binomial_table() {
+  BinomialTable<N> t{};
+  for (int n = 0; n <= N; ++n)
+    for (int k = 0; k <= N; ++k) t.c[n][k] = binomial(n, k);
+  return t;
+}
+
+static_assert(binomial_table<9>()(9, 4) == 126 && binomial_table<3>()(2, 3) == 0);
+
 } // namespace waveiso

@@ -201,6 +201,7 @@ template <int D, class T>
 WAVEISO_HD constexpr Power<3 * D, T> compose_naive(const PowerCell<D, T>& cell,
                                                    const CellSegment<T>& seg) {
   // E[a][i][e] = C(i,e) p_a^{i-e} v_a^e: the coefficient of s^e in (p_a + v_a s)^i.
+  constexpr BinomialTable<D> C = binomial_table<D>();
   T E[3][D + 1][D + 1];
   WAVEISO_UNROLL
   for (int a = 0; a < 3; ++a) {
@@ -219,7 +220,7 @@ WAVEISO_HD constexpr Power<3 * D, T> compose_naive(const PowerCell<D, T>& cell,
       E[a][i][0] = pp[i];
       E[a][i][i] = vp[i];
       WAVEISO_UNROLL
-      for (int e = 1; e < i; ++e) E[a][i][e] = T(binomial(i, e)) * pp[i - e] * vp[e];
+      for (int e = 1; e < i; ++e) E[a][i][e] = T(C(i, e)) * pp[i - e] * vp[e];
     }
   }
   Power<3 * D, T> f{};

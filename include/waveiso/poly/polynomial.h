@@ -90,32 +90,35 @@ WAVEISO_HD constexpr void add_to(Poly<N, T>& r, const Poly<N, T>& p) {
 
 template <int N, class T>
 WAVEISO_HD constexpr Bernstein<N, T> unscale(const ScaledBernstein<N, T>& p) {
+  constexpr BinomialTable<N> C = binomial_table<N>();
   Bernstein<N, T> b{};
   WAVEISO_UNROLL
   for (int k = 0; k <= N; ++k) {
     if (k == 0 || k == N) b[k] = p[k]; // C(N,0) = C(N,N) = 1: no multiplication at the ends
-    else b[k] = p[k] * (T(1) / T(binomial(N, k)));
+    else b[k] = p[k] * (T(1) / T(C(N, k)));
   }
   return b;
 }
 
 template <int N, class T>
 WAVEISO_HD constexpr ScaledBernstein<N, T> scale(const Bernstein<N, T>& b) {
+  constexpr BinomialTable<N> C = binomial_table<N>();
   ScaledBernstein<N, T> p{};
   WAVEISO_UNROLL
-  for (int k = 0; k <= N; ++k) p[k] = (k == 0 || k == N) ? b[k] : T(b[k] * T(binomial(N, k)));
+  for (int k = 0; k <= N; ++k) p[k] = (k == 0 || k == N) ? b[k] : T(b[k] * T(C(N, k)));
   return p;
 }
 
 // Power form to Bernstein form on [0, 1]:  b_k = sum_{i<=k} C(k,i)/C(N,i) a_i.
 template <int N, class T>
 WAVEISO_HD constexpr Bernstein<N, T> to_bernstein(const Power<N, T>& a) {
+  constexpr BinomialTable<N> C = binomial_table<N>();
   Bernstein<N, T> b{};
   WAVEISO_UNROLL
   for (int k = 0; k <= N; ++k) {
     T s = a[0];
     WAVEISO_UNROLL
-    for (int i = 1; i <= k; ++i) s = s + a[i] * (T(binomial(k, i)) / T(binomial(N, i)));
+    for (int i = 1; i <= k; ++i) s = s + a[i] * (T(C(k, i)) / T(C(N, i)));
     b[k] = s;
   }
   return b;
@@ -124,17 +127,18 @@ WAVEISO_HD constexpr Bernstein<N, T> to_bernstein(const Power<N, T>& a) {
 // Bernstein form on [0, 1] to power form:  a_i = C(N,i) sum_{k<=i} (-1)^(i-k) C(i,k) b_k.
 template <int N, class T>
 WAVEISO_HD constexpr Power<N, T> to_power(const Bernstein<N, T>& b) {
+  constexpr BinomialTable<N> C = binomial_table<N>();
   Power<N, T> a{};
   WAVEISO_UNROLL
   for (int i = 0; i <= N; ++i) {
     T s = b[i];
     WAVEISO_UNROLL
     for (int k = 0; k < i; ++k) {
-      const T w = T(binomial(i, k));
+      const T w = T(C(i, k));
       if ((i - k) % 2 == 0) s = s + w * b[k];
       else s = s - w * b[k];
     }
-    a[i] = s * T(binomial(N, i));
+    a[i] = s * T(C(N, i));
   }
   return a;
 }

@@ -105,9 +105,10 @@ template <int D, class T>
 WAVEISO_HD constexpr void bspline_to_bernstein_1d(const T (&c)[D + 1], T (&out)[D + 1]) {
   T s[D + 1];
   bspline_to_scaled_bernstein_1d<D>(c, s);
+  constexpr BinomialTable<D> C = binomial_table<D>();
   const T inv_scale = T(1) / T(kCellScale<D>);
   WAVEISO_UNROLL
-  for (int k = 0; k <= D; ++k) out[k] = s[k] * (inv_scale / T(binomial(D, k)));
+  for (int k = 0; k <= D; ++k) out[k] = s[k] * (inv_scale / T(C(D, k)));
 }
 
 // ---- 3-D (tensor-product) transforms ----------------------------------------------------------
@@ -219,9 +220,10 @@ WAVEISO_HD constexpr bool may_contain(const BernsteinCell<D, T>& cell, const T& 
 // kCellScale3 · C(D,i) C(D,j) C(D,k) · b_ijk, so each coefficient meets its own threshold.
 template <int D, class T>
 WAVEISO_HD constexpr bool may_contain(const ScaledBernsteinCell<D, T>& cell, const T& iso) {
+  constexpr BinomialTable<D> C = binomial_table<D>();
   const T s = iso * T(kCellScale3<D>);
   return detail::range_contains<D, T>(cell.c, [&](int i, int j, int k) {
-    return s * T(binomial(D, i) * binomial(D, j) * binomial(D, k));
+    return s * T(C(D, i) * C(D, j) * C(D, k));
   });
 }
 
