@@ -139,40 +139,32 @@ TEST(CudaInputs, BadInputIsAnErrorBeforeAnyDeviceWork) {
 
 // ---- on a device ----------------------------------------------------------------------------
 
+// Every composition with kernels times every root finder, and the sampling method, at one degree.
+void expect_every_configuration_agrees(CudaRenderer& gpu, CpuRenderer& cpu, const test::Scene& scene,
+                                       int degree) {
+  for (Composition c : compositions())
+    for (RootFinder f : kFinders) {
+      RenderSettings s;
+      s.composition = c;
+      s.root_finder = f;
+      expect_agreement(gpu, cpu, scene, degree, s);
+    }
+  RenderSettings s;
+  s.method = Method::kSampling;
+  expect_agreement(gpu, cpu, scene, degree, s);
+}
+
 TEST_F(Cuda, EveryConfigurationMatchesTheCpuOnASphere) {
   CudaRenderer gpu;
   CpuRenderer cpu(0);
-  for (int d = 1; d <= 3; ++d) {
-    const test::Scene scene = test::sphere_scene(d, 64, 48);
-    for (Composition c : compositions())
-      for (RootFinder f : kFinders) {
-        RenderSettings s;
-        s.composition = c;
-        s.root_finder = f;
-        expect_agreement(gpu, cpu, scene, d, s);
-      }
-    RenderSettings s;
-    s.method = Method::kSampling;
-    expect_agreement(gpu, cpu, scene, d, s);
-  }
+  for (int d = 1; d <= 3; ++d) expect_every_configuration_agrees(gpu, cpu, test::sphere_scene(d, 64, 48), d);
 }
 
 TEST_F(Cuda, EveryConfigurationMatchesTheCpuOnMarschnerLobb) {
   CudaRenderer gpu;
   CpuRenderer cpu(0);
   const test::Scene scene = test::marschner_lobb_scene(41, 96, 72);
-  for (int d = 1; d <= 3; ++d) {
-    for (Composition c : compositions())
-      for (RootFinder f : kFinders) {
-        RenderSettings s;
-        s.composition = c;
-        s.root_finder = f;
-        expect_agreement(gpu, cpu, scene, d, s);
-      }
-    RenderSettings s;
-    s.method = Method::kSampling;
-    expect_agreement(gpu, cpu, scene, d, s);
-  }
+  for (int d = 1; d <= 3; ++d) expect_every_configuration_agrees(gpu, cpu, scene, d);
 }
 
 TEST_F(Cuda, BuckyMatchesTheCpu) {
