@@ -89,22 +89,14 @@ class HostBeamReconstructor final : public ChunkReconstructor {
 
 Volume bumpy_ball(int n) { return test::rippled_ball(n, {24.3, 22.9, 25.6}); }
 
-void expect_same_levels(const LodReconstruction& a, const LodReconstruction& b, const char* frame) {
-  for (int l = 0; l <= a.hierarchy().levels(); ++l) {
-    const LevelLayout& lay = a.hierarchy().layout(l);
-    for (std::int64_t c = 0; c < lay.chunk_count(); ++c) ASSERT_EQ(a.chunk_valid(l, c), b.chunk_valid(l, c)) << frame;
-    const std::vector<float>& x = a.coefficients(l);
-    const std::vector<float>& y = b.coefficients(l);
-    ASSERT_EQ(x.size(), y.size());
-    for (std::size_t i = 0; i < x.size(); ++i) ASSERT_EQ(x[i], y[i]) << frame << ", level " << l << ", node " << i;
-  }
+// Bit for bit: the same coefficients, and so the same value bounds in the octree.
+void expect_same_levels(const LodReconstruction& a, const LodReconstruction& b) {
+  ASSERT_NO_FATAL_FAILURE(test::expect_same_reconstruction(a, b, 0.0f));
   const OctreeView& ta = a.view().level[0].tree;
   const OctreeView& tb = b.view().level[0].tree;
-  const std::int64_t nodes = ta.level_offset[ta.levels - 1] + (std::int64_t(1) << (3 * (ta.levels - 1)));
-  for (std::int64_t i = 0; i < nodes; ++i) {
-    ASSERT_EQ(ta.stop[i], tb.stop[i]) << frame;
-    ASSERT_EQ(ta.nodes[i].lo, tb.nodes[i].lo) << frame;
-    ASSERT_EQ(ta.nodes[i].hi, tb.nodes[i].hi) << frame;
+  for (std::int64_t i = 0; i < test::octree_nodes(ta); ++i) {
+    ASSERT_EQ(ta.nodes[i].lo, tb.nodes[i].lo) << "octree node " << i;
+    ASSERT_EQ(ta.nodes[i].hi, tb.nodes[i].hi) << "octree node " << i;
   }
 }
 
@@ -117,20 +109,15 @@ TEST_P(GatherJob, KernelBodiesEqualTheCpuReconstruction) {
   ThreadPool pool(2);
   LodReconstruction cpu(h, v, 4), beams(h, v, 4);
   HostBeamReconstructor device(h);
-  struct Step {
-    Vec3<double> eye;
-    float epsilon;
-    bool on_device;
-    const char* name;
-  };
-  const Step steps[] = {
+  const test::LodFrame steps[] = {
       {{-40, 10, 30}, 0.0f, true, "full resolution"},
       {{-40, 10, 30}, 0.25f, true, "mixed levels"},
       {{-36, 16, 33}, 0.25f, true, "after a small move (incremental)"},
       {{-20, 60, 30}, 0.4f, false, "a frame on the CPU"},
       {{-22, 58, 28}, 0.4f, true, "back on the device (stale: everything redone)"},
   };
-  for (const Step& s : steps) {
+  for (const test::LodFrame& s : steps) {
+    SCOPED_TRACE(s.name);
     const LodStats a = cpu.update(s.eye, 20.0f, s.epsilon, pool);
     const std::int64_t before = device.chunks();
     const LodStats b = beams.update(s.eye, 20.0f, s.epsilon, pool, s.on_device ? &device : nullptr);
@@ -145,7 +132,7 @@ TEST_P(GatherJob, KernelBodiesEqualTheCpuReconstruction) {
     if (&s == &steps[4]) {
       EXPECT_EQ(b.chunks_reconstructed, b.chunks_valid) << s.name;
     }
-    expect_same_levels(cpu, beams, s.name);
+    expect_same_levels(cpu, beams);
   }
   // Nothing changed: nothing is redone.
   const LodStats again = beams.update(steps[4].eye, 20.0f, steps[4].epsilon, pool, &device);

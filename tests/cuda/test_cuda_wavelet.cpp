@@ -6,8 +6,6 @@
 // host, bit for bit against the CPU, on every machine.
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <cmath>
 #include <vector>
 
 #include "../../src/cuda/cuda_lod.h"
@@ -48,19 +46,13 @@ TEST_P(CudaWaveletDegree, KernelsEqualTheCpuReconstruction) {
   ThreadPool pool(2);
   LodReconstruction cpu(h, v, 4), gpu(h, v, 4);
   CudaChunkReconstructor device(h);
-  struct Step {
-    Vec3<double> eye;
-    float epsilon;
-    bool on_device;
-  };
-  const Step steps[] = {{{-50, 10, 40}, 0.0f, true},
-                        {{-50, 10, 40}, 0.25f, true},
-                        {{-45, 18, 42}, 0.25f, true},
-                        {{-25, 80, 40}, 0.4f, false},
-                        {{-27, 78, 38}, 0.4f, true}};
-  int n = 0;
-  for (const Step& s : steps) {
-    SCOPED_TRACE("frame " + std::to_string(n++));
+  const test::LodFrame steps[] = {{{-50, 10, 40}, 0.0f, true, "full resolution"},
+                                  {{-50, 10, 40}, 0.25f, true, "mixed levels"},
+                                  {{-45, 18, 42}, 0.25f, true, "after a small move (incremental)"},
+                                  {{-25, 80, 40}, 0.4f, false, "a frame on the CPU"},
+                                  {{-27, 78, 38}, 0.4f, true, "back on the device"}};
+  for (const test::LodFrame& s : steps) {
+    SCOPED_TRACE(s.name);
     const LodStats a = cpu.update(s.eye, 25.0f, s.epsilon, pool);
     const LodStats b = gpu.update(s.eye, 25.0f, s.epsilon, pool, s.on_device ? &device : nullptr);
     EXPECT_EQ(a.chunks_active, b.chunks_active);
@@ -69,19 +61,7 @@ TEST_P(CudaWaveletDegree, KernelsEqualTheCpuReconstruction) {
       EXPECT_GT(device.timings().kernel_ms, 0.0);
       EXPECT_GT(device.timings().launches, 0);
     }
-    for (int l = 0; l <= h.levels(); ++l) {
-      const LevelLayout& lay = h.layout(l);
-      for (std::int64_t c = 0; c < lay.chunk_count(); ++c) ASSERT_EQ(cpu.chunk_valid(l, c), gpu.chunk_valid(l, c));
-      const std::vector<float>& x = cpu.coefficients(l);
-      const std::vector<float>& y = gpu.coefficients(l);
-      float scale = 0;
-      for (float f : x) scale = std::max(scale, std::fabs(f));
-      for (std::size_t i = 0; i < x.size(); ++i) ASSERT_NEAR(x[i], y[i], 1e-5f * scale) << "level " << l << ", node " << i;
-    }
-    const OctreeView& ta = cpu.view().level[0].tree;
-    const OctreeView& tb = gpu.view().level[0].tree;
-    const std::int64_t nodes = ta.level_offset[ta.levels - 1] + (std::int64_t(1) << (3 * (ta.levels - 1)));
-    for (std::int64_t i = 0; i < nodes; ++i) ASSERT_EQ(ta.stop[i], tb.stop[i]) << "octree node " << i;
+    ASSERT_NO_FATAL_FAILURE(test::expect_same_reconstruction(cpu, gpu, 1e-5f));
   }
   EXPECT_GT(device.device_bytes(), h.memory_bytes() / 2);
 }
