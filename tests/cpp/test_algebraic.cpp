@@ -12,6 +12,7 @@
 #include "../../src/cpu/frustum_form.h"
 #include "../../src/cpu/screen_bounds.h"
 #include "../../src/cpu/surface_render.h"
+#include "depth_agreement.h"
 #include "exact.h"
 #include "waveiso/algebraic/trace_surface.h"
 
@@ -434,25 +435,12 @@ void check_sphere(const SurfaceSettings& settings, Vec3<double> eye, double tol,
   const Camera camera{eye, c, {0, 0, 1}, 40, 48, 40};
   CpuSurfaceRenderer renderer(2);
   const SurfaceFrame f = renderer.render(sphere, camera, settings);
-  const CameraFrame cam = make_camera_frame(camera);
-  int mismatched = 0, compared = 0;
-  double worst = 0;
-  for (int r = 0; r < camera.height; ++r)
-    for (int col = 0; col < camera.width; ++col) {
-      const double ref = sphere_depth(cam.eye, cam.direction(r, col), c, R);
-      const float got = f.frame.depth[std::size_t(r) * camera.width + col];
-      if (std::isinf(ref) != std::isinf(got)) {
-        ++mismatched;
-        continue;
-      }
-      if (std::isinf(ref)) continue;
-      ++compared;
-      worst = std::max(worst, std::abs(double(got) - ref));
-    }
-  EXPECT_LE(mismatched, allowed_mismatch)
+  const test::DepthAgreement a = test::compare_depths(
+      camera, f.frame.depth, [&](Vec3<double> dir) { return sphere_depth(camera.eye, dir, c, R); });
+  EXPECT_LE(a.mismatched, allowed_mismatch)
       << "method " << int(settings.method) << " finder " << int(settings.root_finder);
-  EXPECT_GT(compared, 300);
-  EXPECT_LE(worst, tol) << "method " << int(settings.method) << " finder " << int(settings.root_finder);
+  EXPECT_GT(a.compared, 300);
+  EXPECT_LE(a.worst, tol) << "method " << int(settings.method) << " finder " << int(settings.root_finder);
 }
 
 // float rays over a box of size ~2.5 seen from ~4 away: 2e-4 world units is ~100 ulps of the
