@@ -7,9 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <vector>
 
 #include "../../src/cpu/render.h"
+#include "../r2_sphere.h"
+#include "depth_agreement.h"
 
 namespace waveiso {
 namespace {
@@ -35,50 +36,23 @@ double analytic_depth(const Volume& v, Vec3<double> eye, Vec3<double> dir, const
   return INFINITY;
 }
 
-Volume r2_volume(int n, Vec3<double> c, Vec3<double> spacing, Vec3<double> origin) {
-  std::vector<float> f(std::size_t(n) * n * n);
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i)
-        f[(std::size_t(k) * n + j) * n + i] =
-            float((i - c.x) * (i - c.x) + (j - c.y) * (j - c.y) + (k - c.z) * (k - c.z));
-  return Volume::from_samples(f.data(), n, n, n, spacing, origin);
-}
-
 void check_sphere(int degree, Composition comp, RootFinder finder, Vec3<double> eye,
                   double depth_tol, int allowed_mask_mismatch) {
-  const int n = 32;
-  const Vec3<double> c{15.5, 16.0, 15.25}, spacing{1.0, 1.25, 0.8}, origin{-3.0, 2.0, 1.0};
-  const Volume v = r2_volume(n, c, spacing, origin);
-  const double iso = 81.0 + (degree + 1) / 4.0;
-  const Sphere s{c, 9.0};
+  const test::R2Sphere sphere;
+  const Volume v = sphere.volume();
+  const Sphere s{sphere.centre, test::R2Sphere::kRadius};
   const Octree tree = Octree::build(v.grid(), degree, 4);
-  const Vec3<double> centre_world{origin.x + c.x * spacing.x, origin.y + c.y * spacing.y,
-                                  origin.z + c.z * spacing.z};
-  const Camera cam{eye, centre_world, {0, 0, 1}, 40.0, 64, 48};
+  const Camera cam{eye, sphere.world_centre(), {0, 0, 1}, 40.0, 64, 48};
   CpuRenderer renderer(2);
   RenderSettings rs;
   rs.composition = comp;
   rs.root_finder = finder;
-  const Frame f = renderer.render(v, tree, cam, float(iso), rs);
-  const CameraFrame cf = make_camera_frame(cam);
-  int mismatched = 0, compared = 0;
-  double worst = 0;
-  for (int r = 0; r < cam.height; ++r)
-    for (int col = 0; col < cam.width; ++col) {
-      const double ref = analytic_depth(v, eye, cf.direction(r, col), s);
-      const float got = f.depth[std::size_t(r) * cam.width + col];
-      if (std::isinf(ref) != std::isinf(got)) {
-        ++mismatched;
-        continue;
-      }
-      if (std::isinf(ref)) continue;
-      ++compared;
-      worst = std::max(worst, std::abs(double(got) - ref));
-    }
-  EXPECT_LE(mismatched, allowed_mask_mismatch) << "degree " << degree;
-  EXPECT_GT(compared, 200);
-  EXPECT_LE(worst, depth_tol) << "degree " << degree << " composition " << int(comp) << " finder " << int(finder);
+  const Frame f = renderer.render(v, tree, cam, float(test::R2Sphere::iso(degree)), rs);
+  const test::DepthAgreement a =
+      test::compare_depths(cam, f.depth, [&](Vec3<double> dir) { return analytic_depth(v, eye, dir, s); });
+  EXPECT_LE(a.mismatched, allowed_mask_mismatch) << "degree " << degree;
+  EXPECT_GT(a.compared, 200);
+  EXPECT_LE(a.worst, depth_tol) << "degree " << degree << " composition " << int(comp) << " finder " << int(finder);
 }
 
 // float32 arithmetic on coordinates ~ 30 and depths ~ 40: 1e-3 world units is a few hundred ulps
@@ -98,7 +72,7 @@ TEST(Render, SphereCubicEveryMethod) {
 TEST(Render, EyeInsideTheSphere) { check_sphere(3, Composition::kSB2, RootFinder::kLR81, {10.5, 21.0, 12.0}, 2e-3, 0); }
 
 TEST(Render, ThreadCountDoesNotChangeTheImage) {
-  const Volume v = r2_volume(24, {11.3, 12.1, 10.7}, {1, 1, 1}, {0, 0, 0});
+  const Volume v = test::r2_volume(24, {11.3, 12.1, 10.7}, {1, 1, 1}, {0, 0, 0});
   const Octree tree = Octree::build(v.grid(), 3, 4);
   const Camera cam{{-20, -15, 30}, {11, 12, 11}, {0, 0, 1}, 35.0, 50, 37};
   CpuRenderer one(1), two(2), five(5);
@@ -112,7 +86,7 @@ TEST(Render, ThreadCountDoesNotChangeTheImage) {
 }
 
 TEST(Render, DegenerateCamerasAreErrors) {
-  const Volume v = r2_volume(8, {4, 4, 4}, {1, 1, 1}, {0, 0, 0});
+  const Volume v = test::r2_volume(8, {4, 4, 4}, {1, 1, 1}, {0, 0, 0});
   const Octree tree = Octree::build(v.grid(), 3, 4);
   CpuRenderer r(1);
   EXPECT_THROW(r.render(v, tree, Camera{{1, 1, 1}, {1, 1, 1}, {0, 0, 1}, 40, 8, 8}, 5.0f, {}), std::invalid_argument);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../../src/core/volume.h"
+#include "../r2_sphere.h"
 #include "waveiso/render/camera.h"
 
 namespace waveiso::test {
@@ -24,19 +25,11 @@ struct Scene {
   Camera camera;
 };
 
-// F_i = |i - c|²: the sphere of radius 9 around c for iso = 81 + (d+1)/4 (tests/cpp/test_render.cpp).
+// The r² sphere of tests/cpp/test_render.cpp.
 inline Scene sphere_scene(int degree, int width, int height) {
-  const int n = 32;
-  const Vec3<double> c{15.5, 16.0, 15.25}, spacing{1.0, 1.25, 0.8}, origin{-3.0, 2.0, 1.0};
-  std::vector<float> f(std::size_t(n) * n * n);
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i)
-        f[(std::size_t(k) * n + j) * n + i] =
-            float((i - c.x) * (i - c.x) + (j - c.y) * (j - c.y) + (k - c.z) * (k - c.z));
-  const Vec3<double> centre{origin.x + c.x * spacing.x, origin.y + c.y * spacing.y, origin.z + c.z * spacing.z};
-  return {"sphere", Volume::from_samples(f.data(), n, n, n, spacing, origin),
-          float(81.0 + (degree + 1) / 4.0), Camera{{50, -30, 20}, centre, {0, 0, 1}, 40.0, width, height}};
+  const R2Sphere s;
+  return {"sphere", s.volume(), float(R2Sphere::iso(degree)),
+          Camera{{50, -30, 20}, s.world_centre(), {0, 0, 1}, 40.0, width, height}};
 }
 
 // Marschner & Lobb (1994), f_M = 6, alpha = 0.25, on [-1, 1]^3 scaled to 0..255; iso 127.5.
