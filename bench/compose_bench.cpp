@@ -142,12 +142,7 @@ int main(int argc, char** argv) {
   times.print();
   errors.print();
 
-  write_json(opt.json_path, Json::object()
-                                .set("benchmark", "compose (Table 1)")
-                                .set("machine", machine_json())
-                                .set("volume", vol.name)
-                                .set("real_volume", vol.is_real)
-                                .set("isovalue", vol.iso)
+  write_json(opt.json_path, volume_record("compose (Table 1)", vol)
                                 .set("reference", kExactName)
                                 .set("quick", opt.quick)
                                 .set("results", results));

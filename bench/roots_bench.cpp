@@ -332,12 +332,7 @@ int main(int argc, char** argv) {
   const bool volume_ok = report_workload(volume_workload(vol, count, rng), topt, workloads);
   const bool random_ok = report_workload(random_workload(count, rng), topt, workloads);
 
-  write_json(opt.json_path, Json::object()
-                                .set("benchmark", "roots (Table 2)")
-                                .set("machine", machine_json())
-                                .set("volume", vol.name)
-                                .set("real_volume", vol.is_real)
-                                .set("isovalue", vol.iso)
+  write_json(opt.json_path, volume_record("roots (Table 2)", vol)
                                 .set("degree", kDegree)
                                 .set("reference", kExactName)
                                 .set("quick", opt.quick)

@@ -168,12 +168,7 @@ int main(int argc, char** argv) {
                      .set("ops_add", r.ops_templated.add));
   }
   t.print();
-  write_json(opt.json_path, Json::object()
-                                .set("benchmark", "unroll factor (paper 3.6)")
-                                .set("machine", machine_json())
-                                .set("volume", vol.name)
-                                .set("real_volume", vol.is_real)
-                                .set("isovalue", vol.iso)
+  write_json(opt.json_path, volume_record("unroll factor (paper 3.6)", vol)
                                 .set("lr81_iterations", kIterations)
                                 .set("quick", opt.quick)
                                 .set("results", results));

@@ -1,6 +1,7 @@
 // The volume the benchmarks take their cells from: the paper's Bucky (32^3 uint8, from the shared
 // data directory) or, where that is absent, a generated Marschner–Lobb volume of the same size.
-// The benchmarks say which one they used; they never fail for want of data.
+// The benchmarks say which one they used; they never fail for want of data. Also the head of the
+// JSON record of the benchmarks on its cells.
 #pragma once
 
 #include <cmath>
@@ -10,6 +11,8 @@
 #include <iterator>
 #include <string>
 #include <vector>
+
+#include "report.h"
 
 namespace waveiso::bench {
 
@@ -29,6 +32,17 @@ struct Volume {
     return data[(z * static_cast<std::size_t>(ny) + y) * static_cast<std::size_t>(nx) + x];
   }
 };
+
+// The head of the JSON record of a benchmark on the cells of `vol` (compose, roots, unroll): what
+// ran, on which machine, on which volume; the benchmark adds its own settings and results.
+inline Json volume_record(const std::string& benchmark, const Volume& vol) {
+  return Json::object()
+      .set("benchmark", benchmark)
+      .set("machine", machine_json())
+      .set("volume", vol.name)
+      .set("real_volume", vol.is_real)
+      .set("isovalue", vol.iso);
+}
 
 // Marschner & Lobb (1994) test signal on [-1, 1]^3 (f_M = 6, alpha = 0.25), scaled to 0..255
 // like a uint8 scan; its standard isovalue 0.5 becomes 127.5.
