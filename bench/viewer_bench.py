@@ -112,6 +112,15 @@ async def measure(viewer: Viewer, stills: int, drag_s: float) -> dict:
     }
 
 
+def print_table(title: str, header: list[str], rows: list[list[str]]) -> None:
+    """A Markdown table under its title: the first column left-aligned, the numbers right-aligned."""
+    print(f"{title}\n")
+    print("| " + " | ".join(header) + " |")
+    print("|---|" + "---:|" * (len(header) - 1))
+    for row in rows:
+        print("| " + " | ".join(row) + " |")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description="The viewer's overhead and drag frame rate.")
     parser.add_argument("--quick", action="store_true", help="a smoke run: 2 still frames, a 1 s drag")
@@ -131,21 +140,20 @@ def main() -> int:
                 raise SystemExit(f"viewer_bench: {drag['requests']} requests, but {drag['frames']} frames and "
                                  f"{drag['dropped']} dropped")
             results.append({"volume": name, "iso": iso, **result})
+    still_rows, drag_rows = [], []
+    for r in results:
+        s, d = r["still"], r["drag"]
+        still_rows.append([r["volume"], *(f"{s[k]:.1f}" for k in ("round_trip_ms", "render_ms", "encode_ms",
+                                                                    "other_ms"))])
+        drag_rows.append([r["volume"], f"{d['frames_per_s']:.1f}", f"{d['dropped']} / {d['requests']}",
+                          d["preview_size"], f"{d['preview_render_ms']:.1f}", f"{d['latency_ms']:.1f}"])
     size = f"{SIZE[0]}x{SIZE[1]}"
-    print(f"## Viewer: still frames at {size} (medians, ms)\n")
-    print("| volume | round trip | render | JPEG encode | rest (websocket, JSON, threads) |")
-    print("|---|---:|---:|---:|---:|")
-    for r in results:
-        s = r["still"]
-        print(f"| {r['volume']} | {s['round_trip_ms']:.1f} | {s['render_ms']:.1f} | {s['encode_ms']:.1f} | "
-              f"{s['other_ms']:.1f} |")
-    print(f"\n## Viewer: a drag, {DRAG_RATE:g} preview requests per second of {size}\n")
-    print("| volume | frames/s | dropped / requests | preview size | preview render (ms) | latency (ms) |")
-    print("|---|---:|---:|---:|---:|---:|")
-    for r in results:
-        d = r["drag"]
-        print(f"| {r['volume']} | {d['frames_per_s']:.1f} | {d['dropped']} / {d['requests']} | {d['preview_size']} | "
-              f"{d['preview_render_ms']:.1f} | {d['latency_ms']:.1f} |")
+    print_table(f"## Viewer: still frames at {size} (medians, ms)",
+                ["volume", "round trip", "render", "JPEG encode", "rest (websocket, JSON, threads)"], still_rows)
+    print()
+    print_table(f"## Viewer: a drag, {DRAG_RATE:g} preview requests per second of {size}",
+                ["volume", "frames/s", "dropped / requests", "preview size", "preview render (ms)", "latency (ms)"],
+                drag_rows)
     threads = waveiso.Renderer(waveiso.Volume(np.zeros((2, 2, 2), np.float32))).threads
     report = {"benchmark": "viewer", "quick": args.quick, "size": list(SIZE), "drag_rate_per_s": DRAG_RATE,
               "machine": {"cpus": os.cpu_count(), "render_threads": threads, "platform": platform.platform(),
