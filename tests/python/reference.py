@@ -44,7 +44,8 @@ def bspline_to_bernstein_1d(c: list, degree: int) -> list:
     return [(c[0] + 4 * c[1] + c[2]) / 6, (2 * c[1] + c[2]) / 3, (c[1] + 2 * c[2]) / 3, (c[1] + 4 * c[2] + c[3]) / 6]
 
 
-def _poly_mul(a: list, b: list) -> list:
+def poly_mul(a: list, b: list) -> list:
+    """The product of two polynomials given by their coefficient lists (mpf, at the context's precision)."""
     out = [mpmath.mpf(0)] * (len(a) + len(b) - 1)
     for i, x in enumerate(a):
         for j, y in enumerate(b):
@@ -79,9 +80,9 @@ def compose_exact(cell: np.ndarray, u0: np.ndarray, u1: np.ndarray, iso: float, 
             for i in range(d + 1):
                 p = [mpmath.mpf(comb(d, i))]
                 for _ in range(i):
-                    p = _poly_mul(p, u)
+                    p = poly_mul(p, u)
                 for _ in range(d - i):
-                    p = _poly_mul(p, q)
+                    p = poly_mul(p, q)
                 polys.append(p)
             basis.append(polys)
         # f = sum_i Bx_i sum_j By_j sum_k b_ijk Bz_k, innermost sums first (the order of eq. 3).
@@ -90,9 +91,9 @@ def compose_exact(cell: np.ndarray, u0: np.ndarray, u1: np.ndarray, iso: float, 
             g = [mpmath.mpf(0)] * (2 * d + 1)
             for j in range(d + 1):
                 h = [sum(b[i, j, k] * basis[2][k][m] for k in range(d + 1)) for m in range(d + 1)]
-                for m, t in enumerate(_poly_mul(basis[1][j], h)):
+                for m, t in enumerate(poly_mul(basis[1][j], h)):
                     g[m] += t
-            for m, t in enumerate(_poly_mul(basis[0][i], g)):
+            for m, t in enumerate(poly_mul(basis[0][i], g)):
                 f[m] += t
         return [x - _mp(iso) for x in power_to_bernstein(f)]
 

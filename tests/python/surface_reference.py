@@ -11,16 +11,9 @@ from dataclasses import dataclass
 
 import mpmath
 import numpy as np
+from reference import poly_mul
 
 mpmath.mp.dps = 30
-
-
-def _mul(a: list, b: list) -> list:
-    r = [mpmath.mpf(0)] * (len(a) + len(b) - 1)
-    for i, u in enumerate(a):
-        for j, v in enumerate(b):
-            r[i + j] += u * v
-    return r
 
 
 def ray_polynomial(c: np.ndarray, eye: np.ndarray, d: np.ndarray) -> list:
@@ -30,11 +23,11 @@ def ray_polynomial(c: np.ndarray, eye: np.ndarray, d: np.ndarray) -> list:
     for a in range(3):
         p = [[mpmath.mpf(1)]]
         for _ in range(c.shape[a] - 1):
-            p.append(_mul(p[-1], lines[a]))
+            p.append(poly_mul(p[-1], lines[a]))
         powers.append(p)
     g = [mpmath.mpf(0)]
     for i, j, k in np.argwhere(c != 0):
-        term = [mpmath.mpf(float(c[i, j, k])) * v for v in _mul(_mul(powers[0][i], powers[1][j]), powers[2][k])]
+        term = [mpmath.mpf(float(c[i, j, k])) * v for v in poly_mul(poly_mul(powers[0][i], powers[1][j]), powers[2][k])]
         g = [(g[n] if n < len(g) else 0) + (term[n] if n < len(term) else 0) for n in range(max(len(g), len(term)))]
     return g
 
