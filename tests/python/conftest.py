@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from render_reference import r2_field
 from scipy.ndimage import map_coordinates
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -37,6 +38,24 @@ def shared_data() -> Path:
         if os.environ.get("WAVEISO_REQUIRE_SHARED_DATA") == "1":
             pytest.fail(message)
         pytest.skip(message)
+    return path
+
+
+# The command-line tests' volume (test_13_cli_render, test_30_orbit): r² around BALL_CENTRE
+# (x, y, z) clipped to uint8, so that isovalue 40 is a sphere of radius ~6.3.
+BALL_SHAPE = (20, 24, 28)  # (nz, ny, nx): the raw file's name says 28x24x20
+BALL_CENTRE = (13.5, 11.5, 9.5)
+
+
+def ball() -> np.ndarray:
+    return np.minimum(r2_field(BALL_SHAPE, BALL_CENTRE), 255).astype(np.uint8)
+
+
+@pytest.fixture
+def raw_file(tmp_path: Path) -> Path:
+    """The ball as a raw file whose name gives its geometry (no --dims/--dtype needed)."""
+    path = tmp_path / "ball_28x24x20_uint8.raw"
+    path.write_bytes(ball().tobytes())
     return path
 
 

@@ -13,29 +13,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from render_reference import r2_field
+from conftest import BALL_CENTRE, BALL_SHAPE, ball
 
 import waveiso
 
-SHAPE = (20, 24, 28)  # (nz, ny, nx): the file name says 28x24x20
-CENTRE = (13.5, 11.5, 9.5)
-ISO = 40.0  # of a field clipped to uint8: a sphere of radius ~6.3
+ISO = 40.0  # a sphere of radius ~6.3 (conftest.ball)
 
 
 def waveiso_cli(*args: str | Path, cwd: Path | None = None) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "waveiso", *map(str, args)], capture_output=True, text=True, cwd=cwd,
                           timeout=120)
-
-
-def ball() -> np.ndarray:
-    return np.minimum(r2_field(SHAPE, CENTRE), 255).astype(np.uint8)
-
-
-@pytest.fixture
-def raw_file(tmp_path: Path) -> Path:
-    path = tmp_path / "ball_28x24x20_uint8.raw"
-    path.write_bytes(ball().tobytes())
-    return path
 
 
 def test01_outputs_and_their_contents(tmp_path: Path, raw_file: Path) -> None:
@@ -56,7 +43,7 @@ def test01_outputs_and_their_contents(tmp_path: Path, raw_file: Path) -> None:
     assert stats["rays"] == 64 * 48 and stats["hits"] == int(hit.sum()) and stats["render_ms"] > 0
     assert f"({stats['hits']} hits" in line
     assert (stats["degree"], stats["method"], stats["rootfinder"], stats["composition"]) == (3, "exact", "lr81", "sb2")
-    assert stats["volume"]["shape"] == list(SHAPE) and stats["volume"]["dtype"] == "uint8"
+    assert stats["volume"]["shape"] == list(BALL_SHAPE) and stats["volume"]["dtype"] == "uint8"
     assert stats["camera"]["width"] == 64
     assert stats["outputs"] == {"image": str(out / "ball.png"), "depth": str(out / "depth.npy"),
                                 "stats": str(out / "stats.json")}
@@ -94,7 +81,7 @@ def test02_input_formats(tmp_path: Path) -> None:
 
 
 def test03_camera_and_method_options(tmp_path: Path, raw_file: Path) -> None:
-    centre = " ".join(str(c) for c in CENTRE)
+    centre = " ".join(str(c) for c in BALL_CENTRE)
     run = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "50x40", "--eye", "40", "-30", "25", "--target",
                       *centre.split(), "--up", "0", "0", "1", "--fov", "25", "--degree", "2", "--method", "sampling",
                       "--step", "0.25", "--threads", "1", "-o", tmp_path / "a.png", "--stats", tmp_path / "a.json")

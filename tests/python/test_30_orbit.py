@@ -10,28 +10,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ball
 from PIL import Image
-from render_reference import r2_field
 from scipy.spatial.transform import Rotation
 
 import waveiso
 from waveiso.cli import main
 from waveiso.image import composite
 from waveiso.orbit import AnimationTarget, AnimationWriter, animation_target, orbit_cameras
-
-SHAPE = (20, 24, 28)
-CENTRE = (13.5, 11.5, 9.5)
-
-
-def ball() -> np.ndarray:
-    return np.minimum(r2_field(SHAPE, CENTRE), 255).astype(np.uint8)
-
-
-@pytest.fixture
-def raw_file(tmp_path: Path) -> Path:
-    path = tmp_path / "ball_28x24x20_uint8.raw"
-    path.write_bytes(ball().tobytes())
-    return path
 
 
 @pytest.mark.parametrize("up", [(0, 0, 1), (0, 1, 0), (0.3, -0.2, 0.9)])
