@@ -9,12 +9,12 @@ than the loopback address says on stderr that the viewer is reachable from the n
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import webbrowser
 from collections.abc import Callable
 from typing import Any
 
+from waveiso.cli import _finite
 from waveiso.progress import Progress
 from waveiso.viewer.viewer import DEFAULT_HOST
 
@@ -31,16 +31,6 @@ def _port(text: str) -> int:
     if not 0 <= port <= 65535:
         raise argparse.ArgumentTypeError(f"expected a port number 0..65535, got {port}")
     return port
-
-
-def _finite(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return value
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
