@@ -12,6 +12,18 @@ namespace waveiso {
 
 CpuRenderer::CpuRenderer(int threads) : pool_(std::make_unique<ThreadPool>(threads)) {}
 
+Frame make_frame(int width, int height) {
+  Frame frame;
+  frame.width = width;
+  frame.height = height;
+  const std::size_t pixels = std::size_t(width) * height;
+  frame.depth.resize(pixels);
+  frame.normal.resize(3 * pixels);
+  frame.rgba.resize(4 * pixels);
+  frame.level.resize(pixels);
+  return frame;
+}
+
 void check_render_inputs(const Camera& camera, float iso, const RenderSettings& settings, int degree) {
   if (const char* problem = camera_problem(camera)) throw std::invalid_argument(problem);
   if (camera.width > kMaxImageSide || camera.height > kMaxImageSide)
@@ -61,16 +73,7 @@ Frame CpuRenderer::render_scene(const SceneView* scene, const LodSceneView* lod,
   }
 
   const CameraFrame cam = make_camera_frame(camera);
-
-  Frame frame;
-  frame.width = camera.width;
-  frame.height = camera.height;
-  const std::size_t pixels = std::size_t(camera.width) * camera.height;
-  frame.depth.resize(pixels);
-  frame.normal.resize(3 * pixels);
-  frame.rgba.resize(4 * pixels);
-  frame.level.resize(pixels);
-
+  Frame frame = make_frame(camera.width, camera.height);
   cpu::TileJob job{scene, lod, &cam, volume.origin(),
                    {1.0 / volume.spacing().x, 1.0 / volume.spacing().y, 1.0 / volume.spacing().z},
                    iso, &settings, &frame, (camera.width + cpu::kTile - 1) / cpu::kTile};
@@ -80,7 +83,7 @@ Frame CpuRenderer::render_scene(const SceneView* scene, const LodSceneView* lod,
   pool_->parallel_for(tiles, [&](int t) { hits[t] = fn(job, t); });
   const auto t1 = std::chrono::steady_clock::now();
   frame.render_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-  frame.rays = std::int64_t(pixels);
+  frame.rays = std::int64_t(camera.width) * camera.height;
   for (auto h : hits) frame.hits += h;
   return frame;
 }

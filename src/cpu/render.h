@@ -48,6 +48,9 @@ struct Frame {
 
 inline constexpr int kMaxImageSide = 16384; // pixels per image side, on every backend
 
+// A frame of width × height pixels with its buffers allocated (every renderer's first step).
+Frame make_frame(int width, int height);
+
 // The checks every backend makes before rendering: std::invalid_argument for a degenerate camera,
 // an image too large, a non-finite isovalue, a bad sampling step or an octree degree outside 1..3.
 void check_render_inputs(const Camera& camera, float iso, const RenderSettings& settings, int degree);

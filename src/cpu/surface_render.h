@@ -11,6 +11,7 @@
 #include "render.h"
 #include "thread_pool.h"
 #include "waveiso/algebraic/compose_surface.h"
+#include "waveiso/algebraic/surface_pixel.h"
 #include "waveiso/render/camera.h"
 #include "waveiso/render/shade.h"
 #include "waveiso/roots/first_root.h"
@@ -58,12 +59,23 @@ struct SurfaceFrame {
   std::int64_t root_iterations = 0; // root-finder iterations over all rays
 };
 
+// The input checks of every surface backend: std::invalid_argument for a degenerate camera, an
+// image larger than kMaxImageSide per side, or a tolerance that is negative or not finite.
+void check_surface_inputs(const Camera& camera, const SurfaceSettings& settings);
+
+// What every surface backend does before a frame: the input checks, then the frame's
+// composition, degree and iteration count, and its buffers allocated.
+SurfaceFrame begin_surface_frame(const SurfaceView& s, const Camera& camera, const SurfaceSettings& settings);
+
+// The frame's rays but for the frustum form's tables: the camera, the screen bounds of the box
+// and the eye in box coordinates.
+SurfaceRays surface_rays(const SurfaceView& s, const CameraFrame& camera);
+
 class CpuSurfaceRenderer {
  public:
   explicit CpuSurfaceRenderer(int threads = 0);
   int threads() const { return pool_->size(); }
-  // Throws std::invalid_argument for a degenerate camera or an image too large
-  // (CpuRenderer::kMaxImageSide), or a tolerance that is negative or not finite.
+  // Throws std::invalid_argument for bad inputs (begin_surface_frame).
   SurfaceFrame render(const AlgebraicSurface& surface, const Camera& camera, const SurfaceSettings& settings);
 
  private:
