@@ -32,53 +32,13 @@
 #include "../src/cpu/screen_bounds.h"
 #include "../src/cpu/surface_render.h"
 #include "cli.h"
+#include "figure4.h"
 #include "timing.h"
 #include "waveiso/algebraic/trace_surface.h"
 #include "report.h"
 
 namespace waveiso::bench {
 namespace {
-
-struct Example {
-  const char* label;
-  const char* formula;
-  std::vector<double> c; // dense c[i][j][k]
-  int shape[3];
-  double half; // the box is [-half, half]^3 (the examples of python/waveiso/surface_examples.py)
-};
-
-// term list -> dense coefficients
-Example example(const char* label, const char* formula, std::vector<std::array<double, 4>> terms, double half) {
-  Example e{label, formula, {}, {1, 1, 1}, half};
-  for (const auto& t : terms)
-    for (int a = 0; a < 3; ++a) e.shape[a] = std::max(e.shape[a], int(t[a + 1]) + 1);
-  e.c.assign(std::size_t(e.shape[0]) * e.shape[1] * e.shape[2], 0.0);
-  for (const auto& t : terms) {
-    const std::size_t i = std::size_t(t[1]), j = std::size_t(t[2]), k = std::size_t(t[3]);
-    e.c[(i * std::size_t(e.shape[1]) + j) * std::size_t(e.shape[2]) + k] += t[0];
-  }
-  return e;
-}
-
-std::vector<Example> figure4() {
-  return {
-      example("(a)", "x + y + z + xyz - 1",
-              {{1, 1, 0, 0}, {1, 0, 1, 0}, {1, 0, 0, 1}, {1, 1, 1, 1}, {-1, 0, 0, 0}}, 2.0),
-      example("(b)", "4(x²+y²+z²) + 16xyz + (xyz)² - 1",
-              {{4, 2, 0, 0}, {4, 0, 2, 0}, {4, 0, 0, 2}, {16, 1, 1, 1}, {1, 2, 2, 2}, {-1, 0, 0, 0}}, 1.5),
-      example("(c)", "x²+y²+z² - (xyz)³ - x²y - 1",
-              {{1, 2, 0, 0}, {1, 0, 2, 0}, {1, 0, 0, 2}, {-1, 3, 3, 3}, {-1, 2, 1, 0}, {-1, 0, 0, 0}}, 1.5),
-  };
-}
-
-// Camera.framing's default view (python/waveiso/render.py): the box centre from the front,
-// right and above, z up, fov 30, at the distance where the bounding sphere fits the image.
-Camera framing(double half, int size) {
-  const double pi = 3.14159265358979323846, fov = 30.0;
-  const Vec3<double> dir = normalize(Vec3<double>{0.47, -0.67, 0.5});
-  const double radius = half * std::sqrt(3.0), dist = radius / std::sin(fov * pi / 360.0);
-  return Camera{dist * dir, {0, 0, 0}, {0, 0, 1}, fov, size, size};
-}
 
 // ---- validation -------------------------------------------------------------------------------
 
@@ -259,7 +219,7 @@ int run(int argc, char** argv) {
                 {}};
     for (std::size_t ei = 0; ei < examples.size(); ++ei) {
       const Example& e = examples[ei];
-      const AlgebraicSurface surface(e.c.data(), e.shape, {-e.half, -e.half, -e.half}, {e.half, e.half, e.half});
+      const AlgebraicSurface surface = e.surface();
       const int d = surface.degree();
       std::vector<Variant> variants(4);
       variants[0].name = "auto";
@@ -334,7 +294,7 @@ int run(int argc, char** argv) {
   Json step_results = Json::array();
   for (std::size_t ei = 0; ei < examples.size(); ++ei) {
     const Example& e = examples[ei];
-    const AlgebraicSurface surface(e.c.data(), e.shape, {-e.half, -e.half, -e.half}, {e.half, e.half, e.half});
+    const AlgebraicSurface surface = e.surface();
     const StepTimes t = measure_steps(surface.view(), framing(e.half, step_size), opt.quick ? 3 : 9);
     const double ours_frame = step_frames[ei][0] * 1e6 / double(t.rays), ff_frame = step_frames[ei][1] * 1e6 / double(t.rays);
     steps.rows.push_back({e.label, fmt_int(surface.degree()), fmt_int(t.rays), fmt(t.clip), fmt(t.homogeneous),

@@ -1,4 +1,4 @@
-# The GPU benchmark (Table 3 on the GPU): plain C++ against the CUDA backend, so it needs neither
+# The GPU benchmarks (Table 3 and Figure 4 on the GPU): plain C++ against the CUDA backend, so it needs neither
 # zlib nor GMP (scripts/gpu-check builds it on a bare GPU machine). Run it only where a device is.
 string(REPLACE ";" "," _waveiso_archs "${CMAKE_CUDA_ARCHITECTURES}")
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _waveiso_cfg)
@@ -8,6 +8,15 @@ target_link_libraries(cuda_render_bench PRIVATE waveiso_cuda waveiso_warnings)
 target_compile_definitions(cuda_render_bench PRIVATE
   WAVEISO_BENCH_CXX_FLAGS="${_waveiso_cxx_flags}"
   WAVEISO_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  WAVEISO_BENCH_RESULTS_DIR="${PROJECT_SOURCE_DIR}/bench/results"
+  WAVEISO_BENCH_CUDA_COMPILER="nvcc ${CMAKE_CUDA_COMPILER_VERSION}"
+  WAVEISO_BENCH_CUDA_ARCHITECTURES="${_waveiso_archs}")
+
+# Figure 4 on the GPU: the CUDA surface renderer against the frustum form.
+add_executable(cuda_surface_bench cuda_surface_bench.cpp)
+target_link_libraries(cuda_surface_bench PRIVATE waveiso_cuda waveiso_warnings)
+target_compile_definitions(cuda_surface_bench PRIVATE
+  WAVEISO_BENCH_CXX_FLAGS="${_waveiso_cxx_flags}"
   WAVEISO_BENCH_RESULTS_DIR="${PROJECT_SOURCE_DIR}/bench/results"
   WAVEISO_BENCH_CUDA_COMPILER="nvcc ${CMAKE_CUDA_COMPILER_VERSION}"
   WAVEISO_BENCH_CUDA_ARCHITECTURES="${_waveiso_archs}")

@@ -29,7 +29,7 @@ import numpy as np
 
 from waveiso import _core
 from waveiso.polynomial import MAX_AXIS_DEGREE, coefficient_array, format_polynomial, parse_polynomial
-from waveiso.render import BackendUnavailableError, Camera, Frame, backends
+from waveiso.render import BackendUnavailableError, Camera, Frame, _require_backend
 
 __all__ = ["DEFAULT_BOX", "MAX_AXIS_DEGREE", "SURFACE_COMPOSITIONS", "SURFACE_METHODS", "AlgebraicSurface"]
 
@@ -166,7 +166,9 @@ class AlgebraicSurface:
                 Figure 4 surfaces (a) and (b), "homogeneous" elsewhere: the cheaper of the two
                 where they coincide). Ignored by method "frustum".
             method: "exact" (our method) or "frustum" (the frustum form [RS08]).
-            backend: "cpu"; "cuda" raises BackendUnavailableError (surfaces render on the CPU only).
+            backend: "cpu" or "cuda" (waveiso.backends() lists what this machine runs; elsewhere
+                "cuda" raises BackendUnavailableError saying why, as for a root finder without
+                CUDA surface kernels in this build).
             tolerance: > 0 iterates until the finder's error estimate, in units of the ray's
                 segment in the box, is below it; None: 1e-6. 0: fixed iterations.
             iterations: the fixed count when tolerance is 0; None: the paper's Figure 4
@@ -178,15 +180,17 @@ class AlgebraicSurface:
             form's per-frame part), rays, box_rays (rays that meet the box), hits, mrays_per_s,
             threads, width, height, degree (of the ray polynomials), surface_degree, axis_degrees,
             method, composition (used; None for "frustum"), rootfinder, iterations, tolerance,
-            root_iterations (over all rays), backend.
+            root_iterations (over all rays), backend; with backend="cuda" also device, kernel_ms and
+            download_ms (setup_ms then includes uploading the frustum form's tables, and the
+            surface's coefficients when they changed; threads is 0).
         """
-        backend = _name("backend", backend, "cpu")
-        if backend.lower() not in ("cpu", "cuda"):
-            raise ValueError(f"backend: expected 'cpu' or 'cuda', got {backend!r}")
-        if backend.lower() != "cpu":
-            # Surfaces have no CUDA renderer yet (their headers compile under nvcc, src/cuda/surface_kernels.cu).
-            raise BackendUnavailableError(f"{backend.upper()} backend not available for algebraic surfaces: they "
-                                          f"render on the CPU only (available here: {', '.join(backends())})")
+        backend = _require_backend(backend)
+        if backend == "cuda" and isinstance(rootfinder, str):
+            compiled = _core.cuda_status()["surface_rootfinders"]
+            if rootfinder.lower() in _core.ROOT_FINDERS and rootfinder.lower() not in compiled:
+                raise BackendUnavailableError(
+                    f"rootfinder: this build's CUDA backend has surface kernels for {', '.join(compiled)} only, got "
+                    f"{rootfinder!r} (pip builds compile LR81 alone; pass -C cmake.define.WAVEISO_CUDA_KERNELS=all)")
         if not isinstance(camera, Camera):
             raise TypeError(f"camera: expected a waveiso.Camera, got {type(camera).__name__}")
         tolerance = _optional_real("tolerance", tolerance)
@@ -196,7 +200,7 @@ class AlgebraicSurface:
             camera.eye, camera.target, camera.up, camera.fov_y, camera.width, camera.height,
             _name("rootfinder", rootfinder, "lr81"), _name("composition", composition, "auto"),
             _name("method", method, "exact"), _optional_int("iterations", iterations), tolerance,
-            _optional_int("threads", threads))
+            _optional_int("threads", threads), backend)
         stats["expression"] = self._text
         stats["box"] = [list(self._box[0]), list(self._box[1])]
         return Frame(depth, normal, image, level, stats, camera, 0.0)

@@ -3,6 +3,7 @@
     waveiso surface "x^2 + y^2 + z^2 - (xyz)^3 - x^2 y - 1" --box -1.5 -1.5 -1.5 1.5 1.5 1.5 -o s.png
     waveiso surface --example fig4c -o fig4c.png --depth fig4c.npy --stats fig4c.json
     waveiso surface --example fig4c --method frustum -o ff.png        # the frustum form [RS08]
+    waveiso surface --example fig4c --backend cuda -o fig4c.png         # on the GPU
     waveiso surface --list-examples
 
 The formula is parsed by waveiso.polynomial (never evaluated as code). Without --eye/--target/--up
@@ -61,6 +62,8 @@ def add_surface_command(commands: argparse._SubParsersAction) -> None:
                         help="fixed root-finder iterations with --tolerance 0 "
                              "(default: the paper's 6(d+1), at most 64)")
     method.add_argument("--threads", type=int, default=0, help="threads, 0 for every core (default 0)")
+    method.add_argument("--backend", type=_lower, choices=("cpu", "cuda"), default="cpu",
+                        help="cpu (default) or cuda: an error says why where cuda cannot run")
     _add_camera_options(p, target_help="default: the box's centre")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(run=_run_surface)
@@ -96,7 +99,7 @@ def _run_surface(args: argparse.Namespace) -> int:
     surface = AlgebraicSurface(formula, box, threads=args.threads)
     camera = _camera(args, surface, chosen.direction if chosen else DEFAULT_VIEW_DIRECTION)
     frame = surface.render(camera, rootfinder=args.rootfinder, composition=args.composition, method=args.method,
-                           iterations=args.iterations, tolerance=args.tolerance)
+                           backend=args.backend, iterations=args.iterations, tolerance=args.tolerance)
 
     contents = {outputs["-o"]: frame.png(None if args.background is None else tuple(args.background))}
     if "--depth" in outputs:
@@ -113,6 +116,7 @@ def _run_surface(args: argparse.Namespace) -> int:
     if not args.quiet:
         s = frame.stats
         how = s["method"] if s["composition"] is None else f"{s['method']} {s['composition']}"
+        where = s["device"] if s["backend"] == "cuda" else f"{s['threads']} threads"
         print(f"rendered {s['width']}x{s['height']} in {s['render_ms']:.1f} ms ({s['hits']} hits, degree "
-              f"{s['degree']}, {how}, {s['rootfinder']}, {s['threads']} threads) -> {args.output}", file=sys.stdout)
+              f"{s['degree']}, {how}, {s['rootfinder']}, {where}) -> {args.output}", file=sys.stdout)
     return 0

@@ -8,14 +8,16 @@ if(NOT WAVEISO_HAS_CUDA)
   return()
 endif()
 
-# Which compositions get kernels: all five (dev builds), or SB2 alone ("default", the Python
-# extension's build under pip: a quarter of the kernels, so a quarter of the CUDA compile time).
+# Which kernels: all (dev builds), or "default" (the Python extension's build under pip): the
+# volume kernels of SB2 alone and the surface kernels of LR81 alone, a quarter of each, so a
+# quarter of the CUDA compile time.
 if(SKBUILD)
   set(_waveiso_kernels default)
 else()
   set(_waveiso_kernels all)
 endif()
-set(WAVEISO_CUDA_KERNELS ${_waveiso_kernels} CACHE STRING "CUDA render kernels: all (every composition) or default (SB2)")
+set(WAVEISO_CUDA_KERNELS ${_waveiso_kernels} CACHE STRING
+    "CUDA render kernels: all, or default (volumes: SB2; surfaces: LR81)")
 set_property(CACHE WAVEISO_CUDA_KERNELS PROPERTY STRINGS all default)
 if(WAVEISO_CUDA_KERNELS STREQUAL "all")
   set(_waveiso_all 1)
@@ -35,22 +37,38 @@ target_compile_options(waveiso_cuda_sturm3 PRIVATE
   --expt-relaxed-constexpr -Xptxas=-warn-spills
   -Werror=cross-execution-space-call,reorder,deprecated-declarations)
 
+# The surface kernels (cuda_surface.h), one translation unit per root finder: LR81's always,
+# the other three with "all". Sturm's spill from degree 10 on (the Sturm sequence in double of a
+# degree-d polynomial, (d+1)(d+2)/2 coefficients, run-time indexed, beside the composition):
+# built like waveiso_cuda_sturm3, with spills reported as warnings; every other surface kernel
+# builds with spills as errors. bench/cuda/surface_resources.py reports registers, stack and
+# spills per kernel.
+set(_waveiso_surface_kernels surface_lr81.cu)
+if(_waveiso_all)
+  list(APPEND _waveiso_surface_kernels surface_mr07.cu surface_rf.cu)
+  add_library(waveiso_cuda_surface_sturm OBJECT surface_sturm.cu)
+  target_link_libraries(waveiso_cuda_surface_sturm PRIVATE waveiso_cpu)
+  target_compile_options(waveiso_cuda_surface_sturm PRIVATE
+    --expt-relaxed-constexpr -Xptxas=-warn-spills
+    -Werror=cross-execution-space-call,reorder,deprecated-declarations)
+  set_target_properties(waveiso_cuda_surface_sturm PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  list(APPEND _waveiso_surface_kernels $<TARGET_OBJECTS:waveiso_cuda_surface_sturm>)
+endif()
+
 add_library(waveiso_cuda STATIC
   cuda_status.cu
   cuda_renderer.cu
   cuda_lod.cu
+  cuda_surface.cu
   render_d1.cu
   render_d2.cu
   render_d3.cu
-  $<TARGET_OBJECTS:waveiso_cuda_sturm3>)
+  $<TARGET_OBJECTS:waveiso_cuda_sturm3>
+  ${_waveiso_surface_kernels})
 target_link_libraries(waveiso_cuda PUBLIC waveiso_cpu CUDA::cudart_static PRIVATE waveiso_cuda_flags)
 string(REPLACE ";" "," _waveiso_archs "${CMAKE_CUDA_ARCHITECTURES}")
 target_compile_definitions(waveiso_cuda PRIVATE WAVEISO_CUDA_ARCHITECTURES="${_waveiso_archs}"
-                           WAVEISO_CUDA_ALL_COMPOSITIONS=${_waveiso_all})
+                           WAVEISO_CUDA_ALL_COMPOSITIONS=${_waveiso_all}
+                           WAVEISO_CUDA_ALL_SURFACE_FINDERS=${_waveiso_all})
 set_target_properties(waveiso_cuda waveiso_cuda_sturm3 PROPERTIES POSITION_INDEPENDENT_CODE ON)
-
-# The single-surface headers (waveiso/algebraic) in device code: a compile check, until the
-# surface renderer gets a CUDA backend of its own.
-add_library(waveiso_cuda_surface OBJECT surface_kernels.cu)
-target_link_libraries(waveiso_cuda_surface PRIVATE waveiso::core waveiso_cuda_flags)
 

@@ -30,6 +30,9 @@ struct CudaStatus {
   // Every composition has kernels, or SB2 alone (WAVEISO_CUDA_KERNELS=default, the Python
   // extension's build); every root finder and the sampling method always do.
   bool all_compositions = false;
+  // Surfaces (cuda_surface.h): kernels for every root finder, or LR81 alone (the same build
+  // option); every method, composition and degree always.
+  bool all_surface_finders = false;
 };
 
 // Probes the driver and device once (later calls return the first answer); never throws.

@@ -8,8 +8,9 @@
 
 #include "cuda_backend.h"
 
-#if !defined(WAVEISO_CUDA_ARCHITECTURES) || !defined(WAVEISO_CUDA_ALL_COMPOSITIONS)
-#error "WAVEISO_CUDA_ARCHITECTURES and WAVEISO_CUDA_ALL_COMPOSITIONS must be defined by the build"
+#if !defined(WAVEISO_CUDA_ARCHITECTURES) || !defined(WAVEISO_CUDA_ALL_COMPOSITIONS) || \
+    !defined(WAVEISO_CUDA_ALL_SURFACE_FINDERS)
+#error "WAVEISO_CUDA_ARCHITECTURES, WAVEISO_CUDA_ALL_COMPOSITIONS and WAVEISO_CUDA_ALL_SURFACE_FINDERS must be defined by the build"
 #endif
 
 namespace waveiso {
@@ -25,6 +26,7 @@ CudaStatus probe() {
   CudaStatus s;
   s.compiled = true;
   s.all_compositions = WAVEISO_CUDA_ALL_COMPOSITIONS != 0;
+  s.all_surface_finders = WAVEISO_CUDA_ALL_SURFACE_FINDERS != 0;
   int driver = 0, runtime = 0;
   cudaDriverGetVersion(&driver); // 0 when no driver is installed
   cudaRuntimeGetVersion(&runtime);

@@ -6,6 +6,7 @@
 #include "../core/scene_blob.h"
 #include "cuda_backend.h"
 #include "cuda_lod.h"
+#include "cuda_surface.h"
 
 namespace waveiso {
 
@@ -16,7 +17,7 @@ const char* const kReason = "not compiled in (waveiso was built without nvcc, or
 } // namespace
 
 const CudaStatus& cuda_status() {
-  static const CudaStatus status{false, false, kReason, "", false};
+  static const CudaStatus status{false, false, kReason, "", false, false};
   return status;
 }
 
@@ -52,6 +53,16 @@ Frame CudaRenderer::render(const Volume&, const Octree& tree, const Camera& came
 Frame CudaRenderer::render(const LodReconstruction&, CudaChunkReconstructor&, const Camera&, float,
                            const RenderSettings&, CudaTimings*) {
   unavailable(); // no CudaChunkReconstructor can exist in this build
+}
+
+struct CudaSurfaceRenderer::Impl {};
+CudaSurfaceRenderer::CudaSurfaceRenderer() = default;
+CudaSurfaceRenderer::~CudaSurfaceRenderer() = default;
+
+SurfaceFrame CudaSurfaceRenderer::render(const AlgebraicSurface&, const Camera& camera,
+                                         const SurfaceSettings& settings, CudaTimings*) {
+  check_surface_inputs(camera, settings);
+  unavailable();
 }
 
 struct CudaChunkReconstructor::Impl {};

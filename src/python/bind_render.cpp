@@ -43,12 +43,6 @@ inline constexpr std::array<std::pair<std::string_view, Method>, 2> kMethods{{
     {"sampling", Method::kSampling},
 }};
 
-enum class Backend { kCpu, kCuda };
-inline constexpr std::array<std::pair<std::string_view, Backend>, 2> kBackends{{
-    {"cpu", Backend::kCpu},
-    {"cuda", Backend::kCuda},
-}};
-
 // Bounds of the user-facing knobs. The sampling method steps a float sample counter along each
 // ray, so the sample count per ray is kept well below float's integer resolution (2^24).
 inline constexpr int kMaxThreads = 1024;
@@ -374,6 +368,10 @@ nb::dict cuda_status_py() {
   for (const auto& [name, value] : kCompositions)
     if (s.compiled && (s.all_compositions || value == Composition::kSB2)) compositions.append(nb::str(name.data(), name.size()));
   d["compositions"] = nb::tuple(compositions);
+  nb::list finders; // the root finders of the CUDA surface kernels in this build
+  for (const auto& [name, value] : kRootFinders)
+    if (s.compiled && (s.all_surface_finders || value == RootFinder::kLR81)) finders.append(nb::str(name.data(), name.size()));
+  d["surface_rootfinders"] = nb::tuple(finders);
   return d;
 }
 
@@ -401,7 +399,7 @@ void bind_render(nb::module_& m) {
   m.def("cuda_status", &cuda_status_py,
         "Whether this build has the CUDA backend ('compiled') and this machine can run it "
         "('available'); 'reason' says why not, 'device' names the GPU, 'compositions' those with "
-        "CUDA kernels in this build. Probed once, on first call.");
+        "CUDA kernels in this build, 'surface_rootfinders' the root finders of its surface kernels. Probed once, on first call.");
   m.def("render_defaults", &render_defaults,
         "Default iterations, tolerance, sampling_step, bisections and leaf_cells of a render.");
   m.def("camera_problem", &camera_problem_py, nb::arg("eye"), nb::arg("target"), nb::arg("up"),

@@ -1,5 +1,6 @@
-// waveiso._core.Surface: a single algebraic surface in a box (src/core/surface.h) and its CPU
-// renderer (src/cpu/surface_render.h), our method or the frustum form [RS08].
+// waveiso._core.Surface: a single algebraic surface in a box (src/core/surface.h) and its
+// renderers, CPU (src/cpu/surface_render.h) and CUDA (src/cuda/cuda_surface.h), by our method or
+// the frustum form [RS08].
 //
 // The coefficients come as a float64 array c[i][j][k] of x^i y^j z^k (waveiso.AlgebraicSurface
 // parses expressions into it); renders run with the GIL released, one at a time per Surface (a
@@ -19,6 +20,7 @@
 
 #include "../core/surface.h"
 #include "../cpu/surface_render.h"
+#include "../cuda/cuda_surface.h"
 #include "array_args.h"
 #include "bindings.h"
 #include "errors.h"
@@ -75,7 +77,7 @@ class SurfaceObject {
   nb::tuple render(nb::handle eye, nb::handle target, nb::handle up, double fov_y, int width, int height,
                    const std::string& rootfinder, const std::string& composition, const std::string& method,
                    std::optional<int> iterations_arg, std::optional<double> tolerance_arg,
-                   std::optional<int> threads_arg) {
+                   std::optional<int> threads_arg, const std::string& backend_name) {
     const Camera camera{parse_vec3(eye, "eye", "(x, y, z)"), parse_vec3(target, "target", "(x, y, z)"),
                         parse_vec3(up, "up", "(x, y, z)"), fov_y, width, height};
     require_camera(camera);
@@ -92,24 +94,37 @@ class SurfaceObject {
     const int threads = threads_arg.value_or(m_threads);
     if (threads < 0 || threads > kMaxThreads)
       throw_value_error("threads: expected 0 (all cores) or a count up to ", kMaxThreads, ", got ", threads);
+    const Backend backend = parse_name(kBackends, "backend", backend_name);
+    if (backend == Backend::kCuda && threads_arg)
+      throw_value_error("threads: the cuda backend has no thread count, got ", *threads_arg);
 
     auto frame = std::make_unique<SurfaceFrame>();
     int threads_used = 0;
+    CudaTimings cuda_times;
     {
       nb::gil_scoped_release release;
       std::lock_guard<std::mutex> lock(m_mutex);
-      if (!m_renderer || m_renderer_threads != threads) {
-        m_renderer = std::make_unique<CpuSurfaceRenderer>(threads);
-        m_renderer_threads = threads;
+      if (backend == Backend::kCuda) {
+        *frame = m_cuda.render(*m_surface, camera, settings, &cuda_times);
+      } else {
+        if (!m_renderer || m_renderer_threads != threads) {
+          m_renderer = std::make_unique<CpuSurfaceRenderer>(threads);
+          m_renderer_threads = threads;
+        }
+        threads_used = m_renderer->threads();
+        *frame = m_renderer->render(*m_surface, camera, settings);
       }
-      threads_used = m_renderer->threads();
-      *frame = m_renderer->render(*m_surface, camera, settings);
     }
 
     const Frame& f = frame->frame;
     const SurfaceView& s = m_surface->view();
     nb::dict stats;
-    stats["backend"] = "cpu";
+    stats["backend"] = std::string(name_of(kBackends, backend));
+    if (backend == Backend::kCuda) {
+      stats["device"] = cuda_status().device;
+      stats["kernel_ms"] = cuda_times.kernel_ms;
+      stats["download_ms"] = cuda_times.download_ms;
+    }
     stats["render_ms"] = f.render_ms;
     stats["setup_ms"] = frame->setup_ms;
     stats["rays"] = f.rays;
@@ -144,8 +159,9 @@ class SurfaceObject {
  private:
   std::optional<AlgebraicSurface> m_surface;
   int m_threads;
-  std::mutex m_mutex; // guards the renderer
+  std::mutex m_mutex; // guards the renderers
   std::unique_ptr<CpuSurfaceRenderer> m_renderer;
+  CudaSurfaceRenderer m_cuda; // touches no device until its first render
   int m_renderer_threads = -1;
 };
 
@@ -180,11 +196,12 @@ infinite coefficient, an empty box or a constant polynomial.)doc")
       .def("render", &SurfaceObject::render, nb::arg("eye"), nb::arg("target"), nb::arg("up"), nb::arg("fov_y"),
            nb::arg("width"), nb::arg("height"), nb::arg("rootfinder") = "lr81", nb::arg("composition") = "auto",
            nb::arg("method") = "exact", nb::arg("iterations") = nb::none(), nb::arg("tolerance") = nb::none(),
-           nb::arg("threads") = nb::none(),
+           nb::arg("threads") = nb::none(), nb::arg("backend") = "cpu",
            nb::sig("def render(self, eye: typing.Sequence[float], target: typing.Sequence[float], "
                    "up: typing.Sequence[float], fov_y: float, width: int, height: int, "
                    "rootfinder: str = 'lr81', composition: str = 'auto', method: str = 'exact', "
-                   "iterations: int | None = None, tolerance: float | None = None, threads: int | None = None) "
+                   "iterations: int | None = None, tolerance: float | None = None, threads: int | None = None, "
+                   "backend: str = 'cpu') "
                    "-> tuple[numpy.typing.NDArray[numpy.float32], numpy.typing.NDArray[numpy.float32], "
                    "numpy.typing.NDArray[numpy.uint8], numpy.typing.NDArray[numpy.uint8], "
                    "dict[str, typing.Any]]"),

@@ -32,6 +32,11 @@ inline constexpr std::array<std::pair<std::string_view, RootFinder>, 4> kRootFin
     {"rf", RootFinder::kRegulaFalsi},
     {"sturm", RootFinder::kSturm},
 }};
+enum class Backend { kCpu, kCuda };
+inline constexpr std::array<std::pair<std::string_view, Backend>, 2> kBackends{{
+    {"cpu", Backend::kCpu},
+    {"cuda", Backend::kCuda},
+}};
 
 // Case-insensitive comparison with a lower-case canonical name.
 bool equal_ignoring_case(std::string_view name, std::string_view canonical);

@@ -244,8 +244,8 @@ ERRORS = {
     "tolerance": (lambda: waveiso.AlgebraicSurface("x").render(CAMERA, tolerance=-1), ValueError, ["tolerance"]),
     "camera": (lambda: waveiso.AlgebraicSurface("x").render("camera"), TypeError, ["camera", "waveiso.Camera"]),
     "threads": (lambda: waveiso.AlgebraicSurface("x", threads=-2), ValueError, ["threads"]),
-    "backend": (lambda: waveiso.AlgebraicSurface("x").render(CAMERA, backend="cuda"), waveiso.BackendUnavailableError,
-                ["CUDA backend not available"]),
+    "backend": (lambda: waveiso.AlgebraicSurface("x").render(CAMERA, backend="opencl"), ValueError,
+                ["backend", "'cpu', 'cuda'", "'opencl'"]),
     "example": (lambda: waveiso.AlgebraicSurface.example("fig5"), ValueError, ["fig4a", "fig5"]),
 }
 

@@ -1,8 +1,8 @@
 """Backend selection: ``waveiso.backends()`` lists what this build and this machine can run;
 asking for CUDA where it cannot run raises ``BackendUnavailableError`` saying why (not compiled
 in, no driver, no device), in Python and in the CLI; ``import waveiso`` and the CPU path never
-depend on a driver or a GPU. Where a GPU is present, a CUDA frame agrees with the CPU frame (the
-C++ suite in tests/cuda compares every configuration)."""
+depend on a driver or a GPU. Where a GPU is present, a CUDA frame agrees with the CPU frame, for
+volumes and for algebraic surfaces (the C++ suite in tests/cuda compares every configuration)."""
 
 from __future__ import annotations
 
@@ -38,9 +38,11 @@ def camera(width: int = 64, height: int = 48) -> waveiso.Camera:
 
 
 def test01_the_status_is_consistent() -> None:
-    assert set(STATUS) == {"compiled", "available", "reason", "device", "compositions"}
+    assert set(STATUS) == {"compiled", "available", "reason", "device", "compositions", "surface_rootfinders"}
     assert STATUS["compositions"] in ((), ("sb2",), waveiso.COMPOSITIONS)
     assert (STATUS["compositions"] != ()) == STATUS["compiled"]
+    assert STATUS["surface_rootfinders"] in ((), ("lr81",), waveiso.ROOT_FINDERS)
+    assert (STATUS["surface_rootfinders"] != ()) == STATUS["compiled"]
     assert waveiso.backends() == (("cpu", "cuda") if STATUS["available"] else ("cpu",))
     assert _core.cuda_status() == STATUS  # probed once
     if STATUS["available"]:
@@ -159,3 +161,59 @@ def test08_a_cuda_multiresolution_frame_agrees_with_the_cpu_frame() -> None:
     assert {0, 1} <= set(np.unique(gpu.level[gpu.mask]).tolist()), "mixed levels expected at lod 0.8"
     with pytest.raises(waveiso.BackendUnavailableError, match="SB2 composition only|kernels for sb2 only"):
         gpu_renderer.render(cam, radius, lod=0.8, composition="sb1", backend="cuda")
+
+
+@needs_no_gpu
+def test09_a_surface_on_cuda_where_it_cannot_run_says_why(tmp_path: Path) -> None:
+    surface = waveiso.AlgebraicSurface.example("fig4c")
+    cam = waveiso.Camera.framing(surface, width=48, height=36)
+    expected = f"CUDA backend not available: {STATUS['reason']}"
+    for method in ("exact", "frustum"):
+        with pytest.raises(waveiso.BackendUnavailableError, match=f"^{re.escape(expected)}$"):
+            surface.render(cam, method=method, backend="cuda")
+    frame = surface.render(cam)  # the CPU path is untouched
+    assert frame.stats["backend"] == "cpu" and frame.stats["hits"] > 0
+    out = tmp_path / "fig4c.png"
+    run = subprocess.run([sys.executable, "-m", "waveiso", "surface", "--example", "fig4c", "-o", str(out),
+                          "--size", "32x24", "--backend", "cuda"],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 1
+    assert run.stderr == f"waveiso: error: {expected}\n"
+    assert not out.exists()
+
+
+@needs_gpu
+def test10_a_cuda_surface_frame_agrees_with_the_cpu_frame(tmp_path: Path) -> None:
+    for name in ("fig4a", "fig4b", "fig4c"):
+        surface = waveiso.AlgebraicSurface.example(name)
+        cam = waveiso.Camera.framing(surface, width=160, height=120)
+        for method in ("exact", "frustum"):
+            cpu = surface.render(cam, method=method)
+            gpu = surface.render(cam, method=method, backend="cuda")
+            assert gpu.stats["backend"] == "cuda" and gpu.stats["device"] == STATUS["device"]
+            assert gpu.stats["kernel_ms"] > 0 and gpu.stats["render_ms"] >= gpu.stats["kernel_ms"]
+            assert gpu.stats["threads"] == 0 and gpu.stats["degree"] == cpu.stats["degree"]
+            assert gpu.stats["composition"] == cpu.stats["composition"]
+            differ = int(np.count_nonzero(cpu.mask != gpu.mask))
+            assert differ <= 4, f"{name} {method}: {differ} pixels differ in hit or miss"
+            both = cpu.mask & gpu.mask
+            assert both.sum() > 1000
+            far = np.abs(cpu.depth[both] - gpu.depth[both]) > 1e-3
+            assert np.count_nonzero(far) <= 4, f"{name} {method}: depth differs by up to " \
+                                               f"{np.abs(cpu.depth[both] - gpu.depth[both]).max()}"
+    surface = waveiso.AlgebraicSurface.example("fig4a")
+    cam = waveiso.Camera.framing(surface, width=32, height=24)
+    for rootfinder in waveiso.ROOT_FINDERS:
+        if rootfinder in STATUS["surface_rootfinders"]:
+            assert surface.render(cam, rootfinder=rootfinder, backend="cuda").stats["hits"] > 0
+        else:
+            with pytest.raises(waveiso.BackendUnavailableError, match="surface kernels for lr81 only"):
+                surface.render(cam, rootfinder=rootfinder, backend="cuda")
+    with pytest.raises(ValueError, match="threads: the cuda backend has no thread count, got 2"):
+        surface.render(cam, backend="cuda", threads=2)
+    out = tmp_path / "fig4c.png"
+    run = subprocess.run([sys.executable, "-m", "waveiso", "surface", "--example", "fig4c", "-o", str(out),
+                          "--size", "32x24", "--backend", "cuda"],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert out.exists() and STATUS["device"] in run.stdout

@@ -1,0 +1,180 @@
+// The CUDA surface renderer against the CPU surface renderer: the Figure 4 surfaces (and (c)
+// from below, the paper's (d)), a degree-12 and a degree-18 surface, by our method (both
+// compositions) and the frustum form, with every root finder this build has kernels for, in the
+// paper's fixed-iteration setting and the tolerance mode. Input checks and the device status
+// run on every machine; the frame comparisons skip (with cuda_status()'s reason) without a GPU.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "../../bench/figure4.h"
+#include "../../src/cuda/cuda_surface.h"
+#include "../../src/cuda/frame_agreement.h"
+
+namespace waveiso {
+namespace {
+
+class CudaSurface : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!cuda_status().available) GTEST_SKIP() << "CUDA backend not available: " << cuda_status().reason;
+  }
+};
+
+std::vector<RootFinder> finders() { // those with surface kernels in this build
+  if (!cuda_status().all_surface_finders) return {RootFinder::kLR81};
+  return {RootFinder::kLR81, RootFinder::kMR07, RootFinder::kRegulaFalsi, RootFinder::kSturm};
+}
+
+struct Case {
+  std::string name;
+  AlgebraicSurface surface;
+  Camera camera;
+};
+
+// Beyond Figure 4: tensor degrees 4 and 6 (run-time loop bounds on both backends), total degree
+// 12 and 18.
+std::vector<Case> cases(int size) {
+  std::vector<Case> out;
+  for (const bench::Example& e : bench::figure4()) out.push_back({e.label, e.surface(), bench::framing(e.half, size)});
+  const bench::Example c = bench::figure4()[2];
+  out.push_back({"(d)", c.surface(), bench::framing(c.half, size, {-0.47, 0.67, -0.5})});
+  const bench::Example d12 = bench::example("d12", "x^4 + y^4 + z^4 - 2x^2y^2 + xyz/2 + 0.3(xyz)^4 - 1",
+                                            {{1, 4, 0, 0}, {1, 0, 4, 0}, {1, 0, 0, 4}, {-2, 2, 2, 0}, {0.5, 1, 1, 1},
+                                             {0.3, 4, 4, 4}, {-1, 0, 0, 0}}, 1.5);
+  const bench::Example d18 = bench::example("d18", "x^2 + y^2 + z^2 - (xyz)^6/5 - 1",
+                                            {{1, 2, 0, 0}, {1, 0, 2, 0}, {1, 0, 0, 2}, {-0.2, 6, 6, 6}, {-1, 0, 0, 0}}, 1.5);
+  out.push_back({d12.label, d12.surface(), bench::framing(d12.half, size)});
+  out.push_back({d18.label, d18.surface(), bench::framing(d18.half, size)});
+  return out;
+}
+
+std::string config_name(const Case& c, const SurfaceSettings& s) {
+  std::string n = c.name + (s.method == SurfaceMethod::kFrustum ? " frustum" : " exact");
+  if (s.composition) n += *s.composition == SurfaceComposition::kTensor ? " tensor" : " homogeneous";
+  return n + " finder " + std::to_string(int(s.root_finder)) + (s.tolerance > 0 ? " tolerance" : " fixed");
+}
+
+// Tolerances: the backends run the same per-pixel code and differ in rounding only (nvcc's FMA
+// contraction, powf). A box of side 3 or 4 seen from about 10 units: a depth tolerance of 1e-3
+// world units is 3e-4 of the box, three hundred times the finders' tolerance of 1e-6 of the
+// segment; MR07, which stalls near double roots (roots/mr07.h), gets 1e-2, as in the volume
+// tests. Outliers of each kind (tangent rays) may make up 0.1 % of the hits, or 4 pixels.
+FrameAgreementLimits limits_for(const SurfaceSettings& s) {
+  FrameAgreementLimits l;
+  l.depth_tol = s.root_finder == RootFinder::kMR07 ? 1e-2 : 1e-3;
+  return l;
+}
+
+void expect_agreement(CudaSurfaceRenderer& gpu, CpuSurfaceRenderer& cpu, const Case& c, const SurfaceSettings& s) {
+  const SurfaceFrame ref = cpu.render(c.surface, c.camera, s);
+  CudaTimings timings;
+  const SurfaceFrame got = gpu.render(c.surface, c.camera, s, &timings);
+  ASSERT_EQ(got.frame.width, ref.frame.width);
+  ASSERT_EQ(got.frame.height, ref.frame.height);
+  ASSERT_EQ(got.frame.depth.size(), ref.frame.depth.size());
+  const FrameAgreement a = compare_frames(ref.frame, got.frame, limits_for(s));
+  EXPECT_EQ(a.problem(limits_for(s)), "") << config_name(c, s);
+  EXPECT_GT(a.hits_ref, a.pixels / 50) << config_name(c, s) << ": the view should show the surface";
+  std::int64_t finite = 0;
+  for (float d : got.frame.depth) finite += std::isfinite(d);
+  EXPECT_EQ(got.frame.hits, finite) << "the kernel's hit count";
+  EXPECT_EQ(got.frame.rays, a.pixels);
+  EXPECT_EQ(got.composition, ref.composition);
+  EXPECT_EQ(got.degree, ref.degree);
+  EXPECT_EQ(got.iterations, ref.iterations);
+  // rays that meet the box: the same clip in float, so equal but for a few rays along its outline
+  EXPECT_LE(std::abs(got.box_rays - ref.box_rays), 4 + ref.box_rays / 1000) << config_name(c, s);
+  EXPECT_GT(got.root_iterations, 0);
+  EXPECT_GT(timings.kernel_ms, 0.0);
+}
+
+// ---- on every machine -----------------------------------------------------------------------
+
+TEST(CudaSurfaceInputs, BadInputIsAnErrorBeforeAnyDeviceWork) {
+  const bench::Example e = bench::figure4()[0];
+  const AlgebraicSurface surface = e.surface();
+  CudaSurfaceRenderer r;
+  const auto message = [&](const Camera& cam, const SurfaceSettings& s) {
+    try {
+      r.render(surface, cam, s);
+    } catch (const std::invalid_argument& ex) {
+      return std::string(ex.what());
+    } catch (const BackendUnavailable&) {
+      return std::string("(reached the device)");
+    }
+    return std::string("(rendered)");
+  };
+  const Camera good = bench::framing(e.half, 16);
+  Camera same = good;
+  same.target = same.eye;
+  EXPECT_EQ(message(same, {}), "eye and target coincide");
+  Camera big = good;
+  big.width = kMaxImageSide + 1;
+  EXPECT_EQ(message(big, {}), "image size 16385x16 exceeds 16384 pixels per side");
+  SurfaceSettings tolerance;
+  tolerance.tolerance = -1.0f;
+  EXPECT_EQ(message(good, tolerance), "tolerance must be finite and >= 0");
+}
+
+TEST(CudaSurfaceInputs, WithoutADeviceSaysWhy) {
+  const CudaStatus& s = cuda_status();
+  if (s.available) GTEST_SKIP() << "a device is present: " << s.device;
+  const bench::Example e = bench::figure4()[0];
+  CudaSurfaceRenderer r;
+  try {
+    r.render(e.surface(), bench::framing(e.half, 16), {});
+    ADD_FAILURE() << "rendered without a device";
+  } catch (const BackendUnavailable& ex) {
+    EXPECT_EQ(std::string(ex.what()), "CUDA backend not available: " + s.reason);
+  }
+}
+
+// ---- on a device ----------------------------------------------------------------------------
+
+TEST_F(CudaSurface, EveryMethodAndFinderMatchesTheCpu) {
+  CudaSurfaceRenderer gpu;
+  CpuSurfaceRenderer cpu(0);
+  for (const Case& c : cases(96))
+    for (RootFinder f : finders())
+      for (const float tolerance : {0.0f, 1e-6f}) {
+        std::vector<SurfaceSettings> settings(4);
+        settings[1].composition = SurfaceComposition::kHomogeneous;
+        settings[2].composition = SurfaceComposition::kTensor;
+        settings[3].method = SurfaceMethod::kFrustum;
+        for (SurfaceSettings& s : settings) {
+          s.root_finder = f;
+          s.tolerance = tolerance;
+          expect_agreement(gpu, cpu, c, s);
+        }
+      }
+}
+
+TEST_F(CudaSurface, ImageSizesOffTheTileGridAndRepeatedFrames) {
+  CudaSurfaceRenderer gpu;
+  CpuSurfaceRenderer cpu(0);
+  const bench::Example e = bench::figure4()[2];
+  const AlgebraicSurface surface = e.surface();
+  for (const int size : {1, 7, 65, 300}) { // buffers grow and are reused
+    Camera cam = bench::framing(e.half, size);
+    cam.height = size + 3;
+    expect_agreement(gpu, cpu, {e.label, surface, cam}, SurfaceSettings{});
+  }
+  // another surface after this one: re-uploaded, not the last one's coefficients
+  const bench::Example a = bench::figure4()[0];
+  expect_agreement(gpu, cpu, {a.label, a.surface(), bench::framing(a.half, 64)}, SurfaceSettings{});
+}
+
+TEST_F(CudaSurface, ARootFinderWithoutKernelsIsUnavailable) {
+  if (cuda_status().all_surface_finders) GTEST_SKIP() << "every root finder has surface kernels in this build";
+  const bench::Example e = bench::figure4()[0];
+  SurfaceSettings s;
+  s.root_finder = RootFinder::kSturm;
+  CudaSurfaceRenderer gpu;
+  EXPECT_THROW(gpu.render(e.surface(), bench::framing(e.half, 16), s), BackendUnavailable);
+}
+
+} // namespace
+} // namespace waveiso
