@@ -32,7 +32,7 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// The limits of tests/cuda/test_cuda_surface.cpp (see there for why).
+// The limits of tests/cuda/test_cuda_surface.cpp for the Figure 4 degrees (see there for why).
 FrameAgreementLimits limits_for(const SurfaceSettings& s) {
   FrameAgreementLimits l;
   l.depth_tol = s.root_finder == RootFinder::kMR07 ? 1e-2 : 1e-3;

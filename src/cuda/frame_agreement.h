@@ -6,7 +6,7 @@
 // the surface: at silhouettes a hit may become a miss, and along a fold a near-tangent hit may
 // be kept by one backend and passed by the other (whose hit is then a farther surface). Both
 // are allowed for a small fraction of the pixels; a hit-or-miss difference away from the
-// reference's silhouette is never allowed.
+// reference's silhouette is not allowed unless a caller's limits say so.
 #pragma once
 
 #include <algorithm>
@@ -26,6 +26,9 @@ struct FrameAgreementLimits {
   int rgba_tol = 2;              // ... whose colour channels differ more: an outlier
   double fraction = 1e-3;        // outliers of each kind: at most this fraction of the hits ...
   std::int64_t floor = 4;        // ... or this many, whichever is larger
+  // Hit-or-miss differences where the reference's 3×3 neighbourhood agrees: none by default (a
+  // finder that misses a simple root under other rounding is a disagreement, not a tangent ray).
+  std::int64_t off_silhouette = 0;
 };
 
 struct FrameAgreement {
@@ -54,7 +57,7 @@ struct FrameAgreement {
       return std::max<std::int64_t>(limits.floor, std::int64_t(limits.fraction * double(n)));
     };
     std::string p;
-    if (mask_differs_off_silhouette > 0) p += "hit-or-miss differences off the silhouette; ";
+    if (mask_differs_off_silhouette > limits.off_silhouette) p += "hit-or-miss differences off the silhouette; ";
     if (mask_differs > allowed(std::max(hits_ref, hits_test))) p += "too many hit-or-miss differences; ";
     if (depth_outliers > allowed(common_hits)) p += "too many depth outliers; ";
     if (normal_outliers > allowed(common_hits)) p += "too many normal outliers; ";

@@ -58,13 +58,21 @@ std::string config_name(const Case& c, const SurfaceSettings& s) {
 }
 
 // Tolerances: the backends run the same per-pixel code and differ in rounding only (nvcc's FMA
-// contraction, powf). A box of side 3 or 4 seen from about 10 units: a depth tolerance of 1e-3
-// world units is 3e-4 of the box, three hundred times the finders' tolerance of 1e-6 of the
-// segment; MR07, which stalls near double roots (roots/mr07.h), gets 1e-2, as in the volume
-// tests. Outliers of each kind (tangent rays) may make up 0.1 % of the hits, or 4 pixels.
-FrameAgreementLimits limits_for(const SurfaceSettings& s) {
+// contraction, powf). Measured stand-in for that rounding: the CPU renderer built with -mfma
+// -ffp-contract=fast against the default build, these six surfaces at 160², every method and
+// finder, fixed iterations and tolerance mode (144 frames): LR81 and RF depths within 7.1e-5,
+// no hit-or-miss difference; MR07 (which stalls near double roots, roots/mr07.h) depths within
+// 6.9e-3, up to 2 hits per frame beyond 1e-3; Sturm depths within 7e-5, but at degrees 12 and
+// 18 one interior pixel per frame where one build's Sturm count misses a simple root that LR81
+// and RF find at the same depth in both (a property of the finder at high degree, not of a
+// backend); normals within 0.27 degrees, colours within 1 level. Limits: depth 1e-3 world units
+// (a box of side 3 to 4 seen from about 10 units), MR07 1e-2; outliers of each kind (tangent
+// rays) up to 0.1 % of the hits or 4 pixels; hit-or-miss differences off the silhouette none,
+// but up to 4 for Sturm above degree 9.
+FrameAgreementLimits limits_for(const Case& c, const SurfaceSettings& s) {
   FrameAgreementLimits l;
   l.depth_tol = s.root_finder == RootFinder::kMR07 ? 1e-2 : 1e-3;
+  if (s.root_finder == RootFinder::kSturm && c.surface.degree() > 9) l.off_silhouette = 4;
   return l;
 }
 
@@ -75,8 +83,9 @@ void expect_agreement(CudaSurfaceRenderer& gpu, CpuSurfaceRenderer& cpu, const C
   ASSERT_EQ(got.frame.width, ref.frame.width);
   ASSERT_EQ(got.frame.height, ref.frame.height);
   ASSERT_EQ(got.frame.depth.size(), ref.frame.depth.size());
-  const FrameAgreement a = compare_frames(ref.frame, got.frame, limits_for(s));
-  EXPECT_EQ(a.problem(limits_for(s)), "") << config_name(c, s);
+  const FrameAgreementLimits limits = limits_for(c, s);
+  const FrameAgreement a = compare_frames(ref.frame, got.frame, limits);
+  EXPECT_EQ(a.problem(limits), "") << config_name(c, s);
   EXPECT_GT(a.hits_ref, a.pixels / 50) << config_name(c, s) << ": the view should show the surface";
   std::int64_t finite = 0;
   for (float d : got.frame.depth) finite += std::isfinite(d);
