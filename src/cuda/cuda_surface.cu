@@ -115,6 +115,7 @@ SurfaceFrame CudaSurfaceRenderer::render(const AlgebraicSurface& surface, const 
                       rows = std::size_t(v.rows) * n;
     b.reserve_tables(columns + rows);
     job.rays.frustum = v;
+    job.rays.frustum.columns = job.rays.frustum.row_basis = nullptr; // no pixel reads them (cols = 0)
     if (columns + rows > 0) {
       float* device = b.tables.get<float>();
       check(cudaMemcpy(device, v.columns, columns * sizeof(float), cudaMemcpyHostToDevice),
