@@ -4,6 +4,7 @@
 
 #include "cuda_backend.h"
 #include "cuda_lod.h"
+#include "device_frame.h"
 #include "device_memory.h"
 #include "device_scene.h"
 #include "host_timing.h"
@@ -50,23 +51,9 @@ CudaScene CudaRenderer::upload(const Volume& volume, const Octree& tree) {
 // ---- frames ---------------------------------------------------------------------------------
 
 struct CudaRenderer::Buffers {
-  std::size_t pixels = 0; // capacity
-  cuda::DeviceMemory depth, normal, rgba, level, hits;
+  cuda::FrameBuffers frame;
+  cuda::DeviceMemory hits;
   cuda::Event start, stop;
-
-  void reserve(std::size_t n) {
-    if (n <= pixels) return;
-    depth = cuda::DeviceMemory(); // free first: the old and new buffers need not fit together
-    normal = cuda::DeviceMemory();
-    rgba = cuda::DeviceMemory();
-    level = cuda::DeviceMemory();
-    pixels = 0;
-    depth = cuda::DeviceMemory(n * sizeof(float));
-    normal = cuda::DeviceMemory(3 * n * sizeof(float));
-    rgba = cuda::DeviceMemory(n * sizeof(uchar4));
-    level = cuda::DeviceMemory(n);
-    pixels = n;
-  }
 };
 
 CudaRenderer::CudaRenderer() = default;
@@ -98,15 +85,8 @@ Frame run_frame(std::unique_ptr<CudaRenderer::Buffers>& buffers, dim3 block, con
   }
   CudaRenderer::Buffers& b = *buffers;
   const std::size_t pixels = std::size_t(camera.width) * camera.height;
-  b.reserve(pixels);
-
-  Frame frame;
-  frame.width = camera.width;
-  frame.height = camera.height;
-  frame.depth.resize(pixels);
-  frame.normal.resize(3 * pixels);
-  frame.rgba.resize(4 * pixels);
-  frame.level.resize(pixels);
+  b.frame.reserve(pixels);
+  Frame frame = make_frame(camera.width, camera.height);
 
   const Vec3<double> inv{1.0 / spacing.x, 1.0 / spacing.y, 1.0 / spacing.z};
   const CameraFrame cam = make_camera_frame(camera);
@@ -121,10 +101,10 @@ Frame run_frame(std::unique_ptr<CudaRenderer::Buffers>& buffers, dim3 block, con
   job.material = settings.material;
   job.width = camera.width;
   job.height = camera.height;
-  job.depth = b.depth.get<float>();
-  job.normal = b.normal.get<float>();
-  job.rgba = b.rgba.get<uchar4>();
-  job.level = b.level.get<std::uint8_t>();
+  job.depth = b.frame.depth_ptr();
+  job.normal = b.frame.normal_ptr();
+  job.rgba = b.frame.rgba_ptr();
+  job.level = b.frame.level_ptr();
   job.hits = b.hits.get<unsigned long long>();
   const dim3 grid{(unsigned(camera.width) + block.x - 1) / block.x, (unsigned(camera.height) + block.y - 1) / block.y};
 
@@ -136,13 +116,7 @@ Frame run_frame(std::unique_ptr<CudaRenderer::Buffers>& buffers, dim3 block, con
   check(cudaEventSynchronize(b.stop.get()), "render kernel");
   const auto t1 = Clock::now();
   unsigned long long hits = 0;
-  check(cudaMemcpy(frame.depth.data(), job.depth, pixels * sizeof(float), cudaMemcpyDeviceToHost),
-        "cudaMemcpy (depth)");
-  check(cudaMemcpy(frame.normal.data(), job.normal, 3 * pixels * sizeof(float), cudaMemcpyDeviceToHost),
-        "cudaMemcpy (normal)");
-  check(cudaMemcpy(frame.rgba.data(), job.rgba, pixels * sizeof(uchar4), cudaMemcpyDeviceToHost),
-        "cudaMemcpy (rgba)");
-  check(cudaMemcpy(frame.level.data(), job.level, pixels, cudaMemcpyDeviceToHost), "cudaMemcpy (level)");
+  b.frame.download(frame);
   check(cudaMemcpy(&hits, job.hits, sizeof hits, cudaMemcpyDeviceToHost), "cudaMemcpy (hits)");
   frame.render_ms = ms_since(t0);
   float kernel_ms = 0;

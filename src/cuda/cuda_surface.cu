@@ -7,6 +7,7 @@
 
 #include "../cpu/frustum_form.h"
 #include "cuda_surface.h"
+#include "device_frame.h"
 #include "device_memory.h"
 #include "host_timing.h"
 #include "surface_launch.h"
@@ -25,25 +26,13 @@ struct CudaSurfaceRenderer::Impl {
   // The surface last uploaded: its device copy, and the host copy it is compared with.
   cuda::DeviceMemory surface;
   std::optional<SurfaceView> uploaded;
-  // Frame outputs and the frustum form's tables, grown as needed.
-  std::size_t pixels = 0, table_floats = 0;
-  cuda::DeviceMemory depth, normal, rgba, level, tables;
+  cuda::FrameBuffers frame;
+  // The frustum form's tables, grown as needed.
+  std::size_t table_floats = 0;
+  cuda::DeviceMemory tables;
   cuda::DeviceMemory counts{3 * sizeof(unsigned long long)};
   cuda::Event start, stop;
 
-  void reserve_pixels(std::size_t n) {
-    if (n <= pixels) return;
-    depth = cuda::DeviceMemory(); // free first: the old and new buffers need not fit together
-    normal = cuda::DeviceMemory();
-    rgba = cuda::DeviceMemory();
-    level = cuda::DeviceMemory();
-    pixels = 0;
-    depth = cuda::DeviceMemory(n * sizeof(float));
-    normal = cuda::DeviceMemory(3 * n * sizeof(float));
-    rgba = cuda::DeviceMemory(n * sizeof(uchar4));
-    level = cuda::DeviceMemory(n);
-    pixels = n;
-  }
   void reserve_tables(std::size_t floats) {
     if (floats <= table_floats) return;
     tables = cuda::DeviceMemory();
@@ -101,7 +90,7 @@ SurfaceFrame CudaSurfaceRenderer::render(const AlgebraicSurface& surface, const 
   if (!impl_) impl_ = std::make_unique<Impl>();
   Impl& b = *impl_;
   const std::size_t pixels = std::size_t(camera.width) * camera.height;
-  b.reserve_pixels(pixels);
+  b.frame.reserve(pixels);
 
   // Per-frame precomputation, as on the CPU, and its uploads: part of the frame's time.
   const auto t0 = Clock::now();
@@ -132,10 +121,10 @@ SurfaceFrame CudaSurfaceRenderer::render(const AlgebraicSurface& surface, const 
   job.material = settings.material;
   job.width = camera.width;
   job.height = camera.height;
-  job.depth = b.depth.get<float>();
-  job.normal = b.normal.get<float>();
-  job.rgba = b.rgba.get<uchar4>();
-  job.level = b.level.get<std::uint8_t>();
+  job.depth = b.frame.depth_ptr();
+  job.normal = b.frame.normal_ptr();
+  job.rgba = b.frame.rgba_ptr();
+  job.level = b.frame.level_ptr();
   job.counts = b.counts.get<unsigned long long>();
   const dim3 block{unsigned(kBlockX), unsigned(kBlockY)};
   const dim3 grid{(unsigned(camera.width) + block.x - 1) / block.x, (unsigned(camera.height) + block.y - 1) / block.y};
@@ -149,13 +138,7 @@ SurfaceFrame CudaSurfaceRenderer::render(const AlgebraicSurface& surface, const 
   const auto t1 = Clock::now();
   Frame& frame = out.frame;
   unsigned long long counts[3] = {0, 0, 0};
-  check(cudaMemcpy(frame.depth.data(), job.depth, pixels * sizeof(float), cudaMemcpyDeviceToHost),
-        "cudaMemcpy (depth)");
-  check(cudaMemcpy(frame.normal.data(), job.normal, 3 * pixels * sizeof(float), cudaMemcpyDeviceToHost),
-        "cudaMemcpy (normal)");
-  check(cudaMemcpy(frame.rgba.data(), job.rgba, pixels * sizeof(uchar4), cudaMemcpyDeviceToHost),
-        "cudaMemcpy (rgba)");
-  check(cudaMemcpy(frame.level.data(), job.level, pixels, cudaMemcpyDeviceToHost), "cudaMemcpy (level)");
+  b.frame.download(frame);
   check(cudaMemcpy(counts, job.counts, sizeof counts, cudaMemcpyDeviceToHost), "cudaMemcpy (counts)");
   frame.render_ms = ms_since(t0);
   float kernel_ms = 0;
