@@ -103,7 +103,7 @@ TEST(RayCone, MultiresolutionFramesAreBitwiseTheUnculledOnes) {
       plain.method = m;
       plain.cull_block = 0;
       RenderSettings culled = plain;
-      culled.cull_block = 8;
+      culled.cull_block = RenderSettings{}.cull_block;
       const Frame ref = renderer.render(lod, cam, 12.0f, plain);
       const std::string what = "degree " + std::to_string(degree) + (m == Method::kExact ? ", exact" : ", sampling");
       EXPECT_GT(ref.hits, 500) << what;
