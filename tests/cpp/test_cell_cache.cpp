@@ -14,6 +14,7 @@
 #include "../../src/core/wavelet_hierarchy.h"
 #include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/render.h"
+#include "sampled_volume.h"
 #include "../../src/cpu/transformed_cell_cache.h"
 #include "waveiso/render/pixel.h"
 
@@ -26,14 +27,7 @@ struct Scene {
   float iso;
 };
 
-template <class F>
-Volume sampled(int n, Vec3<double> spacing, F f) {
-  std::vector<float> v(std::size_t(n) * n * n);
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) v[(std::size_t(k) * n + j) * n + i] = float(f(i, j, k));
-  return Volume::from_samples(v.data(), n, n, n, spacing, {-2.0, 1.0, 0.5});
-}
+using test::sampled;
 
 // A smooth closed surface (r² field), a wavy one with thin features (Marschner–Lobb), and noise,
 // where most cells hold the isovalue and many rays cross the same cells.
@@ -99,9 +93,7 @@ TEST(CellCache, FramesAreBitwiseTheUncachedOnesOnAnyThreadCount) {
 }
 
 TEST(CellCache, MultiresolutionFramesAreBitwiseTheUncachedOnes) {
-  const Volume v = sampled(48, {1, 1, 1}, [](int i, int j, int k) { // smooth: coarse levels suffice
-    return std::sqrt((i - 23.6) * (i - 23.6) + (j - 24.2) * (j - 24.2) + (k - 23.1) * (k - 23.1));
-  });
+  const Volume v = test::distance_ball();
   ThreadPool pool(2);
   CpuRenderer renderer(2);
   for (int degree : {2, 3}) {

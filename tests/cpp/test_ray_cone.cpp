@@ -12,20 +12,14 @@
 #include "../../src/core/wavelet_hierarchy.h"
 #include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/render.h"
+#include "sampled_volume.h"
 #include "waveiso/accel/ray_cone.h"
 #include "waveiso/render/pixel.h"
 
 namespace waveiso {
 namespace {
 
-template <class F>
-Volume sampled(int n, Vec3<double> spacing, F f) {
-  std::vector<float> v(std::size_t(n) * n * n);
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) v[(std::size_t(k) * n + j) * n + i] = float(f(i, j, k));
-  return Volume::from_samples(v.data(), n, n, n, spacing, {-2.0, 1.0, 0.5});
-}
+using test::sampled;
 
 // A small ball off-centre in an anisotropic grid: most of the screen sees the box but no leaf
 // with the isovalue, the case culling is for.
@@ -87,9 +81,7 @@ TEST(RayCone, FramesAreBitwiseTheUnculledOnes) {
 }
 
 TEST(RayCone, MultiresolutionFramesAreBitwiseTheUnculledOnes) {
-  const Volume v = sampled(48, {1, 1, 1}, [](int i, int j, int k) { // a distance field: smooth, so coarse levels suffice
-    return std::sqrt((i - 23.6) * (i - 23.6) + (j - 24.2) * (j - 24.2) + (k - 23.1) * (k - 23.1));
-  });
+  const Volume v = test::distance_ball();
   ThreadPool pool(2);
   CpuRenderer renderer(2);
   for (int degree : {1, 3}) {
