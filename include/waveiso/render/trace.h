@@ -259,11 +259,11 @@ namespace detail {
 
 // The sampling method's march along one ray, leaf by leaf. Samples lie on the grid k·step from
 // the eye (so where a ray's search starts does not move them) plus each leaf's exit point, and
-// the first leaf's entry point. The last sample
-// is kept across skipped leaves: the field is continuous and keeps one side of iso in a skipped
-// region, so the sign carries over and no crossing is lost at a leaf boundary; for the same
-// reason a crossing found in a leaf lies between the leaf's entry and the sample, and bisection
-// stays inside the leaf (whose scene `s` is the only one a multiresolution trace may read there).
+// the first leaf's entry point. The last sample is kept across skipped leaves: the field is
+// continuous and keeps one side of iso in a skipped region, so the sign carries over and no
+// crossing is lost at a leaf boundary; for the same reason a crossing found in a leaf lies
+// between the leaf's entry and the sample, and bisection stays inside the leaf (whose scene `s`
+// is the only one a multiresolution trace may read there).
 template <int D>
 struct SampleMarch {
   const SamplingMethod<D>& method;
