@@ -14,7 +14,6 @@
 // are read through `gzip -dc` (no zlib needed on a GPU machine).
 #include <algorithm>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -24,6 +23,7 @@
 #include "../../src/cuda/cuda_backend.h"
 #include "../../src/cuda/frame_agreement.h"
 #include "../cli.h"
+#include "gpu_bench_start.h"
 #include "../report.h"
 #include "../table3.h"
 #include "../volume.h"
@@ -147,24 +147,11 @@ int smoke(const BenchOptions& opt) {
 }
 
 int run(int argc, char** argv) {
-  bool smoke_run = false, status_only = false;
-  std::vector<char*> rest{argv[0]};
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--smoke") == 0) smoke_run = true;
-    else if (std::strcmp(argv[i], "--status") == 0) status_only = true;
-    else rest.push_back(argv[i]);
-  }
-  const BenchOptions opt = parse_options(int(rest.size()), rest.data(), "cuda_render");
+  const GpuBenchStart start = start_gpu_bench(argc, argv, "cuda_render");
+  if (start.exit) return *start.exit;
+  const BenchOptions& opt = start.options;
   const CudaStatus& status = cuda_status();
-  if (!status.available) {
-    std::cerr << "cuda_render_bench: CUDA backend not available: " << status.reason << '\n';
-    return 2;
-  }
-  if (status_only) {
-    std::cout << status.device << '\n';
-    return 0;
-  }
-  if (smoke_run) return smoke(opt);
+  if (start.smoke) return smoke(opt);
 
   const int W = 1024, H = 768, reps = opt.quick ? 3 : 10;
   CudaRenderer gpu;

@@ -13,7 +13,6 @@
 // compute-sanitizer). --status prints the device, or why there is none (exit status 2, as for
 // every run without a usable device).
 #include <algorithm>
-#include <cstring>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -21,6 +20,7 @@
 #include "../../src/cuda/cuda_surface.h"
 #include "../../src/cuda/frame_agreement.h"
 #include "../cli.h"
+#include "gpu_bench_start.h"
 #include "../figure4.h"
 #include "../report.h"
 
@@ -100,24 +100,11 @@ int smoke() {
 }
 
 int run(int argc, char** argv) {
-  bool smoke_run = false, status_only = false;
-  std::vector<char*> rest{argv[0]};
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--smoke") == 0) smoke_run = true;
-    else if (std::strcmp(argv[i], "--status") == 0) status_only = true;
-    else rest.push_back(argv[i]);
-  }
-  const BenchOptions opt = parse_options(int(rest.size()), rest.data(), "cuda_surface");
+  const GpuBenchStart start = start_gpu_bench(argc, argv, "cuda_surface");
+  if (start.exit) return *start.exit;
+  const BenchOptions& opt = start.options;
   const CudaStatus& status = cuda_status();
-  if (!status.available) {
-    std::cerr << "cuda_surface_bench: CUDA backend not available: " << status.reason << '\n';
-    return 2;
-  }
-  if (status_only) {
-    std::cout << status.device << '\n';
-    return 0;
-  }
-  if (smoke_run) return smoke();
+  if (start.smoke) return smoke();
 
   const std::vector<int> sizes = opt.quick ? std::vector<int>{256, 512} : std::vector<int>{256, 512, 768, 1024};
   const int reps = opt.quick ? 3 : 10;

@@ -1,0 +1,44 @@
+// The GPU benchmarks' common start: the usual options (cli.h) plus --smoke (each configuration
+// once, checked against the CPU) and --status (print the device and exit), and a clear exit
+// status 2 where the CUDA backend cannot run (scripts/gpu-check tells these apart).
+#pragma once
+
+#include <cstring>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "../../src/cuda/cuda_backend.h"
+#include "../cli.h"
+
+namespace waveiso::bench {
+
+struct GpuBenchStart {
+  BenchOptions options;
+  bool smoke = false;
+  std::optional<int> exit; // set: return it from main, nothing to benchmark
+};
+
+inline GpuBenchStart start_gpu_bench(int argc, char** argv, const std::string& name) {
+  GpuBenchStart s;
+  bool status_only = false;
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--smoke") == 0) s.smoke = true;
+    else if (std::strcmp(argv[i], "--status") == 0) status_only = true;
+    else rest.push_back(argv[i]);
+  }
+  s.options = parse_options(int(rest.size()), rest.data(), name);
+  const CudaStatus& status = cuda_status();
+  if (!status.available) {
+    std::cerr << name << "_bench: CUDA backend not available: " << status.reason << '\n';
+    s.exit = 2;
+  } else if (status_only) {
+    std::cout << status.device << '\n';
+    s.exit = 0;
+  }
+  return s;
+}
+
+} // namespace waveiso::bench
