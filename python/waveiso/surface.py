@@ -162,9 +162,8 @@ class AlgebraicSurface:
             composition: our method's composition (compose_surface.h): "homogeneous" (degree d,
                 the true degree along the ray), "tensor" (the paper's eq. (3) with the box as one
                 cell: degree 3D, D the largest per-axis degree), or "auto" (default: "tensor"
-                where 3D = d and D <= 2, as for tri-linear and tri-quadratic f such as the
-                Figure 4 surfaces (a) and (b), "homogeneous" elsewhere: the cheaper of the two
-                where they coincide). Ignored by method "frustum".
+                where 3D = d and D = 1, as for tri-linear f such as the Figure 4 surface (a),
+                "homogeneous" elsewhere: the cheaper of the two where they coincide). Ignored by method "frustum".
             method: "exact" (our method) or "frustum" (the frustum form [RS08]).
             backend: "cpu" or "cuda" (waveiso.backends() lists what this machine runs; elsewhere
                 "cuda" raises BackendUnavailableError saying why, as for a root finder without

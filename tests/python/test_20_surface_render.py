@@ -184,7 +184,7 @@ def test07_defaults_and_stats_of_the_figure4_surfaces() -> None:
         assert surface.degree == degree
         camera = waveiso.Camera.framing(surface, width=16, height=12)
         s = surface.render(camera, tolerance=0).stats  # the paper's setting
-        auto = "tensor" if degree <= 6 else "homogeneous"  # surface_render.h: default_composition
+        auto = "tensor" if degree == 3 else "homogeneous"  # surface_render.h: default_composition
         assert (s["composition"], s["degree"], s["iterations"]) == (auto, degree, min(6 * (degree + 1), 64))
         assert s["tolerance"] == 0.0 and s["root_iterations"] > 0
         assert surface.render(camera, method="frustum").stats["composition"] is None

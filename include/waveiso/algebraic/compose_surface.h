@@ -45,8 +45,9 @@ enum class SurfaceComposition { kHomogeneous, kTensor };
 
 // The homogeneous composition and its helpers are inlined into the ray's trace: out of line
 // (GCC's choice for these large bodies) the power tables and the result passed through memory on
-// every ray, and the Figure 4 (c) frame at 512² took 48 ms instead of 44 ms. (Forced inlining made
-// the tensor form slower, so it is left to the compiler.)
+// every ray, and the Figure 4 (c) frame at 512² took 48 ms instead of 44 ms. The same holds for
+// the tensor form since the per-pixel code moved into surface_pixel.h: the (a) frame at 512²
+// takes 26.0 ms inlined, 27.3 ms out of line.
 #if defined(__CUDACC__)
 #define WAVEISO_COMPOSE_INLINE __forceinline__
 #elif defined(__GNUC__)
@@ -178,7 +179,7 @@ WAVEISO_HD WAVEISO_COMPOSE_INLINE ScaledBernstein<N, T> compose_homogeneous(cons
 
 // kTensor. Precondition: D == s.tensor_degree.
 template <int D, class T>
-WAVEISO_HD inline ScaledBernstein<3 * D, T> compose_tensor(const SurfaceView& s, const T (&p0)[3],
+WAVEISO_HD WAVEISO_COMPOSE_INLINE ScaledBernstein<3 * D, T> compose_tensor(const SurfaceView& s, const T (&p0)[3],
                                                           const T (&p1)[3]) {
   static_assert(D >= 1 && D <= kMaxUnrolledDegree);
   ScaledBernstein<3 * D, T> g{};
