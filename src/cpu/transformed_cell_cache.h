@@ -22,6 +22,7 @@
 
 #include <cstdint>
 
+#include "compose_sb2_simd.h"
 #include "waveiso/render/trace.h"
 
 namespace waveiso::cpu {
@@ -85,11 +86,19 @@ struct CachedExactMethod {
     if (t == nullptr) return false;
     // ExactMethod::cell's per-ray steps
     const CellSegment<float> seg = detail::cell_segment(o, d, ta, tb, c);
-    const Bernstein<3 * D, float> g = compose_transformed<C, D>(*t, seg, 0.0f);
+    const Bernstein<3 * D, float> g = compose(*t, seg);
     const RootResult<float> r = find_first_root<F>(g, exact.roots);
     if (!r.hit()) return false;
     detail::set_hit(out, ta + r.s * (tb - ta), c);
     return true;
+  }
+
+  // compose_transformed<C, D>, by vectors where compose_sb2_simd.h has them (the same result)
+  static Bernstein<3 * D, float> compose(const TransformedCell<C, D, float>& t, const CellSegment<float>& seg) {
+#if WAVEISO_HAVE_SIMD_SB2
+    if constexpr (C == Composition::kSB2 && D >= 2) return compose_sb2_simd<D>(t, seg);
+#endif
+    return compose_transformed<C, D>(t, seg, 0.0f);
   }
 };
 

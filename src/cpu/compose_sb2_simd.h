@@ -1,0 +1,117 @@
+// SB2 composition of a transformed cell with 4-wide vectors (CPU only): the per-ray step of the
+// cell cache (transformed_cell_cache.h) for tri-quadratic and tri-cubic cells, where it is
+// the largest part of a frame (35 % of a tri-cubic Bucky frame, perf).
+//
+// It computes exactly what compose_transformed<kSB2, D> (poly/compose.h) computes, in the same
+// order, with one output coefficient per vector lane:
+//   z  f_ij[b] = sum_k c_ijk · Pz[k][b]          one lane per b;
+//   y  f_i[a+b] += f_ij[k][a] · Py[k][b]          for k, then a: the vector Py[k] moved up by a
+//                                                 lanes (precomputed per ray) into a 2-vector
+//                                                 accumulator;
+//   x  scalar, as axis_recursive (its accumulation order has no lane-wise form).
+// Each lane sees the scalar code's products and sums in the scalar code's order; where the
+// scalar code writes a first product, the vector code adds it to a zero, which can differ only in
+// the sign of an exact zero, and no root finder tells those apart. tests/cpp/test_compose_simd
+// checks the results bitwise on random cells, tests/cpp/test_cell_cache the frames.
+//
+// The vectors are GCC/Clang vector extensions: SSE2 on x86-64 (the portable build's baseline),
+// NEON on ARM, no intrinsics. A 4-wide vector holds a tri-cubic row (4 coefficients) and a
+// tri-quadratic one (3, and a zero lane).
+#pragma once
+
+#include <utility>
+
+#include "waveiso/poly/compose.h"
+
+namespace waveiso::cpu {
+
+#if defined(__GNUC__)
+#define WAVEISO_HAVE_SIMD_SB2 1
+
+namespace simd {
+
+typedef float F4 __attribute__((vector_size(16)));
+
+inline F4 broadcast(float x) { return F4{x, x, x, x}; }
+
+// lanes b = 0..D of a basis-product row (zero beyond)
+template <int D>
+inline F4 row(const float (&p)[D + 1]) {
+  if constexpr (D == 3) return F4{p[0], p[1], p[2], p[3]};
+  else return F4{p[0], p[1], p[2], 0.0f};
+}
+
+// v moved up by A lanes across (lo, hi): lanes 0..3 and 4..7 of the 8-lane sequence with
+// v[0] at lane A, zeros elsewhere.
+template <int A>
+inline void shifted(F4 v, F4& lo, F4& hi) {
+  const F4 z = {0, 0, 0, 0};
+  if constexpr (A == 0) {
+    lo = v;
+    hi = z;
+  } else if constexpr (A == 1) {
+    lo = __builtin_shufflevector(v, z, 4, 0, 1, 2);
+    hi = __builtin_shufflevector(v, z, 3, 4, 4, 4);
+  } else if constexpr (A == 2) {
+    lo = __builtin_shufflevector(v, z, 4, 4, 0, 1);
+    hi = __builtin_shufflevector(v, z, 2, 3, 4, 4);
+  } else {
+    lo = __builtin_shufflevector(v, z, 4, 4, 4, 0);
+    hi = __builtin_shufflevector(v, z, 1, 2, 3, 4);
+  }
+}
+
+template <int D, int... A>
+inline void shifted_rows(F4 v, F4 (&lo)[D + 1], F4 (&hi)[D + 1], std::integer_sequence<int, A...>) {
+  (shifted<A>(v, lo[A], hi[A]), ...);
+}
+
+} // namespace simd
+
+// compose_transformed<Composition::kSB2, D>(t, seg, 0) for D = 2, 3 (see above).
+template <int D>
+inline Bernstein<3 * D, float> compose_sb2_simd(const ScaledBernsteinCell<D, float>& t,
+                                                const CellSegment<float>& seg) {
+  static_assert(D == 2 || D == 3);
+  using simd::F4;
+  float Pz[D + 1][D + 1], Py[D + 1][D + 1];
+  detail::basis_products<D>(seg.u0[2], seg.u1[2], Pz);
+  detail::basis_products<D>(seg.u0[1], seg.u1[1], Py);
+  F4 pz[D + 1], py_lo[D + 1][D + 1], py_hi[D + 1][D + 1]; // py_*[k][a]: Py[k] moved up by a lanes
+  WAVEISO_UNROLL
+  for (int k = 0; k <= D; ++k) {
+    pz[k] = simd::row<D>(Pz[k]);
+    simd::shifted_rows<D>(simd::row<D>(Py[k]), py_lo[k], py_hi[k], std::make_integer_sequence<int, D + 1>{});
+  }
+  float fi[D + 1][2 * D + 1];
+  WAVEISO_UNROLL
+  for (int i = 0; i <= D; ++i) {
+    F4 fij[D + 1];
+    WAVEISO_UNROLL
+    for (int j = 0; j <= D; ++j) {
+      F4 o = simd::broadcast(t.c[i][j][0]) * pz[0];
+      WAVEISO_UNROLL
+      for (int k = 1; k <= D; ++k) o = o + simd::broadcast(t.c[i][j][k]) * pz[k];
+      fij[j] = o;
+    }
+    F4 lo = {0, 0, 0, 0}, hi = {0, 0, 0, 0};
+    WAVEISO_UNROLL
+    for (int k = 0; k <= D; ++k) {
+      WAVEISO_UNROLL
+      for (int a = 0; a <= D; ++a) {
+        const F4 f = simd::broadcast(fij[k][a]);
+        lo = lo + f * py_lo[k][a];
+        if (a + D >= 4) hi = hi + f * py_hi[k][a]; // lanes 4.. reached only from a = 4 - D on
+      }
+    }
+    WAVEISO_UNROLL
+    for (int m = 0; m <= 2 * D; ++m) fi[i][m] = m < 4 ? lo[m] : hi[m - 4];
+  }
+  ScaledBernstein<3 * D, float> f{};
+  detail::axis_recursive<D, 2 * D>(fi, seg.u0[0], seg.u1[0], f.c);
+  return minus_iso<D>(unscale(f), 0.0f);
+}
+
+#endif
+
+} // namespace waveiso::cpu
