@@ -23,8 +23,8 @@ enum class SurfaceMethod { kExact, kFrustum };
 // The composition of our method when none is asked for: kTensor where its degree 3D is the true
 // degree d and D = 1 (tri-linear f), kHomogeneous elsewhere. Both give the same polynomial where
 // 3D = d; kHomogeneous never has a higher degree (no degree elevation). Per frame, the dense SB2
-// form of kTensor at D = 1 was the cheaper, kHomogeneous from D = 2 on (Figure 4 (b) in the
-// tolerance mode 66 against 72 ms at 768², with fixed iterations 1 % less; bench/surface_bench,
+// form of kTensor at D = 1 was the cheaper, kHomogeneous from D = 2 on (Figure 4 (b) at 768²:
+// 1-9 % less in the tolerance mode, 1 % with fixed iterations, in two runs; bench/surface_bench,
 // Figure 4 in BENCHMARKS.md).
 inline SurfaceComposition default_composition(const SurfaceView& s) {
   return 3 * s.tensor_degree == s.degree && s.tensor_degree == 1 ? SurfaceComposition::kTensor
