@@ -322,7 +322,7 @@ def _run_bench(args: argparse.Namespace) -> int:
         args.volume = path  # what _read_volume_file reads
         with progress.step(f"loading {path.name}"):
             file = _read_volume_file(args)
-        volumes.append(BenchVolume(path.name, Volume(file.array, spacing=file.spacing, origin=file.origin), args.iso))
+        volumes.append(BenchVolume(path.name, file.volume(), args.iso))
     if not volumes:
         volumes = [BenchVolume(s.name, Volume(s.make()), s.iso, s.radius) for s in SCENES]
     width, height = (256, 192) if args.quick else args.size
@@ -471,7 +471,7 @@ def _run_render(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     with progress.step(f"loading {source.name}"):
         file = _read_volume_file(args)
-        volume = Volume(file.array, spacing=file.spacing, origin=file.origin)
+        volume = file.volume()
     load_ms = (time.perf_counter() - start) * 1e3
     camera = _camera(args, volume)
     renderer = Renderer(volume, args.degree, threads=args.threads, leaf_cells=args.leaf_cells, levels=args.levels)

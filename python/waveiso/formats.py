@@ -121,10 +121,14 @@ class VolumeFile:
         return nx, ny, nz
 
     def volume(self) -> Any:
-        """The waveiso.Volume of these samples, spacing and origin."""
+        """The waveiso.Volume of these samples, spacing and origin. ValueError, starting with the
+        file name, for samples a Volume refuses (NaN or Inf)."""
         from waveiso.render import Volume
 
-        return Volume(self.array, spacing=self.spacing, origin=self.origin)
+        try:
+            return Volume(self.array, spacing=self.spacing, origin=self.origin)
+        except ValueError as e:
+            raise ValueError(f"{self.path.name}: {e}") from None
 
 
 def load(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str | None = None,

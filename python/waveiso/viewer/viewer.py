@@ -120,7 +120,7 @@ class Viewer:
         suggested: tuple[float | None, list[float]] = (None, [])
         if isinstance(volume, VolumeFile):
             suggested = suggested_isovalues(volume.array)
-            volume = Volume(volume.array, spacing=volume.spacing, origin=volume.origin)
+            volume = volume.volume()
         elif isinstance(volume, np.ndarray):
             suggested = suggested_isovalues(volume)
             volume = Volume(volume)
