@@ -14,8 +14,9 @@
 // the sign of an exact zero, and no root finder tells those apart. tests/cpp/test_compose_simd
 // checks the results bitwise on random cells, tests/cpp/test_cell_cache the frames.
 //
-// The vectors are GCC/Clang vector extensions: SSE2 on x86-64 (the portable build's baseline),
-// NEON on ARM, no intrinsics. A 4-wide vector holds a tri-cubic row (4 coefficients) and a
+// The vectors are GCC/Clang vector extensions, no intrinsics: SSE2 on x86-64 (the portable
+// build's baseline; what was measured), NEON on ARM (the same code; neither built nor measured
+// here). A 4-wide vector holds a tri-cubic row (4 coefficients) and a
 // tri-quadratic one (3, and a zero lane).
 #pragma once
 
