@@ -44,6 +44,15 @@ add_library(waveiso_core INTERFACE)
 add_library(waveiso::core ALIAS waveiso_core)
 target_include_directories(waveiso_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(waveiso_core INTERFACE cxx_std_20)
+# Every product and sum rounded on its own, never fused into a multiply-add: the CPU renderer's
+# memo paths (the cell cache and its vector composition, block culling) are bitwise the plain
+# path only if the same expression rounds the same wherever it is inlined, and GCC fuses by
+# default wherever the target has FMA (-march=native, aarch64), differently per context. The
+# portable x86-64 build has no FMA, so its code is the same either way. (CUDA keeps nvcc's
+# fusion: GPU frames agree with CPU frames within the hits' error bounds, not bitwise.)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(waveiso_core INTERFACE "$<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>")
+endif()
 
 add_subdirectory(src/cpu)
 add_subdirectory(src/cuda) # the CUDA backend, or its "not compiled in" stand-in

@@ -122,7 +122,7 @@ class VolumeFile:
 
     def volume(self) -> Any:
         """The waveiso.Volume of these samples, spacing and origin. ValueError, starting with the
-        file name, for samples a Volume refuses (NaN or Inf)."""
+        file name, for whatever a Volume refuses (NaN or Inf samples, an axis of one sample)."""
         from waveiso.render import Volume
 
         try:

@@ -12,7 +12,9 @@
 // Each lane sees the scalar code's products and sums in the scalar code's order; where the
 // scalar code writes a first product, the vector code adds it to a zero, which can differ only in
 // the sign of an exact zero, and no root finder tells those apart. tests/cpp/test_compose_simd
-// checks the results bitwise on random cells, tests/cpp/test_cell_cache the frames.
+// checks the results bitwise on random cells, tests/cpp/test_cell_cache the frames. This needs
+// products and sums rounded one by one, not fused: the CPU code is compiled with
+// -ffp-contract=off (CMakeLists.txt, waveiso::core).
 //
 // The vectors are GCC/Clang vector extensions, no intrinsics: SSE2 on x86-64 (the portable
 // build's baseline; what was measured), NEON on ARM (the same code; neither built nor measured
@@ -26,8 +28,14 @@
 
 namespace waveiso::cpu {
 
-#if defined(__GNUC__)
+// __builtin_shufflevector: GCC 12 and Clang; older compilers take the scalar composition.
+#if defined(__GNUC__) && defined(__has_builtin)
+#if __has_builtin(__builtin_shufflevector)
 #define WAVEISO_HAVE_SIMD_SB2 1
+#endif
+#endif
+
+#ifdef WAVEISO_HAVE_SIMD_SB2
 
 namespace simd {
 

@@ -95,7 +95,7 @@ struct CachedExactMethod {
 
   // compose_transformed<C, D>, by vectors where compose_sb2_simd.h has them (the same result)
   static Bernstein<3 * D, float> compose(const TransformedCell<C, D, float>& t, const CellSegment<float>& seg) {
-#if WAVEISO_HAVE_SIMD_SB2
+#ifdef WAVEISO_HAVE_SIMD_SB2
     if constexpr (C == Composition::kSB2 && D >= 2) return compose_sb2_simd<D>(t, seg);
 #endif
     return compose_transformed<C, D>(t, seg, 0.0f);

@@ -11,7 +11,7 @@
 
 #include "../../src/cpu/compose_sb2_simd.h"
 
-#if WAVEISO_HAVE_SIMD_SB2
+#ifdef WAVEISO_HAVE_SIMD_SB2
 
 namespace waveiso {
 namespace {
@@ -38,7 +38,12 @@ void expect_same_as_scalar(std::uint32_t seed) {
       // faces, a point and axis-parallel pieces as often as interior coordinates
       const int kind = pick(rng);
       seg.u0[a] = kind == 0 ? 0.0f : kind == 1 ? 1.0f : coordinate(rng);
-      seg.u1[a] = kind == 2 ? seg.u0[a] : kind == 3 ? 1.0f - seg.u0[a] : coordinate(rng);
+      const int exit_kind = pick(rng); // a ray leaves a cell through a face: 0 or 1 on one axis
+      seg.u1[a] = kind == 2   ? seg.u0[a]
+                  : kind == 3 ? 1.0f - seg.u0[a]
+                  : exit_kind == 0 ? 0.0f
+                  : exit_kind == 1 ? 1.0f
+                                   : coordinate(rng);
     }
     const Bernstein<3 * D, float> want = compose_transformed<Composition::kSB2, D>(cell, seg, 0.0f);
     const Bernstein<3 * D, float> got = cpu::compose_sb2_simd<D>(cell, seg);
@@ -58,5 +63,9 @@ TEST(ComposeSB2Simd, TriCubicIsTheScalarCompositionBitwise) { expect_same_as_sca
 
 } // namespace
 } // namespace waveiso
+
+#else
+
+TEST(ComposeSB2Simd, NotCompiledIn) { GTEST_SKIP() << "this compiler has no __builtin_shufflevector: the scalar composition serves"; }
 
 #endif

@@ -47,7 +47,9 @@ enum class SurfaceComposition { kHomogeneous, kTensor };
 // (GCC's choice for these large bodies) the power tables and the result passed through memory on
 // every ray, and the Figure 4 (c) frame at 512² took 48 ms instead of 44 ms. The same holds for
 // the tensor form since the per-pixel code moved into surface_pixel.h: the (a) frame at 512²
-// takes 26.0 ms inlined, 27.3 ms out of line.
+// takes 26.0 ms inlined, 27.3 ms out of line. (Under nvcc, inlining left the LR81, MR07 and RF
+// tensor kernels within 3 registers and grew the Sturm ones' stack frames, BENCHMARKS.md; their
+// GPU timing awaits a GPU.)
 #if defined(__CUDACC__)
 #define WAVEISO_COMPOSE_INLINE __forceinline__
 #elif defined(__GNUC__)
