@@ -24,7 +24,7 @@ WAVEISO_HD inline float max3(const float (&v)[3]) { return max_value(v[0], max_v
 WAVEISO_HD inline float min3(const float (&v)[3]) { return min_value(v[0], min_value(v[1], v[2])); }
 
 // [RUL00] Table 1: the first child entered, from the entry plane.
-WAVEISO_HD inline int first_child(const float (&t0)[3], const float (&tm)[3]) {
+WAVEISO_HD WAVEISO_INLINE int first_child(const float (&t0)[3], const float (&tm)[3]) {
   int c = 0;
   if (t0[0] >= t0[1] && t0[0] >= t0[2]) { // enters through a YZ plane
     if (tm[1] < t0[0]) c |= 2;
@@ -161,7 +161,8 @@ class OctreeWalker {
     int level, next;
   };
 
-  WAVEISO_HD void push(const float (&a0)[3], const float (&a1)[3], const int (&m)[3], int level) {
+  WAVEISO_HD WAVEISO_INLINE void push(const float (&a0)[3], const float (&a1)[3], const int (&m)[3],
+                                      int level) {
     constexpr float kInf = __builtin_huge_valf();
     Node& f = stack_[sp_++];
     const float half = float(tree_->domain_cells() >> level) * 0.5f; // half the node side

@@ -49,14 +49,7 @@ enum class SurfaceComposition { kHomogeneous, kTensor };
 // the tensor form since the per-pixel code moved into surface_pixel.h: the (a) frame at 512²
 // takes 26.0 ms inlined, 27.3 ms out of line. (Under nvcc, inlining left the LR81, MR07 and RF
 // tensor kernels within 3 registers and grew the Sturm ones' stack frames, BENCHMARKS.md; their
-// GPU timing awaits a GPU.)
-#if defined(__CUDACC__)
-#define WAVEISO_COMPOSE_INLINE __forceinline__
-#elif defined(__GNUC__)
-#define WAVEISO_COMPOSE_INLINE [[gnu::always_inline]] inline
-#else
-#define WAVEISO_COMPOSE_INLINE inline
-#endif
+// GPU timing awaits a GPU.) WAVEISO_INLINE: core/config.h.
 
 // Largest tensor degree D composed by fully unrolled code (see above).
 inline constexpr int kMaxUnrolledDegree = 3;
@@ -70,7 +63,7 @@ namespace detail {
 
 // pw[e][0..e] = x~^e for e = 0..D.
 template <int D, class T>
-WAVEISO_HD WAVEISO_COMPOSE_INLINE void linear_powers(const T& x0, const T& x1, T (&pw)[D + 1][D + 1]) {
+WAVEISO_HD WAVEISO_INLINE void linear_powers(const T& x0, const T& x1, T (&pw)[D + 1][D + 1]) {
   pw[0][0] = T(1);
   WAVEISO_UNROLL
   for (int e = 1; e <= D; ++e) {
@@ -104,7 +97,7 @@ WAVEISO_HD inline void monomial_products(const T& x0, const T& x1, T (&P)[D + 1]
 // h <- h * w~: degree n -> n + 1 (h holds at least n + 2 entries). The loop's bound is fixed, so
 // that with n a constant (an unrolled loop's index) it unrolls into n additions.
 template <class T>
-WAVEISO_HD WAVEISO_COMPOSE_INLINE void times_w(T* h, int n) {
+WAVEISO_HD WAVEISO_INLINE void times_w(T* h, int n) {
   h[n + 1] = h[n];
   WAVEISO_UNROLL
   for (int r = 3 * kMaxUnrolledDegree; r >= 1; --r) {
@@ -131,7 +124,7 @@ WAVEISO_HD inline void add_product(const T* a, const T* b, T* out) {
 // below are compile-time once the loops are unrolled; those on the masks are the surface's.
 // Precondition: N == s.degree, D == s.tensor_degree (renderers dispatch on both).
 template <int N, int D, class T>
-WAVEISO_HD WAVEISO_COMPOSE_INLINE ScaledBernstein<N, T> compose_homogeneous(const SurfaceView& s, const T (&p0)[3],
+WAVEISO_HD WAVEISO_INLINE ScaledBernstein<N, T> compose_homogeneous(const SurfaceView& s, const T (&p0)[3],
                                                            const T (&p1)[3]) {
   static_assert(D >= 1 && D <= kMaxUnrolledDegree && D <= N && N <= 3 * D);
   T px[D + 1][D + 1], py[D + 1][D + 1], pz[D + 1][D + 1];
@@ -181,7 +174,7 @@ WAVEISO_HD WAVEISO_COMPOSE_INLINE ScaledBernstein<N, T> compose_homogeneous(cons
 
 // kTensor. Precondition: D == s.tensor_degree.
 template <int D, class T>
-WAVEISO_HD WAVEISO_COMPOSE_INLINE ScaledBernstein<3 * D, T> compose_tensor(const SurfaceView& s, const T (&p0)[3],
+WAVEISO_HD WAVEISO_INLINE ScaledBernstein<3 * D, T> compose_tensor(const SurfaceView& s, const T (&p0)[3],
                                                           const T (&p1)[3]) {
   static_assert(D >= 1 && D <= kMaxUnrolledDegree);
   ScaledBernstein<3 * D, T> g{};

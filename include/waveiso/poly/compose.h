@@ -40,7 +40,7 @@ namespace detail {
 // P[k] = q~^{D-k} * u~^k, k = 0..D: the scaled Bernstein basis polynomials of one axis composed
 // with the linear map s -> u(s). Built by P_{e+1}[k] = q~ * P_e[k], P_{e+1}[e+1] = u~ * P_e[e].
 template <int D, class T>
-WAVEISO_HD constexpr void basis_products(const T& u0, const T& u1, T (&P)[D + 1][D + 1]) {
+WAVEISO_HD WAVEISO_INLINE constexpr void basis_products(const T& u0, const T& u1, T (&P)[D + 1][D + 1]) {
   const T q0 = T(1) - u0, q1 = T(1) - u1;
   P[0][0] = q0;
   P[0][1] = q1;

@@ -61,7 +61,7 @@ WAVEISO_HD inline void set_hit(RayHit& h, float t, const int (&c)[3]) {
 // next_cell() yields each cell and the ray's [ta, tb] in it. Resumable, like OctreeWalker.
 class LeafCellWalker {
  public:
-  WAVEISO_HD LeafCellWalker(const SceneView& s, const int (&leaf)[3], Vec3<float> o,
+  WAVEISO_HD WAVEISO_INLINE LeafCellWalker(const SceneView& s, const int (&leaf)[3], Vec3<float> o,
                             Vec3<float> d, float t_enter, float t_exit)
       : o_(o), d_(d), t_(t_enter), t_exit_(t_exit), done_(false) {
     const int b = s.tree.leaf_cells;
@@ -75,13 +75,13 @@ class LeafCellWalker {
   }
 
   // The cells [lo, hi] per axis (a multiresolution leaf of any size: trace_lod.h).
-  WAVEISO_HD LeafCellWalker(const int (&lo)[3], const int (&hi)[3], Vec3<float> o, Vec3<float> d,
+  WAVEISO_HD WAVEISO_INLINE LeafCellWalker(const int (&lo)[3], const int (&hi)[3], Vec3<float> o, Vec3<float> d,
                             float t_enter, float t_exit)
       : o_(o), d_(d), t_(t_enter), t_exit_(t_exit), done_(false) {
     start(lo, hi);
   }
 
-  WAVEISO_HD bool next_cell(int (&c)[3], float& ta, float& tb) {
+  WAVEISO_HD WAVEISO_INLINE bool next_cell(int (&c)[3], float& ta, float& tb) {
     while (!done_) {
       int axis = 0;
       if (next_[1] < next_[axis]) axis = 1;
@@ -109,7 +109,7 @@ class LeafCellWalker {
   }
 
  private:
-  WAVEISO_HD void start(const int (&lo)[3], const int (&hi)[3]) {
+  WAVEISO_HD WAVEISO_INLINE void start(const int (&lo)[3], const int (&hi)[3]) {
     const Vec3<float> p = o_ + t_ * d_;
     for (int a = 0; a < 3; ++a) {
       lo_[a] = lo[a];
@@ -125,7 +125,7 @@ class LeafCellWalker {
   // The ray parameter where it leaves the current cell across axis a's next plane (+inf when
   // it runs parallel to them). Kept per axis and redone only for the axis stepped: one division
   // per cell instead of three.
-  WAVEISO_HD float exit_of(int a) const {
+  WAVEISO_HD WAVEISO_INLINE float exit_of(int a) const {
     return step_[a] == 0 ? __builtin_huge_valf() : (float(c_[a] + (step_[a] > 0 ? 1 : 0)) - o_[a]) / d_[a];
   }
 
@@ -151,7 +151,7 @@ WAVEISO_HD inline bool for_each_cell(const SceneView& s, int leaf_i, int leaf_j,
 }
 
 // The ray's piece [ta, tb] in cell c as local cell coordinates (clamped against rounding).
-WAVEISO_HD inline CellSegment<float> cell_segment(Vec3<float> o, Vec3<float> d, float ta, float tb,
+WAVEISO_HD WAVEISO_INLINE CellSegment<float> cell_segment(Vec3<float> o, Vec3<float> d, float ta, float tb,
                                                   const int (&c)[3]) {
   CellSegment<float> seg;
   const Vec3<float> pa = o + ta * d, pb = o + tb * d;
@@ -164,7 +164,7 @@ WAVEISO_HD inline CellSegment<float> cell_segment(Vec3<float> o, Vec3<float> d, 
 
 // Clip the ray to the volume's box in cell space: [shift, n - 1 + shift] per axis.
 template <int D>
-WAVEISO_HD inline bool clip_to_box(const SceneView& s, Vec3<float> o, Vec3<float> d, float& t_min,
+WAVEISO_HD WAVEISO_INLINE bool clip_to_box(const SceneView& s, Vec3<float> o, Vec3<float> d, float& t_min,
                                    float& t_max) {
   const float shift = float(kCellShift<D>);
   for (int a = 0; a < 3; ++a) {

@@ -46,7 +46,7 @@ WAVEISO_HD constexpr int cell_count(int n) {
 // field equals the isovalue (a constant region then draws a surface a cell deep inside), and
 // loses digits whenever |iso| is much larger than the local variation.
 template <int D, class T>
-WAVEISO_HD inline BSplineCell<D, T> gather_cell(const CoefficientGrid& g, int ci, int cj, int ck,
+WAVEISO_HD WAVEISO_INLINE BSplineCell<D, T> gather_cell(const CoefficientGrid& g, int ci, int cj, int ck,
                                                 T offset = T(0)) {
   BSplineCell<D, T> cell;
   const float* base = g.at(ci - D / 2, cj - D / 2, ck - D / 2);

@@ -188,7 +188,7 @@ WAVEISO_HD constexpr BernsteinCell<D, T> to_bernstein(const BSplineCell<D, T>& c
 
 namespace detail {
 template <int D, class T, class Threshold>
-WAVEISO_HD constexpr bool range_contains(const T (&c)[D + 1][D + 1][D + 1], Threshold threshold) {
+WAVEISO_HD WAVEISO_INLINE constexpr bool range_contains(const T (&c)[D + 1][D + 1][D + 1], Threshold threshold) {
   bool below = false, above = false;
   WAVEISO_UNROLL
   for (int i = 0; i <= D; ++i) {
