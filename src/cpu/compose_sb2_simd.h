@@ -1,6 +1,6 @@
 // SB2 composition of a transformed cell with 4-wide vectors (CPU only): the per-ray step of the
 // cell cache (transformed_cell_cache.h) for tri-quadratic and tri-cubic cells, where it is
-// the largest part of a frame (35 % of a tri-cubic Bucky frame, perf).
+// the largest part of a frame (35 % of a tri-cubic Bucky frame in scalar code, perf).
 //
 // It computes exactly what compose_transformed<kSB2, D> (poly/compose.h) computes, in the same
 // order, with one output coefficient per vector lane:
@@ -8,10 +8,12 @@
 //   y  f_i[a+b] += f_ij[k][a] · Py[k][b]          for k, then a: the vector Py[k] moved up by a
 //                                                 lanes (precomputed per ray) into a 2-vector
 //                                                 accumulator;
-//   x  scalar, as axis_recursive (its accumulation order has no lane-wise form).
+//   x  as axis_recursive, per k: f <- f · q~ (f·q0 plus f moved up a lane, times q1), then
+//      f[a+b] += f_k[a] · u~^k[b] for a: u~^k moved up by a lanes, into a 3-vector accumulator.
 // Each lane sees the scalar code's products and sums in the scalar code's order; where the
-// scalar code writes a first product, the vector code adds it to a zero, which can differ only in
-// the sign of an exact zero, and no root finder tells those apart. tests/cpp/test_compose_simd
+// scalar code takes a product alone (a first write, the two ends of f · q~), the vector code adds
+// a zero to it, which can differ only in the sign of an exact zero, and no root finder tells
+// those apart. tests/cpp/test_compose_simd
 // checks the results bitwise on random cells, tests/cpp/test_cell_cache the frames. This needs
 // products and sums rounded one by one, not fused: the CPU code is compiled with
 // -ffp-contract=off (CMakeLists.txt, waveiso::core).
@@ -75,6 +77,62 @@ inline void shifted_rows(F4 v, F4 (&lo)[D + 1], F4 (&hi)[D + 1], std::integer_se
   (shifted<A>(v, lo[A], hi[A]), ...);
 }
 
+// v moved up by one lane across the vectors O[0..V): lane m takes lane m - 1, lane 0 a zero.
+template <int V>
+inline void up_one_lane(const F4 (&v)[V], F4 (&out)[V]) {
+  out[0] = __builtin_shufflevector(v[0], F4{0, 0, 0, 0}, 4, 0, 1, 2);
+  if constexpr (V > 1) out[1] = __builtin_shufflevector(v[0], v[1], 3, 4, 5, 6);
+  if constexpr (V > 2) out[2] = __builtin_shufflevector(v[1], v[2], 3, 4, 5, 6);
+}
+
+// detail::axis_recursive<D, 2D>(F, u0, u1, out) lane by lane: the x axis of the composition.
+// F[k] holds f_k's 2D + 1 coefficients in two vectors; the result's 3D + 1 coefficients need
+// V = 2 (D = 2) or 3 (D = 3) vectors.
+template <int D>
+inline void x_step(const F4 (&F)[D + 1][2], float u0, float u1, float (&out)[3 * D + 1]) {
+  constexpr int M = 2 * D, V = (3 * D + 1 + 3) / 4;
+  const float q0 = 1.0f - u0, q1 = 1.0f - u1;
+  const F4 vq0 = broadcast(q0), vq1 = broadcast(q1), z = {0, 0, 0, 0};
+  F4 o[V];
+  o[0] = F[0][0];
+  o[1] = F[0][1];
+  if constexpr (V > 2) o[2] = z;
+  float up[D + 1]; // u~^k, degree k: axis_recursive's recurrence
+  WAVEISO_UNROLL
+  for (int k = 1; k <= D; ++k) {
+    if (k == 1) {
+      up[0] = u0;
+      up[1] = u1;
+    } else {
+      up[k] = up[k - 1] * u1;
+      WAVEISO_UNROLL
+      for (int m = k - 1; m >= 1; --m) up[m] = up[m] * u0 + up[m - 1] * u1;
+      up[0] = up[0] * u0;
+    }
+    // o <- o · q~: lane m is o[m]·q0 + o[m-1]·q1
+    F4 below[V];
+    up_one_lane<V>(o, below);
+    WAVEISO_UNROLL
+    for (int v = 0; v < V; ++v)
+      if (4 * v <= M + k) o[v] = o[v] * vq0 + below[v] * vq1;
+    // o[a + b] += F_k[a] · up[b], a ascending: up moved up by a lanes
+    F4 u = z;
+    WAVEISO_UNROLL
+    for (int b = 0; b <= k; ++b) u[b] = up[b];
+    F4 shifted_lo[4], shifted_hi[4]; // u moved up by s = 0..3 lanes across two vectors
+    shifted_rows<3>(u, shifted_lo, shifted_hi, std::make_integer_sequence<int, 4>{});
+    WAVEISO_UNROLL
+    for (int a = 0; a <= M; ++a) {
+      const F4 f = broadcast(F[k][a / 4][a % 4]);
+      const int v = a / 4, s = a % 4;
+      o[v] = o[v] + f * shifted_lo[s];
+      if (s + k >= 4) o[v + 1] = o[v + 1] + f * shifted_hi[s]; // lanes a..a+k reach vector v + 1
+    }
+  }
+  WAVEISO_UNROLL
+  for (int m = 0; m <= 3 * D; ++m) out[m] = o[m / 4][m % 4];
+}
+
 } // namespace simd
 
 // compose_transformed<Composition::kSB2, D>(t, seg, 0) for D = 2, 3 (see above).
@@ -92,7 +150,7 @@ inline Bernstein<3 * D, float> compose_sb2_simd(const ScaledBernsteinCell<D, flo
     pz[k] = simd::row<D>(Pz[k]);
     simd::shifted_rows<D>(simd::row<D>(Py[k]), py_lo[k], py_hi[k], std::make_integer_sequence<int, D + 1>{});
   }
-  float fi[D + 1][2 * D + 1];
+  F4 fi[D + 1][2]; // f_i: lanes 0..2D over two vectors
   WAVEISO_UNROLL
   for (int i = 0; i <= D; ++i) {
     F4 fij[D + 1];
@@ -113,11 +171,11 @@ inline Bernstein<3 * D, float> compose_sb2_simd(const ScaledBernsteinCell<D, flo
         if (a + D >= 4) hi = hi + f * py_hi[k][a]; // lanes 4.. reached only from a = 4 - D on
       }
     }
-    WAVEISO_UNROLL
-    for (int m = 0; m <= 2 * D; ++m) fi[i][m] = m < 4 ? lo[m] : hi[m - 4];
+    fi[i][0] = lo;
+    fi[i][1] = hi;
   }
   ScaledBernstein<3 * D, float> f{};
-  detail::axis_recursive<D, 2 * D>(fi, seg.u0[0], seg.u1[0], f.c);
+  simd::x_step<D>(fi, seg.u0[0], seg.u1[0], f.c);
   return minus_iso<D>(unscale(f), 0.0f);
 }
 
