@@ -35,8 +35,8 @@
 // once the tile's trace has grown large (its unit-growth limits), so that each call passes its
 // arrays through memory: the cell walker, the cell gather and range test, the box clip. Inlined,
 // a single-threaded Bucky frame takes 213 instead of 251 ms tri-linear, 335 instead of 372 ms
-// tri-cubic. Not everything gains: the octree walker's next_leaf and the camera ray inlined made
-// the tri-cubic frame slower (BENCHMARKS.md, Table 3). nvcc inlines these anyway.
+// tri-cubic. Not everything gains: the octree walker's next_leaf inlined made the tri-cubic frame
+// about 4 % slower (BENCHMARKS.md, Table 3). nvcc inlines these anyway.
 #if defined(__CUDACC__)
 #define WAVEISO_INLINE __forceinline__
 #elif defined(__GNUC__)
