@@ -77,7 +77,7 @@ inline void shifted_rows(F4 v, F4 (&lo)[D + 1], F4 (&hi)[D + 1], std::integer_se
   (shifted<A>(v, lo[A], hi[A]), ...);
 }
 
-// v moved up by one lane across the vectors O[0..V): lane m takes lane m - 1, lane 0 a zero.
+// v[0..V) moved up by one lane across the vectors: lane m takes lane m - 1, lane 0 a zero.
 template <int V>
 inline void up_one_lane(const F4 (&v)[V], F4 (&out)[V]) {
   out[0] = __builtin_shufflevector(v[0], F4{0, 0, 0, 0}, 4, 0, 1, 2);
@@ -109,7 +109,7 @@ inline void x_step(const F4 (&F)[D + 1][2], float u0, float u1, float (&out)[3 *
       for (int m = k - 1; m >= 1; --m) up[m] = up[m] * u0 + up[m - 1] * u1;
       up[0] = up[0] * u0;
     }
-    // o <- o · q~: lane m is o[m]·q0 + o[m-1]·q1
+    // o <- o · q~: lane m is o[m]·q0 + o[m-1]·q1 (vectors beyond degree M + k stay zero)
     F4 below[V];
     up_one_lane<V>(o, below);
     WAVEISO_UNROLL
