@@ -72,9 +72,13 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
         t_start = span.ray_start(cell_size);
         t_end = span.ray_end(cell_size);
       }
+      // world_direction(r, c) from its parts, each row's and column's computed once
+      double ndc_x[kTile];
+      for (int c = c0; c < c1; ++c) ndc_x[c - c0] = rays.camera.ndc_x(c);
       for (int r = r0; r < r1; ++r) {
+        const double ndc_y = rays.camera.ndc_y(r);
         for (int c = c0; c < c1; ++c) {
-          const Vec3<double> dw = rays.world_direction(r, c);
+          const Vec3<double> dw = normalize(rays.camera.through(ndc_x[c - c0], ndc_y));
           const RayHit h = trace_first_hit(scene, rays.eye, rays.cell_direction(dw), t_start, t_end, job.iso, method);
           write_pixel(job, r, c, pixel_value(h, dw, job.inv_spacing, job.settings->material), h);
           hits += h.hit ? 1 : 0;

@@ -61,10 +61,7 @@ WAVEISO_HD inline SurfacePixel surface_pixel(const Method& method, const Surface
     p.value = pixel_value(RayHit{}, Vec3<double>{0.0, 0.0, 0.0}, world_units, material);
     return p;
   }
-  const CameraFrame& cam = rays.camera;
-  const double ndc_x = ((c + 0.5) / cam.width * 2.0 - 1.0) * cam.scale_x;
-  const double ndc_y = (1.0 - (r + 0.5) / cam.height * 2.0) * cam.scale_y;
-  const Vec3<double> frustum_dir = cam.forward + ndc_x * cam.right + ndc_y * cam.up;
+  const Vec3<double> frustum_dir = rays.camera.through(rays.camera.ndc_x(c), rays.camera.ndc_y(r));
   const Vec3<double> dw = normalize(frustum_dir); // = CameraFrame::direction(r, c)
   const Vec3<float> db{float(dw.x * s.inv_half.x), float(dw.y * s.inv_half.y), float(dw.z * s.inv_half.z)};
   const SurfaceHit h = detail::trace_pixel(method, s, rays, r, c, db, length(frustum_dir));

@@ -21,11 +21,14 @@ struct CameraFrame {
   int width, height;
 
   // Unit world-space direction of pixel (r, c)'s centre ray.
-  WAVEISO_HD Vec3<double> direction(int r, int c) const {
-    const double ndc_x = ((c + 0.5) / width * 2.0 - 1.0) * scale_x;
-    const double ndc_y = (1.0 - (r + 0.5) / height * 2.0) * scale_y;
-    return normalize(forward + ndc_x * right + ndc_y * up);
-  }
+  WAVEISO_HD Vec3<double> direction(int r, int c) const { return normalize(through(ndc_x(c), ndc_y(r))); }
+
+  // direction()'s parts, for callers that share them: the image-plane coordinates of column c
+  // and row r (a tile computes each once, not per pixel: two divisions), and the unnormalised
+  // ray through image-plane point (x, y), whose length is the world distance per unit of depth.
+  WAVEISO_HD double ndc_x(int c) const { return ((c + 0.5) / width * 2.0 - 1.0) * scale_x; }
+  WAVEISO_HD double ndc_y(int r) const { return (1.0 - (r + 0.5) / height * 2.0) * scale_y; }
+  WAVEISO_HD Vec3<double> through(double x, double y) const { return forward + x * right + y * up; }
 };
 
 // Why a camera cannot be used, or nullptr when it can: a degenerate camera (eye = target, up
