@@ -9,11 +9,14 @@
 //                                                 lanes (precomputed per ray) into a 2-vector
 //                                                 accumulator;
 //   x  as axis_recursive, per k: f <- f · q~ (f·q0 plus f moved up a lane, times q1), then
-//      f[a+b] += f_k[a] · u~^k[b] for a: u~^k moved up by a lanes, into a 3-vector accumulator.
+//      f[a+b] += f_k[a] · u~^k[b] for a: u~^k moved up by a lanes, into 2 (D = 2) or 3 (D = 3)
+//      vectors.
 // Each lane sees the scalar code's products and sums in the scalar code's order; where the
 // scalar code takes a product alone (a first write, the two ends of f · q~), the vector code adds
 // a zero to it, which can differ only in the sign of an exact zero, and no root finder tells
-// those apart. tests/cpp/test_compose_simd
+// those apart. (A cell with an infinite coefficient gives NaN in more lanes than the scalar code:
+// a product with a zero lane; Volume rejects NaN and Inf samples, so only samples near the float
+// range's end, overflowing in the transform, could make one.) tests/cpp/test_compose_simd
 // checks the results bitwise on random cells, tests/cpp/test_cell_cache the frames. This needs
 // products and sums rounded one by one, not fused: the CPU code is compiled with
 // -ffp-contract=off (CMakeLists.txt, waveiso::core).
@@ -86,8 +89,8 @@ inline void up_one_lane(const F4 (&v)[V], F4 (&out)[V]) {
 }
 
 // detail::axis_recursive<D, 2D>(F, u0, u1, out) lane by lane: the x axis of the composition.
-// F[k] holds f_k's 2D + 1 coefficients in two vectors; the result's 3D + 1 coefficients need
-// V = 2 (D = 2) or 3 (D = 3) vectors.
+// F[k] holds f_k's 2D + 1 coefficients in two vectors, zero in the lanes beyond (the y step's
+// accumulators are); the result's 3D + 1 coefficients need V = 2 (D = 2) or 3 (D = 3) vectors.
 template <int D>
 inline void x_step(const F4 (&F)[D + 1][2], float u0, float u1, float (&out)[3 * D + 1]) {
   constexpr int M = 2 * D, V = (3 * D + 1 + 3) / 4;

@@ -33,7 +33,8 @@
 
 // Forced inlining, for the small functions of the per-ray hot path that GCC keeps out of line
 // once the tile's trace has grown large (its unit-growth limits), so that each call passes its
-// arrays through memory: the cell walker, the cell gather and range test, the box clip. Inlined,
+// arrays through memory: the cell walker, the cell gather and range test, the box clip, the
+// octree walker's push and first_child, the composition's basis products. Inlined,
 // a single-threaded Bucky frame takes 213 instead of 251 ms tri-linear, 335 instead of 372 ms
 // tri-cubic. Not everything gains: the octree walker's next_leaf inlined made the tri-cubic frame
 // about 4 % slower (BENCHMARKS.md, Table 3). nvcc inlines these anyway.
