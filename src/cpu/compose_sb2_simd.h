@@ -100,18 +100,10 @@ inline void x_step(const F4 (&F)[D + 1][2], float u0, float u1, float (&out)[3 *
   o[0] = F[0][0];
   o[1] = F[0][1];
   if constexpr (V > 2) o[2] = z;
-  float up[D + 1]; // u~^k, degree k: axis_recursive's recurrence
+  float up[D + 1]; // u~^k, degree k
   WAVEISO_UNROLL
   for (int k = 1; k <= D; ++k) {
-    if (k == 1) {
-      up[0] = u0;
-      up[1] = u1;
-    } else {
-      up[k] = up[k - 1] * u1;
-      WAVEISO_UNROLL
-      for (int m = k - 1; m >= 1; --m) up[m] = up[m] * u0 + up[m - 1] * u1;
-      up[0] = up[0] * u0;
-    }
+    detail::next_power<D>(k, u0, u1, up);
     // o <- o · q~: lane m is o[m]·q0 + o[m-1]·q1 (vectors beyond degree M + k stay zero)
     F4 below[V];
     up_one_lane<V>(o, below);

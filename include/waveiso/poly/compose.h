@@ -62,6 +62,21 @@ WAVEISO_HD WAVEISO_INLINE constexpr void basis_products(const T& u0, const T& u1
   }
 }
 
+// up <- up · u~, from degree k - 1 to k (k = 1 starts it: up = u~): the powers u~^k of one axis
+// in scaled Bernstein form, built one degree at a time.
+template <int D, class T>
+WAVEISO_HD WAVEISO_INLINE constexpr void next_power(int k, const T& u0, const T& u1, T (&up)[D + 1]) {
+  if (k == 1) {
+    up[0] = u0;
+    up[1] = u1;
+  } else {
+    up[k] = up[k - 1] * u1;
+    WAVEISO_UNROLL
+    for (int m = k - 1; m >= 1; --m) up[m] = up[m] * u0 + up[m - 1] * u1;
+    up[0] = up[0] * u0;
+  }
+}
+
 // Sum over one axis, SB0 style: given F_k (k = 0..D) of degree M, return
 // sum_k F_k * q~^{D-k} * u~^k (degree M + D) by acc_0 = F_0, acc_k = acc_{k-1} * q~ + F_k * u~^k,
 // with u~^k built alongside.
@@ -74,16 +89,7 @@ WAVEISO_HD constexpr void axis_recursive(const T (&F)[D + 1][M + 1], const T& u0
   for (int m = 0; m <= M; ++m) out[m] = F[0][m];
   WAVEISO_UNROLL
   for (int k = 1; k <= D; ++k) {
-    // up <- up * u~ (degree k-1 -> k)
-    if (k == 1) {
-      up[0] = u0;
-      up[1] = u1;
-    } else {
-      up[k] = up[k - 1] * u1;
-      WAVEISO_UNROLL
-      for (int m = k - 1; m >= 1; --m) up[m] = up[m] * u0 + up[m - 1] * u1;
-      up[0] = up[0] * u0;
-    }
+    next_power<D>(k, u0, u1, up);
     // out <- out * q~ (degree M+k-1 -> M+k)
     out[M + k] = out[M + k - 1] * q1;
     WAVEISO_UNROLL
