@@ -92,7 +92,7 @@ inline void up_one_lane(const F4 (&v)[V], F4 (&out)[V]) {
 // F[k] holds f_k's 2D + 1 coefficients in two vectors, zero in the lanes beyond (the y step's
 // accumulators are); the result's 3D + 1 coefficients need V = 2 (D = 2) or 3 (D = 3) vectors.
 template <int D>
-inline void x_step(const F4 (&F)[D + 1][2], float u0, float u1, float (&out)[3 * D + 1]) {
+WAVEISO_INLINE void x_step(const F4 (&F)[D + 1][2], float u0, float u1, float (&out)[3 * D + 1]) {
   constexpr int M = 2 * D, V = (3 * D + 1 + 3) / 4;
   const float q0 = 1.0f - u0, q1 = 1.0f - u1;
   const F4 vq0 = broadcast(q0), vq1 = broadcast(q1), z = {0, 0, 0, 0};

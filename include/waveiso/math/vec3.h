@@ -21,7 +21,7 @@ template <class T> WAVEISO_HD constexpr T dot(Vec3<T> a, Vec3<T> b) { return a.x
 template <class T> WAVEISO_HD constexpr Vec3<T> cross(Vec3<T> a, Vec3<T> b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-template <class T> WAVEISO_HD inline T length(Vec3<T> a) { return std::sqrt(dot(a, a)); }
-template <class T> WAVEISO_HD inline Vec3<T> normalize(Vec3<T> a) { return (T(1) / length(a)) * a; }
+template <class T> WAVEISO_HD WAVEISO_INLINE T length(Vec3<T> a) { return std::sqrt(dot(a, a)); }
+template <class T> WAVEISO_HD WAVEISO_INLINE Vec3<T> normalize(Vec3<T> a) { return (T(1) / length(a)) * a; }
 
 } // namespace waveiso

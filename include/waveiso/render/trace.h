@@ -83,10 +83,12 @@ class LeafCellWalker {
 
   WAVEISO_HD WAVEISO_INLINE bool next_cell(int (&c)[3], float& ta, float& tb) {
     while (!done_) {
-      int axis = 0;
-      if (next_[1] < next_[axis]) axis = 1;
-      if (next_[2] < next_[axis]) axis = 2;
-      const float t_cell_exit = next_[axis];
+      // the axis whose next plane comes first (ties: the lower axis), by selects rather than an
+      // index into the arrays, so that the walker's state can stay in registers
+      const bool y_first = next_[1] < next_[0];
+      const float t_xy = y_first ? next_[1] : next_[0];
+      const bool z_first = next_[2] < t_xy;
+      const float t_cell_exit = z_first ? next_[2] : t_xy;
       const float t_end = min_value(t_cell_exit, t_exit_);
       const float t_start = t_;
       for (int a = 0; a < 3; ++a) c[a] = c_[a];
@@ -94,9 +96,13 @@ class LeafCellWalker {
       if (!(t_cell_exit < t_exit_)) {
         done_ = true;
       } else {
-        c_[axis] += step_[axis];
-        next_[axis] = exit_of(axis);
-        if (c_[axis] < lo_[axis] || c_[axis] > hi_[axis]) done_ = true;
+        for (int a = 0; a < 3; ++a) {
+          const bool stepped = a == 2 ? z_first : (!z_first && (a == 1) == y_first);
+          if (!stepped) continue;
+          c_[a] += step_[a];
+          next_[a] = exit_of(a);
+          if (c_[a] < lo_[a] || c_[a] > hi_[a]) done_ = true;
+        }
         if (t_cell_exit > t_) t_ = t_cell_exit;
       }
       if (t_end > t_start) {
