@@ -39,27 +39,20 @@ WAVEISO_HD WAVEISO_INLINE int first_child(const float (&t0)[3], const float (&tm
   return c;
 }
 
-WAVEISO_HD inline int successor(float a, int ia, float b, int ib, float c, int ic) {
-  if (a < b) {
-    if (a < c) return ia;
-  } else if (b < c) {
-    return ib;
-  }
-  return ic;
+WAVEISO_HD WAVEISO_INLINE int successor(float a, int ia, float b, int ib, float c, int ic) {
+  const bool a_first = a < b;
+  return (a_first ? a : b) < c ? (a_first ? ia : ib) : ic;
 }
 
-// [RUL00] Table 2: the child after `c` (8 = none); child bits: 4 = x, 2 = y, 1 = z.
-WAVEISO_HD inline int next_child(int c, const float (&tm)[3], const float (&t1)[3]) {
-  switch (c) {
-    case 0: return successor(tm[0], 4, tm[1], 2, tm[2], 1);
-    case 1: return successor(tm[0], 5, tm[1], 3, t1[2], 8);
-    case 2: return successor(tm[0], 6, t1[1], 8, tm[2], 3);
-    case 3: return successor(tm[0], 7, t1[1], 8, t1[2], 8);
-    case 4: return successor(t1[0], 8, tm[1], 6, tm[2], 5);
-    case 5: return successor(t1[0], 8, tm[1], 7, t1[2], 8);
-    case 6: return successor(t1[0], 8, t1[1], 8, tm[2], 7);
-    default: return 8;
-  }
+// [RUL00] Table 2: the child after `c` (8 = none); child bits: 4 = x, 2 = y, 1 = z. The table
+// in closed form: per axis, a child in the lower half leaves it at the midplane, into the child
+// with that bit set; one in the upper half leaves the node there (8). Selects instead of the
+// table's switch, which compiled to an indirect jump per child; tests/cpp/test_traverse.cpp
+// checks the closed form against the table.
+WAVEISO_HD WAVEISO_INLINE int next_child(int c, const float (&tm)[3], const float (&t1)[3]) {
+  const bool ux = (c & 4) != 0, uy = (c & 2) != 0, uz = (c & 1) != 0;
+  return successor(ux ? t1[0] : tm[0], ux ? 8 : c | 4, uy ? t1[1] : tm[1], uy ? 8 : c | 2,
+                   uz ? t1[2] : tm[2], uz ? 8 : c | 1);
 }
 
 } // namespace detail

@@ -1,0 +1,135 @@
+// The parametric octree traversal (include/waveiso/accel/traverse.h) against its definition:
+// the successor rule is [RUL00]'s Table 2, and a walk yields exactly the leaves with the
+// isovalue that the ray crosses, in the order it crosses them (a brute-force slab test of every
+// leaf as the reference).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "../../src/core/octree.h"
+#include "sampled_volume.h"
+#include "waveiso/accel/traverse.h"
+
+namespace waveiso {
+namespace {
+
+// [RUL00] Table 2 as printed: per current child, the exit plane of each axis (m: the midplane
+// tm, 1: the far plane t1) and the child entered across it (8: the ray leaves the parent).
+struct TableRow {
+  char plane[3];
+  int next[3];
+};
+constexpr TableRow kTable2[8] = {
+    {{'m', 'm', 'm'}, {4, 2, 1}}, {{'m', 'm', '1'}, {5, 3, 8}}, {{'m', '1', 'm'}, {6, 8, 3}},
+    {{'m', '1', '1'}, {7, 8, 8}}, {{'1', 'm', 'm'}, {8, 6, 5}}, {{'1', 'm', '1'}, {8, 7, 8}},
+    {{'1', '1', 'm'}, {8, 8, 7}}, {{'1', '1', '1'}, {8, 8, 8}},
+};
+
+// The paper's rule: the child across the plane crossed first (ties: the later axis wins,
+// as in its pseudo-code's strict comparisons).
+int table_successor(int c, const float (&tm)[3], const float (&t1)[3]) {
+  float t[3];
+  for (int a = 0; a < 3; ++a) t[a] = kTable2[c].plane[a] == 'm' ? tm[a] : t1[a];
+  const int* n = kTable2[c].next;
+  if (t[0] < t[1]) return t[0] < t[2] ? n[0] : n[2];
+  return t[1] < t[2] ? n[1] : n[2];
+}
+
+TEST(Traverse, NextChildIsTheTableOfRUL00) {
+  const float kInf = INFINITY;
+  const float values[] = {-kInf, -1.0f, 0.0f, 0.5f, 1.0f, kInf, NAN};
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> pick(0, 6);
+  for (int trial = 0; trial < 200000; ++trial) {
+    float tm[3], t1[3];
+    for (int a = 0; a < 3; ++a) {
+      tm[a] = values[pick(rng)];
+      t1[a] = values[pick(rng)];
+    }
+    for (int c = 0; c < 8; ++c) ASSERT_EQ(detail::next_child(c, tm, t1), table_successor(c, tm, t1)) << "child " << c;
+  }
+}
+
+struct LeafCrossing {
+  int leaf[3];
+  float enter, exit;
+};
+
+// Every leaf whose range holds iso and that the ray o + t·d crosses for t >= 0 over more than
+// `min_length`, by a slab test of each, in the order of entry.
+std::vector<LeafCrossing> brute_force(const OctreeView& tree, Vec3<float> o, Vec3<float> d, float iso,
+                                      float min_length) {
+  std::vector<LeafCrossing> out;
+  const int level = tree.leaf_level(), side = 1 << level, b = tree.leaf_cells;
+  for (int k = 0; k < side; ++k)
+    for (int j = 0; j < side; ++j)
+      for (int i = 0; i < side; ++i) {
+        if (!tree.node(level, i, j, k).contains(iso)) continue;
+        const int idx[3] = {i, j, k};
+        double enter = 0.0, exit = INFINITY;
+        for (int a = 0; a < 3; ++a) {
+          const double lo = double(idx[a]) * b, hi = lo + b;
+          if (d[a] == 0.0f) {
+            if (o[a] < lo || o[a] > hi) enter = INFINITY;
+            continue;
+          }
+          double ta = (lo - o[a]) / d[a], tb = (hi - o[a]) / d[a];
+          if (ta > tb) std::swap(ta, tb);
+          enter = std::max(enter, ta);
+          exit = std::min(exit, tb);
+        }
+        if (exit - enter > min_length) out.push_back({{i, j, k}, float(enter), float(exit)});
+      }
+  std::sort(out.begin(), out.end(), [](const LeafCrossing& x, const LeafCrossing& y) { return x.enter < y.enter; });
+  return out;
+}
+
+TEST(Traverse, WalkerYieldsTheLeavesTheRayCrossesInOrder) {
+  // a shell of a ball: leaves with the isovalue on all sides of the volume, empty ones between
+  const Volume v = test::sampled(37, {1.0, 1.0, 1.0}, [](int i, int j, int k) {
+    return (i - 17.3) * (i - 17.3) + (j - 18.9) * (j - 18.9) + (k - 16.2) * (k - 16.2);
+  });
+  const float iso = 150.0f;
+  const Octree tree = Octree::build(v.grid(), 3, 4);
+  const OctreeView view = tree.view();
+  ASSERT_GE(view.levels, 3);
+  const float size = float(view.domain_cells());
+  // Pieces this short are grazing contacts: float and double slab tests may disagree on them.
+  const float kMinLength = 1e-3f;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> place(-0.5f * size, 1.5f * size), inside(0.0f, 37.0f);
+  int rays_with_leaves = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Vec3<float> o{place(rng), place(rng), place(rng)};
+    const Vec3<float> target{inside(rng), inside(rng), inside(rng)}; // rays towards the volume
+    Vec3<float> d = target - o;
+    if (trial % 5 == 0) d[trial % 3] = 0.0f; // parallel to one axis's planes
+    if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f) continue;
+    const std::vector<LeafCrossing> expected = brute_force(view, o, d, iso, kMinLength);
+    std::vector<LeafCrossing> walked;
+    OctreeWalker walker(view, o, d, 0.0f, INFINITY, iso);
+    int leaf[3];
+    float enter, exit;
+    float last_enter = -INFINITY;
+    while (walker.next_leaf(leaf, enter, exit)) {
+      ASSERT_GE(enter, last_enter) << "ray " << trial << ": leaves out of order";
+      last_enter = enter;
+      if (exit - enter > kMinLength) walked.push_back({{leaf[0], leaf[1], leaf[2]}, enter, exit});
+    }
+    ASSERT_EQ(walked.size(), expected.size()) << "ray " << trial;
+    for (std::size_t n = 0; n < walked.size(); ++n) {
+      for (int a = 0; a < 3; ++a) ASSERT_EQ(walked[n].leaf[a], expected[n].leaf[a]) << "ray " << trial << " leaf " << n;
+      const float tol = 1e-4f * std::max(1.0f, std::fabs(expected[n].exit));
+      EXPECT_NEAR(walked[n].enter, expected[n].enter, tol) << "ray " << trial << " leaf " << n;
+      EXPECT_NEAR(walked[n].exit, expected[n].exit, tol) << "ray " << trial << " leaf " << n;
+    }
+    rays_with_leaves += expected.empty() ? 0 : 1;
+  }
+  EXPECT_GT(rays_with_leaves, 1500); // most rays meet the shell
+}
+
+} // namespace
+} // namespace waveiso
