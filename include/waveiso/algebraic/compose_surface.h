@@ -132,17 +132,20 @@ WAVEISO_HD WAVEISO_INLINE ScaledBernstein<N, T> compose_homogeneous(const Surfac
   detail::linear_powers<D>(p0[1], p1[1], py);
   detail::linear_powers<D>(p0[2], p1[2], pz);
   ScaledBernstein<N, T> g{}; // degree m after step m
+  // One word tested at constant bit positions: the per-(i, j) masks instead cost a load and a
+  // shift per test, 27 tests per ray for D = 2 (BENCHMARKS.md, Figure 4).
+  const std::uint64_t terms = s.term_mask;
   WAVEISO_UNROLL
   for (int m = 0; m <= N; ++m) {
     if (m > 0) detail::times_w(g.c, m - 1);
     if (!((s.degree_mask >> m) & 1u)) continue;
     WAVEISO_UNROLL
     for (int i = 0; i <= D; ++i) {
-      if (i > m || !((s.row_mask >> i) & 1u)) continue;
+      if (i > m) continue;
       WAVEISO_UNROLL
       for (int j = 0; j <= D; ++j) {
         const int k = m - i - j;
-        if (k < 0 || k > D || !((s.k_mask[i][j] >> k) & 1u)) continue;
+        if (k < 0 || k > D || !((terms >> (16 * i + 4 * j + k)) & 1u)) continue;
         const T a = T(s.power[i][j][k]);
         T xy[2 * D + 1]; // a·x~^i * y~^j
         WAVEISO_UNROLL
