@@ -1,7 +1,7 @@
 // The parametric octree traversal (include/waveiso/accel/traverse.h) against its definition:
 // the successor rule is [RUL00]'s Table 2, and a walk yields exactly the leaves with the
-// isovalue that the ray crosses, in the order it crosses them (a brute-force slab test of every
-// leaf as the reference).
+// isovalue that the ray crosses within [t_min, t_max], in the order it crosses them (a
+// brute-force slab test of every leaf as the reference).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -38,16 +38,20 @@ int table_successor(int c, const float (&tm)[3], const float (&t1)[3]) {
   return t[1] < t[2] ? n[1] : n[2];
 }
 
+// Every child and every combination of the six plane parameters drawn from values that cover
+// each ordering, ties, infinities and NaN: 8 · 7^6 cases.
 TEST(Traverse, NextChildIsTheTableOfRUL00) {
   const float kInf = INFINITY;
   const float values[] = {-kInf, -1.0f, 0.0f, 0.5f, 1.0f, kInf, NAN};
-  std::mt19937 rng(7);
-  std::uniform_int_distribution<int> pick(0, 6);
-  for (int trial = 0; trial < 200000; ++trial) {
+  constexpr int kValues = 7, kCombinations = kValues * kValues * kValues * kValues * kValues * kValues;
+  for (int n = 0; n < kCombinations; ++n) {
     float tm[3], t1[3];
+    int digits = n;
     for (int a = 0; a < 3; ++a) {
-      tm[a] = values[pick(rng)];
-      t1[a] = values[pick(rng)];
+      tm[a] = values[digits % kValues];
+      digits /= kValues;
+      t1[a] = values[digits % kValues];
+      digits /= kValues;
     }
     for (int c = 0; c < 8; ++c) ASSERT_EQ(detail::next_child(c, tm, t1), table_successor(c, tm, t1)) << "child " << c;
   }
@@ -58,10 +62,10 @@ struct LeafCrossing {
   float enter, exit;
 };
 
-// Every leaf whose range holds iso and that the ray o + t·d crosses for t >= 0 over more than
-// `min_length`, by a slab test of each, in the order of entry.
-std::vector<LeafCrossing> brute_force(const OctreeView& tree, Vec3<float> o, Vec3<float> d, float iso,
-                                      float min_length) {
+// Every leaf whose range holds iso and that the ray o + t·d crosses for t in [t_min, t_max]
+// over more than `min_length`, by a slab test of each, in the order of entry.
+std::vector<LeafCrossing> brute_force(const OctreeView& tree, Vec3<float> o, Vec3<float> d, float t_min,
+                                      float t_max, float iso, float min_length) {
   std::vector<LeafCrossing> out;
   const int level = tree.leaf_level(), side = 1 << level, b = tree.leaf_cells;
   for (int k = 0; k < side; ++k)
@@ -69,7 +73,7 @@ std::vector<LeafCrossing> brute_force(const OctreeView& tree, Vec3<float> o, Vec
       for (int i = 0; i < side; ++i) {
         if (!tree.node(level, i, j, k).contains(iso)) continue;
         const int idx[3] = {i, j, k};
-        double enter = 0.0, exit = INFINITY;
+        double enter = t_min, exit = t_max;
         for (int a = 0; a < 3; ++a) {
           const double lo = double(idx[a]) * b, hi = lo + b;
           if (d[a] == 0.0f) {
@@ -101,16 +105,23 @@ TEST(Traverse, WalkerYieldsTheLeavesTheRayCrossesInOrder) {
   const float kMinLength = 1e-3f;
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> place(-0.5f * size, 1.5f * size), inside(0.0f, 37.0f);
-  int rays_with_leaves = 0;
+  int rays_with_leaves = 0, clipped_with_leaves = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     const Vec3<float> o{place(rng), place(rng), place(rng)};
     const Vec3<float> target{inside(rng), inside(rng), inside(rng)}; // rays towards the volume
     Vec3<float> d = target - o;
     if (trial % 5 == 0) d[trial % 3] = 0.0f; // parallel to one axis's planes
     if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f) continue;
-    const std::vector<LeafCrossing> expected = brute_force(view, o, d, iso, kMinLength);
+    // every third ray clipped to a random piece, as the renderer clips to the box and the cull
+    float t_min = 0.0f, t_max = INFINITY;
+    if (trial % 3 == 1) {
+      const float length = std::sqrt(dot(d, d));
+      t_min = std::uniform_real_distribution<float>(0.0f, 0.6f)(rng) * 2.0f * size / length;
+      t_max = t_min + std::uniform_real_distribution<float>(0.0f, 0.6f)(rng) * 2.0f * size / length;
+    }
+    const std::vector<LeafCrossing> expected = brute_force(view, o, d, t_min, t_max, iso, kMinLength);
     std::vector<LeafCrossing> walked;
-    OctreeWalker walker(view, o, d, 0.0f, INFINITY, iso);
+    OctreeWalker walker(view, o, d, t_min, t_max, iso);
     int leaf[3];
     float enter, exit;
     float last_enter = -INFINITY;
@@ -127,8 +138,10 @@ TEST(Traverse, WalkerYieldsTheLeavesTheRayCrossesInOrder) {
       EXPECT_NEAR(walked[n].exit, expected[n].exit, tol) << "ray " << trial << " leaf " << n;
     }
     rays_with_leaves += expected.empty() ? 0 : 1;
+    clipped_with_leaves += (!expected.empty() && trial % 3 == 1) ? 1 : 0;
   }
-  EXPECT_GT(rays_with_leaves, 1500); // most rays meet the shell
+  EXPECT_GT(rays_with_leaves, 1200); // most rays meet the shell,
+  EXPECT_GT(clipped_with_leaves, 200); // clipped ones too
 }
 
 } // namespace

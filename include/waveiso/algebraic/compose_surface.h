@@ -26,8 +26,9 @@
 // The exponents of f are data, but their bounds are not. Up to D = kMaxUnrolledDegree (3: the
 // paper's degrees and the Figure 4 surfaces) every loop runs to a compile-time bound (N, D), so
 // that it unrolls into straight-line code with the partial sums in registers and skips at
-// compile time what the bounds exclude. From D = 2 on, the surface's masks also skip every i,
-// (i, j) and k without a term: the same branches for every ray, so they are predicted, and a
+// compile time what the bounds exclude. From D = 2 on, the surface's masks also skip what has
+// no term (tensor: every i, (i, j) and k; homogeneous: every degree m, then each monomial by its
+// bit in one word): the same branches for every ray, so they are predicted, and a
 // sparse f (the Figure 4 surfaces have 5 or 6 terms) costs a fraction of a dense one. Beyond
 // D = 3, the *_dynamic variants run the same sums with run-time bounds: unrolled, their code
 // would grow with D^5 (compile times of many minutes) for degrees that are rare. Which form costs
@@ -132,8 +133,9 @@ WAVEISO_HD WAVEISO_INLINE ScaledBernstein<N, T> compose_homogeneous(const Surfac
   detail::linear_powers<D>(p0[1], p1[1], py);
   detail::linear_powers<D>(p0[2], p1[2], pz);
   ScaledBernstein<N, T> g{}; // degree m after step m
-  // One word tested at constant bit positions: the per-(i, j) masks instead cost a load and a
-  // shift per test, 27 tests per ray for D = 2 (BENCHMARKS.md, Figure 4).
+  // One word tested at constant bit positions, where per-(i, j) masks cost a load and a shift
+  // per test (one per monomial of each degree the surface has: 15 per ray for Figure 4 (b);
+  // BENCHMARKS.md, Figure 4).
   const std::uint64_t terms = s.term_mask;
   WAVEISO_UNROLL
   for (int m = 0; m <= N; ++m) {
