@@ -92,7 +92,7 @@ AlgebraicSurface::AlgebraicSurface(const double* coefficients, const int (&shape
         v.k_mask[i][j] = std::uint8_t(v.k_mask[i][j] | (1u << k));
         v.row_mask = std::uint8_t(v.row_mask | (1u << i));
         v.degree_mask |= 1u << m;
-        if (i < 4 && j < 4 && k < 4) v.term_mask |= std::uint64_t(1) << (16 * i + 4 * j + k);
+        if (i < 4 && j < 4 && k < 4) v.term_mask |= std::uint64_t(1) << term_bit(i, j, k);
         v.terms[v.term_count++] = {c, {std::uint8_t(i), std::uint8_t(j), std::uint8_t(k)}};
         v.degree = m;
         v.axis_degree[0] = std::max(v.axis_degree[0], i);

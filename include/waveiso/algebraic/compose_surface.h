@@ -147,7 +147,7 @@ WAVEISO_HD WAVEISO_INLINE ScaledBernstein<N, T> compose_homogeneous(const Surfac
       WAVEISO_UNROLL
       for (int j = 0; j <= D; ++j) {
         const int k = m - i - j;
-        if (k < 0 || k > D || !((terms >> (16 * i + 4 * j + k)) & 1u)) continue;
+        if (k < 0 || k > D || !((terms >> term_bit(i, j, k)) & 1u)) continue;
         const T a = T(s.power[i][j][k]);
         T xy[2 * D + 1]; // a·x~^i * y~^j
         WAVEISO_UNROLL

@@ -10,7 +10,7 @@
 // Two forms of the same polynomial:
 //   power   dense power-form coefficients a[i][j][k] in box coordinates, with masks of the
 //           non-zero ones (k_mask[i][j] bit k, row_mask bit i, degree_mask bit i+j+k, and for
-//           exponents up to 3 all of them in one word, term_mask bit 16i+4j+k): what the
+//           exponents up to 3 all of them in one word, term_mask bit term_bit(i, j, k)): what the
 //           compositions (compose_surface.h) read, skipping what is zero.
 //   terms   the non-zero monomials a · x^e0 y^e1 z^e2: for the value and gradient at a hit.
 //
@@ -34,6 +34,9 @@ struct SurfaceTerm {
   std::uint8_t e[3];   // exponents of x, y, z
 };
 
+// The bit of the monomial x^i y^j z^k in SurfaceView::term_mask (exponents up to 3).
+WAVEISO_HD constexpr int term_bit(int i, int j, int k) { return 16 * i + 4 * j + k; }
+
 struct SurfaceView {
   int degree = 0;                 // total degree d of f: the degree of f along a ray
   int axis_degree[3] = {0, 0, 0}; // highest exponent per axis
@@ -42,7 +45,7 @@ struct SurfaceView {
   std::uint8_t k_mask[kMaxAxisDegree + 1][kMaxAxisDegree + 1] = {}; // bit k: power[i][j][k] != 0
   std::uint8_t row_mask = 0;                                         // bit i: some power[i][.][.] != 0
   std::uint32_t degree_mask = 0;                                     // bit m: a term of degree m
-  std::uint64_t term_mask = 0; // bit 16i + 4j + k: power[i][j][k] != 0, for exponents up to 3
+  std::uint64_t term_mask = 0; // bit term_bit(i, j, k): power[i][j][k] != 0, for exponents up to 3
   int term_count = 0;
   SurfaceTerm terms[kMaxSurfaceTerms] = {};
   Vec3<float> centre{0, 0, 0}, half{1, 1, 1}, inv_half{1, 1, 1}; // world box: centre ± half
