@@ -1,13 +1,14 @@
 // One pixel of a frame, the same on every backend: its ray in cell space (the input of
 // trace_first_hit) and, from the ray's first hit, its depth, world normal and shaded colour.
 // CPU tiles and CUDA threads both call these two functions, so the backends differ only in
-// rounding (FMA contraction, powf), never in what they compute.
+// rounding (FMA contraction, powf and the gamma, gamma.h), never in what they compute.
 #pragma once
 
 #include <cstdint>
 
 #include "waveiso/math/vec3.h"
 #include "waveiso/render/camera.h"
+#include "waveiso/render/gamma.h"
 #include "waveiso/render/shade.h"
 #include "waveiso/render/trace.h"
 #include "waveiso/scene/grid.h"
@@ -61,8 +62,7 @@ WAVEISO_HD inline PixelValue pixel_value(const RayHit& h, Vec3<double> dw, Vec3<
   p.normal[1] = n.y;
   p.normal[2] = n.z;
   const Vec3<float> rgb = shade(n, view, material);
-  for (int k = 0; k < 3; ++k) // sRGB-ish gamma for display
-    p.rgba[k] = std::uint8_t(lroundf(255.0f * powf(rgb[k], 1.0f / 2.2f)));
+  for (int k = 0; k < 3; ++k) p.rgba[k] = gamma_byte(rgb[k]); // sRGB-ish gamma for display
   p.rgba[3] = 255;
   return p;
 }
