@@ -22,6 +22,7 @@ if(WAVEISO_BUILD_CPP_TESTS)
     cpp/test_gamma.cpp
     cpp/test_traverse.cpp
     cpp/test_scene_blob.cpp
+    cpp/test_hierarchy_blob.cpp
     cpp/test_wavelet.cpp
     cpp/test_gather_job.cpp
     cpp/test_algebraic.cpp)

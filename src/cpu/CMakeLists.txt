@@ -8,6 +8,7 @@ add_library(waveiso_cpu STATIC
   ../core/wavelet_hierarchy.cpp
   lod_reconstruction.cpp
   ../core/scene_blob.cpp
+  ../core/hierarchy_blob.cpp
   thread_pool.cpp
   render.cpp
   render_d1.cpp

@@ -1,9 +1,11 @@
-// CudaChunkReconstructor: the hierarchy and every level's coefficients on the device, the gather
-// kernels per level (wavelet_kernels.cuh), and the reconstructed chunks back to the host.
+// CudaChunkReconstructor: the hierarchy on the device as one blob (src/core/hierarchy_blob.h),
+// every finer level's coefficients beside it, the gather kernels per level
+// (wavelet_kernels.cuh), and the reconstructed chunks back to the host.
 #include <algorithm>
 #include <string>
 #include <vector>
 
+#include "../core/hierarchy_blob.h"
 #include "cuda_lod.h"
 #include "device_memory.h"
 #include "host_timing.h"
@@ -28,9 +30,14 @@ void upload(cuda::DeviceMemory& dst, const T* src, std::size_t count, const char
 
 struct CudaChunkReconstructor::Impl {
   const WaveletHierarchy* h = nullptr;
-  std::vector<cuda::DeviceMemory> coeff, details, active; // [level]
+  cuda::DeviceMemory hierarchy;    // the blob: coarsest level and every level's details
+  HierarchyBlobView blob;          // read at its device address
+  std::vector<cuda::DeviceMemory> coeff, active; // [level]: levels 0..L-1 reconstructed, flags 1..L
   cuda::DeviceMemory chunks, scratch, staging, tree_nodes, tree_stop, view;
   cuda::Event start, stop;
+  // Level l's coefficients on the device: reconstructed, or the coarsest level in the blob.
+  const float* level(int l) const { return l == h->levels() ? blob.coarsest : coeff[std::size_t(l)].get<float>(); }
+  float* fine_level(int l) { return coeff[std::size_t(l)].get<float>(); }
   const LodReconstruction* owner = nullptr; // whose previous frame the levels hold
   struct Pending {
     int level;
@@ -47,22 +54,18 @@ CudaChunkReconstructor::CudaChunkReconstructor(const WaveletHierarchy& h) {
   Impl& m = *impl_;
   m.h = &h;
   const int L = h.levels();
-  const std::int64_t k3 = std::int64_t(h.chunk()) * h.chunk() * h.chunk();
-  m.coeff.resize(std::size_t(L) + 1);
-  m.details.resize(std::size_t(L) + 1);
+  const std::vector<std::byte> blob = make_hierarchy_blob(h);
+  upload(m.hierarchy, blob.data(), blob.size(), "cudaMemcpy (wavelet hierarchy)");
+  m.blob = hierarchy_view_at(hierarchy_blob_layout(h), m.hierarchy.get());
+  m.coeff.resize(std::size_t(L));
   m.active.resize(std::size_t(L) + 1);
-  for (int l = 0; l <= L; ++l) {
+  for (int l = 0; l < L; ++l) {
     const LevelLayout& lay = h.layout(l);
     const std::size_t nodes = std::size_t(lay.nodes(0)) * lay.nodes(1) * lay.nodes(2);
     m.coeff[std::size_t(l)] = cuda::DeviceMemory(nodes * sizeof(float));
     check(cudaMemset(m.coeff[std::size_t(l)].get(), 0, nodes * sizeof(float)), "cudaMemset (level)");
-    if (l >= 1) {
-      upload(m.details[std::size_t(l)], h.details(l, 0),
-             std::size_t(lay.chunk_count() * k3 * WaveletHierarchy::kDetailBands), "cudaMemcpy (details)");
-      m.active[std::size_t(l)] = cuda::DeviceMemory(std::size_t(lay.chunk_count()));
-    }
   }
-  upload(m.coeff[std::size_t(L)], h.coarsest().data(), h.coarsest().size(), "cudaMemcpy (coarsest level)");
+  for (int l = 1; l <= L; ++l) m.active[std::size_t(l)] = cuda::DeviceMemory(std::size_t(h.layout(l).chunk_count()));
 }
 
 CudaChunkReconstructor::~CudaChunkReconstructor() = default;
@@ -71,9 +74,9 @@ bool CudaChunkReconstructor::holds(const LodReconstruction& lod) const { return 
 const CudaLodTimings& CudaChunkReconstructor::timings() const { return impl_->timings; }
 
 std::size_t CudaChunkReconstructor::device_bytes() const {
-  std::size_t bytes = impl_->chunks.bytes() + impl_->scratch.bytes() + impl_->staging.bytes();
-  bytes += impl_->tree_nodes.bytes() + impl_->tree_stop.bytes() + impl_->view.bytes();
-  for (const auto* v : {&impl_->coeff, &impl_->details, &impl_->active})
+  std::size_t bytes = impl_->hierarchy.bytes() + impl_->chunks.bytes() + impl_->scratch.bytes();
+  bytes += impl_->staging.bytes() + impl_->tree_nodes.bytes() + impl_->tree_stop.bytes() + impl_->view.bytes();
+  for (const auto* v : {&impl_->coeff, &impl_->active})
     for (const auto& d : *v) bytes += d.bytes();
   return bytes;
 }
@@ -98,10 +101,10 @@ void CudaChunkReconstructor::reconstruct(const LodReconstruction& lod, int l, co
   m.timings.transfer_ms += ms_since(t0);
 
   wavelet::GatherJob job = lod.gather_job(l); // the geometry; the pointers are the device's
-  job.src.coeff = m.coeff[std::size_t(l) + 1].get<float>();
-  job.src.details = m.details[std::size_t(l) + 1].get<float>();
+  job.src.coeff = m.level(l + 1);
+  job.src.details = m.blob.details[l + 1];
   job.src.active = m.active[std::size_t(l) + 1].get<std::uint8_t>();
-  job.fine = m.coeff[std::size_t(l)].get<float>();
+  job.fine = m.fine_level(l);
   const std::size_t batch = std::min(work.size(), kMaxBatch);
   if (m.scratch.bytes() < batch * std::size_t(job.scratch_per_chunk) * sizeof(float))
     m.scratch = cuda::DeviceMemory(batch * std::size_t(job.scratch_per_chunk) * sizeof(float));
@@ -151,7 +154,7 @@ const LodSceneView* CudaChunkReconstructor::upload_view(const LodReconstruction&
   LodSceneView v = lod.view();
   for (int l = 0; l < v.levels; ++l) { // the same offset into the device's copy of each level
     const float* host = lod.coefficients(l).data();
-    v.level[l].grid.data = m.coeff[std::size_t(l)].get<float>() + (v.level[l].grid.data - host);
+    v.level[l].grid.data = m.level(l) + (v.level[l].grid.data - host);
   }
   OctreeView& t = v.level[0].tree;
   const std::size_t nodes =

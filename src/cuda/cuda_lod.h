@@ -32,7 +32,8 @@ struct CudaLodTimings {
 
 class CudaChunkReconstructor final : public ChunkReconstructor {
  public:
-  // Uploads the hierarchy's coarsest level and details. BackendUnavailable without a device.
+  // Uploads the hierarchy (its coarsest level and details) as one blob, src/core/hierarchy_blob.h.
+  // BackendUnavailable without a device.
   explicit CudaChunkReconstructor(const WaveletHierarchy& hierarchy);
   ~CudaChunkReconstructor() override;
   CudaChunkReconstructor(const CudaChunkReconstructor&) = delete;

@@ -8,8 +8,10 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
+#include "../../src/core/hierarchy_blob.h"
 #include "../../src/core/wavelet_hierarchy.h"
 #include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/render.h"
@@ -19,15 +21,21 @@
 namespace waveiso {
 namespace {
 
-// What CudaChunkReconstructor does, with host memory for device memory and loops for launches.
+// What CudaChunkReconstructor does, with host memory for device memory and loops for launches:
+// the hierarchy as a blob (hierarchy_blob.h) copied to another address, as the upload does, and
+// read only through that copy.
 class HostBeamReconstructor final : public ChunkReconstructor {
  public:
-  explicit HostBeamReconstructor(const WaveletHierarchy& h) : h_(h), level_(std::size_t(h.levels()) + 1) {
-    for (int l = 0; l <= h.levels(); ++l) {
+  explicit HostBeamReconstructor(const WaveletHierarchy& h) : h_(h), level_(std::size_t(h.levels())) {
+    for (int l = 0; l < h.levels(); ++l) {
       const LevelLayout& lay = h.layout(l);
       level_[std::size_t(l)].assign(std::size_t(lay.nodes(0)) * lay.nodes(1) * lay.nodes(2), 0.0f);
     }
-    level_[std::size_t(h.levels())] = h.coarsest();
+    const std::vector<std::byte> packed = make_hierarchy_blob(h);
+    blob_.assign(packed.size() / sizeof(double) + 1, 0.0); // the "device": aligned, another address
+    std::memcpy(blob_.data(), packed.data(), packed.size());
+    EXPECT_EQ(hierarchy_blob_problem(reinterpret_cast<const std::byte*>(blob_.data()), packed.size()), nullptr);
+    view_ = hierarchy_view_at(hierarchy_blob_layout(h), blob_.data());
   }
 
   bool holds(const LodReconstruction& lod) const override { return owner_ == &lod; }
@@ -39,7 +47,8 @@ class HostBeamReconstructor final : public ChunkReconstructor {
     std::vector<int> list;
     for (const auto& c : work) list.insert(list.end(), c.begin(), c.end());
     wavelet::GatherJob job = lod.gather_job(l); // the geometry; the pointers are this "device"'s
-    job.src.coeff = level_[std::size_t(l) + 1].data();
+    job.src.coeff = l + 1 == h_.levels() ? view_.coarsest : level_[std::size_t(l) + 1].data();
+    job.src.details = view_.details[l + 1];
     job.src.active = active_.data();
     job.fine = level_[std::size_t(l)].data();
     job.chunks = list.data();
@@ -80,7 +89,9 @@ class HostBeamReconstructor final : public ChunkReconstructor {
     std::vector<float> values;
   };
   const WaveletHierarchy& h_;
-  std::vector<std::vector<float>> level_;
+  std::vector<double> blob_; // the hierarchy blob's copy
+  HierarchyBlobView view_;
+  std::vector<std::vector<float>> level_; // levels 0..L-1
   std::vector<std::uint8_t> active_;
   std::vector<Pending> pending_;
   const LodReconstruction* owner_ = nullptr;
