@@ -42,14 +42,20 @@ TileCounts surface_tile(const SurfaceTileJob& job, int tile, const Method& metho
   const int width = job.rays->camera.width, height = job.rays->camera.height;
   const int tx = tile % job.tiles_x, ty = tile / job.tiles_x;
   TileCounts counts;
-  for (int r = ty * kSurfaceTile; r < std::min((ty + 1) * kSurfaceTile, height); ++r)
-    for (int c = tx * kSurfaceTile; c < std::min((tx + 1) * kSurfaceTile, width); ++c) {
-      const SurfacePixel p = surface_pixel(method, *job.surface, *job.rays, *job.material, r, c);
+  const int c0 = tx * kSurfaceTile, c1 = std::min(c0 + kSurfaceTile, width);
+  double ndc_x[kSurfaceTile]; // each column's and row's image-plane coordinate once: a division each
+  for (int c = c0; c < c1; ++c) ndc_x[c - c0] = job.rays->camera.ndc_x(c);
+  for (int r = ty * kSurfaceTile; r < std::min((ty + 1) * kSurfaceTile, height); ++r) {
+    const double ndc_y = job.rays->camera.ndc_y(r);
+    for (int c = c0; c < c1; ++c) {
+      const SurfacePixel p =
+          surface_pixel(method, *job.surface, *job.rays, *job.material, r, c, ndc_x[c - c0], ndc_y);
       store_pixel(*job.frame, std::int64_t(r) * width + c, p);
       counts.hits += p.hit ? 1 : 0;
       counts.box_rays += p.in_box ? 1 : 0;
       counts.iterations += p.iterations;
     }
+  }
   return counts;
 }
 

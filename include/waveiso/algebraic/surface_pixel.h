@@ -35,36 +35,38 @@ struct SurfacePixel {
 namespace detail {
 
 // The method's first hit along pixel (r, c)'s ray: db its direction in box coordinates,
-// ray_length the world length of its unnormalised frustum direction.
+// frustum_dir its unnormalised frustum direction (whose world length the frustum form needs).
 template <SurfaceComposition C, int N, int D, RootFinder F>
 WAVEISO_HD inline SurfaceHit trace_pixel(const SurfaceExactMethod<C, N, D, F>& m, const SurfaceView& s,
-                                         const SurfaceRays& rays, int, int, Vec3<float> db, double) {
+                                         const SurfaceRays& rays, int, int, Vec3<float> db, Vec3<double>) {
   return m.trace(s, rays.eye_box, db);
 }
 
 template <int N, RootFinder F>
 WAVEISO_HD inline SurfaceHit trace_pixel(const SurfaceFrustumMethod<N, F>& m, const SurfaceView& s,
-                                         const SurfaceRays& rays, int r, int c, Vec3<float> db, double ray_length) {
-  return m.trace(s, rays.frustum, r, c, rays.eye_box, db, float(ray_length));
+                                         const SurfaceRays& rays, int r, int c, Vec3<float> db,
+                                         Vec3<double> frustum_dir) {
+  return m.trace(s, rays.frustum, r, c, rays.eye_box, db, float(length(frustum_dir)));
 }
 
 } // namespace detail
 
 // Pixel (r, c) of the frame that `rays` describes, by `method` (SurfaceExactMethod or
-// SurfaceFrustumMethod); level 0 on a hit (a surface has no wavelet levels).
+// SurfaceFrustumMethod); level 0 on a hit (a surface has no wavelet levels). ndc_x and ndc_y
+// are rays.camera.ndc_x(c) and ndc_y(r), which a CPU tile computes once per column and row.
 template <class Method>
 WAVEISO_HD inline SurfacePixel surface_pixel(const Method& method, const SurfaceView& s, const SurfaceRays& rays,
-                                             const Material& material, int r, int c) {
+                                             const Material& material, int r, int c, double ndc_x, double ndc_y) {
   const Vec3<double> world_units{1.0, 1.0, 1.0}; // the hit's gradient is already a world gradient
   SurfacePixel p{};
   if (!rays.bounds.covers(r, c)) {
     p.value = pixel_value(RayHit{}, Vec3<double>{0.0, 0.0, 0.0}, world_units, material);
     return p;
   }
-  const Vec3<double> frustum_dir = rays.camera.through(rays.camera.ndc_x(c), rays.camera.ndc_y(r));
+  const Vec3<double> frustum_dir = rays.camera.through(ndc_x, ndc_y);
   const Vec3<double> dw = normalize(frustum_dir); // = CameraFrame::direction(r, c)
   const Vec3<float> db{float(dw.x * s.inv_half.x), float(dw.y * s.inv_half.y), float(dw.z * s.inv_half.z)};
-  const SurfaceHit h = detail::trace_pixel(method, s, rays, r, c, db, length(frustum_dir));
+  const SurfaceHit h = detail::trace_pixel(method, s, rays, r, c, db, frustum_dir);
   RayHit hit;
   hit.hit = h.hit;
   hit.t = h.t;
@@ -74,6 +76,12 @@ WAVEISO_HD inline SurfacePixel surface_pixel(const Method& method, const Surface
   p.in_box = h.in_box;
   p.iterations = h.iterations;
   return p;
+}
+
+template <class Method>
+WAVEISO_HD inline SurfacePixel surface_pixel(const Method& method, const SurfaceView& s, const SurfaceRays& rays,
+                                             const Material& material, int r, int c) {
+  return surface_pixel(method, s, rays, material, r, c, rays.camera.ndc_x(c), rays.camera.ndc_y(r));
 }
 
 } // namespace waveiso
