@@ -231,14 +231,20 @@ int run(int argc, char** argv) {
   const Camera cam = framing_camera(last.volume, W, H);
   const Octree tree = Octree::build(last.volume.grid(), 3, Octree::kDefaultLeafCells);
   const CudaScene scene = gpu.upload(last.volume, tree);
-  Table blocks{"Thread-block shape (pixels per block): tri-cubic kernel ms, " + last.label, {"block", "kernel ms"}, {}};
+  Table blocks{"Thread-block shape (pixels per block): tri-cubic kernel ms, " + last.label +
+                   " (culled per block, the default, and without culling)",
+               {"block", "kernel ms", "without culling"}, {}};
   Json jblocks = Json::array();
   const int shapes[][2] = {{8, 4}, {8, 8}, {16, 8}, {8, 16}, {16, 16}, {32, 2}, {32, 4}, {32, 8}};
+  RenderSettings unculled;
+  unculled.cull_block = 0;
   for (const auto& [x, y] : shapes) {
     gpu.set_block(x, y);
     const GpuTimes t = time_gpu(gpu, scene, cam, last.iso, {}, reps);
-    blocks.rows.push_back({std::to_string(x) + "x" + std::to_string(y), fmt(t.kernel_ms, 3)});
-    jblocks.push(Json::object().set("x", x).set("y", y).set("kernel_ms", t.kernel_ms));
+    const GpuTimes u = time_gpu(gpu, scene, cam, last.iso, unculled, reps);
+    blocks.rows.push_back({std::to_string(x) + "x" + std::to_string(y), fmt(t.kernel_ms, 3), fmt(u.kernel_ms, 3)});
+    jblocks.push(Json::object().set("x", x).set("y", y).set("kernel_ms", t.kernel_ms)
+                     .set("kernel_ms_unculled", u.kernel_ms));
   }
   gpu.set_block(CudaRenderer::kDefaultBlockX, CudaRenderer::kDefaultBlockY);
   blocks.print();

@@ -9,6 +9,9 @@
 // Sections start on kBlobAlign bytes. Only what never changes is in it; the levels that
 // reconstruction writes, the chunks' activation flags and the traversal octree change per frame
 // and live beside it. The activation ranges stay on the host, which plans the reconstruction.
+// A blob of its own rather than sections of the scene blob: a multiresolution frame reads none
+// of the scene blob's grid or octree (its levels, level 0 included, are reconstructed from this),
+// and a single-resolution scene has no hierarchy to pay for.
 #pragma once
 
 #include <cstddef>

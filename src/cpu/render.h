@@ -34,8 +34,8 @@ struct RenderSettings {
   // Cull each block of cull_block² pixels by one octree walk for its cone of rays, and bound its
   // rays' searches by the leaves found (accel/ray_cone.h); 0 turns it off. A divisor of the
   // CPU's 16-pixel tile; the whole tile measured best, blocks of 4 and 8 cull a few more rays
-  // for more cone walks (BENCHMARKS.md, Table 3). Same results either way; the CUDA backend
-  // ignores it.
+  // for more cone walks (BENCHMARKS.md, Table 3). Same results either way. The CUDA backend
+  // culls per thread block whenever cull_block > 0 (its size is the thread block's).
   int cull_block = 16;
   Material material{};
 };

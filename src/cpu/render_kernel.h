@@ -42,15 +42,11 @@ inline void write_pixel(const TileJob& job, int r, int c, const PixelValue& p, c
   f.level[px] = h.hit ? std::uint8_t(h.level) : kNoLevel;
 }
 
-inline const OctreeView& octree_of(const SceneView& s) { return s.tree; }
-inline const OctreeView& octree_of(const LodSceneView& s) { return s.level[0].tree; }
-
 template <int D, class Scene, class Method>
 std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const Method& method) {
   const int tx = tile % job.tiles_x, ty = tile / job.tiles_x;
   const Frame& f = *job.frame;
   const PixelRays rays = make_pixel_rays<D>(*job.camera, job.origin, job.inv_spacing);
-  const double cell_size = 1.0 / std::min({job.inv_spacing.x, job.inv_spacing.y, job.inv_spacing.z});
   const int r_end = std::min((ty + 1) * kTile, f.height), c_end = std::min((tx + 1) * kTile, f.width);
   // blocks of pixels culled together (accel/ray_cone.h): smaller ones cull more rays, for more
   // cone walks; without culling, the tile is one block
@@ -62,15 +58,14 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
       const int c1 = std::min(c0 + block, c_end);
       float t_start = 0.0f, t_end = std::numeric_limits<float>::infinity();
       if (job.settings->cull_block > 0) {
-        const RayCone cone = make_tile_cone(*job.camera, rays.eye, job.inv_spacing, r0, r1, c0, c1);
-        const ConeSpan span = cone_leaf_span(octree_of(scene), cone, job.iso);
-        if (!span.any) { // no ray of the block can hit: misses, untraced
+        const BlockSpan span = block_span(octree_of(scene), *job.camera, rays.eye, job.inv_spacing, job.iso, r0, r1, c0, c1);
+        if (!span.any()) { // no ray of the block can hit: misses, untraced
           for (int r = r0; r < r1; ++r)
             for (int c = c0; c < c1; ++c) write_pixel(job, r, c, pixel_value(RayHit{}, {}, {}, {}), RayHit{});
           continue;
         }
-        t_start = span.ray_start(cell_size);
-        t_end = span.ray_end(cell_size);
+        t_start = span.t_start;
+        t_end = span.t_end;
       }
       // world_direction(r, c) from its parts, each row's and column's computed once
       double ndc_x[kTile];

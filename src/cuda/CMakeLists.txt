@@ -60,6 +60,7 @@ add_library(waveiso_cuda STATIC
   cuda_renderer.cu
   cuda_lod.cu
   cuda_surface.cu
+  cull_kernel.cu
   render_d1.cu
   render_d2.cu
   render_d3.cu

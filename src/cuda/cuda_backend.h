@@ -47,7 +47,7 @@ class BackendUnavailable : public std::runtime_error {
 // Where a CUDA frame's time went. render_ms of the Frame is kernel + download, as measured on
 // the host; the kernel time comes from CUDA events around the launch.
 struct CudaTimings {
-  double kernel_ms = 0;   // the render kernel on the device
+  double kernel_ms = 0;   // the render kernel (and the cull kernel before it) on the device
   double download_ms = 0; // depth, normal and RGBA back to host memory
 };
 

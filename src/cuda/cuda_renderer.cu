@@ -53,6 +53,7 @@ CudaScene CudaRenderer::upload(const Volume& volume, const Octree& tree) {
 struct CudaRenderer::Buffers {
   cuda::FrameBuffers frame;
   cuda::DeviceMemory hits;
+  cuda::DeviceMemory spans; // per thread block: the cull kernel's BlockSpan
   cuda::Event start, stop;
 };
 
@@ -107,10 +108,19 @@ Frame run_frame(std::unique_ptr<CudaRenderer::Buffers>& buffers, dim3 block, con
   job.level = b.frame.level_ptr();
   job.hits = b.hits.get<unsigned long long>();
   const dim3 grid{(unsigned(camera.width) + block.x - 1) / block.x, (unsigned(camera.height) + block.y - 1) / block.y};
+  // Screen-block culling (accel/ray_cone.h) per thread block, whatever cull_block's size: a
+  // block's threads share one cone walk, in a kernel of its own so that the render kernel's
+  // registers and stack stay those of one ray.
+  if (settings.cull_block > 0) {
+    const std::size_t bytes = std::size_t(grid.x) * grid.y * sizeof(BlockSpan);
+    if (b.spans.bytes() < bytes) b.spans = cuda::DeviceMemory(bytes);
+    job.spans = b.spans.get<BlockSpan>();
+  }
 
   const auto t0 = Clock::now();
   check(cudaMemsetAsync(job.hits, 0, sizeof(unsigned long long)), "cudaMemsetAsync");
   check(cudaEventRecord(b.start.get()), "cudaEventRecord");
+  if (job.spans) check(cuda::launch_cull(job, grid, block, b.spans.get<BlockSpan>(), nullptr), "cull kernel launch");
   check(launch(job, settings, grid, block, nullptr), "render kernel launch");
   check(cudaEventRecord(b.stop.get()), "cudaEventRecord");
   check(cudaEventSynchronize(b.stop.get()), "render kernel");

@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "render_launch.h"
+#include "waveiso/accel/ray_cone.h"
 #include "waveiso/render/trace.h"
 #include "waveiso/render/trace_lod.h"
 
@@ -20,15 +21,30 @@ namespace waveiso::cuda {
 __device__ inline const SceneView& scene_of(const SceneView& s) { return s; }
 __device__ inline const LodSceneView& scene_of(const LodSceneView* s) { return *s; }
 
+// One thread per thread block of the render grid (blocks of `tile` pixels): its BlockSpan.
+template <class Scene>
+__global__ void cull_blocks(FrameJobOf<Scene> job, dim3 grid, dim3 tile, BlockSpan* spans) {
+  const unsigned b = blockIdx.x * blockDim.x + threadIdx.x;
+  if (b >= grid.x * grid.y) return;
+  const int r0 = int((b / grid.x) * tile.y), c0 = int((b % grid.x) * tile.x);
+  const int r1 = min(r0 + int(tile.y), job.height), c1 = min(c0 + int(tile.x), job.width);
+  spans[b] = block_span(octree_of(scene_of(job.scene)), job.rays.camera, job.rays.eye, job.rays.inv_spacing, job.iso,
+                        r0, r1, c0, c1);
+}
+
 template <class Scene, class CellMethod>
 __global__ void render_pixels(FrameJobOf<Scene> job, CellMethod method) {
   const int c = int(blockIdx.x * blockDim.x + threadIdx.x), r = int(blockIdx.y * blockDim.y + threadIdx.y);
   const bool inside = c < job.width && r < job.height;
   bool hit = false;
   if (inside) {
+    BlockSpan span{0.0f, __builtin_huge_valf()};
+    if (job.spans) span = job.spans[blockIdx.y * gridDim.x + blockIdx.x];
     const Vec3<double> dw = job.rays.world_direction(r, c);
-    const RayHit h = trace_first_hit(scene_of(job.scene), job.rays.eye, job.rays.cell_direction(dw), 0.0f,
-                                     __builtin_huge_valf(), job.iso, method);
+    RayHit h{}; // a culled block's pixels: misses, untraced (as on the CPU)
+    if (span.any())
+      h = trace_first_hit(scene_of(job.scene), job.rays.eye, job.rays.cell_direction(dw), span.t_start, span.t_end,
+                          job.iso, method);
     const PixelValue p = pixel_value(h, dw, job.rays.inv_spacing, job.material);
     const std::int64_t px = std::int64_t(r) * job.width + c;
     job.depth[px] = p.depth;

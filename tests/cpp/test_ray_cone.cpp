@@ -144,6 +144,72 @@ TEST(RayCone, SpanHoldsEveryLeafTheBlocksRaysWalkInto) {
   }
 }
 
+// The CUDA backend's culling, its kernels' bodies run on the host: a span per thread block of
+// tile_x × tile_y pixels by block_span (src/cuda/render_kernel.cuh: cull_blocks), then each
+// pixel traced within its block's span or, in a block without one, a miss (render_pixels).
+template <int D, class Scene>
+Frame cuda_culled_frame(const Scene& scene, const Camera& cam, Vec3<double> origin, Vec3<double> inv, float iso,
+                        int tile_x, int tile_y) {
+  const PixelRays rays = make_pixel_rays<D>(make_camera_frame(cam), origin, inv);
+  const ExactMethod<D, Composition::kSB2, RootFinder::kLR81> method{RenderSettings{}.roots};
+  Frame f = make_frame(cam.width, cam.height);
+  const int grid_x = (cam.width + tile_x - 1) / tile_x, grid_y = (cam.height + tile_y - 1) / tile_y;
+  for (int b = 0; b < grid_x * grid_y; ++b) {
+    const int r0 = (b / grid_x) * tile_y, c0 = (b % grid_x) * tile_x;
+    const int r1 = std::min(r0 + tile_y, cam.height), c1 = std::min(c0 + tile_x, cam.width);
+    const BlockSpan span = block_span(octree_of(scene), rays.camera, rays.eye, rays.inv_spacing, iso, r0, r1, c0, c1);
+    for (int r = r0; r < r1; ++r)
+      for (int c = c0; c < c1; ++c) {
+        const Vec3<double> dw = rays.world_direction(r, c);
+        RayHit h{};
+        if (span.any())
+          h = trace_first_hit(scene, rays.eye, rays.cell_direction(dw), span.t_start, span.t_end, iso, method);
+        const PixelValue p = pixel_value(h, dw, rays.inv_spacing, RenderSettings{}.material);
+        const std::size_t px = std::size_t(r) * cam.width + c;
+        f.depth[px] = p.depth;
+        for (int k = 0; k < 3; ++k) f.normal[3 * px + k] = p.normal[k];
+        for (int k = 0; k < 4; ++k) f.rgba[4 * px + k] = p.rgba[k];
+        f.level[px] = h.hit ? std::uint8_t(h.level) : kNoLevel;
+        f.hits += h.hit ? 1 : 0;
+      }
+  }
+  return f;
+}
+
+// Thread blocks of every shape the renderer accepts cull to the CPU's unculled frames, bit for
+// bit, single- and multiresolution: the default 8×8, wide, tall and edge-straddling ones.
+TEST(RayCone, CudaThreadBlocksCullToTheUnculledFrames) {
+  CpuRenderer renderer(2);
+  RenderSettings plain;
+  plain.cull_block = 0;
+  const int shapes[][2] = {{8, 8}, {32, 4}, {16, 2}, {1, 32}, {64, 16}};
+  const Volume v = small_ball();
+  const Vec3<double> inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
+  for (const auto& [name, cam] : cameras(v)) {
+    const Octree tree = Octree::build(v.grid(), 3, 4);
+    SceneView scene;
+    scene.grid = v.grid();
+    scene.tree = tree.view();
+    for (int a = 0; a < 3; ++a) scene.cells[a] = cell_count<3>(v.size(a));
+    const Frame ref = renderer.render(v, tree, cam, kBallIso, plain);
+    for (const auto& shape : shapes)
+      expect_same_frame(cuda_culled_frame<3>(scene, cam, v.origin(), inv, kBallIso, shape[0], shape[1]), ref,
+                        name + ", blocks of " + std::to_string(shape[0]) + "x" + std::to_string(shape[1]));
+  }
+  const Volume ball = test::distance_ball();
+  ThreadPool pool(2);
+  const WaveletHierarchy h = WaveletHierarchy::build(ball, 3, 3, 8);
+  LodReconstruction lod(h, ball, 4);
+  const Vec3<double> eye = centre(ball) + Vec3<double>{-64.0, -4.0, 7.0};
+  lod.update(eye, 12.0f, 0.6f, pool);
+  const Camera cam{eye, centre(ball), {0, 0, 1}, 35.0, 120, 90};
+  const Frame ref = renderer.render(lod, cam, 12.0f, plain);
+  const Vec3<double> inv_ball{1 / ball.spacing().x, 1 / ball.spacing().y, 1 / ball.spacing().z};
+  for (const auto& shape : shapes)
+    expect_same_frame(cuda_culled_frame<3>(lod.view(), cam, ball.origin(), inv_ball, 12.0f, shape[0], shape[1]), ref,
+                      "multiresolution, blocks of " + std::to_string(shape[0]) + "x" + std::to_string(shape[1]));
+}
+
 TEST(RayCone, BlockSizeMustDivideTheTile) {
   const Volume v = small_ball();
   const Octree tree = Octree::build(v.grid(), 1, 4);

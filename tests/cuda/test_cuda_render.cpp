@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../../src/cuda/cuda_backend.h"
@@ -227,6 +228,39 @@ TEST_F(Cuda, BlockShapesAndBufferReuseGiveTheSameFrame) {
     EXPECT_GT(t.kernel_ms, 0.0);
     EXPECT_GE(f.render_ms, t.kernel_ms);
   }
+}
+
+// Screen-block culling (one cone walk per thread block, cull_blocks) is conservative: frames
+// with it (the default) are bitwise those without, for every block shape, method and degree,
+// with the eye outside the volume or inside it.
+TEST_F(Cuda, CullingLeavesFramesBitwiseUnchanged) {
+  CudaRenderer gpu;
+  test::Scene inside = test::sphere_scene(3, 64, 48);
+  inside.camera.eye = {8.0, 22.0, 9.0};
+  const test::Scene scenes[] = {test::marschner_lobb_scene(41, 97, 61), test::sphere_scene(2, 80, 60), inside};
+  for (const test::Scene& scene : scenes)
+    for (int d = 1; d <= 3; ++d) {
+      const Octree tree = Octree::build(scene.volume.grid(), d, 4);
+      const CudaScene on_device = gpu.upload(scene.volume, tree);
+      for (Method m : {Method::kExact, Method::kSampling})
+        for (const auto& [x, y] : {std::pair{8, 8}, std::pair{32, 4}, std::pair{1, 32}}) {
+          gpu.set_block(x, y);
+          RenderSettings plain;
+          plain.method = m;
+          plain.cull_block = 0;
+          RenderSettings culled = plain;
+          culled.cull_block = RenderSettings{}.cull_block;
+          const Frame a = gpu.render(on_device, scene.camera, scene.iso, plain);
+          const Frame b = gpu.render(on_device, scene.camera, scene.iso, culled);
+          const std::string what = "degree " + std::to_string(d) + (m == Method::kExact ? " exact" : " sampling") +
+                                   ", blocks " + std::to_string(x) + "x" + std::to_string(y);
+          EXPECT_GT(a.hits, 0) << what;
+          EXPECT_EQ(a.depth, b.depth) << what;
+          EXPECT_EQ(a.normal, b.normal) << what;
+          EXPECT_EQ(a.rgba, b.rgba) << what;
+          EXPECT_EQ(a.hits, b.hits) << what;
+        }
+    }
 }
 
 } // namespace

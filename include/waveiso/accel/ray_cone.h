@@ -18,6 +18,7 @@
 #pragma once
 
 #include "waveiso/accel/octree.h"
+#include "waveiso/core/scalar.h"
 #include "waveiso/math/vec3.h"
 #include "waveiso/render/camera.h"
 
@@ -133,6 +134,23 @@ WAVEISO_HD inline ConeSpan cone_leaf_span(const OctreeView& tree, const RayCone&
     span.t_far = sqrt(far2);
   }
   return span;
+}
+
+// The search interval shared by the rays of the pixels in rows [r0, r1) and columns [c0, c1)
+// (the cone of make_tile_cone, walked by cone_leaf_span, widened by ConeSpan's margins), or none
+// (t_start > t_end: no ray of the block can hit). The CPU tiles and the CUDA cull kernel both
+// call this, so that every backend culls alike.
+struct BlockSpan {
+  float t_start, t_end;
+  WAVEISO_HD bool any() const { return t_start <= t_end; }
+};
+
+WAVEISO_HD inline BlockSpan block_span(const OctreeView& tree, const CameraFrame& cam, Vec3<float> eye,
+                                       Vec3<double> inv_spacing, float iso, int r0, int r1, int c0, int c1) {
+  const ConeSpan span = cone_leaf_span(tree, make_tile_cone(cam, eye, inv_spacing, r0, r1, c0, c1), iso);
+  if (!span.any) return {__builtin_huge_valf(), -__builtin_huge_valf()};
+  const double cell_size = 1.0 / min_value(inv_spacing.x, min_value(inv_spacing.y, inv_spacing.z));
+  return {span.ray_start(cell_size), span.ray_end(cell_size)};
 }
 
 } // namespace waveiso

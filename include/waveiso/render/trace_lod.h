@@ -26,6 +26,10 @@ struct LodSceneView {
   int levels = 1;
 };
 
+// The octree a scene's rays walk (and screen blocks are culled by, accel/ray_cone.h).
+WAVEISO_HD inline const OctreeView& octree_of(const SceneView& s) { return s.tree; }
+WAVEISO_HD inline const OctreeView& octree_of(const LodSceneView& s) { return s.level[0].tree; }
+
 namespace detail {
 
 // leaf_fn(scene_of_level, level, lo, hi, o_l, d_l, enter, exit) for each leaf in ray order:
