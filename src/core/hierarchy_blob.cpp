@@ -20,7 +20,8 @@ std::uint64_t product(std::initializer_list<std::uint64_t> factors) {
 }
 
 std::uint64_t coarsest_bytes_of(const LevelLayout& lay) {
-  return product({std::uint64_t(lay.nodes(0)), std::uint64_t(lay.nodes(1)), std::uint64_t(lay.nodes(2)), sizeof(float)});
+  return product(
+      {std::uint64_t(lay.nodes(0)), std::uint64_t(lay.nodes(1)), std::uint64_t(lay.nodes(2)), sizeof(float)});
 }
 
 std::uint64_t details_bytes_of(const LevelLayout& lay, int k) {
@@ -54,12 +55,19 @@ HierarchyBlobHeader hierarchy_blob_layout(const WaveletHierarchy& h) {
   return b;
 }
 
+std::vector<HierarchyBlobSection> hierarchy_blob_sections(const WaveletHierarchy& h,
+                                                          const HierarchyBlobHeader& layout) {
+  std::vector<HierarchyBlobSection> s{{layout.coarsest_offset, layout.coarsest_bytes, h.coarsest().data()}};
+  for (int l = 1; l <= layout.levels; ++l)
+    s.push_back({layout.details_offset[l], layout.details_bytes[l], h.details(l, 0)});
+  return s;
+}
+
 void pack_hierarchy_blob(const WaveletHierarchy& h, const HierarchyBlobHeader& layout, std::byte* dst) {
   std::memset(dst, 0, layout.bytes); // the padding too: no stray bytes in the blob
   std::memcpy(dst, &layout, sizeof layout);
-  std::memcpy(dst + layout.coarsest_offset, h.coarsest().data(), layout.coarsest_bytes);
-  for (int l = 1; l <= layout.levels; ++l)
-    std::memcpy(dst + layout.details_offset[l], h.details(l, 0), layout.details_bytes[l]);
+  for (const HierarchyBlobSection& s : hierarchy_blob_sections(h, layout))
+    std::memcpy(dst + s.offset, s.source, s.bytes);
 }
 
 const char* hierarchy_blob_problem(const std::byte* bytes, std::size_t size) {
@@ -76,7 +84,8 @@ const char* hierarchy_blob_problem(const std::byte* bytes, std::size_t size) {
   for (int l = 0; l <= h.levels; ++l)
     for (int a = 0; a < 3; ++a) {
       const LevelLayout& lay = h.layout[l];
-      if (lay.hi[a] < 0 || lay.hi[a] > (1 << 24) || lay.chunks[a] != wavelet::chunk_of(lay.hi[a], h.chunk) + 1 || lay.cells[a] < 1)
+      if (lay.hi[a] < 0 || lay.hi[a] > (1 << 24) || lay.chunks[a] != wavelet::chunk_of(lay.hi[a], h.chunk) + 1 ||
+          lay.cells[a] < 1)
         return "hierarchy blob level layout inconsistent";
     }
   if (h.coarsest_bytes != coarsest_bytes_of(h.layout[h.levels]))

@@ -52,8 +52,19 @@ HierarchyBlobHeader hierarchy_blob_layout(const WaveletHierarchy& h);
 // which holds layout.bytes bytes.
 void pack_hierarchy_blob(const WaveletHierarchy& h, const HierarchyBlobHeader& layout, std::byte* dst);
 
+// Where each section of `layout` comes from in `h` (the header itself excluded), for copying the
+// blob straight into device memory without a host copy of it.
+struct HierarchyBlobSection {
+  std::uint64_t offset, bytes;
+  const void* source;
+};
+std::vector<HierarchyBlobSection> hierarchy_blob_sections(const WaveletHierarchy& h,
+                                                          const HierarchyBlobHeader& layout);
+
 // Why `bytes` (size bytes) is not a well-formed hierarchy blob, or nullptr: magic, version,
-// degree, levels, chunk size, section sizes against the level layouts, alignment and bounds.
+// degree, levels, chunk size, each level's layout on its own (not that level l + 1 is level l
+// coarsened: the blob is packed from a WaveletHierarchy, which builds them so), section sizes
+// against the layouts, alignment and bounds.
 const char* hierarchy_blob_problem(const std::byte* bytes, std::size_t size);
 
 // The hierarchy read from a copy of the blob at `base` (host or device address).

@@ -58,7 +58,8 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
       const int c1 = std::min(c0 + block, c_end);
       float t_start = 0.0f, t_end = std::numeric_limits<float>::infinity();
       if (job.settings->cull_block > 0) {
-        const BlockSpan span = block_span(octree_of(scene), *job.camera, rays.eye, job.inv_spacing, job.iso, r0, r1, c0, c1);
+        const BlockSpan span =
+            block_span(octree_of(scene), *job.camera, rays.eye, job.inv_spacing, job.iso, r0, r1, c0, c1);
         if (!span.any()) { // no ray of the block can hit: misses, untraced
           for (int r = r0; r < r1; ++r)
             for (int c = c0; c < c1; ++c) write_pixel(job, r, c, pixel_value(RayHit{}, {}, {}, {}), RayHit{});

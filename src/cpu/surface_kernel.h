@@ -43,9 +43,10 @@ TileCounts surface_tile(const SurfaceTileJob& job, int tile, const Method& metho
   const int tx = tile % job.tiles_x, ty = tile / job.tiles_x;
   TileCounts counts;
   const int c0 = tx * kSurfaceTile, c1 = std::min(c0 + kSurfaceTile, width);
+  const int r0 = ty * kSurfaceTile, r1 = std::min(r0 + kSurfaceTile, height);
   double ndc_x[kSurfaceTile]; // each column's and row's image-plane coordinate once: a division each
   for (int c = c0; c < c1; ++c) ndc_x[c - c0] = job.rays->camera.ndc_x(c);
-  for (int r = ty * kSurfaceTile; r < std::min((ty + 1) * kSurfaceTile, height); ++r) {
+  for (int r = r0; r < r1; ++r) {
     const double ndc_y = job.rays->camera.ndc_y(r);
     for (int c = c0; c < c1; ++c) {
       const SurfacePixel p =

@@ -54,9 +54,16 @@ CudaChunkReconstructor::CudaChunkReconstructor(const WaveletHierarchy& h) {
   Impl& m = *impl_;
   m.h = &h;
   const int L = h.levels();
-  const std::vector<std::byte> blob = make_hierarchy_blob(h);
-  upload(m.hierarchy, blob.data(), blob.size(), "cudaMemcpy (wavelet hierarchy)");
-  m.blob = hierarchy_view_at(hierarchy_blob_layout(h), m.hierarchy.get());
+  // The blob straight into device memory, section by section from the hierarchy's own storage
+  // (a host copy of it would double the host memory of the upload).
+  const HierarchyBlobHeader layout = hierarchy_blob_layout(h);
+  m.hierarchy = cuda::DeviceMemory(layout.bytes);
+  auto* dst = m.hierarchy.get<std::byte>();
+  check(cudaMemset(dst, 0, layout.bytes), "cudaMemset (wavelet hierarchy)");
+  check(cudaMemcpy(dst, &layout, sizeof layout, cudaMemcpyHostToDevice), "cudaMemcpy (hierarchy header)");
+  for (const HierarchyBlobSection& s : hierarchy_blob_sections(h, layout))
+    check(cudaMemcpy(dst + s.offset, s.source, s.bytes, cudaMemcpyHostToDevice), "cudaMemcpy (wavelet hierarchy)");
+  m.blob = hierarchy_view_at(layout, dst);
   m.coeff.resize(std::size_t(L));
   m.active.resize(std::size_t(L) + 1);
   for (int l = 0; l < L; ++l) {

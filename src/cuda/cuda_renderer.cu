@@ -120,7 +120,7 @@ Frame run_frame(std::unique_ptr<CudaRenderer::Buffers>& buffers, dim3 block, con
   const auto t0 = Clock::now();
   check(cudaMemsetAsync(job.hits, 0, sizeof(unsigned long long)), "cudaMemsetAsync");
   check(cudaEventRecord(b.start.get()), "cudaEventRecord");
-  if (job.spans) check(cuda::launch_cull(job, grid, block, b.spans.get<BlockSpan>(), nullptr), "cull kernel launch");
+  if (job.spans) check(cuda::launch_cull(job, grid, block, nullptr), "cull kernel launch");
   check(launch(job, settings, grid, block, nullptr), "render kernel launch");
   check(cudaEventRecord(b.stop.get()), "cudaEventRecord");
   check(cudaEventSynchronize(b.stop.get()), "render kernel");

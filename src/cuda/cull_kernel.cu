@@ -5,14 +5,14 @@
 namespace waveiso::cuda {
 
 template <class Scene>
-cudaError_t launch_cull(const FrameJobOf<Scene>& job, dim3 grid, dim3 block, BlockSpan* spans, cudaStream_t stream) {
+cudaError_t launch_cull(const FrameJobOf<Scene>& job, dim3 grid, dim3 block, cudaStream_t stream) {
   constexpr unsigned kThreads = 128;
   const unsigned blocks = grid.x * grid.y;
-  cull_blocks<<<(blocks + kThreads - 1) / kThreads, kThreads, 0, stream>>>(job, grid, block, spans);
+  cull_blocks<<<(blocks + kThreads - 1) / kThreads, kThreads, 0, stream>>>(job, grid, block);
   return cudaGetLastError();
 }
 
-template cudaError_t launch_cull<SceneView>(const FrameJob&, dim3, dim3, BlockSpan*, cudaStream_t);
-template cudaError_t launch_cull<const LodSceneView*>(const LodFrameJob&, dim3, dim3, BlockSpan*, cudaStream_t);
+template cudaError_t launch_cull<SceneView>(const FrameJob&, dim3, dim3, cudaStream_t);
+template cudaError_t launch_cull<const LodSceneView*>(const LodFrameJob&, dim3, dim3, cudaStream_t);
 
 } // namespace waveiso::cuda

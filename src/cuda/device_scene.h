@@ -1,10 +1,8 @@
 // What a CudaScene holds (CUDA-side code only): the scene blob in device memory and its view.
 //
-// The wavelet hierarchy's reconstruction kernels live apart (cuda_lod.h) and keep every level's
-// coefficients on the device; rendering that mixed-level scene on the device (a LodSceneView
-// over those levels plus the LOD octree) is the next step, and would rebase a LodSceneView as
-// `view` is rebased here. The render kernels read the grid through `view` and never see where
-// its values came from.
+// A multiresolution scene lives apart (cuda_lod.h): the hierarchy's blob, every level's
+// reconstructed coefficients and the LOD octree, read by the render kernels through a
+// LodSceneView rebased onto them as `view` is rebased here.
 #pragma once
 
 #include "../core/scene_blob.h"

@@ -23,13 +23,13 @@ __device__ inline const LodSceneView& scene_of(const LodSceneView* s) { return *
 
 // One thread per thread block of the render grid (blocks of `tile` pixels): its BlockSpan.
 template <class Scene>
-__global__ void cull_blocks(FrameJobOf<Scene> job, dim3 grid, dim3 tile, BlockSpan* spans) {
+__global__ void cull_blocks(FrameJobOf<Scene> job, dim3 grid, dim3 tile) {
   const unsigned b = blockIdx.x * blockDim.x + threadIdx.x;
   if (b >= grid.x * grid.y) return;
   const int r0 = int((b / grid.x) * tile.y), c0 = int((b % grid.x) * tile.x);
   const int r1 = min(r0 + int(tile.y), job.height), c1 = min(c0 + int(tile.x), job.width);
-  spans[b] = block_span(octree_of(scene_of(job.scene)), job.rays.camera, job.rays.eye, job.rays.inv_spacing, job.iso,
-                        r0, r1, c0, c1);
+  job.spans[b] = block_span(octree_of(scene_of(job.scene)), job.rays.camera, job.rays.eye, job.rays.inv_spacing,
+                            job.iso, r0, r1, c0, c1);
 }
 
 template <class Scene, class CellMethod>

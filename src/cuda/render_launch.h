@@ -31,8 +31,8 @@ struct FrameJobOf {
   uchar4* rgba;                // H×W
   std::uint8_t* level;         // H×W: the hit's wavelet level, kNoLevel on a miss
   unsigned long long* hits;    // incremented by each block's hit count
-  const BlockSpan* spans;      // per thread block (row-major over the grid) from launch_cull, or
-                               // nullptr: every ray searches [0, inf)
+  BlockSpan* spans;            // per thread block (row-major over the grid), written by launch_cull
+                               // and read by the render kernel; nullptr: every ray searches [0, inf)
 };
 using FrameJob = FrameJobOf<SceneView>;
 using LodFrameJob = FrameJobOf<const LodSceneView*>;
@@ -45,11 +45,11 @@ using LaunchFn = LaunchFnOf<SceneView>;
 using LodLaunchFn = LaunchFnOf<const LodSceneView*>;
 
 // Screen-block culling (accel/ray_cone.h) of every thread block of `grid` (blocks of `block`
-// pixels): spans[by · grid.x + bx] = block_span of block (bx, by), one thread per block, for the
-// render kernel launched after it on the same stream. Instantiated for SceneView and
+// pixels): job.spans[by · grid.x + bx] = block_span of block (bx, by), one thread per block,
+// for the render kernel launched after it on the same stream. Instantiated for SceneView and
 // const LodSceneView* (cull_kernel.cu).
 template <class Scene>
-cudaError_t launch_cull(const FrameJobOf<Scene>& job, dim3 grid, dim3 block, BlockSpan* spans, cudaStream_t stream);
+cudaError_t launch_cull(const FrameJobOf<Scene>& job, dim3 grid, dim3 block, cudaStream_t stream);
 
 // The launcher of (composition, root finder, method) for degree D: one of 21 kernels; nullptr
 // for a composition this build has no kernels for.

@@ -146,18 +146,21 @@ TEST(RayCone, SpanHoldsEveryLeafTheBlocksRaysWalkInto) {
 
 // The CUDA backend's culling, its kernels' bodies run on the host: a span per thread block of
 // tile_x × tile_y pixels by block_span (src/cuda/render_kernel.cuh: cull_blocks), then each
-// pixel traced within its block's span or, in a block without one, a miss (render_pixels).
-template <int D, class Scene>
+// pixel traced by `method` within its block's span or, in a block without one, a miss
+// (render_pixels). `culled` and `narrowed` count the blocks without a span and those whose span
+// starts beyond the eye.
+template <int D, class Scene, class M>
 Frame cuda_culled_frame(const Scene& scene, const Camera& cam, Vec3<double> origin, Vec3<double> inv, float iso,
-                        int tile_x, int tile_y) {
+                        int tile_x, int tile_y, const M& method, int& culled, int& narrowed) {
   const PixelRays rays = make_pixel_rays<D>(make_camera_frame(cam), origin, inv);
-  const ExactMethod<D, Composition::kSB2, RootFinder::kLR81> method{RenderSettings{}.roots};
   Frame f = make_frame(cam.width, cam.height);
   const int grid_x = (cam.width + tile_x - 1) / tile_x, grid_y = (cam.height + tile_y - 1) / tile_y;
   for (int b = 0; b < grid_x * grid_y; ++b) {
     const int r0 = (b / grid_x) * tile_y, c0 = (b % grid_x) * tile_x;
     const int r1 = std::min(r0 + tile_y, cam.height), c1 = std::min(c0 + tile_x, cam.width);
     const BlockSpan span = block_span(octree_of(scene), rays.camera, rays.eye, rays.inv_spacing, iso, r0, r1, c0, c1);
+    culled += span.any() ? 0 : 1;
+    narrowed += span.any() && span.t_start > 0.0f ? 1 : 0;
     for (int r = r0; r < r1; ++r)
       for (int c = c0; c < c1; ++c) {
         const Vec3<double> dw = rays.world_direction(r, c);
@@ -176,26 +179,63 @@ Frame cuda_culled_frame(const Scene& scene, const Camera& cam, Vec3<double> orig
   return f;
 }
 
+// The renderer's cell method for `s` (exact SB2 + LR81, or sampling), as a CUDA kernel gets it.
+template <int D, class Body>
+void with_method(const RenderSettings& s, Vec3<double> spacing, Body&& body) {
+  if (s.method == Method::kSampling)
+    body(SamplingMethod<D>{sampling_step_t(s, spacing), s.sampling_bisections});
+  else
+    body(ExactMethod<D, Composition::kSB2, RootFinder::kLR81>{s.roots});
+}
+
+const int kThreadBlocks[][2] = {{8, 8}, {32, 4}, {16, 2}, {1, 32}, {64, 16}};
+constexpr int kCudaDefaultBlock = 8; // CudaRenderer::kDefaultBlockX and Y
+
+template <int D, class Scene>
+void expect_cuda_culling_matches(const Scene& scene, const Frame& ref, const Camera& cam, const Volume& v, float iso,
+                                 const RenderSettings& s, const std::string& what) {
+  ASSERT_GT(ref.hits, 100) << what;
+  const Vec3<double> inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
+  for (const auto& [x, y] : kThreadBlocks) {
+    const std::string where = what + ", blocks of " + std::to_string(x) + "x" + std::to_string(y);
+    int culled = 0, narrowed = 0;
+    with_method<D>(s, v.spacing(), [&](const auto& method) {
+      expect_same_frame(cuda_culled_frame<D>(scene, cam, v.origin(), inv, iso, x, y, method, culled, narrowed), ref,
+                        where);
+    });
+    EXPECT_GT(culled + narrowed, 0) << where << ": culling did nothing";
+    if (x == kCudaDefaultBlock && y == kCudaDefaultBlock) { // both kinds at the default shape
+      EXPECT_GT(culled, 0) << where << ": no block culled";
+      EXPECT_GT(narrowed, 0) << where << ": no span narrowed";
+    }
+  }
+}
+
 // Thread blocks of every shape the renderer accepts cull to the CPU's unculled frames, bit for
-// bit, single- and multiresolution: the default 8×8, wide, tall and edge-straddling ones.
+// bit, single- and multiresolution, exact and sampling: the default 8×8, wide, tall and
+// edge-straddling ones.
 TEST(RayCone, CudaThreadBlocksCullToTheUnculledFrames) {
   CpuRenderer renderer(2);
-  RenderSettings plain;
-  plain.cull_block = 0;
-  const int shapes[][2] = {{8, 8}, {32, 4}, {16, 2}, {1, 32}, {64, 16}};
   const Volume v = small_ball();
-  const Vec3<double> inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
-  for (const auto& [name, cam] : cameras(v)) {
-    const Octree tree = Octree::build(v.grid(), 3, 4);
-    SceneView scene;
-    scene.grid = v.grid();
-    scene.tree = tree.view();
-    for (int a = 0; a < 3; ++a) scene.cells[a] = cell_count<3>(v.size(a));
-    const Frame ref = renderer.render(v, tree, cam, kBallIso, plain);
-    for (const auto& shape : shapes)
-      expect_same_frame(cuda_culled_frame<3>(scene, cam, v.origin(), inv, kBallIso, shape[0], shape[1]), ref,
-                        name + ", blocks of " + std::to_string(shape[0]) + "x" + std::to_string(shape[1]));
-  }
+  for (const auto& [name, cam] : cameras(v))
+    for (Method m : {Method::kExact, Method::kSampling}) {
+      RenderSettings plain;
+      plain.cull_block = 0;
+      plain.method = m;
+      const std::string what = name + (m == Method::kExact ? ", exact" : ", sampling");
+      for (int degree : {1, 3}) {
+        const Octree tree = Octree::build(v.grid(), degree, 4);
+        SceneView scene;
+        scene.grid = v.grid();
+        scene.tree = tree.view();
+        const Frame ref = renderer.render(v, tree, cam, kBallIso, plain);
+        for (int a = 0; a < 3; ++a) scene.cells[a] = degree == 1 ? cell_count<1>(v.size(a)) : cell_count<3>(v.size(a));
+        if (degree == 1)
+          expect_cuda_culling_matches<1>(scene, ref, cam, v, kBallIso, plain, what + ", degree 1");
+        else
+          expect_cuda_culling_matches<3>(scene, ref, cam, v, kBallIso, plain, what + ", degree 3");
+      }
+    }
   const Volume ball = test::distance_ball();
   ThreadPool pool(2);
   const WaveletHierarchy h = WaveletHierarchy::build(ball, 3, 3, 8);
@@ -203,11 +243,13 @@ TEST(RayCone, CudaThreadBlocksCullToTheUnculledFrames) {
   const Vec3<double> eye = centre(ball) + Vec3<double>{-64.0, -4.0, 7.0};
   lod.update(eye, 12.0f, 0.6f, pool);
   const Camera cam{eye, centre(ball), {0, 0, 1}, 35.0, 120, 90};
-  const Frame ref = renderer.render(lod, cam, 12.0f, plain);
-  const Vec3<double> inv_ball{1 / ball.spacing().x, 1 / ball.spacing().y, 1 / ball.spacing().z};
-  for (const auto& shape : shapes)
-    expect_same_frame(cuda_culled_frame<3>(lod.view(), cam, ball.origin(), inv_ball, 12.0f, shape[0], shape[1]), ref,
-                      "multiresolution, blocks of " + std::to_string(shape[0]) + "x" + std::to_string(shape[1]));
+  for (Method m : {Method::kExact, Method::kSampling}) {
+    RenderSettings plain;
+    plain.cull_block = 0;
+    plain.method = m;
+    expect_cuda_culling_matches<3>(lod.view(), renderer.render(lod, cam, 12.0f, plain), cam, ball, 12.0f, plain,
+                                   m == Method::kExact ? "multiresolution, exact" : "multiresolution, sampling");
+  }
 }
 
 TEST(RayCone, BlockSizeMustDivideTheTile) {

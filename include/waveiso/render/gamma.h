@@ -3,8 +3,8 @@
 // On the CPU by table, exactly rounded: the byte is the number of thresholds
 // t_b = ((b − 1/2) / 255)^2.2 (b = 1..255, each the least float not below it, computed in
 // double) that v reaches. A bucket table indexed by v's exponent and top 7 mantissa bits gives
-// the count at the bucket's start; one bucket spans less than a byte of output
-// ((1 + 2^-7)^(1/2.2) · 255 − 255 < 0.9 at v = 1, less below), so a single comparison with the
+// the count at the bucket's start; one bucket spans at most 0.66 of a byte of output (the one
+// starting at v = 1/2, where a bucket is widest relative to v), so a single comparison with the
 // next threshold finishes it. That replaced three powf and three lroundf calls per hit: one
 // thread, the Figure 4 (a) frame at 768² went from 62.0 to 54.9 ms, (c) from 101.8 to 96.6 ms,
 // Bucky at 1024×768 from 204 to 193 ms (tri-linear) and 306 to 294 ms (tri-cubic). CUDA threads
@@ -72,7 +72,9 @@ class GammaTable {
   std::uint8_t bucket_[kBuckets];
 };
 
-inline const GammaTable kGammaTable; // built once, at start-up (about 3 KB)
+// Built once, at start-up (about 3 KB): no static initializer of another file may shade a
+// pixel before it (none does).
+inline const GammaTable kGammaTable;
 #endif
 
 } // namespace detail
