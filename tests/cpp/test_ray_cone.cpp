@@ -55,6 +55,11 @@ void expect_same_frame(const Frame& a, const Frame& b, const std::string& what) 
   EXPECT_EQ(a.hits, b.hits) << what;
 }
 
+// The multiresolution view of these tests: from outside the ball, at mixed levels.
+constexpr float kLodIso = 12.0f;
+Vec3<double> lod_eye(const Volume& v) { return centre(v) + Vec3<double>{-64.0, -4.0, 7.0}; }
+Camera lod_camera(const Volume& v) { return {lod_eye(v), centre(v), {0, 0, 1}, 35.0, 120, 90}; }
+
 TEST(RayCone, FramesAreBitwiseTheUnculledOnes) {
   CpuRenderer renderer(2);
   const Volume v = small_ball();
@@ -87,22 +92,21 @@ TEST(RayCone, MultiresolutionFramesAreBitwiseTheUnculledOnes) {
   for (int degree : {1, 3}) {
     const WaveletHierarchy h = WaveletHierarchy::build(v, degree, 3, 8);
     LodReconstruction lod(h, v, 4);
-    const Vec3<double> eye = centre(v) + Vec3<double>{-64.0, -4.0, 7.0};
-    lod.update(eye, 12.0f, 0.6f, pool);
-    const Camera cam{eye, centre(v), {0, 0, 1}, 35.0, 120, 90};
+    lod.update(lod_eye(v), kLodIso, 0.6f, pool);
+    const Camera cam = lod_camera(v);
     for (Method m : {Method::kExact, Method::kSampling}) {
       RenderSettings plain;
       plain.method = m;
       plain.cull_block = 0;
       RenderSettings culled = plain;
       culled.cull_block = RenderSettings{}.cull_block;
-      const Frame ref = renderer.render(lod, cam, 12.0f, plain);
+      const Frame ref = renderer.render(lod, cam, kLodIso, plain);
       const std::string what = "degree " + std::to_string(degree) + (m == Method::kExact ? ", exact" : ", sampling");
       EXPECT_GT(ref.hits, 500) << what;
       bool coarse = false;
       for (std::uint8_t l : ref.level) coarse |= l != kNoLevel && l > 0;
       EXPECT_TRUE(coarse) << what << ": the view should render some pixels at a coarse level";
-      expect_same_frame(renderer.render(lod, cam, 12.0f, culled), ref, what);
+      expect_same_frame(renderer.render(lod, cam, kLodIso, culled), ref, what);
     }
   }
 }
@@ -240,14 +244,13 @@ TEST(RayCone, CudaThreadBlocksCullToTheUnculledFrames) {
   ThreadPool pool(2);
   const WaveletHierarchy h = WaveletHierarchy::build(ball, 3, 3, 8);
   LodReconstruction lod(h, ball, 4);
-  const Vec3<double> eye = centre(ball) + Vec3<double>{-64.0, -4.0, 7.0};
-  lod.update(eye, 12.0f, 0.6f, pool);
-  const Camera cam{eye, centre(ball), {0, 0, 1}, 35.0, 120, 90};
+  lod.update(lod_eye(ball), kLodIso, 0.6f, pool);
+  const Camera cam = lod_camera(ball);
   for (Method m : {Method::kExact, Method::kSampling}) {
     RenderSettings plain;
     plain.cull_block = 0;
     plain.method = m;
-    expect_cuda_culling_matches<3>(lod.view(), renderer.render(lod, cam, 12.0f, plain), cam, ball, 12.0f, plain,
+    expect_cuda_culling_matches<3>(lod.view(), renderer.render(lod, cam, kLodIso, plain), cam, ball, kLodIso, plain,
                                    m == Method::kExact ? "multiresolution, exact" : "multiresolution, sampling");
   }
 }
