@@ -104,6 +104,13 @@ TEST_P(CudaWaveletDegree, MultiresolutionFramesEqualTheCpuFrames) {
       mixed = mixed || (ref.level[p] != 0 && ref.level[p] != kNoLevel);
     }
     EXPECT_LE(level_differs, a.mask_differs + a.depth_outliers) << "only where the hits differ";
+    RenderSettings unculled = s; // screen-block culling (the default) is conservative: bitwise
+    unculled.cull_block = 0;
+    const Frame plain = gpu.render(lod, device, cam, 25.0f, unculled);
+    EXPECT_EQ(plain.depth, got.depth) << "culled vs unculled, finder " << int(s.root_finder);
+    EXPECT_EQ(plain.normal, got.normal) << "culled vs unculled, finder " << int(s.root_finder);
+    EXPECT_EQ(plain.rgba, got.rgba) << "culled vs unculled, finder " << int(s.root_finder);
+    EXPECT_EQ(plain.level, got.level) << "culled vs unculled, finder " << int(s.root_finder);
   }
   EXPECT_TRUE(mixed) << "the frame should show a coarse level";
   RenderSettings other;
