@@ -3,16 +3,17 @@
 // the largest part of a frame (35 % of a tri-cubic Bucky frame in scalar code, perf).
 //
 // It computes exactly what compose_transformed<kSB2, D> (poly/compose.h) computes, in the same
-// order, with one output coefficient per vector lane:
-//   z  f_ij[b] = sum_k c_ijk · Pz[k][b]          one lane per b;
-//   y  f_i[a+b] += f_ij[k][a] · Py[k][b]          for k, then a: the vector Py[k] moved up by a
-//                                                 lanes (precomputed per ray) into a 2-vector
-//                                                 accumulator;
+// order, in two lane layouts:
+//   z  f_ij[b] = sum_k c_ijk · Pz[k][b]           one lane per i (the cell is stored so:
+//   y  f_i[a+b] += f_ij[a] · Py[j][b], j, then a   LaneCell), each Pz, Py broadcast once;
 //   x  as axis_recursive, per k: f <- f · q~ (f·q0 plus f moved up a lane, times q1), then
-//      f[a+b] += f_k[a] · u~^k[b] for a: u~^k moved up by a lanes, into 2 (D = 2) or 3 (D = 3)
-//      vectors.
+//      f[a+b] += f_k[a] · u~^k[b] for a: one lane per coefficient (f_i transposed), u~^k moved
+//      up by a lanes, into 2 (D = 2) or 3 (D = 3) vectors.
+// Lanes per i make the z and y steps (three quarters of the multiplications) free of shuffles;
+// against one lane per coefficient there too, a tri-cubic Bucky frame took 4.5 % less time and a
+// tri-quadratic one 3.6 % (single thread, 5 alternating runs).
 // Each lane sees the scalar code's products and sums in the scalar code's order; where the
-// scalar code takes a product alone (a first write, the two ends of f · q~), the vector code adds
+// scalar x step takes a product alone (a first write, the two ends of f · q~), the vector code adds
 // a zero to it, which can differ only in the sign of an exact zero, and no root finder tells
 // those apart. (A cell with an infinite coefficient gives NaN in more lanes than the scalar code:
 // a product with a zero lane; Volume rejects NaN and Inf samples, so only samples near the float
@@ -47,13 +48,6 @@ namespace simd {
 typedef float F4 __attribute__((vector_size(16)));
 
 inline F4 broadcast(float x) { return F4{x, x, x, x}; }
-
-// lanes b = 0..D of a basis-product row (zero beyond)
-template <int D>
-inline F4 row(const float (&p)[D + 1]) {
-  if constexpr (D == 3) return F4{p[0], p[1], p[2], p[3]};
-  else return F4{p[0], p[1], p[2], 0.0f};
-}
 
 // v moved up by A lanes across (lo, hi): lanes 0..3 and 4..7 of the 8-lane sequence with
 // v[0] at lane A, zeros elsewhere.
@@ -130,47 +124,100 @@ WAVEISO_INLINE void x_step(const F4 (&F)[D + 1][2], float u0, float u1, float (&
 
 } // namespace simd
 
-// compose_transformed<Composition::kSB2, D>(t, seg, 0) for D = 2, 3 (see above).
+// A scaled Bernstein cell stored for the y and z steps: c[j][k] holds the coefficients c_ijk of
+// i = 0..D in its lanes (zero in lane 3 for D = 2). The cell cache keeps cells in this layout, so
+// that the transpose is paid once per cell, not once per ray.
 template <int D>
-inline Bernstein<3 * D, float> compose_sb2_simd(const ScaledBernsteinCell<D, float>& t,
-                                                const CellSegment<float>& seg) {
+struct LaneCell {
+  simd::F4 c[D + 1][D + 1];
+};
+
+template <int D>
+inline LaneCell<D> lane_cell(const ScaledBernsteinCell<D, float>& t) {
+  LaneCell<D> l;
+  for (int j = 0; j <= D; ++j)
+    for (int k = 0; k <= D; ++k) {
+      l.c[j][k] = simd::F4{0, 0, 0, 0};
+      for (int i = 0; i <= D; ++i) l.c[j][k][i] = t.c[i][j][k];
+    }
+  return l;
+}
+
+namespace simd {
+
+// The 4×4 transpose of rows a, b, c, d.
+inline void transpose(F4 a, F4 b, F4 c, F4 d, F4& r0, F4& r1, F4& r2, F4& r3) {
+  const F4 t0 = __builtin_shufflevector(a, b, 0, 4, 1, 5), t1 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
+  const F4 t2 = __builtin_shufflevector(c, d, 0, 4, 1, 5), t3 = __builtin_shufflevector(c, d, 2, 6, 3, 7);
+  r0 = __builtin_shufflevector(t0, t2, 0, 1, 4, 5);
+  r1 = __builtin_shufflevector(t0, t2, 2, 3, 6, 7);
+  r2 = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
+  r3 = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
+}
+
+} // namespace simd
+
+// compose_transformed<Composition::kSB2, D>(t, seg, 0) for D = 2, 3, from t in lane layout.
+// The z and y steps run with one lane per i: detail::axis_precomputed's loops, in its order and
+// with its first writes, on four cells' rows at once, and each basis product broadcast once per
+// ray. Then f_i is transposed to one lane per coefficient for the x step (see the top).
+template <int D>
+inline Bernstein<3 * D, float> compose_sb2_simd(const LaneCell<D>& t, const CellSegment<float>& seg) {
   static_assert(D == 2 || D == 3);
   using simd::F4;
   float Pz[D + 1][D + 1], Py[D + 1][D + 1];
   detail::basis_products<D>(seg.u0[2], seg.u1[2], Pz);
   detail::basis_products<D>(seg.u0[1], seg.u1[1], Py);
-  F4 pz[D + 1], py_lo[D + 1][D + 1], py_hi[D + 1][D + 1]; // py_*[k][a]: Py[k] moved up by a lanes
+  // z: f_ij[b] = sum_k c_ijk · Pz[k][b]
+  F4 fij[D + 1][D + 1];
   WAVEISO_UNROLL
-  for (int k = 0; k <= D; ++k) {
-    pz[k] = simd::row<D>(Pz[k]);
-    simd::shifted_rows<D>(simd::row<D>(Py[k]), py_lo[k], py_hi[k], std::make_integer_sequence<int, D + 1>{});
+  for (int b = 0; b <= D; ++b) {
+    const F4 p0 = simd::broadcast(Pz[0][b]);
+    WAVEISO_UNROLL
+    for (int j = 0; j <= D; ++j) fij[j][b] = t.c[j][0] * p0;
   }
-  F4 fi[D + 1][2]; // f_i: lanes 0..2D over two vectors
   WAVEISO_UNROLL
-  for (int i = 0; i <= D; ++i) {
-    F4 fij[D + 1];
+  for (int k = 1; k <= D; ++k) {
     WAVEISO_UNROLL
-    for (int j = 0; j <= D; ++j) {
-      F4 o = simd::broadcast(t.c[i][j][0]) * pz[0];
+    for (int b = 0; b <= D; ++b) {
+      const F4 p = simd::broadcast(Pz[k][b]);
       WAVEISO_UNROLL
-      for (int k = 1; k <= D; ++k) o = o + simd::broadcast(t.c[i][j][k]) * pz[k];
-      fij[j] = o;
+      for (int j = 0; j <= D; ++j) fij[j][b] = fij[j][b] + t.c[j][k] * p;
     }
-    F4 lo = {0, 0, 0, 0}, hi = {0, 0, 0, 0};
+  }
+  // y: f_i[a + b] = sum_j f_ij[a] · Py[j][b], j then a ascending
+  F4 py[D + 1][D + 1];
+  WAVEISO_UNROLL
+  for (int j = 0; j <= D; ++j) {
     WAVEISO_UNROLL
-    for (int k = 0; k <= D; ++k) {
+    for (int b = 0; b <= D; ++b) py[j][b] = simd::broadcast(Py[j][b]);
+  }
+  F4 fy[2 * D + 1];
+  WAVEISO_UNROLL
+  for (int j = 0; j <= D; ++j) {
+    WAVEISO_UNROLL
+    for (int a = 0; a <= D; ++a) {
       WAVEISO_UNROLL
-      for (int a = 0; a <= D; ++a) {
-        const F4 f = simd::broadcast(fij[k][a]);
-        lo = lo + f * py_lo[k][a];
-        if (a + D >= 4) hi = hi + f * py_hi[k][a]; // lanes 4.. reached only from a = 4 - D on
+      for (int b = 0; b <= D; ++b) {
+        if (j == 0 && (a == 0 || b == D)) fy[a + b] = fij[j][a] * py[j][b]; // first write
+        else fy[a + b] = fy[a + b] + fij[j][a] * py[j][b];
       }
     }
-    fi[i][0] = lo;
-    fi[i][1] = hi;
+  }
+  // one lane per coefficient: fi[i][0] lanes 0..3, fi[i][1] lanes 4..2D, zeros beyond
+  const F4 z = {0, 0, 0, 0};
+  F4 fi[4][2];
+  simd::transpose(fy[0], fy[1], fy[2], fy[3], fi[0][0], fi[1][0], fi[2][0], fi[3][0]);
+  if constexpr (D == 3) simd::transpose(fy[4], fy[5], fy[6], z, fi[0][1], fi[1][1], fi[2][1], fi[3][1]);
+  else simd::transpose(fy[4], z, z, z, fi[0][1], fi[1][1], fi[2][1], fi[3][1]);
+  F4 x_in[D + 1][2];
+  WAVEISO_UNROLL
+  for (int i = 0; i <= D; ++i) {
+    x_in[i][0] = fi[i][0];
+    x_in[i][1] = fi[i][1];
   }
   ScaledBernstein<3 * D, float> f{};
-  simd::x_step<D>(fi, seg.u0[0], seg.u1[0], f.c);
+  simd::x_step<D>(x_in, seg.u0[0], seg.u1[0], f.c);
   return minus_iso<D>(unscale(f), 0.0f);
 }
 

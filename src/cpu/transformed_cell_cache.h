@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 #include "compose_sb2_simd.h"
 #include "waveiso/render/trace.h"
@@ -31,6 +32,16 @@ namespace waveiso::cpu {
 // tri-cubic Bucky frame 91 / 97 / 98 % at 256 / 512 / 1024 entries, on the foot 64 / 69 / 73 %
 // (whose bound is the cells each tile sees only once). 512 tri-cubic entries are 132 KiB.
 inline constexpr int kCellCacheEntries = 512;
+
+// The form in which the cache keeps a cell that passes: what CachedExactMethod::compose reads,
+// the lane layout of the vector composition where there is one (compose_sb2_simd.h).
+#ifdef WAVEISO_HAVE_SIMD_SB2
+template <Composition C, int D>
+using CachedCell = std::conditional_t<C == Composition::kSB2 && D >= 2, LaneCell<D>, TransformedCell<C, D, float>>;
+#else
+template <Composition C, int D>
+using CachedCell = TransformedCell<C, D, float>;
+#endif
 
 template <Composition C, int D, int kEntries = kCellCacheEntries>
 class TransformedCellCache {
@@ -44,7 +55,7 @@ class TransformedCellCache {
 
   // The transformed cell c of scene s (coefficients shifted by iso), or null when the cell is
   // rejected; computes and stores it on a miss, evicting whatever shared its slot.
-  const TransformedCell<C, D, float>* find(const SceneView& s, const int (&c)[3], float iso) {
+  const CachedCell<C, D>* find(const SceneView& s, const int (&c)[3], float iso) {
     const std::int64_t key = (std::int64_t(c[2]) * s.cells[1] + c[1]) * s.cells[0] + c[0];
     // Fibonacci hashing: neighbouring cells land in different slots
     const int slot = int((std::uint64_t(key) * 0x9E3779B97F4A7C15ull) >> (64 - kLog2));
@@ -55,7 +66,12 @@ class TransformedCellCache {
       // ExactMethod::cell's per-cell steps: gather f - iso, the B-spline range (cheapest test
       // first), the transform and the Bernstein range
       const BSplineCell<D, float> cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2], iso);
-      pass_[slot] = may_contain(cell, 0.0f) && transform_if_may_contain<C>(cell, 0.0f, cell_[slot]);
+      TransformedCell<C, D, float> t;
+      pass_[slot] = may_contain(cell, 0.0f) && transform_if_may_contain<C>(cell, 0.0f, t);
+      if (pass_[slot]) {
+        if constexpr (std::is_same_v<CachedCell<C, D>, TransformedCell<C, D, float>>) cell_[slot] = t;
+        else cell_[slot] = lane_cell(t);
+      }
     }
     ++lookups_;
     return pass_[slot] ? &cell_[slot] : nullptr;
@@ -69,7 +85,7 @@ class TransformedCellCache {
   std::int64_t key_[kEntries]; // linear cell index, -1: empty
   const float* grid_[kEntries]; // the grid it was read from (CoefficientGrid::data)
   bool pass_[kEntries];
-  TransformedCell<C, D, float> cell_[kEntries];
+  CachedCell<C, D> cell_[kEntries];
   std::int64_t lookups_ = 0, misses_ = 0;
 };
 
@@ -82,7 +98,7 @@ struct CachedExactMethod {
 
   bool cell(const SceneView& s, const int (&c)[3], Vec3<float> o, Vec3<float> d, float ta,
             float tb, float iso, RayHit& out) const {
-    const TransformedCell<C, D, float>* t = cache->find(s, c, iso);
+    const CachedCell<C, D>* t = cache->find(s, c, iso);
     if (t == nullptr) return false;
     // ExactMethod::cell's per-ray steps
     const CellSegment<float> seg = detail::cell_segment(o, d, ta, tb, c);
@@ -94,11 +110,11 @@ struct CachedExactMethod {
   }
 
   // compose_transformed<C, D>, by vectors where compose_sb2_simd.h has them (the same result)
-  static Bernstein<3 * D, float> compose(const TransformedCell<C, D, float>& t, const CellSegment<float>& seg) {
-#ifdef WAVEISO_HAVE_SIMD_SB2
-    if constexpr (C == Composition::kSB2 && D >= 2) return compose_sb2_simd<D>(t, seg);
-#endif
-    return compose_transformed<C, D>(t, seg, 0.0f);
+  static Bernstein<3 * D, float> compose(const CachedCell<C, D>& t, const CellSegment<float>& seg) {
+    if constexpr (std::is_same_v<CachedCell<C, D>, TransformedCell<C, D, float>>)
+      return compose_transformed<C, D>(t, seg, 0.0f);
+    else
+      return compose_sb2_simd<D>(t, seg);
   }
 };
 

@@ -46,7 +46,7 @@ void expect_same_as_scalar(std::uint32_t seed) {
                                    : coordinate(rng);
     }
     const Bernstein<3 * D, float> want = compose_transformed<Composition::kSB2, D>(cell, seg, 0.0f);
-    const Bernstein<3 * D, float> got = cpu::compose_sb2_simd<D>(cell, seg);
+    const Bernstein<3 * D, float> got = cpu::compose_sb2_simd<D>(cpu::lane_cell(cell), seg);
     for (int m = 0; m <= 3 * D; ++m) {
       if (want[m] == 0.0f) EXPECT_EQ(got[m], 0.0f) << "trial " << trial << " coefficient " << m;
       else EXPECT_EQ(bits(got[m]), bits(want[m])) << "trial " << trial << " coefficient " << m
