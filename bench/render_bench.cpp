@@ -296,6 +296,8 @@ int run(int argc, char** argv) {
   Json jcache = Json::array();
   Table culling{"Block culling (accel/ray_cone.h): frame ms without, and with blocks of 4, 8, 16 pixels (with / without, median of 5 alternating pairs), share of pixels culled", {"dataset", "method", "ms without", "blocks of 4", "blocks of 8", "blocks of 16"}, {}};
   Json jculling = Json::array();
+  Table isa{"Instruction set (cpu_isa.h): frame ms of the baseline code and of the AVX2 twins (twin / baseline, median of 5 alternating pairs; the same frames)", {"dataset", "tri-linear", "tri-quadratic", "tri-cubic", "sampling"}, {}};
+  Json jisa = Json::array();
   Table leaves{"Octree leaf size b (cells per leaf side): tri-cubic frame time in ms, octree bytes/voxel", {"dataset", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
   int column = 0;
   for (const Dataset& ds : kDatasets) {
@@ -308,7 +310,7 @@ int run(int argc, char** argv) {
     const std::size_t count = std::size_t(ds.n[0]) * ds.n[1] * ds.n[2];
     auto t0 = Clock::now();
     const Camera cam = framing_camera(v, W, H);
-    std::vector<std::string> row{ds.label, ds.paper_column};
+    std::vector<std::string> row{ds.label, ds.paper_column}, isa_row{ds.label};
     Json jd = Json::object().set("dataset", ds.label).set("iso", ds.iso).set("width", W).set("height", H);
     double octree3_ms = 0;
     std::size_t octree3_bytes = 0;
@@ -346,6 +348,14 @@ int run(int argc, char** argv) {
         crow.insert(crow.begin() + 2, fmt(off_ms, 3));
         culling.rows.push_back(crow);
         jculling.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("blocks", jb));
+      }
+      if (cpu::best_cpu_isa() == cpu::CpuIsa::kAvx2) { // the twins against the baseline code
+        RenderSettings base = s;
+        base.avx2 = false;
+        const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, base, s, opt.quick ? 2 : 5);
+        isa_row.push_back(fmt(p.a_ms, 3) + " / " + fmt(p.b_ms, 3) + " (" + fmt(p.ratio, 3) + ")");
+        jisa.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("baseline_ms", p.a_ms)
+                      .set("avx2_ms", p.b_ms).set("ratio", p.ratio));
       }
       if (m == 1 || m == 2) { // the renderer caches degrees 2 and 3 (cpu/render_kernel.h)
         const FramePair p = cache_pair(renderer, v, tree, cam, ds.iso, opt.quick ? 2 : 5);
@@ -422,6 +432,7 @@ int run(int argc, char** argv) {
         .set("bytes_per_voxel", double(v.memory_bytes() + octree3_bytes) / double(count));
     results.push(jd);
     fps.rows.push_back(row);
+    if (isa_row.size() > 1) isa.rows.push_back(isa_row);
     if (cubic.hits == 0) {
       std::cerr << "render_bench: no hits on " << ds.label << " at iso " << ds.iso << ": wrong data or camera\n";
       return 1;
@@ -433,6 +444,8 @@ int run(int argc, char** argv) {
   leaves.print();
   cache.print();
   culling.print();
+  if (isa.rows.empty()) std::cout << "\nInstruction set: this CPU or build has no AVX2 twins, nothing to compare\n";
+  else isa.print();
 
   // accuracy against the analytic sphere
   const int n = opt.quick ? 48 : 128, w = opt.quick ? 160 : 512, h = opt.quick ? 120 : 384;
@@ -457,7 +470,7 @@ int run(int argc, char** argv) {
   }
   acc.print();
   write_json(opt.json_path, Json::object().set("machine", machine_json()).set("threads", renderer.threads())
-                                .set("datasets", results).set("cell_cache", jcache).set("block_culling", jculling).set("sphere_accuracy", jacc));
+                                .set("datasets", results).set("cell_cache", jcache).set("block_culling", jculling).set("cpu_isa", jisa).set("sphere_accuracy", jacc));
   return 0;
 }
 

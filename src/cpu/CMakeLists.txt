@@ -10,6 +10,7 @@ add_library(waveiso_cpu STATIC
   ../core/scene_blob.cpp
   ../core/hierarchy_blob.cpp
   thread_pool.cpp
+  cpu_isa.cpp
   render.cpp
   render_d1.cpp
   render_d2.cpp

@@ -68,13 +68,16 @@ Frame CpuRenderer::render_scene(const SceneView* scene, const LodSceneView* lod,
                                 const RenderSettings& settings) {
   check_render_inputs(camera, iso, settings, degree);
   const bool multi = lod != nullptr;
-  cpu::TileFn fn = nullptr;
+  const cpu::CpuIsa isa = settings.avx2 ? cpu::best_cpu_isa() : cpu::CpuIsa::kBaseline;
+  const RenderSettings& s = settings;
+  cpu::TileLoop loop;
   switch (degree) {
-    case 1: fn = cpu::select_tile_fn<1>(settings.composition, settings.root_finder, settings.method, multi); break;
-    case 2: fn = cpu::select_tile_fn<2>(settings.composition, settings.root_finder, settings.method, multi); break;
-    case 3: fn = cpu::select_tile_fn<3>(settings.composition, settings.root_finder, settings.method, multi); break;
+    case 1: loop = cpu::select_tile_fn<1>(s.composition, s.root_finder, s.method, multi, isa); break;
+    case 2: loop = cpu::select_tile_fn<2>(s.composition, s.root_finder, s.method, multi, isa); break;
+    case 3: loop = cpu::select_tile_fn<3>(s.composition, s.root_finder, s.method, multi, isa); break;
     default: return {}; // excluded by check_render_inputs
   }
+  const cpu::TileFn fn = loop.fn;
 
   const CameraFrame cam = make_camera_frame(camera);
   Frame frame = make_frame(camera.width, camera.height);
@@ -89,6 +92,7 @@ Frame CpuRenderer::render_scene(const SceneView* scene, const LodSceneView* lod,
   frame.render_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   frame.rays = std::int64_t(camera.width) * camera.height;
   for (auto h : hits) frame.hits += h;
+  frame.cpu_isa = cpu::isa_name(loop.isa);
   return frame;
 }
 

@@ -37,6 +37,9 @@ struct RenderSettings {
   // for more cone walks (BENCHMARKS.md, Table 3). Same results either way. The CUDA backend
   // culls per thread block whenever cull_block > 0 (its size is the thread block's).
   int cull_block = 16;
+  // CPU: run the tile loops' AVX2 twins where the CPU has AVX2 (cpu_isa.h); false runs the
+  // portable baseline code. The same frames bit for bit either way; the CUDA backend ignores it.
+  bool avx2 = true;
   Material material{};
 };
 
@@ -50,6 +53,7 @@ struct Frame {
   std::vector<std::uint8_t> level; // H×W, wavelet level of the hit cells (kNoLevel on miss)
   double render_ms = 0;
   std::int64_t rays = 0, hits = 0;
+  const char* cpu_isa = ""; // CPU frames: the tile loops' instruction set (cpu_isa.h)
 };
 
 inline constexpr int kMaxImageSide = 16384; // pixels per image side, on every backend

@@ -2,5 +2,5 @@
 #include "render_select.h"
 
 namespace waveiso::cpu {
-template TileFn select_tile_fn<3>(Composition, RootFinder, Method, bool);
+template TileLoop select_tile_fn<3>(Composition, RootFinder, Method, bool, CpuIsa);
 } // namespace waveiso::cpu

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "cpu_isa.h"
 #include "render.h"
 #include "transformed_cell_cache.h"
 #include "waveiso/accel/ray_cone.h"
@@ -116,7 +117,14 @@ std::int64_t sampling_tile(const TileJob& job, int tile) {
   return render_tile<D, Lod>(job, tile, m);
 }
 
+// The tile loop a frame runs, and the instruction set it was compiled for.
+struct TileLoop {
+  TileFn fn = nullptr;
+  CpuIsa isa = CpuIsa::kBaseline;
+};
+
+// The loop of degree D for these choices, its AVX2 twin where isa is kAvx2 and it has one.
 template <int D>
-TileFn select_tile_fn(Composition c, RootFinder f, Method m, bool lod);
+TileLoop select_tile_fn(Composition c, RootFinder f, Method m, bool lod, CpuIsa isa);
 
 } // namespace waveiso::cpu

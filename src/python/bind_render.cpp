@@ -219,6 +219,7 @@ class RendererObject {
     stats["hits"] = frame->hits;
     stats["mrays_per_s"] = frame->render_ms > 0 ? double(frame->rays) / frame->render_ms / 1e3 : 0.0;
     stats["threads"] = threads_used;
+    if (backend == Backend::kCpu) stats["cpu_isa"] = std::string(frame->cpu_isa);
     stats["width"] = width;
     stats["height"] = height;
     stats["iso"] = double(iso_f);

@@ -51,6 +51,7 @@ def test01_contract_types_shapes_dtypes(sphere: waveiso.Volume) -> None:
     assert (s["degree"], s["method"], s["composition"], s["rootfinder"], s["backend"]) == (3, "exact", "sb2", "lr81",
                                                                                            "cpu")
     assert s["threads"] >= 1 and s["bytes_per_voxel"] >= 4.0 and s["octree_built"] is True
+    assert s["cpu_isa"] in ("avx2", "baseline")
     # A miss is +inf, a zero normal and a transparent pixel; a hit is finite, unit, opaque.
     miss = ~np.isfinite(frame.depth)
     assert np.all(np.isposinf(frame.depth[miss])) and not np.isnan(frame.depth).any()

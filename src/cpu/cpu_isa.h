@@ -1,0 +1,33 @@
+// The instruction sets the CPU renderer's tile loops are compiled for, and the one this CPU runs.
+//
+// The library's baseline is the compiler's default for the target (SSE2 on x86-64), so that one
+// build runs on every CPU of its architecture. On x86-64 with GCC or Clang the tile loops of the
+// default exact method and of sampling also have AVX2 twins (render_select.h): the same source,
+// flattened into one function compiled with the AVX2 target attribute, chosen at run time where
+// the CPU has AVX2. Products and sums stay
+// rounded one by one (-ffp-contract=off, no FMA), so the twins give the same frames bit for bit
+// (tests/cpp/test_cpu_isa.cpp); what they gain is VEX's three-operand forms and registers, on
+// the vector composition above all (BENCHMARKS.md, Table 3).
+//
+// Why a target attribute on one flattened function rather than a translation unit compiled with
+// -mavx2: every header function inlined into that unit would also be emitted there, compiled for
+// AVX2, under the same name as the baseline's copy, and the linker keeps one of them, so a CPU
+// without AVX2 could run AVX2 code. Here AVX2 code exists only inside the twins' own bodies; a
+// callee the compiler does not inline stays the baseline's.
+#pragma once
+
+namespace waveiso::cpu {
+
+enum class CpuIsa { kBaseline, kAvx2 };
+
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+#define WAVEISO_HAVE_AVX2_TWINS 1
+#endif
+
+// kAvx2 where this build has the twins and the CPU (and its OS) runs AVX2, else kBaseline.
+CpuIsa best_cpu_isa();
+
+// "avx2" or "baseline", as the renderers' statistics report it.
+const char* isa_name(CpuIsa isa);
+
+} // namespace waveiso::cpu
