@@ -19,6 +19,7 @@ if(WAVEISO_BUILD_CPP_TESTS)
     cpp/test_cell_cache.cpp
     cpp/test_compose_simd.cpp
     cpp/test_cpu_isa.cpp
+    cpp/test_hit_gradient.cpp
     cpp/test_ray_cone.cpp
     cpp/test_gamma.cpp
     cpp/test_traverse.cpp
