@@ -46,8 +46,7 @@ namespace detail {
 // in the same order, for the D + 1 values of i at once in the lanes of a 4-wide vector, whose
 // rows the grid holds contiguously (x is its fastest axis). Bitwise the scalar form
 // (tests/cpp/test_hit_gradient.cpp); Bucky frames took 3 % (tri-cubic) and 2 % (tri-quadratic)
-// less time, single-threaded. nvcc compiles
-// the scalar form, one thread per ray.
+// less time, single-threaded. nvcc compiles the scalar form, one thread per ray.
 #if defined(__GNUC__) && !defined(__CUDACC__)
 #define WAVEISO_HIT_GRADIENT_LANES 1
 typedef float HitLanes __attribute__((vector_size(16)));
