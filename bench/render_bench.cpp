@@ -401,6 +401,7 @@ int run(int argc, char** argv) {
         RenderSettings uncached; // the partial methods do every cell's and every ray's work anew, as it does
         uncached.cell_cache = false;
         uncached.cull_block = 0;
+        uncached.avx2 = false; // the partial traces above are the baseline code too
         const double t_full = median_render_ms(single, v, tree, cam, ds.iso, uncached, 1);
         auto pct = [&](double x) { return fmt(100.0 * std::max(x, 0.0) / t_full, 2) + " %"; };
         // first frame after an isovalue change: the octree stores min/max only, so a new
