@@ -349,7 +349,11 @@ int run(int argc, char** argv) {
         culling.rows.push_back(crow);
         jculling.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("blocks", jb));
       }
-      if (cpu::best_cpu_isa() == cpu::CpuIsa::kAvx2) { // the twins against the baseline code
+      // the twins against the baseline code; not in a -march=native build of this benchmark
+      // (WAVEISO_BENCH_NATIVE), whose own copies of the library's inline functions may be the
+      // ones linked, making the "baseline" frames AVX2 code too
+#ifndef __AVX2__
+      if (cpu::best_cpu_isa() == cpu::CpuIsa::kAvx2) {
         RenderSettings base = s;
         base.avx2 = false;
         const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, base, s, opt.quick ? 2 : 5);
@@ -357,6 +361,7 @@ int run(int argc, char** argv) {
         jisa.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("baseline_ms", p.a_ms)
                       .set("avx2_ms", p.b_ms).set("ratio", p.ratio));
       }
+#endif
       if (m == 1 || m == 2) { // the renderer caches degrees 2 and 3 (cpu/render_kernel.h)
         const FramePair p = cache_pair(renderer, v, tree, cam, ds.iso, opt.quick ? 2 : 5);
         Json jc = Json::object().set("dataset", ds.label).set("degree", degree).set("plain_ms", p.a_ms)
@@ -445,7 +450,7 @@ int run(int argc, char** argv) {
   leaves.print();
   cache.print();
   culling.print();
-  if (isa.rows.empty()) std::cout << "\nInstruction set: this CPU or build has no AVX2 twins, nothing to compare\n";
+  if (isa.rows.empty()) std::cout << "\nInstruction set: no baseline code to compare the AVX2 twins with (no twins, or a -march=native build)\n";
   else isa.print();
 
   // accuracy against the analytic sphere

@@ -392,9 +392,10 @@ class Renderer:
             leaf_cells, volume_build_ms, octree_build_ms, octree_built, volume_bytes,
             octree_bytes, scene_bytes, bytes_per_voxel, width, height, iso, backend, levels,
             lod; with backend="cpu" also cpu_isa ("avx2" where the tile loop ran its AVX2
-            twin, "baseline" otherwise; the same frame either way); with a lod also reconstruct_ms, chunks_total, chunks_active, active_fraction,
-            chunks_reconstructed, chunks_valid, chunk, hierarchy_build_ms, hierarchy_built,
-            hierarchy_bytes, reconstruction_bytes (bytes_per_voxel then counts the hierarchy
+            twin, "baseline" otherwise; the same frame either way); with a lod also
+            reconstruct_ms, chunks_total, chunks_active, active_fraction, chunks_reconstructed,
+            chunks_valid, chunk, hierarchy_build_ms, hierarchy_built, hierarchy_bytes,
+            reconstruction_bytes (bytes_per_voxel then counts the hierarchy
             and the reconstruction buffers instead of the octree); with backend="cuda" also
             device, kernel_ms, download_ms (render_ms is their sum as the host sees it),
             device_scene_bytes, and scene_uploaded and upload_ms (without a lod) or

@@ -13,7 +13,7 @@
 // against one lane per coefficient there too, a tri-cubic Bucky frame took 4.5 % less time and a
 // tri-quadratic one 3.6 % (single thread, 5 alternating runs).
 // Each lane sees the scalar code's products and sums in the scalar code's order; where the
-// scalar x step takes a product alone (a first write, the two ends of f · q~), the vector code adds
+// scalar x step takes a product alone (the two ends of f · q~), the vector code adds
 // a zero to it, which can differ only in the sign of an exact zero, and no root finder tells
 // those apart. (A cell with an infinite coefficient gives NaN in more lanes than the scalar code:
 // a product with a zero lane; Volume rejects NaN and Inf samples, so only samples near the float
@@ -83,8 +83,8 @@ inline void up_one_lane(const F4 (&v)[V], F4 (&out)[V]) {
 }
 
 // detail::axis_recursive<D, 2D>(F, u0, u1, out) lane by lane: the x axis of the composition.
-// F[k] holds f_k's 2D + 1 coefficients in two vectors, zero in the lanes beyond (the y step's
-// accumulators are); the result's 3D + 1 coefficients need V = 2 (D = 2) or 3 (D = 3) vectors.
+// F[k] holds f_k's 2D + 1 coefficients in two vectors, zero in the lanes beyond (the transpose
+// of the y step's result puts them there); the result's 3D + 1 coefficients need V = 2 (D = 2) or 3 (D = 3) vectors.
 template <int D>
 WAVEISO_INLINE void x_step(const F4 (&F)[D + 1][2], float u0, float u1, float (&out)[3 * D + 1]) {
   constexpr int M = 2 * D, V = (3 * D + 1 + 3) / 4;
@@ -210,7 +210,7 @@ inline Bernstein<3 * D, float> compose_sb2_simd(const LaneCell<D>& t, const Cell
   simd::transpose(fy[0], fy[1], fy[2], fy[3], fi[0][0], fi[1][0], fi[2][0], fi[3][0]);
   if constexpr (D == 3) simd::transpose(fy[4], fy[5], fy[6], z, fi[0][1], fi[1][1], fi[2][1], fi[3][1]);
   else simd::transpose(fy[4], z, z, z, fi[0][1], fi[1][1], fi[2][1], fi[3][1]);
-  F4 x_in[D + 1][2];
+  F4 x_in[D + 1][2]; // the rows of i = 0..D (a copy the compiler drops)
   WAVEISO_UNROLL
   for (int i = 0; i <= D; ++i) {
     x_in[i][0] = fi[i][0];

@@ -6,8 +6,10 @@
 // flattened into one function compiled with the AVX2 target attribute, chosen at run time where
 // the CPU has AVX2. Products and sums stay
 // rounded one by one (-ffp-contract=off, no FMA), so the twins give the same frames bit for bit
-// (tests/cpp/test_cpu_isa.cpp); what they gain is VEX's three-operand forms and registers, on
-// the vector composition above all (BENCHMARKS.md, Table 3).
+// (tests/cpp/test_cpu_isa.cpp). The gain is the AVX2 code, not the flattening: flattened baseline
+// loops were slower than the unflattened ones (tri-cubic Bucky, one thread: 304 against 274 ms;
+// the twins 256 ms), which is why the octree walker's next_leaf stays out of line in the twins
+// too (WAVEISO_HOST_NOINLINE, core/config.h; 1.5 % more off that frame).
 //
 // Why a target attribute on one flattened function rather than a translation unit compiled with
 // -mavx2: every header function inlined into that unit would also be emitted there, compiled for
@@ -20,7 +22,9 @@ namespace waveiso::cpu {
 
 enum class CpuIsa { kBaseline, kAvx2 };
 
-#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+// GCC and Clang on x86-64 (Clang defines __GNUC__; clang-cl does not, and lacks the run-time
+// check's library). Not on Windows: GCC there does not align the stack for spilled AVX values.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(_WIN32)
 #define WAVEISO_HAVE_AVX2_TWINS 1
 #endif
 

@@ -53,7 +53,7 @@ struct Frame {
   std::vector<std::uint8_t> level; // H×W, wavelet level of the hit cells (kNoLevel on miss)
   double render_ms = 0;
   std::int64_t rays = 0, hits = 0;
-  const char* cpu_isa = ""; // CPU frames: the tile loops' instruction set (cpu_isa.h)
+  const char* cpu_isa = ""; // CpuRenderer's frames: the tile loop's instruction set (cpu_isa.h)
 };
 
 inline constexpr int kMaxImageSide = 16384; // pixels per image side, on every backend

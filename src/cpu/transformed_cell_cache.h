@@ -30,7 +30,7 @@ namespace waveiso::cpu {
 
 // Entries per cache, by the hit rates of bench/render_bench's transformed-cell cache table: on the
 // tri-cubic Bucky frame 91 / 97 / 98 % at 256 / 512 / 1024 entries, on the foot 64 / 69 / 73 %
-// (whose bound is the cells each tile sees only once). 512 tri-cubic entries are 132 KiB.
+// (whose bound is the cells each tile sees only once). 512 tri-cubic entries are 137 KiB.
 inline constexpr int kCellCacheEntries = 512;
 
 // The form in which the cache keeps a cell that passes: what CachedExactMethod::compose reads,

@@ -78,10 +78,15 @@ TEST(CpuIsa, Avx2TwinsRenderTheBaselineMultiresolutionFramesBitwise) {
     const Vec3<double> eye = c + Vec3<double>{-64.0, -4.0, 7.0};
     lod.update(eye, 12.0f, 0.6f, pool);
     const Camera cam{eye, c, {0, 0, 1}, 35.0, 120, 90};
-    RenderSettings twin, base;
-    base.avx2 = false;
-    expect_same_frames(renderer.render(lod, cam, 12.0f, base), renderer.render(lod, cam, 12.0f, twin),
-                       "multiresolution, degree " + std::to_string(degree));
+    RenderSettings exact, sampling;
+    sampling.method = Method::kSampling;
+    for (RenderSettings twin : {exact, sampling}) {
+      RenderSettings base = twin;
+      base.avx2 = false;
+      expect_same_frames(renderer.render(lod, cam, 12.0f, base), renderer.render(lod, cam, 12.0f, twin),
+                         "multiresolution, degree " + std::to_string(degree) + ", method " +
+                             std::to_string(int(twin.method)));
+    }
   }
 }
 

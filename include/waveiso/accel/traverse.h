@@ -99,7 +99,7 @@ class OctreeWalker {
 
   // The next leaf (its index at its depth, and [enter, exit] of the ray in it), or false when
   // there is none. `depth` is leaf_level() except at the stop nodes of a multiresolution tree.
-  WAVEISO_HD bool next_leaf(int (&leaf)[3], float& enter, float& exit, int& depth) {
+  WAVEISO_HD WAVEISO_HOST_NOINLINE bool next_leaf(int (&leaf)[3], float& enter, float& exit, int& depth) {
     if (root_leaf_) {
       root_leaf_ = false;
       depth = 0;

@@ -46,6 +46,15 @@
 #define WAVEISO_INLINE inline
 #endif
 
+// Kept out of line by GCC and Clang on the host even where a caller flattens everything it
+// calls (the CPU's AVX2 twins, src/cpu/cpu_isa.h): for the octree walker's next_leaf, inlined
+// into the tile loop, frames were slower. nvcc decides alone.
+#if defined(__GNUC__) && !defined(__CUDACC__)
+#define WAVEISO_HOST_NOINLINE [[gnu::noinline]]
+#else
+#define WAVEISO_HOST_NOINLINE
+#endif
+
 namespace waveiso {
 
 // Degrees of the tensor-product B-spline that waveiso renders (DESIGN §1).
