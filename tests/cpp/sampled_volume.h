@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "../../src/core/volume.h"
+#include "waveiso/render/camera.h"
 
 namespace waveiso::test {
 
@@ -25,6 +26,18 @@ inline Volume distance_ball() {
   return sampled(48, {1, 1, 1}, [](int i, int j, int k) {
     return std::sqrt((i - 23.6) * (i - 23.6) + (j - 24.2) * (j - 24.2) + (k - 23.1) * (k - 23.1));
   });
+}
+
+// The multiresolution tests' view of distance_ball(): the camera looks at its centre from 64
+// voxels away; at ε = 0.6 and iso 12 the reconstruction leaves much of it at coarse levels.
+inline Vec3<double> distance_ball_centre(const Volume& v) {
+  return {v.origin().x + 23.5, v.origin().y + 23.5, v.origin().z + 23.5};
+}
+inline Vec3<double> distance_ball_lod_eye(const Volume& v) {
+  return distance_ball_centre(v) + Vec3<double>{-64.0, -4.0, 7.0};
+}
+inline Camera distance_ball_lod_camera(const Volume& v) {
+  return Camera{distance_ball_lod_eye(v), distance_ball_centre(v), {0, 0, 1}, 35.0, 120, 90};
 }
 
 } // namespace waveiso::test

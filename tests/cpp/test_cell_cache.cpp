@@ -14,6 +14,7 @@
 #include "../../src/core/wavelet_hierarchy.h"
 #include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/render.h"
+#include "bitwise.h"
 #include "sampled_volume.h"
 #include "../../src/cpu/transformed_cell_cache.h"
 #include "waveiso/render/pixel.h"
@@ -21,6 +22,7 @@
 namespace waveiso {
 namespace {
 
+using test::same_bits;
 struct Scene {
   std::string name;
   Volume volume;
@@ -54,10 +56,6 @@ Camera view_of(const Volume& v, int w, int h) {
                        v.origin().z + 0.5 * (v.size(2) - 1) * v.spacing().z};
   const double r = 1.6 * v.size(0);
   return Camera{{c.x + r, c.y - 1.3 * r, c.z + 0.9 * r}, c, {0, 0, 1}, 30.0, w, h};
-}
-
-bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 
 TEST(CellCache, FramesAreBitwiseTheUncachedOnesOnAnyThreadCount) {
@@ -99,10 +97,8 @@ TEST(CellCache, MultiresolutionFramesAreBitwiseTheUncachedOnes) {
   for (int degree : {2, 3}) {
     const WaveletHierarchy h = WaveletHierarchy::build(v, degree, 3, 8);
     LodReconstruction lod(h, v, 4);
-    const Vec3<double> c{v.origin().x + 23.5, v.origin().y + 23.5, v.origin().z + 23.5};
-    const Vec3<double> eye = c + Vec3<double>{-64.0, -4.0, 7.0};
-    lod.update(eye, 12.0f, 0.6f, pool);
-    const Camera cam{eye, c, {0, 0, 1}, 35.0, 120, 90};
+    lod.update(test::distance_ball_lod_eye(v), 12.0f, 0.6f, pool);
+    const Camera cam = test::distance_ball_lod_camera(v);
     RenderSettings plain, cached;
     plain.cell_cache = false;
     cached.cell_cache = true;

@@ -5,22 +5,17 @@
 // pieces) with cells holding exact zeros.
 #include <gtest/gtest.h>
 
-#include <cstdint>
-#include <cstring>
 #include <random>
 
 #include "../../src/cpu/compose_sb2_simd.h"
+#include "bitwise.h"
 
 #ifdef WAVEISO_HAVE_SIMD_SB2
 
 namespace waveiso {
 namespace {
 
-std::uint32_t bits(float x) {
-  std::uint32_t b;
-  std::memcpy(&b, &x, sizeof b);
-  return b;
-}
+using test::bits;
 
 template <int D>
 void expect_same_as_scalar(std::uint32_t seed) {

@@ -14,15 +14,13 @@
 #include "../../src/cpu/cpu_isa.h"
 #include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/render.h"
+#include "bitwise.h"
 #include "sampled_volume.h"
 
 namespace waveiso {
 namespace {
 
-bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-}
-
+using test::same_bits;
 void expect_same_frames(const Frame& base, const Frame& twin, const std::string& what) {
   EXPECT_STREQ(base.cpu_isa, "baseline") << what;
   EXPECT_STREQ(twin.cpu_isa, "avx2") << what;
@@ -74,10 +72,8 @@ TEST(CpuIsa, Avx2TwinsRenderTheBaselineMultiresolutionFramesBitwise) {
   for (int degree = 1; degree <= 3; ++degree) {
     const WaveletHierarchy h = WaveletHierarchy::build(v, degree, 3, 8);
     LodReconstruction lod(h, v, 4);
-    const Vec3<double> c{v.origin().x + 23.5, v.origin().y + 23.5, v.origin().z + 23.5};
-    const Vec3<double> eye = c + Vec3<double>{-64.0, -4.0, 7.0};
-    lod.update(eye, 12.0f, 0.6f, pool);
-    const Camera cam{eye, c, {0, 0, 1}, 35.0, 120, 90};
+    lod.update(test::distance_ball_lod_eye(v), 12.0f, 0.6f, pool);
+    const Camera cam = test::distance_ball_lod_camera(v);
     RenderSettings exact, sampling;
     sampling.method = Method::kSampling;
     for (RenderSettings twin : {exact, sampling}) {

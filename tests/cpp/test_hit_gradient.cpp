@@ -4,22 +4,17 @@
 // random points and on the cells' faces, with exact zeros (coefficients equal to the isovalue).
 #include <gtest/gtest.h>
 
-#include <cstdint>
-#include <cstring>
 #include <random>
 #include <string>
 
+#include "bitwise.h"
 #include "sampled_volume.h"
 #include "waveiso/render/trace.h"
 
 namespace waveiso {
 namespace {
 
-std::uint32_t bits(float x) {
-  std::uint32_t b;
-  std::memcpy(&b, &x, sizeof b);
-  return b;
-}
+using test::bits;
 
 template <int D>
 void expect_scalar_gradients() {

@@ -12,6 +12,7 @@
 #include "../../src/core/wavelet_hierarchy.h"
 #include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/render.h"
+#include "bitwise.h"
 #include "sampled_volume.h"
 #include "waveiso/accel/ray_cone.h"
 #include "waveiso/render/pixel.h"
@@ -43,9 +44,7 @@ std::vector<std::pair<std::string, Camera>> cameras(const Volume& v) {
           {"inside", Camera{{c.x + 6.0, c.y - 9.0, c.z + 2.0}, {c.x - 9.0, c.y + 8.0, c.z}, {0, 0, 1}, 70.0, 130, 100}}};
 }
 
-bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-}
+using test::same_bits;
 
 void expect_same_frame(const Frame& a, const Frame& b, const std::string& what) {
   EXPECT_TRUE(same_bits(a.depth, b.depth)) << what;
