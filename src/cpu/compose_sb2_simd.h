@@ -84,7 +84,8 @@ inline void up_one_lane(const F4 (&v)[V], F4 (&out)[V]) {
 
 // detail::axis_recursive<D, 2D>(F, u0, u1, out) lane by lane: the x axis of the composition.
 // F[k] holds f_k's 2D + 1 coefficients in two vectors, zero in the lanes beyond (the transpose
-// of the y step's result puts them there); the result's 3D + 1 coefficients need V = 2 (D = 2) or 3 (D = 3) vectors.
+// of the y step's result puts them there); the result's 3D + 1 coefficients need V = 2 (D = 2)
+// or 3 (D = 3) vectors.
 template <int D>
 WAVEISO_INLINE void x_step(const F4 (&F)[D + 1][2], float u0, float u1, float (&out)[3 * D + 1]) {
   constexpr int M = 2 * D, V = (3 * D + 1 + 3) / 4;
@@ -159,8 +160,8 @@ inline void transpose(F4 a, F4 b, F4 c, F4 d, F4& r0, F4& r1, F4& r2, F4& r3) {
 
 // compose_transformed<Composition::kSB2, D>(t, seg, 0) for D = 2, 3, from t in lane layout.
 // The z and y steps run with one lane per i: detail::axis_precomputed's loops, in its order and
-// with its first writes, on four cells' rows at once, and each basis product broadcast once per
-// ray. Then f_i is transposed to one lane per coefficient for the x step (see the top).
+// with its first writes, for the D + 1 values of i at once, and each basis product broadcast
+// once per ray. Then f_i is transposed to one lane per coefficient for the x step (see the top).
 template <int D>
 inline Bernstein<3 * D, float> compose_sb2_simd(const LaneCell<D>& t, const CellSegment<float>& seg) {
   static_assert(D == 2 || D == 3);
