@@ -183,6 +183,30 @@ double culled_share(const Volume& v, const Octree& tree, const Camera& cam, floa
   return double(culled) / (double(cam.width) * cam.height);
 }
 
+// The leaf lists of a frame's blocks of cpu::kTile² pixels (accel/leaf_list.h), as the renderer
+// makes them: of the blocks with leaves, the mean list length and the share of those the lists
+// hold (the others' rays walk the octree).
+std::pair<double, double> list_stats(const Volume& v, const Octree& tree, const Camera& cam, float iso, int degree) {
+  const CameraFrame cf = make_camera_frame(cam);
+  const Vec3<double> inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
+  const PixelRays rays = degree == 1 ? make_pixel_rays<1>(cf, v.origin(), inv)
+                                     : (degree == 2 ? make_pixel_rays<2>(cf, v.origin(), inv)
+                                                    : make_pixel_rays<3>(cf, v.origin(), inv));
+  const OctreeView view = tree.view();
+  LeafList list;
+  long long blocks = 0, complete = 0, length = 0;
+  for (int r0 = 0; r0 < cam.height; r0 += cpu::kTile)
+    for (int c0 = 0; c0 < cam.width; c0 += cpu::kTile) {
+      const int r1 = std::min(r0 + cpu::kTile, cam.height), c1 = std::min(c0 + cpu::kTile, cam.width);
+      if (!block_leaves(view, cf, rays.eye, inv, iso, r0, r1, c0, c1, list).any()) continue;
+      ++blocks;
+      complete += list.complete ? 1 : 0;
+      length += list.count;
+    }
+  if (blocks == 0) return {0.0, 0.0};
+  return {double(length) / double(blocks), double(complete) / double(blocks)};
+}
+
 // The cache's lookups and misses over a frame, tile by tile as the renderer does (one cache of
 // kEntries per tile, tiles of cpu::kTile pixels), single-threaded.
 template <int D, int kEntries>
@@ -298,6 +322,8 @@ int run(int argc, char** argv) {
   Json jculling = Json::array();
   Table isa{"Instruction set (cpu_isa.h): frame ms of the baseline code and of the AVX2 twins (twin / baseline, median of 5 alternating pairs; the same frames)", {"dataset", "tri-linear", "tri-quadratic", "tri-cubic", "sampling"}, {}};
   Json jisa = Json::array();
+  Table lists{"Leaf lists (accel/leaf_list.h): frame ms with the rays' own octree walks / with their blocks' lists (listed / walked, median of 5 alternating pairs; the same frames), mean list length and share of blocks listed", {"dataset", "tri-linear", "tri-quadratic", "tri-cubic", "sampling"}, {}};
+  Json jlists = Json::array();
   Table leaves{"Octree leaf size b (cells per leaf side): tri-cubic frame time in ms, octree bytes/voxel", {"dataset", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
   int column = 0;
   for (const Dataset& ds : kDatasets) {
@@ -310,7 +336,7 @@ int run(int argc, char** argv) {
     const std::size_t count = std::size_t(ds.n[0]) * ds.n[1] * ds.n[2];
     auto t0 = Clock::now();
     const Camera cam = framing_camera(v, W, H);
-    std::vector<std::string> row{ds.label, ds.paper_column}, isa_row{ds.label};
+    std::vector<std::string> row{ds.label, ds.paper_column}, isa_row{ds.label}, list_row{ds.label};
     Json jd = Json::object().set("dataset", ds.label).set("iso", ds.iso).set("width", W).set("height", H);
     double octree3_ms = 0;
     std::size_t octree3_bytes = 0;
@@ -348,6 +374,17 @@ int run(int argc, char** argv) {
         crow.insert(crow.begin() + 2, fmt(off_ms, 3));
         culling.rows.push_back(crow);
         jculling.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("blocks", jb));
+      }
+      { // the blocks' leaf lists against the rays' own walks
+        RenderSettings walked = s;
+        walked.leaf_lists = false;
+        const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, walked, s, opt.quick ? 2 : 5);
+        const auto [length, listed] = list_stats(v, tree, cam, ds.iso, degree);
+        list_row.push_back(fmt(p.a_ms, 3) + " / " + fmt(p.b_ms, 3) + " (" + fmt(p.ratio, 3) + "), " + fmt(length, 3) +
+                           " leaves, " + fmt(100.0 * listed, 3) + " %");
+        jlists.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("walked_ms", p.a_ms)
+                        .set("listed_ms", p.b_ms).set("ratio", p.ratio).set("mean_list_length", length)
+                        .set("listed_block_share", listed));
       }
       // the twins against the baseline code; not in a -march=native build of this benchmark
       // (WAVEISO_BENCH_NATIVE), whose own copies of the library's inline functions may be the
@@ -439,6 +476,7 @@ int run(int argc, char** argv) {
     results.push(jd);
     fps.rows.push_back(row);
     if (isa_row.size() > 1) isa.rows.push_back(isa_row);
+    lists.rows.push_back(list_row);
     if (cubic.hits == 0) {
       std::cerr << "render_bench: no hits on " << ds.label << " at iso " << ds.iso << ": wrong data or camera\n";
       return 1;
@@ -450,6 +488,7 @@ int run(int argc, char** argv) {
   leaves.print();
   cache.print();
   culling.print();
+  lists.print();
   if (isa.rows.empty()) std::cout << "\nInstruction set: no baseline code to compare the AVX2 twins with (no twins, or a -march=native build)\n";
   else isa.print();
 
@@ -476,7 +515,7 @@ int run(int argc, char** argv) {
   }
   acc.print();
   write_json(opt.json_path, Json::object().set("machine", machine_json()).set("threads", renderer.threads())
-                                .set("datasets", results).set("cell_cache", jcache).set("block_culling", jculling).set("cpu_isa", jisa).set("sphere_accuracy", jacc));
+                                .set("datasets", results).set("cell_cache", jcache).set("block_culling", jculling).set("cpu_isa", jisa).set("leaf_lists", jlists).set("sphere_accuracy", jacc));
   return 0;
 }
 

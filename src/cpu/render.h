@@ -32,11 +32,16 @@ struct RenderSettings {
   // backend ignores it.
   bool cell_cache = true;
   // Cull each block of cull_block² pixels by one octree walk for its cone of rays, and bound its
-  // rays' searches by the leaves found (accel/ray_cone.h); 0 turns it off. A divisor of the
-  // CPU's 16-pixel tile; the whole tile measured best, blocks of 4 and 8 cull a few more rays
-  // for more cone walks (BENCHMARKS.md, Table 3). Same results either way. The CUDA backend
+  // rays' searches by the leaves found (accel/ray_cone.h). 0 turns it off. A divisor of the
+  // CPU's 16-pixel tile; the whole
+  // tile measured best, blocks of 4 and 8 cull a few more rays for more cone walks
+  // (BENCHMARKS.md, Table 3). Same results either way. The CUDA backend
   // culls per thread block whenever cull_block > 0 (its size is the thread block's).
   int cull_block = 16;
+  // CPU, single-resolution, with culling: the rays of a block take their leaves from the list
+  // its cone walk made (accel/leaf_list.h) instead of walking the octree each. Same results
+  // either way; the CUDA backend ignores it.
+  bool leaf_lists = true;
   // CPU: run the tile loops' AVX2 twins where the CPU has AVX2 (cpu_isa.h); false runs the
   // portable baseline code. The same frames bit for bit either way; the CUDA backend ignores it.
   bool avx2 = true;

@@ -7,10 +7,12 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "cpu_isa.h"
 #include "render.h"
 #include "transformed_cell_cache.h"
+#include "waveiso/accel/leaf_list.h"
 #include "waveiso/accel/ray_cone.h"
 #include "waveiso/render/pixel.h"
 #include "waveiso/render/trace_lod.h"
@@ -52,6 +54,11 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
   // blocks of pixels culled together (accel/ray_cone.h): smaller ones cull more rays, for more
   // cone walks; without culling, the tile is one block
   const int block = job.settings->cull_block > 0 ? job.settings->cull_block : kTile;
+  // A single-resolution block's cone walk may list its leaves for the rays (accel/leaf_list.h).
+  constexpr bool kListLeaves = std::is_same_v<Scene, SceneView>;
+  const bool list_leaves = kListLeaves && job.settings->leaf_lists && job.settings->cull_block > 0;
+  LeafList leaves;
+  const LeafList* ray_leaves = list_leaves ? &leaves : nullptr;
   std::int64_t hits = 0;
   for (int r0 = ty * kTile; r0 < r_end; r0 += block) {
     const int r1 = std::min(r0 + block, r_end);
@@ -59,8 +66,10 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
       const int c1 = std::min(c0 + block, c_end);
       float t_start = 0.0f, t_end = std::numeric_limits<float>::infinity();
       if (job.settings->cull_block > 0) {
+        const OctreeView& tree = octree_of(scene);
         const BlockSpan span =
-            block_span(octree_of(scene), *job.camera, rays.eye, job.inv_spacing, job.iso, r0, r1, c0, c1);
+            list_leaves ? block_leaves(tree, *job.camera, rays.eye, job.inv_spacing, job.iso, r0, r1, c0, c1, leaves)
+                        : block_span(tree, *job.camera, rays.eye, job.inv_spacing, job.iso, r0, r1, c0, c1);
         if (!span.any()) { // no ray of the block can hit: misses, untraced
           for (int r = r0; r < r1; ++r)
             for (int c = c0; c < c1; ++c) write_pixel(job, r, c, pixel_value(RayHit{}, {}, {}, {}), RayHit{});
@@ -76,7 +85,11 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
         const double ndc_y = rays.camera.ndc_y(r);
         for (int c = c0; c < c1; ++c) {
           const Vec3<double> dw = normalize(rays.camera.through(ndc_x[c - c0], ndc_y));
-          const RayHit h = trace_first_hit(scene, rays.eye, rays.cell_direction(dw), t_start, t_end, job.iso, method);
+          RayHit h;
+          if constexpr (kListLeaves)
+            h = trace_first_hit(scene, rays.eye, rays.cell_direction(dw), t_start, t_end, job.iso, method, ray_leaves);
+          else
+            h = trace_first_hit(scene, rays.eye, rays.cell_direction(dw), t_start, t_end, job.iso, method);
           write_pixel(job, r, c, pixel_value(h, dw, job.inv_spacing, job.settings->material), h);
           hits += h.hit ? 1 : 0;
         }

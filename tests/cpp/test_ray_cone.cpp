@@ -1,7 +1,8 @@
 // Screen-block culling (include/waveiso/accel/ray_cone.h) is conservative: every leaf that a
 // block's rays walk into lies inside the block's ConeSpan, a block with no leaf in its cone has
 // only rays that meet none, and so the renderer's frames are bitwise those without culling, for
-// single- and multiresolution scenes, exact and sampling methods, and an eye inside the volume.
+// single- and multiresolution scenes, exact and sampling methods, and an eye inside the volume;
+// with the single-resolution rays' leaves from their block's list (accel/leaf_list.h) or walked.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -73,12 +74,14 @@ TEST(RayCone, FramesAreBitwiseTheUnculledOnes) {
         const std::string what = name + ", degree " + std::to_string(degree) +
                                  (m == Method::kExact ? ", exact" : ", sampling");
         EXPECT_GT(ref.hits, 200) << what;
-        for (int block : {1, 4, 8, 16}) {
-          RenderSettings culled = plain;
-          culled.cull_block = block;
-          expect_same_frame(renderer.render(v, tree, cam, kBallIso, culled), ref,
-                            what + ", blocks of " + std::to_string(block));
-        }
+        for (int block : {1, 4, 8, 16})
+          for (bool lists : {true, false}) { // the rays' leaves from the block's list, or walked
+            RenderSettings culled = plain;
+            culled.cull_block = block;
+            culled.leaf_lists = lists;
+            expect_same_frame(renderer.render(v, tree, cam, kBallIso, culled), ref,
+                              what + ", blocks of " + std::to_string(block) + (lists ? ", listed" : ", walked"));
+          }
       }
     }
   }

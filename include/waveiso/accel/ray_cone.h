@@ -32,6 +32,7 @@ struct RayCone {
   Vec3<double> apex;      // the eye
   Vec3<double> normal[4]; // unit inward normals of the side planes: p is inside iff all n·(p − apex) >= 0
   Vec3<double> spacing;   // world units per cell along each axis (distances in cells -> t)
+  int mask = 0;           // the signs of its axis' direction as traverse.h's mirror mask
 };
 
 // Where a cone's rays can hit: any = some leaf with the isovalue lies in the cone, and every such
@@ -72,6 +73,8 @@ WAVEISO_HD inline RayCone make_tile_cone(const CameraFrame& cam, Vec3<float> eye
     if (dot(n, centre) < 0.0) n = -1.0 * n;
     cone.normal[k] = n;
   }
+  for (int a = 0; a < 3; ++a)
+    if (centre[a] < 0.0) cone.mask |= 4 >> a;
   return cone;
 }
 
@@ -90,9 +93,16 @@ WAVEISO_HD inline bool box_may_meet_cone(const RayCone& cone, const double (&lo)
 
 } // namespace detail
 
-// The leaves of `tree` whose range holds `iso` and that the cone may meet, as a ConeSpan: one
-// walk over the nodes the cone meets (an explicit stack, any order: only the extremes count).
-WAVEISO_HD inline ConeSpan cone_leaf_span(const OctreeView& tree, const RayCone& cone, float iso) {
+// Walks the nodes of `tree` that the cone may meet and whose range holds `iso`, and calls
+// on_leaf(level, i, j, k, lo, hi) for each such leaf (lo, hi: its box in cells) in depth-first
+// order with each node's children by increasing index in the frame mirrored by `mask`
+// (traverse.h's convention: bit 4 >> a flips axis a, child bits 4 = x, 2 = y, 1 = z). Every ray
+// whose direction has the signs that `mask` stands for meets leaves in this order: along such a
+// ray each mirrored coordinate only grows, so among the children of a node it visits, each has
+// the bits of those before it and more. Returns the leaves' ConeSpan.
+template <class OnLeaf>
+WAVEISO_HD inline ConeSpan walk_cone_leaves(const OctreeView& tree, const RayCone& cone, float iso,
+                                            int mask, OnLeaf&& on_leaf) {
   struct Item {
     int level, i, j, k;
   };
@@ -113,10 +123,13 @@ WAVEISO_HD inline ConeSpan cone_leaf_span(const OctreeView& tree, const RayCone&
     }
     if (!detail::box_may_meet_cone(cone, lo, hi)) continue;
     if (!tree.is_leaf(n.level, n.i, n.j, n.k)) {
-      for (int c = 0; c < 8; ++c)
-        stack[sp++] = {n.level + 1, 2 * n.i + (c & 1), 2 * n.j + ((c >> 1) & 1), 2 * n.k + (c >> 2)};
+      for (int mc = 7; mc >= 0; --mc) { // popped by increasing mirrored index
+        const int c = mc ^ mask;
+        stack[sp++] = {n.level + 1, 2 * n.i + ((c >> 2) & 1), 2 * n.j + ((c >> 1) & 1), 2 * n.k + (c & 1)};
+      }
       continue;
     }
+    on_leaf(n.level, n.i, n.j, n.k, lo, hi);
     double g2 = 0.0, f2 = 0.0; // squared world distances from the eye: nearest point, farthest corner
     for (int a = 0; a < 3; ++a) {
       const double e = cone.apex[a];
@@ -136,6 +149,11 @@ WAVEISO_HD inline ConeSpan cone_leaf_span(const OctreeView& tree, const RayCone&
   return span;
 }
 
+// The leaves of `tree` whose range holds `iso` and that the cone may meet, as a ConeSpan.
+WAVEISO_HD inline ConeSpan cone_leaf_span(const OctreeView& tree, const RayCone& cone, float iso) {
+  return walk_cone_leaves(tree, cone, iso, 0, [](int, int, int, int, const double (&)[3], const double (&)[3]) {});
+}
+
 // The search interval shared by the rays of the pixels in rows [r0, r1) and columns [c0, c1)
 // (the cone of make_tile_cone, walked by cone_leaf_span, widened by ConeSpan's margins), or none
 // (t_start > t_end: no ray of the block can hit). The CPU tiles and the CUDA cull kernel both
@@ -145,12 +163,17 @@ struct BlockSpan {
   WAVEISO_HD bool any() const { return t_start <= t_end; }
 };
 
-WAVEISO_HD inline BlockSpan block_span(const OctreeView& tree, const CameraFrame& cam, Vec3<float> eye,
-                                       Vec3<double> inv_spacing, float iso, int r0, int r1, int c0, int c1) {
-  const ConeSpan span = cone_leaf_span(tree, make_tile_cone(cam, eye, inv_spacing, r0, r1, c0, c1), iso);
+// The rays' interval from a cone's span: ConeSpan's margins, or none.
+WAVEISO_HD inline BlockSpan block_span_of(const ConeSpan& span, Vec3<double> inv_spacing) {
   if (!span.any) return {__builtin_huge_valf(), -__builtin_huge_valf()};
   const double cell_size = 1.0 / min_value(inv_spacing.x, min_value(inv_spacing.y, inv_spacing.z));
   return {span.ray_start(cell_size), span.ray_end(cell_size)};
+}
+
+WAVEISO_HD inline BlockSpan block_span(const OctreeView& tree, const CameraFrame& cam, Vec3<float> eye,
+                                       Vec3<double> inv_spacing, float iso, int r0, int r1, int c0, int c1) {
+  return block_span_of(cone_leaf_span(tree, make_tile_cone(cam, eye, inv_spacing, r0, r1, c0, c1), iso),
+                       inv_spacing);
 }
 
 } // namespace waveiso

@@ -8,6 +8,11 @@
 // recursion: an explicit stack of one frame per level. A zero direction component gets
 // t0 = -inf, t1 = +inf and midplane ±inf by the side the origin lies on (no NaN arithmetic).
 //
+// Every plane's parameter is MirroredRay::t of the plane alone, (p - o) · (1 / d), rather than
+// [RUL00]'s midpoint of the parent's two: the same float for a plane whichever node reaches it,
+// so a leaf's [enter, exit] can be computed without the walk that found it (accel/leaf_list.h
+// does, for leaves listed once per block of rays).
+//
 // Leaves whose range holds the isovalue come out in front-to-back order, clipped to
 // [t_min, t_max].
 #pragma once
@@ -57,6 +62,34 @@ WAVEISO_HD WAVEISO_INLINE int next_child(int c, const float (&tm)[3], const floa
 
 } // namespace detail
 
+// A ray in the mirrored frame of an octree domain of `size` cells: every direction component
+// >= 0 (axis a flipped, p -> size - p, where bit 4 >> a of `mask` is set). t(a, p) is the ray
+// parameter at plane p of axis a, for the axes that are not parallel.
+struct MirroredRay {
+  float o[3], d[3], rd[3]; // rd = 1 / d
+  int mask = 0;
+  bool parallel = false; // some d[a] is 0 (or so small that 1 / d overflows)
+
+  WAVEISO_HD WAVEISO_INLINE MirroredRay(Vec3<float> origin, Vec3<float> dir, float size) {
+    for (int a = 0; a < 3; ++a) {
+      o[a] = origin[a];
+      d[a] = dir[a];
+      if (d[a] < 0.0f) {
+        o[a] = size - o[a];
+        d[a] = -d[a];
+        mask |= 4 >> a;
+      }
+      rd[a] = 1.0f / d[a];
+      if (!(rd[a] < __builtin_huge_valf())) { // d = 0 or denormal: parallel to axis a
+        d[a] = 0.0f;
+        parallel = true;
+      }
+    }
+  }
+  WAVEISO_HD WAVEISO_INLINE bool moves(int a) const { return d[a] > 0.0f; }
+  WAVEISO_HD WAVEISO_INLINE float t(int a, float p) const { return (p - o[a]) * rd[a]; }
+};
+
 // The traversal as a resumable walker: next_leaf() yields the next leaf in ray order whose range
 // holds the isovalue, clipped to [t_min, t_max]. Caller-owned state (an explicit stack of one
 // node per level), so a CPU ray packet can advance each ray on its own; traverse_octree() below
@@ -65,23 +98,16 @@ class OctreeWalker {
  public:
   WAVEISO_HD OctreeWalker(const OctreeView& tree, Vec3<float> o, Vec3<float> d, float t_min,
                           float t_max, float iso)
-      : tree_(&tree), t_min_(t_min), t_max_(t_max), iso_(iso) {
+      : tree_(&tree), t_min_(t_min), t_max_(t_max), iso_(iso), ray_(o, d, float(tree.domain_cells())) {
     constexpr float kInf = __builtin_huge_valf();
     const float size = float(tree.domain_cells());
     float t0[3], t1[3];
     for (int a = 0; a < 3; ++a) {
-      om_[a] = o[a];
-      dm_[a] = d[a];
-      if (dm_[a] < 0.0f) { // mirror: every direction component >= 0
-        om_[a] = size - om_[a];
-        dm_[a] = -dm_[a];
-        mask_ |= 4 >> a;
-      }
-      if (dm_[a] > 0.0f) {
-        t0[a] = -om_[a] / dm_[a];
-        t1[a] = (size - om_[a]) / dm_[a];
+      if (ray_.moves(a)) {
+        t0[a] = ray_.t(a, 0.0f);
+        t1[a] = ray_.t(a, size);
       } else {
-        if (om_[a] < 0.0f || om_[a] > size) return; // parallel to a slab it is outside of
+        if (ray_.o[a] < 0.0f || ray_.o[a] > size) return; // parallel to a slab it is outside of
         t0[a] = -kInf;
         t1[a] = kInf;
       }
@@ -125,7 +151,7 @@ class OctreeWalker {
         c0[a] = upper ? f.tm[a] : f.t0[a];
         c1[a] = upper ? f.t1[a] : f.tm[a];
         cm[a] = 2 * f.m[a] + (upper ? 1 : 0);
-        real[a] = (mask_ & (4 >> a)) ? side - 1 - cm[a] : cm[a];
+        real[a] = (ray_.mask & (4 >> a)) ? side - 1 - cm[a] : cm[a];
       }
       const float en = max_value(detail::max3(c0), t_min_), ex = min_value(detail::min3(c1), t_max_);
       if (en > ex) continue;
@@ -163,12 +189,9 @@ class OctreeWalker {
       f.t0[a] = a0[a];
       f.t1[a] = a1[a];
       f.m[a] = m[a];
-      if (dm_[a] > 0.0f) {
-        f.tm[a] = 0.5f * (a0[a] + a1[a]);
-      } else { // parallel to this axis: the ray stays on one side of the midplane forever
-        const float mid = float(m[a]) * 2.0f * half + half;
-        f.tm[a] = (om_[a] < mid) ? kInf : -kInf;
-      }
+      const float mid = float(m[a]) * 2.0f * half + half; // exact: integers below 2^24
+      if (ray_.moves(a)) f.tm[a] = ray_.t(a, mid);
+      else f.tm[a] = (ray_.o[a] < mid) ? kInf : -kInf; // parallel: one side of the midplane forever
     }
     f.level = level;
     f.next = detail::first_child(f.t0, f.tm);
@@ -176,8 +199,7 @@ class OctreeWalker {
 
   const OctreeView* tree_ = nullptr;
   float t_min_ = 0, t_max_ = 0, iso_ = 0;
-  float om_[3] = {0, 0, 0}, dm_[3] = {0, 0, 0}; // the mirrored ray
-  int mask_ = 0;
+  MirroredRay ray_;
   Node stack_[kMaxOctreeLevels];
   int sp_ = 0;
   bool root_leaf_ = false;

@@ -10,6 +10,7 @@
 // Everything runs in cell space (scene/grid.h), in float, and is the same code on CPU and GPU.
 #pragma once
 
+#include "waveiso/accel/leaf_list.h"
 #include "waveiso/accel/octree.h"
 #include "waveiso/accel/traverse.h"
 #include "waveiso/math/vec3.h"
@@ -296,15 +297,17 @@ WAVEISO_HD inline float field_minus_iso(const SceneView& s, Vec3<float> y, float
 
 } // namespace detail
 
-// First hit of the ray o + t·d (cell space) for t in [t_start, t_end], with a cell method.
+// First hit of the ray o + t·d (cell space) for t in [t_start, t_end], with a cell method. The
+// ray's leaves come from `leaves` where that list serves it (accel/leaf_list.h), else from its
+// own octree walk; the hit is the same either way.
 template <class CellMethod>
 WAVEISO_HD inline RayHit trace_first_hit(const SceneView& s, Vec3<float> o, Vec3<float> d,
                                          float t_start, float t_end, float iso,
-                                         const CellMethod& method) {
+                                         const CellMethod& method, const LeafList* leaves = nullptr) {
   RayHit hit;
   float t_min = t_start, t_max = t_end;
   if (!detail::clip_to_box<CellMethod::kDegree>(s, o, d, t_min, t_max)) return hit;
-  traverse_octree(s.tree, o, d, t_min, t_max, iso, [&](int li, int lj, int lk, float ta, float tb) {
+  traverse_leaves(s.tree, leaves, o, d, t_min, t_max, iso, [&](int li, int lj, int lk, float ta, float tb) {
     return detail::for_each_cell(s, li, lj, lk, o, d, ta, tb, [&](const int (&c)[3], float a, float b) {
       return method.cell(s, c, o, d, a, b, iso, hit);
     });
@@ -382,12 +385,13 @@ struct SampleMarch {
 template <int D>
 WAVEISO_HD inline RayHit trace_first_hit(const SceneView& s, Vec3<float> o, Vec3<float> d,
                                          float t_start, float t_end, float iso,
-                                         const SamplingMethod<D>& method) {
+                                         const SamplingMethod<D>& method,
+                                         const LeafList* leaves = nullptr) {
   RayHit hit;
   float t_min = t_start, t_max = t_end;
   if (!detail::clip_to_box<D>(s, o, d, t_min, t_max)) return hit;
   detail::SampleMarch<D> march{method, iso};
-  traverse_octree(s.tree, o, d, t_min, t_max, iso, [&](int, int, int, float ta, float tb) {
+  traverse_leaves(s.tree, leaves, o, d, t_min, t_max, iso, [&](int, int, int, float ta, float tb) {
     return march.leaf(s, o, d, ta, tb, hit);
   });
   if (hit.hit) detail::finish_hit<D>(s, o, d, iso, hit);

@@ -1,0 +1,156 @@
+// A block's leaf list (include/waveiso/accel/leaf_list.h) stands in for its rays' own octree
+// walks: every ray it serves meets, from the list, exactly the leaves of positive length that
+// its OctreeWalker yields, in the same order and with the same [enter, exit] bit for bit. Rays it
+// does not serve (another mirror mask, a zero direction component) and blocks it cannot hold
+// fall back to the walk. The renderer's frames with lists are checked against those without
+// (per-ray walks, no culling) in test_ray_cone.cpp.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "../../src/core/octree.h"
+#include "bitwise.h"
+#include "sampled_volume.h"
+#include "waveiso/accel/leaf_list.h"
+#include "waveiso/render/pixel.h"
+
+namespace waveiso {
+namespace {
+
+struct Leaf {
+  int index[3], depth;
+  float enter, exit;
+};
+
+bool same(const Leaf& a, const Leaf& b) {
+  return std::memcmp(a.index, b.index, sizeof a.index) == 0 && a.depth == b.depth &&
+         test::bits(a.enter) == test::bits(b.enter) && test::bits(a.exit) == test::bits(b.exit);
+}
+
+template <class Walker>
+std::vector<Leaf> leaves_of(Walker& w, bool positive_only) {
+  std::vector<Leaf> out;
+  Leaf l;
+  while (w.next_leaf(l.index, l.enter, l.exit, l.depth))
+    if (!positive_only || l.enter < l.exit) out.push_back(l);
+  return out;
+}
+
+// Noise in [0, 1]: leaves with the isovalue 0.5 nearly everywhere, so that cones list many.
+Volume noise(int n, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<float> s(std::size_t(n) * n * n);
+  for (float& x : s) x = u(rng);
+  return Volume::from_samples(s.data(), n, n, n, {1.0, 1.3, 0.7}, {-2.0, 1.0, 0.5});
+}
+
+// Every ray of every block of `cam`, walked both ways; counts the rays the lists served and those
+// they did not.
+void check_blocks(const Volume& v, const Octree& tree, int degree, const Camera& cam, float iso, int block,
+                  const std::string& what, long& served, long& unserved) {
+  const OctreeView view = tree.view(); // the walkers keep pointers to it
+  const Vec3<double> inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
+  const CameraFrame frame = make_camera_frame(cam);
+  const PixelRays rays = degree == 2 ? make_pixel_rays<2>(frame, v.origin(), inv) : make_pixel_rays<3>(frame, v.origin(), inv);
+  LeafList list;
+  for (int r0 = 0; r0 < cam.height; r0 += block)
+    for (int c0 = 0; c0 < cam.width; c0 += block) {
+      const int r1 = std::min(r0 + block, cam.height), c1 = std::min(c0 + block, cam.width);
+      const BlockSpan span = block_leaves(view, frame, rays.eye, inv, iso, r0, r1, c0, c1, list);
+      const BlockSpan plain = block_span(view, frame, rays.eye, inv, iso, r0, r1, c0, c1);
+      ASSERT_EQ(test::bits(span.t_start), test::bits(plain.t_start)) << what;
+      ASSERT_EQ(test::bits(span.t_end), test::bits(plain.t_end)) << what;
+      if (!span.any()) continue;
+      for (int r = r0; r < r1; ++r)
+        for (int c = c0; c < c1; ++c) {
+          const Vec3<float> d = rays.cell_direction(rays.world_direction(r, c));
+          const MirroredRay ray(rays.eye, d, float(view.domain_cells()));
+          if (!list.serves(ray)) {
+            ++unserved;
+            continue;
+          }
+          ++served;
+          OctreeWalker walk(view, rays.eye, d, span.t_start, span.t_end, iso);
+          ListedLeafWalker listed(list, ray, span.t_start, span.t_end);
+          const std::vector<Leaf> a = leaves_of(walk, true), b = leaves_of(listed, false);
+          const std::string where = what + ", pixel " + std::to_string(r) + ", " + std::to_string(c);
+          ASSERT_EQ(a.size(), b.size()) << where;
+          for (std::size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(same(a[i], b[i])) << where << ", leaf " << i;
+        }
+    }
+}
+
+Vec3<double> centre(const Volume& v) {
+  Vec3<double> c;
+  for (int a = 0; a < 3; ++a) c[a] = v.origin()[a] + 0.5 * (v.size(a) - 1) * v.spacing()[a];
+  return c;
+}
+
+// From each of the eight octants (every mirror mask), and from inside looking across.
+TEST(LeafList, ServedRaysMeetTheWalkersLeavesBitwise) {
+  const Volume v = noise(24, 7);
+  for (int degree : {2, 3}) {
+    const Octree tree = Octree::build(v.grid(), degree, 2);
+    const Vec3<double> c = centre(v);
+    long served = 0, unserved = 0;
+    for (int octant = 0; octant < 8; ++octant) {
+      const Vec3<double> dir{octant & 1 ? 1.0 : -1.0, octant & 2 ? 1.3 : -1.3, octant & 4 ? 0.9 : -0.9};
+      const Camera cam{c + 60.0 * normalize(dir), c, {0, 0, 1}, 30.0, 64, 48};
+      check_blocks(v, tree, degree, cam, 0.5f, 8, "octant " + std::to_string(octant), served, unserved);
+    }
+    const Camera inside{c + Vec3<double>{3.0, -2.0, 1.0}, c + Vec3<double>{-9.0, 8.0, 0.5}, {0, 0, 1}, 70.0, 64, 48};
+    check_blocks(v, tree, degree, inside, 0.5f, 8, "inside", served, unserved);
+    EXPECT_GT(served, 4 * unserved) << "degree " << degree << ": most rays should be served by their lists";
+  }
+}
+
+// Blocks across which a direction component changes sign (the view straight down an axis splits
+// the screen there) serve only the rays of their cone's mask; the others walk.
+TEST(LeafList, RaysOfAnotherMaskAreNotServed) {
+  const Volume v = noise(24, 11);
+  const Octree tree = Octree::build(v.grid(), 3, 2);
+  const Vec3<double> c = centre(v);
+  const Camera cam{c + Vec3<double>{0.0, -60.0, 0.0}, c, {0, 0, 1}, 30.0, 60, 44};
+  long served = 0, unserved = 0;
+  check_blocks(v, tree, 3, cam, 0.5f, 16, "down y", served, unserved);
+  EXPECT_GT(served, 0);
+  EXPECT_GT(unserved, 0);
+}
+
+// A cone with more leaves than a list holds marks it incomplete (its rays walk), and its span is
+// still block_span's.
+TEST(LeafList, OverflowingBlockIsMarkedIncomplete) {
+  const Volume v = noise(64, 3);
+  const Octree tree = Octree::build(v.grid(), 3, 2);
+  const OctreeView view = tree.view();
+  const Vec3<double> c = centre(v), inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
+  const Camera cam{c + Vec3<double>{150.0, -190.0, 130.0}, c, {0, 0, 1}, 30.0, 64, 64};
+  const CameraFrame frame = make_camera_frame(cam);
+  const PixelRays rays = make_pixel_rays<3>(frame, v.origin(), inv);
+  LeafList list;
+  const BlockSpan span = block_leaves(view, frame, rays.eye, inv, 0.5f, 0, 64, 0, 64, list);
+  EXPECT_FALSE(list.complete);
+  EXPECT_EQ(list.count, LeafList::kCapacity);
+  const BlockSpan plain = block_span(view, frame, rays.eye, inv, 0.5f, 0, 64, 0, 64);
+  EXPECT_EQ(test::bits(span.t_start), test::bits(plain.t_start));
+  EXPECT_EQ(test::bits(span.t_end), test::bits(plain.t_end));
+  const MirroredRay ray(rays.eye, rays.cell_direction(rays.world_direction(32, 32)), float(view.domain_cells()));
+  EXPECT_FALSE(list.serves(ray));
+}
+
+// A ray with a zero direction component is the walker's: the list's box test has no form for it.
+TEST(LeafList, ParallelRayIsNotServed) {
+  const MirroredRay ray({1.0f, 2.0f, 3.0f}, {0.0f, 0.6f, -0.8f}, 16.0f);
+  EXPECT_TRUE(ray.parallel);
+  LeafList list;
+  list.mask = ray.mask;
+  EXPECT_FALSE(list.serves(ray));
+}
+
+} // namespace
+} // namespace waveiso
