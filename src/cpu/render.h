@@ -38,9 +38,10 @@ struct RenderSettings {
   // (BENCHMARKS.md, Table 3). Same results either way. The CUDA backend
   // culls per thread block whenever cull_block > 0 (its size is the thread block's).
   int cull_block = 16;
-  // CPU, single-resolution, with culling: the rays of a block take their leaves from the list
-  // its cone walk made (accel/leaf_list.h) instead of walking the octree each. Same results
-  // either way; the CUDA backend ignores it.
+  // CPU, with culling: the rays of a block take their leaves from the list its cone walk made
+  // (accel/leaf_list.h) instead of walking the octree each. Same results either way (but for
+  // rays through a leaf's edge or corner in a multiresolution frame: leaf_list.h); the CUDA
+  // backend ignores it.
   bool leaf_lists = true;
   // CPU: run the tile loops' AVX2 twins where the CPU has AVX2 (cpu_isa.h); false runs the
   // portable baseline code. The same frames bit for bit either way; the CUDA backend ignores it.

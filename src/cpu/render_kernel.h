@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <type_traits>
 
 #include "cpu_isa.h"
 #include "render.h"
@@ -54,9 +53,8 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
   // blocks of pixels culled together (accel/ray_cone.h): smaller ones cull more rays, for more
   // cone walks; without culling, the tile is one block
   const int block = job.settings->cull_block > 0 ? job.settings->cull_block : kTile;
-  // A single-resolution block's cone walk may list its leaves for the rays (accel/leaf_list.h).
-  constexpr bool kListLeaves = std::is_same_v<Scene, SceneView>;
-  const bool list_leaves = kListLeaves && job.settings->leaf_lists && job.settings->cull_block > 0;
+  // a block's cone walk may list its leaves for the rays (accel/leaf_list.h)
+  const bool list_leaves = job.settings->leaf_lists && job.settings->cull_block > 0;
   LeafList leaves;
   const LeafList* ray_leaves = list_leaves ? &leaves : nullptr;
   std::int64_t hits = 0;
@@ -85,11 +83,8 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
         const double ndc_y = rays.camera.ndc_y(r);
         for (int c = c0; c < c1; ++c) {
           const Vec3<double> dw = normalize(rays.camera.through(ndc_x[c - c0], ndc_y));
-          RayHit h;
-          if constexpr (kListLeaves)
-            h = trace_first_hit(scene, rays.eye, rays.cell_direction(dw), t_start, t_end, job.iso, method, ray_leaves);
-          else
-            h = trace_first_hit(scene, rays.eye, rays.cell_direction(dw), t_start, t_end, job.iso, method);
+          const RayHit h =
+              trace_first_hit(scene, rays.eye, rays.cell_direction(dw), t_start, t_end, job.iso, method, ray_leaves);
           write_pixel(job, r, c, pixel_value(h, dw, job.inv_spacing, job.settings->material), h);
           hits += h.hit ? 1 : 0;
         }

@@ -10,7 +10,10 @@
 // one the walker yields, so the ray meets the same leaves with the same intervals and its frame
 // is bitwise the walker's (tests/cpp/test_leaf_list.cpp). Leaves of zero length, which the
 // walker may yield at an edge or corner it passes through, are skipped: they hold no cell of
-// the ray, and a sample there is one its neighbour takes at the same point.
+// the ray, and a sample there is one its neighbour takes at the same point. (A multiresolution
+// trace composes a coarse cell once over consecutive leaves inside it, render/trace_lod.h; a
+// zero-length leaf of another cell between two such leaves splits that composition in two for
+// the walker only, which can move such a ray's hit by float rounding.)
 //
 // A ray whose mask differs (a block across which a direction component changes sign), a ray
 // parallel to an axis, and a block whose leaves overflow the list walk the octree as before.
@@ -105,7 +108,17 @@ class ListedLeafWalker {
   int next_ = 0;
 };
 
-// traverse_octree's callback form over `list` where it serves the ray, else over the octree.
+// visit(leaf, depth, enter, exit) for each leaf of the ray in order, from `list` where it serves
+// the ray, else from its own octree walk; returns true when visit did (stopping the walk).
+template <class Walker, class Visit>
+WAVEISO_HD WAVEISO_INLINE bool visit_leaves(Walker& walker, Visit& visit) {
+  int leaf[3], depth;
+  float enter, exit;
+  while (walker.next_leaf(leaf, enter, exit, depth))
+    if (visit(leaf, depth, enter, exit)) return true;
+  return false;
+}
+
 template <class Visit>
 WAVEISO_HD bool traverse_leaves(const OctreeView& tree, const LeafList* list, Vec3<float> o, Vec3<float> d,
                                 float t_min, float t_max, float iso, Visit&& visit) {
@@ -113,14 +126,11 @@ WAVEISO_HD bool traverse_leaves(const OctreeView& tree, const LeafList* list, Ve
     const MirroredRay ray(o, d, float(tree.domain_cells()));
     if (list->serves(ray)) {
       ListedLeafWalker walker(*list, ray, t_min, t_max);
-      int leaf[3], depth;
-      float enter, exit;
-      while (walker.next_leaf(leaf, enter, exit, depth))
-        if (visit(leaf[0], leaf[1], leaf[2], enter, exit)) return true;
-      return false;
+      return visit_leaves(walker, visit);
     }
   }
-  return traverse_octree(tree, o, d, t_min, t_max, iso, visit);
+  OctreeWalker walker(tree, o, d, t_min, t_max, iso);
+  return visit_leaves(walker, visit);
 }
 
 } // namespace waveiso

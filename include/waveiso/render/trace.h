@@ -307,8 +307,8 @@ WAVEISO_HD inline RayHit trace_first_hit(const SceneView& s, Vec3<float> o, Vec3
   RayHit hit;
   float t_min = t_start, t_max = t_end;
   if (!detail::clip_to_box<CellMethod::kDegree>(s, o, d, t_min, t_max)) return hit;
-  traverse_leaves(s.tree, leaves, o, d, t_min, t_max, iso, [&](int li, int lj, int lk, float ta, float tb) {
-    return detail::for_each_cell(s, li, lj, lk, o, d, ta, tb, [&](const int (&c)[3], float a, float b) {
+  traverse_leaves(s.tree, leaves, o, d, t_min, t_max, iso, [&](const int (&leaf)[3], int, float ta, float tb) {
+    return detail::for_each_cell(s, leaf[0], leaf[1], leaf[2], o, d, ta, tb, [&](const int (&c)[3], float a, float b) {
       return method.cell(s, c, o, d, a, b, iso, hit);
     });
   });
@@ -391,7 +391,7 @@ WAVEISO_HD inline RayHit trace_first_hit(const SceneView& s, Vec3<float> o, Vec3
   float t_min = t_start, t_max = t_end;
   if (!detail::clip_to_box<D>(s, o, d, t_min, t_max)) return hit;
   detail::SampleMarch<D> march{method, iso};
-  traverse_leaves(s.tree, leaves, o, d, t_min, t_max, iso, [&](int, int, int, float ta, float tb) {
+  traverse_leaves(s.tree, leaves, o, d, t_min, t_max, iso, [&](const int (&)[3], int, float ta, float tb) {
     return march.leaf(s, o, d, ta, tb, hit);
   });
   if (hit.hit) detail::finish_hit<D>(s, o, d, iso, hit);

@@ -32,18 +32,16 @@ WAVEISO_HD inline const OctreeView& octree_of(const LodSceneView& s) { return s.
 
 namespace detail {
 
-// leaf_fn(scene_of_level, level, lo, hi, o_l, d_l, enter, exit) for each leaf in ray order:
+// leaf_fn(scene_of_level, level, lo, hi, o_l, d_l, enter, exit) for each leaf in ray order (from
+// `leaves` where that list serves the ray: accel/leaf_list.h):
 // the leaf's cells [lo, hi] of its level (one cell for a leaf smaller than a cell; the ray's
 // [enter, exit] then covers only the leaf's part of it) and the ray in that level's cell
 // space; stops when leaf_fn returns true.
 template <class LeafFn>
-WAVEISO_HD inline bool for_each_lod_leaf(const LodSceneView& s, Vec3<float> o, Vec3<float> d,
-                                         float t_min, float t_max, float iso, LeafFn&& leaf_fn) {
+WAVEISO_HD inline bool for_each_lod_leaf(const LodSceneView& s, const LeafList* leaves, Vec3<float> o,
+                                         Vec3<float> d, float t_min, float t_max, float iso, LeafFn&& leaf_fn) {
   const OctreeView& tree = s.level[0].tree;
-  OctreeWalker walker(tree, o, d, t_min, t_max, iso);
-  int leaf[3], depth;
-  float enter, exit;
-  while (walker.next_leaf(leaf, enter, exit, depth)) {
+  return traverse_leaves(tree, leaves, o, d, t_min, t_max, iso, [&](const int (&leaf)[3], int depth, float enter, float exit) {
     const int l = int(tree.stop[tree.node_index(depth, leaf[0], leaf[1], leaf[2])]) - 1;
     const SceneView& ls = s.level[l];
     const int side = tree.leaf_cells << (tree.levels - 1 - depth); // level-0 cells per node side
@@ -54,9 +52,8 @@ WAVEISO_HD inline bool for_each_lod_leaf(const LodSceneView& s, Vec3<float> o, V
       if (hi[a] > ls.cells[a] - 1) hi[a] = ls.cells[a] - 1;
     }
     const float scale = ldexpf(1.0f, -l);
-    if (leaf_fn(ls, l, lo, hi, scale * o, scale * d, enter, exit)) return true;
-  }
-  return false;
+    return leaf_fn(ls, l, lo, hi, scale * o, scale * d, enter, exit);
+  });
 }
 
 // The gradient of a hit that a level-l leaf reported (its t and cell, set_hit), evaluated in
@@ -74,7 +71,7 @@ WAVEISO_HD inline void finish_lod_hit(const LodSceneView& s, Vec3<float> o, Vec3
 template <class CellMethod>
 WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, Vec3<float> d,
                                          float t_start, float t_end, float iso,
-                                         const CellMethod& method) {
+                                         const CellMethod& method, const LeafList* leaves = nullptr) {
   RayHit hit;
   float t_min = t_start, t_max = t_end;
   if (!detail::clip_to_box<CellMethod::kDegree>(s.level[0], o, d, t_min, t_max)) return hit;
@@ -96,7 +93,7 @@ WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, V
     return true;
   };
   const bool found = detail::for_each_lod_leaf(
-      s, o, d, t_min, t_max, iso,
+      s, leaves, o, d, t_min, t_max, iso,
       [&](const SceneView& ls, int l, const int (&lo)[3], const int (&hi)[3], Vec3<float> ol,
           Vec3<float> dl, float ta, float tb) {
         const bool one_cell = lo[0] == hi[0] && lo[1] == hi[1] && lo[2] == hi[2];
@@ -130,12 +127,13 @@ WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, V
 template <int D>
 WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, Vec3<float> d,
                                          float t_start, float t_end, float iso,
-                                         const SamplingMethod<D>& method) {
+                                         const SamplingMethod<D>& method,
+                                         const LeafList* leaves = nullptr) {
   RayHit hit;
   float t_min = t_start, t_max = t_end;
   if (!detail::clip_to_box<D>(s.level[0], o, d, t_min, t_max)) return hit;
   detail::SampleMarch<D> march{method, iso};
-  detail::for_each_lod_leaf(s, o, d, t_min, t_max, iso,
+  detail::for_each_lod_leaf(s, leaves, o, d, t_min, t_max, iso,
                             [&](const SceneView& ls, int l, const int (&)[3], const int (&)[3],
                                 Vec3<float> ol, Vec3<float> dl, float ta, float tb) {
     if (!march.leaf(ls, ol, dl, ta, tb, hit)) return false;
