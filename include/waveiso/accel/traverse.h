@@ -189,7 +189,7 @@ class OctreeWalker {
       f.t0[a] = a0[a];
       f.t1[a] = a1[a];
       f.m[a] = m[a];
-      const float mid = float(m[a]) * 2.0f * half + half; // exact: integers below 2^24
+      const float mid = float(2 * m[a] + 1) * half; // exact: an integer below 2^24
       if (ray_.moves(a)) f.tm[a] = ray_.t(a, mid);
       else f.tm[a] = (ray_.o[a] < mid) ? kInf : -kInf; // parallel: one side of the midplane forever
     }
