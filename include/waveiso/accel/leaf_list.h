@@ -109,28 +109,28 @@ class ListedLeafWalker {
 };
 
 // visit(leaf, depth, enter, exit) for each leaf of the ray in order, from `list` where it serves
-// the ray, else from its own octree walk; returns true when visit did (stopping the walk).
-template <class Walker, class Visit>
-WAVEISO_HD WAVEISO_INLINE bool visit_leaves(Walker& walker, Visit& visit) {
-  int leaf[3], depth;
-  float enter, exit;
-  while (walker.next_leaf(leaf, enter, exit, depth))
-    if (visit(leaf, depth, enter, exit)) return true;
-  return false;
-}
-
+// the ray, else from its own octree walk; returns true when visit did (stopping the walk). The
+// two loops are written out: shared as an always-inline helper, they kept the AVX2 twins'
+// flattening (src/cpu/cpu_isa.h) from inlining the cell method, and the listed tri-linear Bucky
+// frame took as long as the walked one (0.73 of it with the loops here).
 template <class Visit>
 WAVEISO_HD bool traverse_leaves(const OctreeView& tree, const LeafList* list, Vec3<float> o, Vec3<float> d,
                                 float t_min, float t_max, float iso, Visit&& visit) {
+  int leaf[3], depth;
+  float enter, exit;
   if (list != nullptr) {
     const MirroredRay ray(o, d, float(tree.domain_cells()));
     if (list->serves(ray)) {
       ListedLeafWalker walker(*list, ray, t_min, t_max);
-      return visit_leaves(walker, visit);
+      while (walker.next_leaf(leaf, enter, exit, depth))
+        if (visit(leaf, depth, enter, exit)) return true;
+      return false;
     }
   }
   OctreeWalker walker(tree, o, d, t_min, t_max, iso);
-  return visit_leaves(walker, visit);
+  while (walker.next_leaf(leaf, enter, exit, depth))
+    if (visit(leaf, depth, enter, exit)) return true;
+  return false;
 }
 
 } // namespace waveiso
