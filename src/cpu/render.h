@@ -33,9 +33,8 @@ struct RenderSettings {
   bool cell_cache = true;
   // Cull each block of cull_block² pixels by one octree walk for its cone of rays, and bound its
   // rays' searches by the leaves found (accel/ray_cone.h). 0 turns it off. A divisor of the
-  // CPU's 16-pixel tile; the whole
-  // tile measured best, blocks of 4 and 8 cull a few more rays for more cone walks
-  // (BENCHMARKS.md, Table 3). Same results either way. The CUDA backend
+  // CPU's 16-pixel tile; the whole tile measured best, blocks of 4 and 8 cull a few more rays
+  // for more cone walks (BENCHMARKS.md, Table 3). Same results either way. The CUDA backend
   // culls per thread block whenever cull_block > 0 (its size is the thread block's).
   int cull_block = 16;
   // CPU, with culling: the rays of a block take their leaves from the list its cone walk made

@@ -143,13 +143,17 @@ TEST(LeafList, OverflowingBlockIsMarkedIncomplete) {
   EXPECT_FALSE(list.serves(ray));
 }
 
-// A ray with a zero direction component is the walker's: the list's box test has no form for it.
+// A ray with a zero direction component, of either sign, is the walker's: the list's box test
+// has no form for it (a -0 would give every box the interval [+inf, -inf], a silent miss).
 TEST(LeafList, ParallelRayIsNotServed) {
-  const MirroredRay ray({1.0f, 2.0f, 3.0f}, {0.0f, 0.6f, -0.8f}, 16.0f);
-  EXPECT_TRUE(ray.parallel);
-  LeafList list;
-  list.mask = ray.mask;
-  EXPECT_FALSE(list.serves(ray));
+  for (float zero : {0.0f, -0.0f}) {
+    const MirroredRay ray({1.0f, 2.0f, 3.0f}, {zero, 0.6f, -0.8f}, 16.0f);
+    EXPECT_TRUE(ray.parallel) << "d.x = " << zero;
+    EXPECT_FALSE(ray.moves(0)) << "d.x = " << zero;
+    LeafList list;
+    list.mask = ray.mask;
+    EXPECT_FALSE(list.serves(ray)) << "d.x = " << zero;
+  }
 }
 
 } // namespace

@@ -2,7 +2,8 @@
 // block's rays walk into lies inside the block's ConeSpan, a block with no leaf in its cone has
 // only rays that meet none, and so the renderer's frames are bitwise those without culling, for
 // single- and multiresolution scenes, exact and sampling methods, and an eye inside the volume;
-// with the single-resolution rays' leaves from their block's list (accel/leaf_list.h) or walked.
+// with the rays' leaves from their block's list (accel/leaf_list.h), and for single-resolution
+// scenes also walked.
 #include <gtest/gtest.h>
 
 #include <cmath>

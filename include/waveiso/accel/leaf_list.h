@@ -9,11 +9,15 @@
 // the same planes, clipped to the same [t_min, t_max]), and a leaf with a non-empty interval is
 // one the walker yields, so the ray meets the same leaves with the same intervals and its frame
 // is bitwise the walker's (tests/cpp/test_leaf_list.cpp). Leaves of zero length, which the
-// walker may yield at an edge or corner it passes through, are skipped: they hold no cell of
-// the ray, and a sample there is one its neighbour takes at the same point. (A multiresolution
-// trace composes a coarse cell once over consecutive leaves inside it, render/trace_lod.h; a
+// walker may yield at an edge or corner it passes through, are skipped. They hold no cell of
+// the ray. The sampling method samples there for the walker: at a point of the neighbouring
+// leaf's box too, so of the sign of the space around it, and the march's brackets stay the
+// same unless that sample is exactly zero or its sign rounds the other way. A multiresolution
+// trace composes a coarse cell once over consecutive leaves inside it (render/trace_lod.h); a
 // zero-length leaf of another cell between two such leaves splits that composition in two for
-// the walker only, which can move such a ray's hit by float rounding.)
+// the walker only, which can move such a ray's hit by float rounding, or turn a tangential
+// contact into a hit or a miss. (These need a ray through a leaf's edge to float precision;
+// the frames of tests/cpp/test_ray_cone.cpp are bitwise the walker's.)
 //
 // A ray whose mask differs (a block across which a direction component changes sign), a ray
 // parallel to an axis, and a block whose leaves overflow the list walk the octree as before.
@@ -29,8 +33,8 @@ namespace waveiso {
 
 struct LeafList {
   // Enough for nearly every 16×16 block of the Table 3 frames: the foot's lists run to 512
-  // leaves and still cost a ray less than its own walk (BENCHMARKS.md, Table 3). 20 KB, on the
-  // CPU tile's stack.
+  // leaves and still cost a ray less than its own walk (BENCHMARKS.md, Table 3, "Leaf lists").
+  // 20 KB, on the CPU tile's stack.
   static constexpr int kCapacity = 512;
   struct Entry {
     float lo[3], hi[3]; // the leaf's box in the mirrored frame (cells; exact integers)

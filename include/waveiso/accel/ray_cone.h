@@ -6,7 +6,11 @@
 // the tile can find its surface anywhere else. So:
 //   - a cone that reaches no such leaf means every ray of the tile misses, with no walk at all;
 //   - otherwise the leaves' distances from the eye bound each ray's search to [t_near, t_far],
-//     and a ray's own walk (traverse.h) drops every node outside that interval at its level.
+//     and a ray's own walk (traverse.h) drops every node outside that interval at its level;
+//     on the CPU, the walk's leaves also become the block's list, which its rays take instead
+//     of walking (accel/leaf_list.h). Those rays then rely on the cone test alone: kConeSlack
+//     must exceed the rays' rounding of their mirrored origin (half an ulp of the domain size,
+//     2.4e-4 cells at 4096).
 // Per-ray walks through empty space were most of the large volumes' frame time (BENCHMARKS.md,
 // Table 3: 50–68 % on the 256³ scans, where most rays meet no leaf with the isovalue).
 //
@@ -156,8 +160,8 @@ WAVEISO_HD inline ConeSpan cone_leaf_span(const OctreeView& tree, const RayCone&
 
 // The search interval shared by the rays of the pixels in rows [r0, r1) and columns [c0, c1)
 // (the cone of make_tile_cone, walked by cone_leaf_span, widened by ConeSpan's margins), or none
-// (t_start > t_end: no ray of the block can hit). The CPU tiles and the CUDA cull kernel both
-// call this, so that every backend culls alike.
+// (t_start > t_end: no ray of the block can hit). The CUDA cull kernel calls this and the CPU
+// tiles block_leaves (leaf_list.h), which gives the same span, so that every backend culls alike.
 struct BlockSpan {
   float t_start, t_end;
   WAVEISO_HD bool any() const { return t_start <= t_end; }

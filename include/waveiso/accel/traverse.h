@@ -68,7 +68,7 @@ WAVEISO_HD WAVEISO_INLINE int next_child(int c, const float (&tm)[3], const floa
 struct MirroredRay {
   float o[3], d[3], rd[3]; // rd = 1 / d
   int mask = 0;
-  bool parallel = false; // some d[a] is 0 (or so small that 1 / d overflows)
+  bool parallel = false; // some d[a] is ±0 (or so small that 1 / d overflows)
 
   WAVEISO_HD WAVEISO_INLINE MirroredRay(Vec3<float> origin, Vec3<float> dir, float size) {
     for (int a = 0; a < 3; ++a) {
@@ -80,7 +80,8 @@ struct MirroredRay {
         mask |= 4 >> a;
       }
       rd[a] = 1.0f / d[a];
-      if (!(rd[a] < __builtin_huge_valf())) { // d = 0 or denormal: parallel to axis a
+      // d = ±0 (-0 is not mirrored: its 1 / d is -inf), or 1 / d overflows: parallel to axis a
+      if (!(d[a] > 0.0f) || !(rd[a] < __builtin_huge_valf())) {
         d[a] = 0.0f;
         parallel = true;
       }

@@ -78,7 +78,8 @@ WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, V
   // Consecutive leaves in one cell (parts of a coarse cell) are composed once, over the ray's
   // piece from the first one's entry to the last one's exit: the parts between them that the
   // walk skipped hold no root, so the first root is the same, for one composition instead of
-  // one per part. A ray meets a cell in one interval, so no other leaf comes between.
+  // one per part. A ray meets a cell in one interval, so no other leaf of positive length comes
+  // between (a zero-length one may, where the walk yields it: accel/leaf_list.h).
   int piece_level = -1, piece[3] = {0, 0, 0};
   float piece_a = 0.0f, piece_b = 0.0f;
   auto compose_piece = [&]() {
