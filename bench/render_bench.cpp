@@ -164,14 +164,26 @@ FramePair cache_pair(CpuRenderer& r, const Volume& v, const Octree& t, const Cam
 
 // ---- block culling -------------------------------------------------------------------------------
 
+// A frame's pixel rays in the volume's cell frame, as the renderer sets them up for its blocks.
+struct BlockRays {
+  CameraFrame frame;
+  Vec3<double> inv_spacing;
+  PixelRays rays;
+};
+
+BlockRays block_rays(const Volume& v, const Camera& cam, int degree) {
+  const CameraFrame cf = make_camera_frame(cam);
+  const Vec3<double> inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
+  return {cf, inv,
+          degree == 1   ? make_pixel_rays<1>(cf, v.origin(), inv)
+          : degree == 2 ? make_pixel_rays<2>(cf, v.origin(), inv)
+                        : make_pixel_rays<3>(cf, v.origin(), inv)};
+}
+
 // The share of pixels whose block of `block`² pixels is culled (accel/ray_cone.h), as the
 // renderer tiles the frame.
 double culled_share(const Volume& v, const Octree& tree, const Camera& cam, float iso, int block, int degree) {
-  const CameraFrame cf = make_camera_frame(cam);
-  const Vec3<double> inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
-  const PixelRays rays = degree == 1 ? make_pixel_rays<1>(cf, v.origin(), inv)
-                                     : (degree == 2 ? make_pixel_rays<2>(cf, v.origin(), inv)
-                                                    : make_pixel_rays<3>(cf, v.origin(), inv));
+  const auto [cf, inv, rays] = block_rays(v, cam, degree);
   const OctreeView view = tree.view();
   long long culled = 0;
   for (int r0 = 0; r0 < cam.height; r0 += block)
@@ -187,11 +199,7 @@ double culled_share(const Volume& v, const Octree& tree, const Camera& cam, floa
 // makes them: of the blocks with leaves, the mean list length and the share of those the lists
 // hold (the others' rays walk the octree).
 std::pair<double, double> list_stats(const Volume& v, const Octree& tree, const Camera& cam, float iso, int degree) {
-  const CameraFrame cf = make_camera_frame(cam);
-  const Vec3<double> inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
-  const PixelRays rays = degree == 1 ? make_pixel_rays<1>(cf, v.origin(), inv)
-                                     : (degree == 2 ? make_pixel_rays<2>(cf, v.origin(), inv)
-                                                    : make_pixel_rays<3>(cf, v.origin(), inv));
+  const auto [cf, inv, rays] = block_rays(v, cam, degree);
   const OctreeView view = tree.view();
   LeafList list;
   long long blocks = 0, complete = 0, length = 0;
