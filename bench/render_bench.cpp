@@ -153,6 +153,50 @@ FramePair frame_pair(CpuRenderer& r, const Volume& v, const Octree& t, const Cam
   return {median(ta), median(tb), median(q)};
 }
 
+// ---- octree leaf size ----------------------------------------------------------------------------
+
+constexpr int kLeafSizes[4] = {2, 4, 8, 16};
+
+// Frame times with octrees of the leaf sizes kLeafSizes (default settings), from rounds that render
+// every size once, the first size rotating, so that all sizes see the same load: per size the
+// median ms and the median over the rounds of its ratio to b = Octree::kDefaultLeafCells.
+struct LeafSizeTimes {
+  double ms[4], ratio[4];
+  std::size_t octree_bytes[4];
+};
+
+LeafSizeTimes leaf_size_times(CpuRenderer& r, const Volume& v, const Camera& cam, float iso, int degree,
+                              int rounds) {
+  std::vector<Octree> trees;
+  for (int b : kLeafSizes) trees.push_back(Octree::build(v.grid(), degree, b));
+  const int reference = int(std::find(std::begin(kLeafSizes), std::end(kLeafSizes), Octree::kDefaultLeafCells) -
+                            std::begin(kLeafSizes));
+  for (const Octree& t : trees) r.render(v, t, cam, iso, RenderSettings{}); // warm-up
+  std::vector<double> ms[4], ratio[4];
+  for (int round = 0; round < rounds; ++round) {
+    double x[4];
+    for (int k = 0; k < 4; ++k) {
+      const int i = (round + k) % 4;
+      x[i] = r.render(v, trees[i], cam, iso, RenderSettings{}).render_ms;
+    }
+    for (int i = 0; i < 4; ++i) {
+      ms[i].push_back(x[i]);
+      ratio[i].push_back(x[i] / x[reference]);
+    }
+  }
+  auto median = [](std::vector<double> x) {
+    std::sort(x.begin(), x.end());
+    return x[x.size() / 2];
+  };
+  LeafSizeTimes out;
+  for (int i = 0; i < 4; ++i) {
+    out.ms[i] = median(ms[i]);
+    out.ratio[i] = median(ratio[i]);
+    out.octree_bytes[i] = trees[i].memory_bytes();
+  }
+  return out;
+}
+
 // ---- the transformed-cell cache ------------------------------------------------------------------
 
 FramePair cache_pair(CpuRenderer& r, const Volume& v, const Octree& t, const Camera& cam, float iso, int pairs) {
@@ -315,6 +359,7 @@ int run(int argc, char** argv) {
   }
   const BenchOptions opt = parse_options(int(rest.size()), rest.data(), "render");
   const int W = opt.quick ? 256 : 1024, H = opt.quick ? 192 : 768, reps = opt.quick ? 1 : 3;
+  const int pairs = opt.quick ? 2 : 5; // alternating pairs (or rounds) of the A/B tables
   CpuRenderer renderer(threads);
   std::cout << "# Table 3: CPU renderer, " << W << "x" << H << ", " << renderer.threads()
             << " threads\n\ncpu: " << cpu_model() << "\ncompiler: " << compiler_name()
@@ -332,7 +377,7 @@ int run(int argc, char** argv) {
   Json jisa = Json::array();
   Table lists{"Leaf lists (accel/leaf_list.h): frame ms with the rays' own octree walks / with their blocks' lists (listed / walked, median of 5 alternating pairs; the same frames), mean list length and share of blocks listed", {"dataset", "tri-linear", "tri-quadratic", "tri-cubic", "sampling"}, {}};
   Json jlists = Json::array();
-  Table leaves{"Octree leaf size b (cells per leaf side): tri-cubic frame time in ms, octree bytes/voxel", {"dataset", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
+  Table leaves{"Octree leaf size b (cells per leaf side): frame ms, median of 5 rounds that render every b in turn (b / b = " + std::to_string(Octree::kDefaultLeafCells) + ": median of the rounds' ratios), octree bytes/voxel", {"dataset", "degree", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
   int column = 0;
   for (const Dataset& ds : kDatasets) {
     const int col = column++;
@@ -372,7 +417,7 @@ int run(int argc, char** argv) {
         for (int block : {4, 8, 16}) {
           RenderSettings on = s;
           on.cull_block = block;
-          const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, off, on, opt.quick ? 2 : 5);
+          const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, off, on, pairs);
           if (block == 4) off_ms = p.a_ms;
           const double share = culled_share(v, tree, cam, ds.iso, block, degree);
           crow.push_back(fmt(p.b_ms, 3) + " (" + fmt(p.ratio, 3) + "), " + fmt(100.0 * share, 3) + " %");
@@ -386,7 +431,7 @@ int run(int argc, char** argv) {
       { // the blocks' leaf lists against the rays' own walks
         RenderSettings walked = s;
         walked.leaf_lists = false;
-        const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, walked, s, opt.quick ? 2 : 5);
+        const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, walked, s, pairs);
         const auto [length, listed] = list_stats(v, tree, cam, ds.iso, degree);
         list_row.push_back(fmt(p.a_ms, 3) + " / " + fmt(p.b_ms, 3) + " (" + fmt(p.ratio, 3) + "), " + fmt(length, 3) +
                            " leaves, " + fmt(100.0 * listed, 3) + " %");
@@ -401,14 +446,14 @@ int run(int argc, char** argv) {
       if (cpu::best_cpu_isa() == cpu::CpuIsa::kAvx2) {
         RenderSettings base = s;
         base.avx2 = false;
-        const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, base, s, opt.quick ? 2 : 5);
+        const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, base, s, pairs);
         isa_row.push_back(fmt(p.a_ms, 3) + " / " + fmt(p.b_ms, 3) + " (" + fmt(p.ratio, 3) + ")");
         jisa.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("baseline_ms", p.a_ms)
                       .set("avx2_ms", p.b_ms).set("ratio", p.ratio));
       }
 #endif
       if (m == 1 || m == 2) { // the renderer caches degrees 2 and 3 (cpu/render_kernel.h)
-        const FramePair p = cache_pair(renderer, v, tree, cam, ds.iso, opt.quick ? 2 : 5);
+        const FramePair p = cache_pair(renderer, v, tree, cam, ds.iso, pairs);
         Json jc = Json::object().set("dataset", ds.label).set("degree", degree).set("plain_ms", p.a_ms)
                       .set("cached_ms", p.b_ms).set("ratio", p.ratio);
         const std::string rates = degree == 2 ? hit_rates<2>(v, tree, cam, ds.iso, jc)
@@ -469,15 +514,18 @@ int run(int argc, char** argv) {
         jd.set("first_frame_after_iso_change_ms", first_ms).set("hits_after_change", double(changed.hits));
       }
     }
-    std::vector<std::string> leaf_row{ds.label};
     Json jleaf = Json::array();
-    for (int b : {2, 4, 8, 16}) {
-      const Octree tree = Octree::build(v.grid(), 3, b);
-      const double ms = median_render_ms(renderer, v, tree, cam, ds.iso, RenderSettings{}, reps);
-      leaf_row.push_back(fmt(ms, 3) + " (" + fmt(double(tree.memory_bytes()) / double(count), 2) + " B)");
-      jleaf.push(Json::object().set("b", b).set("ms", ms).set("octree_bytes", double(tree.memory_bytes())));
+    for (int degree : {1, 3}) {
+      const LeafSizeTimes lt = leaf_size_times(renderer, v, cam, ds.iso, degree, pairs);
+      std::vector<std::string> leaf_row{ds.label, names[degree - 1]};
+      for (int i = 0; i < 4; ++i) {
+        leaf_row.push_back(fmt(lt.ms[i], 3) + " (" + fmt(lt.ratio[i], 3) + "), " +
+                           fmt(double(lt.octree_bytes[i]) / double(count), 2) + " B");
+        jleaf.push(Json::object().set("degree", degree).set("b", kLeafSizes[i]).set("ms", lt.ms[i])
+                       .set("ratio_to_default", lt.ratio[i]).set("octree_bytes", double(lt.octree_bytes[i])));
+      }
+      leaves.rows.push_back(leaf_row);
     }
-    leaves.rows.push_back(leaf_row);
     jd.set("leaf_sizes", jleaf);
     jd.set("volume_build_ms", volume_ms).set("octree_build_ms_d3", octree3_ms)
         .set("bytes_per_voxel", double(v.memory_bytes() + octree3_bytes) / double(count));
