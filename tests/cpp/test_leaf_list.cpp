@@ -1,6 +1,7 @@
 // A block's leaf list (include/waveiso/accel/leaf_list.h) stands in for its rays' own octree
 // walks: every ray it serves meets, from the list, exactly the leaves of positive length that
-// its OctreeWalker yields, in the same order and with the same [enter, exit] bit for bit. Rays it
+// its OctreeWalker yields, in the same order and with the same [enter, exit] bit for bit (on
+// the host, from the lanes that test several entries at once). Rays it
 // does not serve (another mirror mask, a zero direction component) and blocks it cannot hold
 // fall back to the walk. The renderer's frames with lists are checked against those without
 // (per-ray walks, no culling) in test_ray_cone.cpp.
@@ -8,8 +9,10 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../../src/core/octree.h"
@@ -31,6 +34,14 @@ bool same(const Leaf& a, const Leaf& b) {
          test::bits(a.enter) == test::bits(b.enter) && test::bits(a.exit) == test::bits(b.exit);
 }
 
+// A listed walk one entry at a time: the reference of the walker's lanes.
+struct OneAtATime {
+  ListedLeafWalker walker;
+  bool next_leaf(int (&leaf)[3], float& enter, float& exit, int& depth) {
+    return walker.next_leaf_one_at_a_time(leaf, enter, exit, depth);
+  }
+};
+
 template <class Walker>
 std::vector<Leaf> leaves_of(Walker& w, bool positive_only) {
   std::vector<Leaf> out;
@@ -49,10 +60,26 @@ Volume noise(int n, std::uint32_t seed) {
   return Volume::from_samples(s.data(), n, n, n, {1.0, 1.3, 0.7}, {-2.0, 1.0, 0.5});
 }
 
-// Every ray of every block of `cam`, walked both ways; counts the rays the lists served and those
-// they did not.
+// The listed walk of `ray` over [t_min, t_max], the lanes' against one entry at a time.
+void expect_lanes_as_one_at_a_time(const LeafList& list, const MirroredRay& ray, float t_min, float t_max,
+                                   const std::string& where) {
+  ListedLeafWalker lanes(list, ray, t_min, t_max);
+  OneAtATime single{ListedLeafWalker(list, ray, t_min, t_max)};
+  const std::vector<Leaf> a = leaves_of(lanes, false), b = leaves_of(single, false);
+  ASSERT_EQ(a.size(), b.size()) << where;
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(same(a[i], b[i])) << where << ", leaf " << i;
+}
+
+// What check_blocks met: rays the lists served and rays they did not; served lists that end
+// within a set of lanes (ListedLeafWalker tests LeafList::kLanes entries at once) and served
+// lists longer than one set.
+struct Tally {
+  long served = 0, unserved = 0, partial_lanes = 0, several_lanes = 0;
+};
+
+// Every ray of every block of `cam`, walked both ways.
 void check_blocks(const Volume& v, const Octree& tree, int degree, const Camera& cam, float iso, int block,
-                  const std::string& what, long& served, long& unserved) {
+                  const std::string& what, Tally& tally) {
   const OctreeView view = tree.view(); // the walkers keep pointers to it
   const Vec3<double> inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
   const CameraFrame frame = make_camera_frame(cam);
@@ -66,22 +93,34 @@ void check_blocks(const Volume& v, const Octree& tree, int degree, const Camera&
       ASSERT_EQ(test::bits(span.t_start), test::bits(plain.t_start)) << what;
       ASSERT_EQ(test::bits(span.t_end), test::bits(plain.t_end)) << what;
       if (!span.any()) continue;
+      bool served_any = false;
       for (int r = r0; r < r1; ++r)
         for (int c = c0; c < c1; ++c) {
           const Vec3<float> d = rays.cell_direction(rays.world_direction(r, c));
           const MirroredRay ray(rays.eye, d, float(view.domain_cells()));
           if (!list.serves(ray)) {
-            ++unserved;
+            ++tally.unserved;
             continue;
           }
-          ++served;
+          ++tally.served;
+          served_any = true;
           OctreeWalker walk(view, rays.eye, d, span.t_start, span.t_end, iso);
           ListedLeafWalker listed(list, ray, span.t_start, span.t_end);
           const std::vector<Leaf> a = leaves_of(walk, true), b = leaves_of(listed, false);
           const std::string where = what + ", pixel " + std::to_string(r) + ", " + std::to_string(c);
           ASSERT_EQ(a.size(), b.size()) << where;
           for (std::size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(same(a[i], b[i])) << where << ", leaf " << i;
+          // the ends a clip can give: -0 (an eye on a clip plane, looking back), infinities, NaN
+          const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+          for (const auto& [lo, hi] : {std::pair{span.t_start, span.t_end}, std::pair{-0.0f, inf},
+                                       std::pair{-inf, span.t_end}, std::pair{-0.0f, nan}, std::pair{nan, inf}})
+            expect_lanes_as_one_at_a_time(list, ray, lo, hi, where + ", t in [" + std::to_string(lo) + ", " +
+                                                                 std::to_string(hi) + "]");
         }
+      if (served_any) {
+        tally.partial_lanes += list.count % LeafList::kLanes != 0 ? 1 : 0;
+        tally.several_lanes += list.count > LeafList::kLanes ? 1 : 0;
+      }
     }
 }
 
@@ -97,15 +136,17 @@ TEST(LeafList, ServedRaysMeetTheWalkersLeavesBitwise) {
   for (int degree : {2, 3}) {
     const Octree tree = Octree::build(v.grid(), degree, 2);
     const Vec3<double> c = centre(v);
-    long served = 0, unserved = 0;
+    Tally tally;
     for (int octant = 0; octant < 8; ++octant) {
       const Vec3<double> dir{octant & 1 ? 1.0 : -1.0, octant & 2 ? 1.3 : -1.3, octant & 4 ? 0.9 : -0.9};
       const Camera cam{c + 60.0 * normalize(dir), c, {0, 0, 1}, 30.0, 64, 48};
-      check_blocks(v, tree, degree, cam, 0.5f, 8, "octant " + std::to_string(octant), served, unserved);
+      check_blocks(v, tree, degree, cam, 0.5f, 8, "octant " + std::to_string(octant), tally);
     }
     const Camera inside{c + Vec3<double>{3.0, -2.0, 1.0}, c + Vec3<double>{-9.0, 8.0, 0.5}, {0, 0, 1}, 70.0, 64, 48};
-    check_blocks(v, tree, degree, inside, 0.5f, 8, "inside", served, unserved);
-    EXPECT_GT(served, 4 * unserved) << "degree " << degree << ": most rays should be served by their lists";
+    check_blocks(v, tree, degree, inside, 0.5f, 8, "inside", tally);
+    EXPECT_GT(tally.served, 4 * tally.unserved) << "degree " << degree << ": most rays should be served by their lists";
+    EXPECT_GT(tally.partial_lanes, 0) << "degree " << degree << ": no list ended within a set of lanes";
+    EXPECT_GT(tally.several_lanes, 0) << "degree " << degree << ": no list filled more than one set of lanes";
   }
 }
 
@@ -116,10 +157,10 @@ TEST(LeafList, RaysOfAnotherMaskAreNotServed) {
   const Octree tree = Octree::build(v.grid(), 3, 2);
   const Vec3<double> c = centre(v);
   const Camera cam{c + Vec3<double>{0.0, -60.0, 0.0}, c, {0, 0, 1}, 30.0, 60, 44};
-  long served = 0, unserved = 0;
-  check_blocks(v, tree, 3, cam, 0.5f, 16, "down y", served, unserved);
-  EXPECT_GT(served, 0);
-  EXPECT_GT(unserved, 0);
+  Tally tally;
+  check_blocks(v, tree, 3, cam, 0.5f, 16, "down y", tally);
+  EXPECT_GT(tally.served, 0);
+  EXPECT_GT(tally.unserved, 0);
 }
 
 // A cone with more leaves than a list holds marks it incomplete (its rays walk), and its span is
@@ -153,6 +194,49 @@ TEST(LeafList, ParallelRayIsNotServed) {
     LeafList list;
     list.mask = ray.mask;
     EXPECT_FALSE(list.serves(ray)) << "d.x = " << zero;
+  }
+}
+
+// Rays no camera makes (a NaN origin component, an infinite direction component, which rounds
+// 1 / d to 0 and is not counted as parallel): the lanes still give what one entry at a time
+// does, and never an unused entry of the last lanes.
+TEST(LeafList, LanesMatchOneAtATimeForNonFiniteRays) {
+  const Volume v = noise(24, 5);
+  const Octree tree = Octree::build(v.grid(), 3, 2);
+  const OctreeView view = tree.view();
+  const Vec3<double> c = centre(v), inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
+  const Camera cam{c + Vec3<double>{60.0, -78.0, 54.0}, c, {0, 0, 1}, 30.0, 64, 48};
+  const CameraFrame frame = make_camera_frame(cam);
+  const PixelRays rays = make_pixel_rays<3>(frame, v.origin(), inv);
+  // a block of one pixel whose list fills more than one set of lanes and ends within one
+  LeafList list;
+  int row = 0, col = 24;
+  for (; row < cam.height; ++row) {
+    block_leaves(view, frame, rays.eye, inv, 0.5f, row, row + 1, col, col + 1, list);
+    if (list.complete && list.count > LeafList::kLanes && list.count % LeafList::kLanes != 0) break;
+  }
+  ASSERT_LT(row, cam.height) << "no pixel of column " << col << " has such a list";
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  const Vec3<float> d = rays.cell_direction(rays.world_direction(row, col));
+  for (int a = 0; a < 3; ++a) {
+    Vec3<float> o = rays.eye, dd = d;
+    o[a] = nan;
+    const MirroredRay nan_origin(o, d, float(view.domain_cells()));
+    dd[a] = dd[a] < 0 ? -inf : inf;
+    const MirroredRay inf_direction(rays.eye, dd, float(view.domain_cells()));
+    for (const MirroredRay* ray : {&nan_origin, &inf_direction})
+      for (const auto& [lo, hi] : {std::pair{0.0f, inf}, std::pair{-inf, inf}}) {
+        const std::string where = "axis " + std::to_string(a) + (ray == &nan_origin ? ", NaN origin" : ", inf direction");
+        expect_lanes_as_one_at_a_time(list, *ray, lo, hi, where);
+        ListedLeafWalker lanes(list, *ray, lo, hi);
+        for (const Leaf& l : leaves_of(lanes, false)) {
+          bool listed = false;
+          for (int e = 0; e < list.count; ++e)
+            listed = listed || (list.leaf[0][e] == l.index[0] && list.leaf[1][e] == l.index[1] &&
+                                list.leaf[2][e] == l.index[2] && list.depth[e] == l.depth);
+          EXPECT_TRUE(listed) << where << ": a leaf not in the list";
+        }
+      }
   }
 }
 

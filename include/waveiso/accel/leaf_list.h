@@ -31,20 +31,35 @@
 
 namespace waveiso {
 
+// Compiled for the host by GCC or Clang, a ray tests eight entries at once (ListedLeafWalker):
+// the same float operations per entry as one at a time, in the same order, so the same
+// intervals. It pays where lists are long (the foot's, of about 150 entries: 0.92–0.96 of the
+// frame time of one at a time), and is within this VM's noise on the shorter lists of the
+// other Table 3 frames (BENCHMARKS.md, "Leaf lists in lanes"). nvcc compiles the one-at-a-time
+// test.
+#if defined(__GNUC__) && !defined(__CUDACC__)
+#define WAVEISO_LEAF_LIST_LANES 1
+typedef float LeafLanes __attribute__((vector_size(32)));
+typedef int LeafLaneMask __attribute__((vector_size(32)));
+#endif
+
 struct LeafList {
   // Enough for nearly every 16×16 block of the Table 3 frames: the foot's lists run to 512
   // leaves and still cost a ray less than its own walk (BENCHMARKS.md, Table 3, "Leaf lists").
   // 20 KB, on the CPU tile's stack.
   static constexpr int kCapacity = 512;
-  struct Entry {
-    float lo[3], hi[3]; // the leaf's box in the mirrored frame (cells; exact integers)
-    int leaf[3];        // its index at its depth
-    int depth;
-  };
+  static constexpr int kLanes = 8; // entries a ray tests at once
+  static_assert(kCapacity % kLanes == 0, "whole sets of lanes");
   int mask = 0;
   int count = 0;
   bool complete = true; // false: more leaves than kCapacity, the list is not used
-  Entry entries[kCapacity];
+  // Entry e, by axis (for the lanes): the leaf's box in the mirrored frame (cells; exact
+  // integers), its index at its depth, and its depth. Entries count..(count rounded up to
+  // kLanes) - 1 are filled with empty boxes, so that the lanes read set values; the walker
+  // masks them off.
+  alignas(32) float lo[3][kCapacity], hi[3][kCapacity];
+  int leaf[3][kCapacity];
+  int depth[kCapacity];
 
   WAVEISO_HD bool serves(const MirroredRay& ray) const { return complete && !ray.parallel && ray.mask == mask; }
 };
@@ -66,16 +81,24 @@ WAVEISO_HD inline BlockSpan block_leaves(const OctreeView& tree, const CameraFra
           list.complete = false;
           return;
         }
-        LeafList::Entry& e = list.entries[list.count++];
+        const int e = list.count++;
         const int idx[3] = {i, j, k};
         for (int a = 0; a < 3; ++a) {
           const bool mirrored = (cone.mask & (4 >> a)) != 0;
-          e.lo[a] = float(mirrored ? size - hi[a] : lo[a]);
-          e.hi[a] = float(mirrored ? size - lo[a] : hi[a]);
-          e.leaf[a] = idx[a];
+          list.lo[a][e] = float(mirrored ? size - hi[a] : lo[a]);
+          list.hi[a][e] = float(mirrored ? size - lo[a] : hi[a]);
+          list.leaf[a][e] = idx[a];
         }
-        e.depth = level;
+        list.depth[e] = level;
       });
+  for (int e = list.count; e % LeafList::kLanes != 0; ++e) { // the last lanes' unused entries
+    for (int a = 0; a < 3; ++a) {
+      list.lo[a][e] = __builtin_huge_valf();
+      list.hi[a][e] = -__builtin_huge_valf();
+      list.leaf[a][e] = 0;
+    }
+    list.depth[e] = 0;
+  }
   return block_span_of(span, inv_spacing);
 }
 
@@ -87,29 +110,91 @@ class ListedLeafWalker {
       : list_(&list), ray_(&ray), t_min_(t_min), t_max_(t_max) {}
 
   WAVEISO_HD WAVEISO_INLINE bool next_leaf(int (&leaf)[3], float& enter, float& exit, int& depth) {
+#ifdef WAVEISO_LEAF_LIST_LANES
+    // the entered entries of the lanes tested last, in list order, then the next lanes'
+    while (entered_ == 0) {
+      if (next_ >= list_->count) return false;
+      test_lanes(next_);
+      const int used = list_->count - next_; // the last lanes may hold fewer entries
+      if (used < LeafList::kLanes) entered_ &= (1u << used) - 1u;
+      base_ = next_;
+      next_ += LeafList::kLanes;
+    }
+    const int l = __builtin_ctz(entered_);
+    entered_ &= entered_ - 1u;
+    yield(base_ + l, enter_[l], exit_[l], leaf, enter, exit, depth);
+    return true;
+#else
+    return next_leaf_one_at_a_time(leaf, enter, exit, depth);
+#endif
+  }
+
+  // The entries one at a time: nvcc's next_leaf, and on the host the lanes' reference
+  // (tests/cpp/test_leaf_list.cpp). A walker takes one of the two, not both.
+  WAVEISO_HD WAVEISO_INLINE bool next_leaf_one_at_a_time(int (&leaf)[3], float& enter, float& exit, int& depth) {
     while (next_ < list_->count) {
-      const LeafList::Entry& e = list_->entries[next_++];
+      const int e = next_++;
       float t0[3], t1[3];
       for (int a = 0; a < 3; ++a) {
-        t0[a] = ray_->t(a, e.lo[a]);
-        t1[a] = ray_->t(a, e.hi[a]);
+        t0[a] = ray_->t(a, list_->lo[a][e]);
+        t1[a] = ray_->t(a, list_->hi[a][e]);
       }
       const float en = max_value(detail::max3(t0), t_min_), ex = min_value(detail::min3(t1), t_max_);
       if (!(en < ex)) continue;
-      for (int a = 0; a < 3; ++a) leaf[a] = e.leaf[a];
-      depth = e.depth;
-      enter = en;
-      exit = ex;
+      yield(e, en, ex, leaf, enter, exit, depth);
       return true;
     }
     return false;
   }
 
  private:
+  WAVEISO_HD WAVEISO_INLINE void yield(int e, float en, float ex, int (&leaf)[3], float& enter, float& exit,
+                                       int& depth) const {
+    for (int a = 0; a < 3; ++a) leaf[a] = list_->leaf[a][e];
+    depth = list_->depth[e];
+    enter = en;
+    exit = ex;
+  }
+
+#ifdef WAVEISO_LEAF_LIST_LANES
+  // The intervals of entries first..first + kLanes - 1, with next_leaf_one_at_a_time's
+  // operations in its order (MirroredRay::t, then max3, min3 and the clip as selects: max_value
+  // is a > b ? a : b, min_value a < b ? a : b, as the vectors' ?: here), and the bits of those
+  // entered.
+  WAVEISO_INLINE void test_lanes(int first) {
+    static_assert(sizeof(LeafLanes) == LeafList::kLanes * sizeof(float), "one entry per lane");
+    LeafLanes t0[3], t1[3];
+    for (int a = 0; a < 3; ++a) {
+      LeafLanes lo, hi;
+      __builtin_memcpy(&lo, &list_->lo[a][first], sizeof lo);
+      __builtin_memcpy(&hi, &list_->hi[a][first], sizeof hi);
+      const float o = ray_->o[a], rd = ray_->rd[a];
+      t0[a] = (lo - o) * rd;
+      t1[a] = (hi - o) * rd;
+    }
+    const LeafLanes t0_yz = t0[1] > t0[2] ? t0[1] : t0[2], t1_yz = t1[1] < t1[2] ? t1[1] : t1[2];
+    const LeafLanes t0_max = t0[0] > t0_yz ? t0[0] : t0_yz, t1_min = t1[0] < t1_yz ? t1[0] : t1_yz;
+    // broadcast as is (0 + t_min would turn a -0 into +0)
+    const float lo_t = t_min_, hi_t = t_max_;
+    const LeafLanes t_min = {lo_t, lo_t, lo_t, lo_t, lo_t, lo_t, lo_t, lo_t};
+    const LeafLanes t_max = {hi_t, hi_t, hi_t, hi_t, hi_t, hi_t, hi_t, hi_t};
+    const LeafLanes en = t0_max > t_min ? t0_max : t_min, ex = t1_min < t_max ? t1_min : t_max;
+    const LeafLaneMask in = en < ex;
+    __builtin_memcpy(enter_, &en, sizeof en);
+    __builtin_memcpy(exit_, &ex, sizeof ex);
+    entered_ = 0;
+    for (int l = 0; l < LeafList::kLanes; ++l) entered_ |= (in[l] != 0 ? 1u : 0u) << l;
+  }
+#endif
+
   const LeafList* list_;
   const MirroredRay* ray_;
   float t_min_, t_max_;
-  int next_ = 0;
+  int next_ = 0; // the next entry (with lanes: the first of the next lanes) to test
+  // the lanes' state; declared for nvcc too, so that the class has one layout everywhere
+  int base_ = 0;         // the first entry of the lanes tested last
+  unsigned entered_ = 0; // their entered entries not yet yielded, bit l for entry base_ + l
+  float enter_[LeafList::kLanes], exit_[LeafList::kLanes];
 };
 
 // visit(leaf, depth, enter, exit) for each leaf of the ray in order, from `list` where it serves
