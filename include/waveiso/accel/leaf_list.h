@@ -33,10 +33,9 @@ namespace waveiso {
 
 // Compiled for the host by GCC or Clang, a ray tests eight entries at once (ListedLeafWalker):
 // the same float operations per entry as one at a time, in the same order, so the same
-// intervals. It pays where lists are long (the foot's, of about 150 entries: 0.92–0.96 of the
-// frame time of one at a time), and is within this VM's noise on the shorter lists of the
-// other Table 3 frames (BENCHMARKS.md, "Leaf lists in lanes"). nvcc compiles the one-at-a-time
-// test.
+// intervals. Up to 8 % faster frames where lists are long (the foot's, of about 150 entries),
+// no measurable change on the shorter lists of the other Table 3 frames (BENCHMARKS.md, "Leaf
+// lists in lanes"). nvcc compiles the one-at-a-time test.
 #if defined(__GNUC__) && !defined(__CUDACC__)
 #define WAVEISO_LEAF_LIST_LANES 1
 typedef float LeafLanes __attribute__((vector_size(32)));
