@@ -130,6 +130,24 @@ Vec3<double> centre(const Volume& v) {
   return c;
 }
 
+// A noise volume's octree (b = 2, tri-cubic) seen by a camera at `offset` from its centre, with
+// what block_leaves takes.
+struct ListScene {
+  Volume volume;
+  Octree tree;
+  OctreeView view;
+  Vec3<double> inv;
+  Camera camera;
+  CameraFrame frame;
+  PixelRays rays;
+
+  ListScene(int n, std::uint32_t seed, Vec3<double> offset, int width, int height)
+      : volume(noise(n, seed)), tree(Octree::build(volume.grid(), 3, 2)), view(tree.view()),
+        inv{1 / volume.spacing().x, 1 / volume.spacing().y, 1 / volume.spacing().z},
+        camera{centre(volume) + offset, centre(volume), {0, 0, 1}, 30.0, width, height},
+        frame(make_camera_frame(camera)), rays(make_pixel_rays<3>(frame, volume.origin(), inv)) {}
+};
+
 // From each of the eight octants (every mirror mask), and from inside looking across.
 TEST(LeafList, ServedRaysMeetTheWalkersLeavesBitwise) {
   const Volume v = noise(24, 7);
@@ -166,21 +184,15 @@ TEST(LeafList, RaysOfAnotherMaskAreNotServed) {
 // A cone with more leaves than a list holds marks it incomplete (its rays walk), and its span is
 // still block_span's.
 TEST(LeafList, OverflowingBlockIsMarkedIncomplete) {
-  const Volume v = noise(64, 3);
-  const Octree tree = Octree::build(v.grid(), 3, 2);
-  const OctreeView view = tree.view();
-  const Vec3<double> c = centre(v), inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
-  const Camera cam{c + Vec3<double>{150.0, -190.0, 130.0}, c, {0, 0, 1}, 30.0, 64, 64};
-  const CameraFrame frame = make_camera_frame(cam);
-  const PixelRays rays = make_pixel_rays<3>(frame, v.origin(), inv);
+  const ListScene s(64, 3, {150.0, -190.0, 130.0}, 64, 64);
   LeafList list;
-  const BlockSpan span = block_leaves(view, frame, rays.eye, inv, 0.5f, 0, 64, 0, 64, list);
+  const BlockSpan span = block_leaves(s.view, s.frame, s.rays.eye, s.inv, 0.5f, 0, 64, 0, 64, list);
   EXPECT_FALSE(list.complete);
   EXPECT_EQ(list.count, LeafList::kCapacity);
-  const BlockSpan plain = block_span(view, frame, rays.eye, inv, 0.5f, 0, 64, 0, 64);
+  const BlockSpan plain = block_span(s.view, s.frame, s.rays.eye, s.inv, 0.5f, 0, 64, 0, 64);
   EXPECT_EQ(test::bits(span.t_start), test::bits(plain.t_start));
   EXPECT_EQ(test::bits(span.t_end), test::bits(plain.t_end));
-  const MirroredRay ray(rays.eye, rays.cell_direction(rays.world_direction(32, 32)), float(view.domain_cells()));
+  const MirroredRay ray(s.rays.eye, s.rays.cell_direction(s.rays.world_direction(32, 32)), float(s.view.domain_cells()));
   EXPECT_FALSE(list.serves(ray));
 }
 
@@ -201,29 +213,23 @@ TEST(LeafList, ParallelRayIsNotServed) {
 // 1 / d to 0 and is not counted as parallel): the lanes still give what one entry at a time
 // does, and never an unused entry of the last lanes.
 TEST(LeafList, LanesMatchOneAtATimeForNonFiniteRays) {
-  const Volume v = noise(24, 5);
-  const Octree tree = Octree::build(v.grid(), 3, 2);
-  const OctreeView view = tree.view();
-  const Vec3<double> c = centre(v), inv{1 / v.spacing().x, 1 / v.spacing().y, 1 / v.spacing().z};
-  const Camera cam{c + Vec3<double>{60.0, -78.0, 54.0}, c, {0, 0, 1}, 30.0, 64, 48};
-  const CameraFrame frame = make_camera_frame(cam);
-  const PixelRays rays = make_pixel_rays<3>(frame, v.origin(), inv);
+  const ListScene s(24, 5, {60.0, -78.0, 54.0}, 64, 48);
   // a block of one pixel whose list fills more than one set of lanes and ends within one
   LeafList list;
   int row = 0, col = 24;
-  for (; row < cam.height; ++row) {
-    block_leaves(view, frame, rays.eye, inv, 0.5f, row, row + 1, col, col + 1, list);
+  for (; row < s.camera.height; ++row) {
+    block_leaves(s.view, s.frame, s.rays.eye, s.inv, 0.5f, row, row + 1, col, col + 1, list);
     if (list.complete && list.count > LeafList::kLanes && list.count % LeafList::kLanes != 0) break;
   }
-  ASSERT_LT(row, cam.height) << "no pixel of column " << col << " has such a list";
+  ASSERT_LT(row, s.camera.height) << "no pixel of column " << col << " has such a list";
   const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
-  const Vec3<float> d = rays.cell_direction(rays.world_direction(row, col));
+  const Vec3<float> d = s.rays.cell_direction(s.rays.world_direction(row, col));
   for (int a = 0; a < 3; ++a) {
-    Vec3<float> o = rays.eye, dd = d;
+    Vec3<float> o = s.rays.eye, dd = d;
     o[a] = nan;
-    const MirroredRay nan_origin(o, d, float(view.domain_cells()));
+    const MirroredRay nan_origin(o, d, float(s.view.domain_cells()));
     dd[a] = dd[a] < 0 ? -inf : inf;
-    const MirroredRay inf_direction(rays.eye, dd, float(view.domain_cells()));
+    const MirroredRay inf_direction(s.rays.eye, dd, float(s.view.domain_cells()));
     for (const MirroredRay* ray : {&nan_origin, &inf_direction})
       for (const auto& [lo, hi] : {std::pair{0.0f, inf}, std::pair{-inf, inf}}) {
         const std::string where = "axis " + std::to_string(a) + (ray == &nan_origin ? ", NaN origin" : ", inf direction");
