@@ -179,10 +179,12 @@ class ListedLeafWalker {
     const LeafLanes t_max = {hi_t, hi_t, hi_t, hi_t, hi_t, hi_t, hi_t, hi_t};
     const LeafLanes en = t0_max > t_min ? t0_max : t_min, ex = t1_min < t_max ? t1_min : t_max;
     const LeafLaneMask in = en < ex;
+    int in_lanes[LeafList::kLanes]; // from an array: GCC 12's UBSan misreads a vector's lane index
+    __builtin_memcpy(in_lanes, &in, sizeof in);
     __builtin_memcpy(enter_, &en, sizeof en);
     __builtin_memcpy(exit_, &ex, sizeof ex);
     entered_ = 0;
-    for (int l = 0; l < LeafList::kLanes; ++l) entered_ |= (in[l] != 0 ? 1u : 0u) << l;
+    for (int l = 0; l < LeafList::kLanes; ++l) entered_ |= (in_lanes[l] != 0 ? 1u : 0u) << l;
   }
 #endif
 
