@@ -232,11 +232,11 @@ int run(int argc, char** argv) {
       CellWork work;
       Walk walk;
       for (int r = 0; r < reps; ++r) {
-        LodReconstruction lod(h, v, Octree::kDefaultLeafCells);
+        LodReconstruction lod(h, v, LodReconstruction::kDefaultLeafCells);
         moved = lod.update(orbit(cam, -2.0).eye, ds.iso, e, renderer.pool());
         st = lod.update(cam.eye, ds.iso, e, renderer.pool()); // incremental: 2° from the last frame
         orbit_ms = std::min(orbit_ms, st.reconstruct_ms);
-        LodReconstruction fresh(h, v, Octree::kDefaultLeafCells);
+        LodReconstruction fresh(h, v, LodReconstruction::kDefaultLeafCells);
         const LodStats s0 = fresh.update(cam.eye, ds.iso, e, renderer.pool());
         scratch_ms = std::min(scratch_ms, s0.reconstruct_ms);
         const double plain_now = renderer.render(v, tree, cam, ds.iso, rs).render_ms;

@@ -323,7 +323,7 @@ Accuracy sphere_accuracy(CpuRenderer& r, const std::string& name, int degree, co
       for (int i = 0; i < n; ++i)
         f[(std::size_t(k) * n + j) * n + i] = float((i - c.x) * (i - c.x) + (j - c.y) * (j - c.y) + (k - c.z) * (k - c.z));
   const Volume v = Volume::from_samples(f.data(), n, n, n, {1, 1, 1}, {0, 0, 0});
-  const Octree tree = Octree::build(v.grid(), degree, 4);
+  const Octree tree = Octree::build(v.grid(), degree, Octree::kDefaultLeafCells);
   const Camera cam = framing_camera(v, w, h);
   const float iso = float(R * R + (degree + 1) / 4.0);
   Frame fr;
@@ -358,7 +358,7 @@ int run(int argc, char** argv) {
     else rest.push_back(argv[i]);
   }
   const BenchOptions opt = parse_options(int(rest.size()), rest.data(), "render");
-  const int W = opt.quick ? 256 : 1024, H = opt.quick ? 192 : 768, reps = opt.quick ? 1 : 3;
+  const int W = opt.quick ? 256 : 1024, H = opt.quick ? 192 : 768, reps = opt.quick ? 1 : 9;
   const int pairs = opt.quick ? 2 : 5; // alternating pairs (or rounds) of the A/B tables
   CpuRenderer renderer(threads);
   std::cout << "# Table 3: CPU renderer, " << W << "x" << H << ", " << renderer.threads()
@@ -398,7 +398,7 @@ int run(int argc, char** argv) {
     for (int m = 0; m < 4; ++m) {
       const int degree = m < 3 ? m + 1 : 3;
       t0 = Clock::now();
-      const Octree tree = Octree::build(v.grid(), degree, 4);
+      const Octree tree = Octree::build(v.grid(), degree, Octree::kDefaultLeafCells);
       const double tree_ms = ms_since(t0);
       RenderSettings s;
       if (m == 3) s.method = Method::kSampling;

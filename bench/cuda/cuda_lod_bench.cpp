@@ -99,7 +99,7 @@ int run(int argc, char** argv) {
       LodStats st, moved;
       double diff = 0;
       for (int r = 0; r < reps; ++r) {
-        LodReconstruction cpu(h, v, Octree::kDefaultLeafCells), gpu(h, v, Octree::kDefaultLeafCells);
+        LodReconstruction cpu(h, v, LodReconstruction::kDefaultLeafCells), gpu(h, v, LodReconstruction::kDefaultLeafCells);
         cpu_scratch = std::min(cpu_scratch, cpu.update(cam.eye, ds->iso, e, pool).reconstruct_ms);
         CudaChunkReconstructor fresh(h);
         st = gpu.update(cam.eye, ds->iso, e, pool, &fresh);
@@ -125,7 +125,7 @@ int run(int argc, char** argv) {
       // The frame of the last reconstruction (the orbit's eye), on both backends.
       Camera moved_cam = cam;
       moved_cam.eye = orbit_eye(cam, 2.0);
-      LodReconstruction lod(h, v, Octree::kDefaultLeafCells);
+      LodReconstruction lod(h, v, LodReconstruction::kDefaultLeafCells);
       CudaChunkReconstructor on_device(h);
       lod.update(moved_cam.eye, ds->iso, e, pool, &on_device);
       device_bytes = std::max(device_bytes, on_device.device_bytes());

@@ -185,7 +185,8 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
     method.add_argument("--bisections", type=int, default=None,
                         help=f"sampling method: bisection steps (default {defaults['bisections']})")
     method.add_argument("--leaf-cells", type=_positive_int, default=None,
-                        help=f"octree leaf size in cells per axis (default {defaults['leaf_cells']})")
+                        help=f"octree leaf size in cells per axis (default {defaults['leaf_cells']}, "
+                             f"{defaults['lod_leaf_cells']} for --lod frames)")
     method.add_argument("--threads", type=int, default=0, help="threads, 0 for every core (default 0)")
     lod = p.add_argument_group("multiresolution (wavelet hierarchy, paper §3.5)")
     lod.add_argument("--lod", type=_finite, default=None, metavar="EPS",

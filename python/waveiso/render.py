@@ -304,8 +304,9 @@ class Renderer:
         degree: B-spline degree used by default: 1 tri-linear, 2 tri-quadratic, 3 tri-cubic.
         threads: threads of the CPU renderer, 0 for every core (the CUDA backend runs one GPU
             thread per pixel).
-        leaf_cells: octree leaf size b (cells per leaf and axis, 1..64); None: the default
-            (render_defaults()["leaf_cells"]).
+        leaf_cells: octree leaf size b (cells per leaf and axis, 1..64) of every frame; None:
+            the defaults, chosen by measurement for each kind of frame: render_defaults()
+            ["leaf_cells"] for single-resolution frames, ["lod_leaf_cells"] for lod frames.
         levels: wavelet levels of the multiresolution hierarchy (paper §3.5) that
             render(..., lod=ε) uses; None: until the coarsest level is about one chunk of
             8^3 nodes; 0: none. At most log2(longest side - 1).
@@ -327,9 +328,12 @@ class Renderer:
             raise TypeError(f"volume: expected a waveiso.Volume or a numpy array, got {type(volume).__name__}")
         defaults = _core.render_defaults()
         self.volume = volume
-        leaf_cells = defaults["leaf_cells"] if leaf_cells is None else leaf_cells
+        if leaf_cells is None:
+            plain_cells, lod_cells = defaults["leaf_cells"], defaults["lod_leaf_cells"]
+        else:
+            plain_cells = lod_cells = _integer("leaf_cells", leaf_cells)
         self._impl = _core.Renderer(volume, _integer("degree", degree), _integer("threads", threads),
-                                    _integer("leaf_cells", leaf_cells), _optional("levels", levels, int))
+                                    plain_cells, lod_cells, _optional("levels", levels, int))
 
     @property
     def degree(self) -> int:
@@ -346,7 +350,13 @@ class Renderer:
 
     @property
     def leaf_cells(self) -> int:
+        """Octree leaf size b of single-resolution frames."""
         return self._impl.leaf_cells
+
+    @property
+    def lod_leaf_cells(self) -> int:
+        """Octree leaf size b of lod frames (their traversal octree)."""
+        return self._impl.lod_leaf_cells
 
     def build(self, degree: int | None = None) -> dict:
         """Build the octree of `degree` (default: the renderer's) now unless it is cached;

@@ -11,8 +11,10 @@ namespace waveiso {
 
 class Octree {
  public:
-  // The default leaf size b, from render_bench's sweep (BENCHMARKS.md, Table 3).
-  static constexpr int kDefaultLeafCells = 4;
+  // The default leaf size b, from render_bench's sweep (BENCHMARKS.md, Table 3): with the CPU's
+  // leaf lists, b = 2 renders the Table 3 frames in 0.64–0.93 of b = 4's time, for 1.1 bytes
+  // per voxel instead of 0.14.
+  static constexpr int kDefaultLeafCells = 2;
 
   // leaf_cells: b, the cells per leaf and axis (a power of two is not required).
   static Octree build(const CoefficientGrid& grid, int degree, int leaf_cells);

@@ -74,13 +74,15 @@ double diagonal_in_voxels(const Volume& v) {
 
 class RendererObject {
  public:
+  // leaf_cells: b of the plain octrees, lod_leaf_cells: of the multiresolution traversal's.
   RendererObject(const VolumeObject& volume, int degree, int threads, int leaf_cells,
-                 std::optional<int> levels)
+                 int lod_leaf_cells, std::optional<int> levels)
       : m_volume(volume.volume), m_volume_build_ms(volume.build_ms), m_degree(degree),
-        m_leaf_cells(leaf_cells), m_threads(threads) {
+        m_leaf_cells(leaf_cells), m_lod_leaf_cells(lod_leaf_cells), m_threads(threads) {
     require_degree(degree);
     require_threads(threads);
     require_leaf_cells(leaf_cells);
+    require_leaf_cells(lod_leaf_cells);
     const int n[3] = {m_volume->size(0), m_volume->size(1), m_volume->size(2)};
     const int most = WaveletHierarchy::max_levels(n);
     m_levels = levels.value_or(WaveletHierarchy::default_levels(n, WaveletHierarchy::kDefaultChunk));
@@ -93,6 +95,7 @@ class RendererObject {
 
   int degree() const { return m_degree; }
   int leaf_cells() const { return m_leaf_cells; }
+  int lod_leaf_cells() const { return m_lod_leaf_cells; }
   int threads() {
     nb::gil_scoped_release release;
     std::lock_guard<std::mutex> lock(m_mutex);
@@ -267,7 +270,7 @@ class RendererObject {
     std::optional<WaveletHierarchy>& slot = m_hierarchies[degree];
     if (!slot) {
       slot = WaveletHierarchy::build(*m_volume, degree, m_levels);
-      m_lods[degree] = std::make_unique<LodReconstruction>(*slot, *m_volume, m_leaf_cells);
+      m_lods[degree] = std::make_unique<LodReconstruction>(*slot, *m_volume, m_lod_leaf_cells);
       built_now = true;
     }
     return *m_lods[degree];
@@ -325,7 +328,7 @@ class RendererObject {
     stats["chunks_reconstructed"] = s.chunks_reconstructed;
     stats["chunks_valid"] = s.chunks_valid;
     stats["chunk"] = h.chunk();
-    stats["leaf_cells"] = m_leaf_cells;
+    stats["leaf_cells"] = m_lod_leaf_cells;
     stats["volume_build_ms"] = m_volume_build_ms;
     stats["hierarchy_build_ms"] = h.build_ms();
     stats["hierarchy_built"] = built_now;
@@ -338,7 +341,7 @@ class RendererObject {
 
   std::shared_ptr<const Volume> m_volume;
   double m_volume_build_ms;
-  int m_degree, m_leaf_cells, m_threads, m_levels = 0;
+  int m_degree, m_leaf_cells, m_lod_leaf_cells, m_threads, m_levels = 0;
   std::mutex m_mutex; // guards everything below
   std::optional<Octree> m_trees[4];
   double m_tree_ms[4] = {0, 0, 0, 0};
@@ -384,6 +387,7 @@ nb::dict render_defaults() {
   d["sampling_step"] = double(s.sampling_step);
   d["bisections"] = s.sampling_bisections;
   d["leaf_cells"] = kDefaultLeafCells;
+  d["lod_leaf_cells"] = LodReconstruction::kDefaultLeafCells;
   d["chunk"] = WaveletHierarchy::kDefaultChunk;
   // The viewer's LOD slider range: beyond ε ≈ 0.5 even level-4 chunks (128 voxels across at
   // 8³ nodes) rarely look larger than half their distance, so the frame is the coarsest level.
@@ -412,15 +416,16 @@ void bind_render(nb::module_& m) {
 
   nb::class_<RendererObject>(m, "Renderer", R"doc(The renderers of one volume (use waveiso.Renderer).
 
-Renderer(volume, degree=3, threads=0, leaf_cells=4, levels=None): octrees and wavelet
+Renderer(volume, degree=3, threads=0, leaf_cells=2, lod_leaf_cells=4, levels=None): octrees and wavelet
 hierarchies are built per degree on first use and cached; threads=0 uses every core; levels=None
 picks the wavelet levels that leave about one chunk at the coarsest level.)doc")
-      .def(nb::init<const VolumeObject&, int, int, int, std::optional<int>>(), nb::arg("volume"),
+      .def(nb::init<const VolumeObject&, int, int, int, int, std::optional<int>>(), nb::arg("volume"),
            nb::arg("degree") = 3, nb::arg("threads") = 0, nb::arg("leaf_cells") = kDefaultLeafCells,
-           nb::arg("levels") = nb::none())
+           nb::arg("lod_leaf_cells") = LodReconstruction::kDefaultLeafCells, nb::arg("levels") = nb::none())
       .def_prop_ro("degree", &RendererObject::degree)
       .def_prop_ro("levels", &RendererObject::levels)
       .def_prop_ro("leaf_cells", &RendererObject::leaf_cells)
+      .def_prop_ro("lod_leaf_cells", &RendererObject::lod_leaf_cells)
       .def_prop_ro("threads", &RendererObject::threads, "Threads of the current pool (caller included).")
       .def("build", &RendererObject::build, nb::arg("degree") = nb::none(),
            "Build (or find cached) the octree of `degree` (default: the renderer's); returns the "

@@ -130,12 +130,12 @@ def test06_framing_sees_the_whole_volume() -> None:
 
 
 def test07_stats_and_octree_cache(sphere: waveiso.Volume) -> None:
-    renderer = waveiso.Renderer(sphere, degree=2, leaf_cells=2)
+    renderer = waveiso.Renderer(sphere, degree=2, leaf_cells=3)  # not the default
     first = renderer.render(camera(), iso=r2_iso(RADIUS, 2))
     second = renderer.render(camera(), iso=r2_iso(RADIUS, 2))
     assert first.stats["octree_built"] is True and second.stats["octree_built"] is False
     assert first.stats["octree_build_ms"] == second.stats["octree_build_ms"] >= 0
-    assert first.stats["leaf_cells"] == 2 and first.stats["degree"] == 2
+    assert first.stats["leaf_cells"] == 3 and first.stats["degree"] == 2
     other = renderer.render(camera(), iso=r2_iso(RADIUS, 3), degree=3)  # another degree: another octree
     assert other.stats["octree_built"] is True and other.stats["degree"] == 3
     built = renderer.build(1)
@@ -245,5 +245,6 @@ def test13_numpy_volume_and_repr() -> None:
     renderer = waveiso.Renderer(np.zeros((3, 3, 3), np.float32), degree=1, threads=1)
     assert renderer.threads == 1 and renderer.degree == 1 and "Renderer degree=1" in repr(renderer)
     defaults = waveiso.render_defaults()
-    assert set(defaults) == {"iterations", "tolerance", "sampling_step", "bisections", "leaf_cells", "chunk", "lod_max"}
-    assert renderer.leaf_cells == defaults["leaf_cells"]
+    assert set(defaults) == {"iterations", "tolerance", "sampling_step", "bisections", "leaf_cells", "lod_leaf_cells",
+                             "chunk", "lod_max"}
+    assert renderer.leaf_cells == defaults["leaf_cells"] and renderer.lod_leaf_cells == defaults["lod_leaf_cells"]

@@ -172,3 +172,17 @@ def test09_cli(tmp_path) -> None:
     bad = subprocess.run([sys.executable, "-m", "waveiso", "render", str(raw), "--iso", "1", "--levels", "9",
                           "-o", str(tmp_path / "x.png")], capture_output=True, text=True)
     assert bad.returncode == 1 and "levels: expected 0..5" in bad.stderr
+
+
+def test10_leaf_cells_per_kind_of_frame(volume: waveiso.Volume) -> None:
+    # By default each kind of frame has the octree leaf size measured best for it; an explicit
+    # leaf_cells sets both.
+    defaults = waveiso.render_defaults()
+    r = waveiso.Renderer(volume, degree=1)
+    assert (r.leaf_cells, r.lod_leaf_cells) == (defaults["leaf_cells"], defaults["lod_leaf_cells"])
+    assert r.render(camera(), iso=RADIUS).stats["leaf_cells"] == defaults["leaf_cells"]
+    assert r.render(camera(), iso=RADIUS, lod=0.0).stats["leaf_cells"] == defaults["lod_leaf_cells"]
+    fixed = waveiso.Renderer(volume, degree=1, leaf_cells=3)
+    assert fixed.leaf_cells == fixed.lod_leaf_cells == 3
+    assert fixed.render(camera(), iso=RADIUS).stats["leaf_cells"] == 3
+    assert fixed.render(camera(), iso=RADIUS, lod=0.0).stats["leaf_cells"] == 3

@@ -43,10 +43,12 @@ typedef int LeafLaneMask __attribute__((vector_size(32)));
 #endif
 
 struct LeafList {
-  // Enough for nearly every 16×16 block of the Table 3 frames: the foot's lists run to 512
-  // leaves and still cost a ray less than its own walk (BENCHMARKS.md, Table 3, "Leaf lists").
-  // 20 KB, on the CPU tile's stack.
-  static constexpr int kCapacity = 512;
+  // Enough for nearly every 16×16 block of the Table 3 frames at the default leaf size (b = 2):
+  // the foot's lists run to 1857 (tri-cubic) and 2274 leaves (tri-linear, 2 of its 322 blocks
+  // with leaves overflow) and still cost a ray less than its own walk (BENCHMARKS.md, Table 3,
+  // "Leaf lists"). At 512 entries, 40 % of the foot's blocks overflowed and b = 2 lost to b = 4
+  // there. 80 KB, on the CPU tile's stack.
+  static constexpr int kCapacity = 2048;
   static constexpr int kLanes = 8; // entries a ray tests at once
   static_assert(kCapacity % kLanes == 0, "whole sets of lanes");
   int mask = 0;
