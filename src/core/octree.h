@@ -12,7 +12,7 @@ namespace waveiso {
 class Octree {
  public:
   // The default leaf size b, from render_bench's sweep (BENCHMARKS.md, Table 3): with the CPU's
-  // leaf lists, b = 2 renders the Table 3 frames in 0.64–0.93 of b = 4's time, for 1.1 bytes
+  // leaf lists, b = 2 renders the Table 3 frames in 0.78–0.98 of b = 4's time, for 1.1 bytes
   // per voxel instead of 0.14.
   static constexpr int kDefaultLeafCells = 2;
 
