@@ -399,7 +399,7 @@ class Renderer:
         Returns:
             A Frame; frame.stats holds render_ms, rays, hits, mrays_per_s, threads, degree,
             method, composition, rootfinder, iterations, tolerance, sampling_step, bisections,
-            leaf_cells, volume_build_ms, octree_build_ms, octree_built, volume_bytes,
+            leaf_cells (of a lod frame: its traversal octree's), volume_build_ms, octree_build_ms, octree_built, volume_bytes,
             octree_bytes, scene_bytes, bytes_per_voxel, width, height, iso, backend, levels,
             lod; with backend="cpu" also cpu_isa ("avx2" where the tile loop ran its AVX2
             twin, "baseline" otherwise; the same frame either way); with a lod also
@@ -438,10 +438,12 @@ class Renderer:
         return Frame(depth, normal, image, level, stats, camera, iso)
 
     def __repr__(self) -> str:
-        return (f"<waveiso.Renderer degree={self.degree} leaf_cells={self.leaf_cells} levels={self.levels} "
+        return (f"<waveiso.Renderer degree={self.degree} leaf_cells={self.leaf_cells} "
+                f"lod_leaf_cells={self.lod_leaf_cells} levels={self.levels} "
                 f"of {self.volume!r}>")
 
 
 def render_defaults() -> dict:
-    """Defaults of Renderer.render's accuracy knobs and of the octree leaf size."""
+    """Defaults of Renderer.render's accuracy knobs and of the octree leaf sizes (leaf_cells of
+    single-resolution frames, lod_leaf_cells of lod frames)."""
     return _core.render_defaults()

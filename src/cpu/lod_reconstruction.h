@@ -69,7 +69,7 @@ class LodReconstruction {
   // The default b of the traversal octree. Not the plain octree's 2 (core/octree.h): at b = 2
   // lod_bench found the update after a 2° camera move (mostly node ranges) 5× the work, more
   // than the frame gained (the foot at ε = 0: 87 against 16 ms, for a frame 8 ms faster;
-  // BENCHMARKS.md, Table 4).
+  // BENCHMARKS.md, Table 3, "Leaves of 2³ cells").
   static constexpr int kDefaultLeafCells = 4;
 
   // The hierarchy and volume must outlive this object. leaf_cells: b of the traversal octree.

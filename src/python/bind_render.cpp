@@ -56,9 +56,9 @@ void require_threads(int threads) {
                       threads);
 }
 
-void require_leaf_cells(int leaf_cells) {
+void require_leaf_cells(const char* name, int leaf_cells) {
   if (leaf_cells < 1 || leaf_cells > 64)
-    throw_value_error("leaf_cells: expected 1..64 cells per octree leaf and axis, got ", leaf_cells);
+    throw_value_error(name, ": expected 1..64 cells per octree leaf and axis, got ", leaf_cells);
 }
 
 // Length of the volume box's diagonal in units of the smallest spacing.
@@ -81,8 +81,8 @@ class RendererObject {
         m_leaf_cells(leaf_cells), m_lod_leaf_cells(lod_leaf_cells), m_threads(threads) {
     require_degree(degree);
     require_threads(threads);
-    require_leaf_cells(leaf_cells);
-    require_leaf_cells(lod_leaf_cells);
+    require_leaf_cells("leaf_cells", leaf_cells);
+    require_leaf_cells("lod_leaf_cells", lod_leaf_cells);
     const int n[3] = {m_volume->size(0), m_volume->size(1), m_volume->size(2)};
     const int most = WaveletHierarchy::max_levels(n);
     m_levels = levels.value_or(WaveletHierarchy::default_levels(n, WaveletHierarchy::kDefaultChunk));
@@ -406,7 +406,8 @@ void bind_render(nb::module_& m) {
         "('available'); 'reason' says why not, 'device' names the GPU, 'compositions' those with "
         "CUDA kernels in this build, 'surface_rootfinders' the root finders of its surface kernels. Probed once, on first call.");
   m.def("render_defaults", &render_defaults,
-        "Default iterations, tolerance, sampling_step, bisections and leaf_cells of a render.");
+        "Default iterations, tolerance, sampling_step, bisections, leaf_cells (plain frames) and "
+        "lod_leaf_cells (lod frames) of a render.");
   m.def("camera_problem", &camera_problem_py, nb::arg("eye"), nb::arg("target"), nb::arg("up"),
         nb::arg("fov_y"), nb::arg("width"), nb::arg("height"),
         nb::sig("def camera_problem(eye: typing.Sequence[float], target: typing.Sequence[float], "

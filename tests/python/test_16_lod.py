@@ -176,13 +176,23 @@ def test09_cli(tmp_path) -> None:
 
 def test10_leaf_cells_per_kind_of_frame(volume: waveiso.Volume) -> None:
     # By default each kind of frame has the octree leaf size measured best for it; an explicit
-    # leaf_cells sets both.
+    # leaf_cells sets both. Checked on what the size changes, not only on the stats' echo of it:
+    # the plain octree's bytes and the lod traversal octree's (in reconstruction_bytes).
     defaults = waveiso.render_defaults()
-    r = waveiso.Renderer(volume, degree=1)
+    assert defaults["leaf_cells"] != defaults["lod_leaf_cells"]
+
+    def frames(**kwargs):
+        r = waveiso.Renderer(volume, degree=1, **kwargs)
+        return r, r.render(camera(), iso=RADIUS), r.render(camera(), iso=RADIUS, lod=0.0)
+
+    r, plain, lod = frames()
     assert (r.leaf_cells, r.lod_leaf_cells) == (defaults["leaf_cells"], defaults["lod_leaf_cells"])
-    assert r.render(camera(), iso=RADIUS).stats["leaf_cells"] == defaults["leaf_cells"]
-    assert r.render(camera(), iso=RADIUS, lod=0.0).stats["leaf_cells"] == defaults["lod_leaf_cells"]
-    fixed = waveiso.Renderer(volume, degree=1, leaf_cells=3)
+    assert plain.stats["leaf_cells"] == defaults["leaf_cells"] and lod.stats["leaf_cells"] == defaults["lod_leaf_cells"]
+    _, plain_as_plain, lod_as_plain = frames(leaf_cells=defaults["leaf_cells"])
+    _, plain_as_lod, lod_as_lod = frames(leaf_cells=defaults["lod_leaf_cells"])
+    assert plain.stats["octree_bytes"] == plain_as_plain.stats["octree_bytes"] != plain_as_lod.stats["octree_bytes"]
+    assert (lod.stats["reconstruction_bytes"] == lod_as_lod.stats["reconstruction_bytes"]
+            != lod_as_plain.stats["reconstruction_bytes"])
+    fixed, plain3, lod3 = frames(leaf_cells=3)
     assert fixed.leaf_cells == fixed.lod_leaf_cells == 3
-    assert fixed.render(camera(), iso=RADIUS).stats["leaf_cells"] == 3
-    assert fixed.render(camera(), iso=RADIUS, lod=0.0).stats["leaf_cells"] == 3
+    assert plain3.stats["leaf_cells"] == lod3.stats["leaf_cells"] == 3

@@ -33,9 +33,9 @@ namespace waveiso {
 
 // Compiled for the host by GCC or Clang, a ray tests eight entries at once (ListedLeafWalker):
 // the same float operations per entry as one at a time, in the same order, so the same
-// intervals. Up to 8 % faster frames where lists are long (the foot's, of about 150 entries),
-// no measurable change on the shorter lists of the other Table 3 frames (BENCHMARKS.md, "Leaf
-// lists in lanes"). nvcc compiles the one-at-a-time test.
+// intervals. Up to 8 % faster frames where lists were long (the foot's, of about 150 entries at
+// leaves of 4³ cells; about 500 now), no measurable change on the shorter lists of the other
+// Table 3 frames (BENCHMARKS.md, "Leaf lists in lanes"). nvcc compiles the one-at-a-time test.
 #if defined(__GNUC__) && !defined(__CUDACC__)
 #define WAVEISO_LEAF_LIST_LANES 1
 typedef float LeafLanes __attribute__((vector_size(32)));
@@ -45,9 +45,9 @@ typedef int LeafLaneMask __attribute__((vector_size(32)));
 struct LeafList {
   // Enough for nearly every 16×16 block of the Table 3 frames at the default leaf size (b = 2):
   // the foot's lists run to 1857 (tri-cubic) and 2274 leaves (tri-linear, 2 of its 322 blocks
-  // with leaves overflow) and still cost a ray less than its own walk (BENCHMARKS.md, Table 3,
-  // "Leaf lists"). At 512 entries, 40 % of the foot's blocks overflowed and b = 2 lost to b = 4
-  // there. 80 KB, on the CPU tile's stack.
+  // with leaves overflow), and its frames with lists take 0.62–0.84 of the time with the rays'
+  // own walks. At 512 entries, 40 % of its blocks overflowed and b = 2 lost to b = 4 there
+  // (BENCHMARKS.md, Table 3, "Leaves of 2³ cells"). 80 KB, on the CPU tile's stack.
   static constexpr int kCapacity = 2048;
   static constexpr int kLanes = 8; // entries a ray tests at once
   static_assert(kCapacity % kLanes == 0, "whole sets of lanes");
