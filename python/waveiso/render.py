@@ -399,8 +399,9 @@ class Renderer:
         Returns:
             A Frame; frame.stats holds render_ms, rays, hits, mrays_per_s, threads, degree,
             method, composition, rootfinder, iterations, tolerance, sampling_step, bisections,
-            leaf_cells (of a lod frame: its traversal octree's), volume_build_ms, octree_build_ms, octree_built, volume_bytes,
-            octree_bytes, scene_bytes, bytes_per_voxel, width, height, iso, backend, levels,
+            leaf_cells (of a lod frame: its traversal octree's), volume_build_ms,
+            octree_build_ms, octree_built, volume_bytes, octree_bytes, scene_bytes,
+            bytes_per_voxel, width, height, iso, backend, levels,
             lod; with backend="cpu" also cpu_isa ("avx2" where the tile loop ran its AVX2
             twin, "baseline" otherwise; the same frame either way); with a lod also
             reconstruct_ms, chunks_total, chunks_active, active_fraction, chunks_reconstructed,
