@@ -103,12 +103,19 @@ WAVEISO_HD inline BlockSpan block_leaves(const OctreeView& tree, const CameraFra
   return block_span_of(span, inv_spacing);
 }
 
-// One ray's walk over a list that serves it: next_leaf() as OctreeWalker's.
+// One ray's walk over a list that serves it: next_leaf() as OctreeWalker's. From entry `first`
+// on: a ray that a packet walked that far (src/cpu/ray_packet.h) goes on alone.
 class ListedLeafWalker {
  public:
   WAVEISO_HD WAVEISO_INLINE ListedLeafWalker(const LeafList& list, const MirroredRay& ray, float t_min,
-                                             float t_max)
-      : list_(&list), ray_(&ray), t_min_(t_min), t_max_(t_max) {}
+                                             float t_max, int first = 0)
+      : list_(&list), ray_(&ray), t_min_(t_min), t_max_(t_max), first_(first) {
+#ifdef WAVEISO_LEAF_LIST_LANES
+    next_ = first & ~(LeafList::kLanes - 1); // whole sets of lanes, inside the padded entries
+#else
+    next_ = first;
+#endif
+  }
 
   WAVEISO_HD WAVEISO_INLINE bool next_leaf(int (&leaf)[3], float& enter, float& exit, int& depth) {
 #ifdef WAVEISO_LEAF_LIST_LANES
@@ -118,6 +125,7 @@ class ListedLeafWalker {
       test_lanes(next_);
       const int used = list_->count - next_; // the last lanes may hold fewer entries
       if (used < LeafList::kLanes) entered_ &= (1u << used) - 1u;
+      if (next_ < first_) entered_ &= ~0u << (first_ - next_); // the first set's entries before `first`
       base_ = next_;
       next_ += LeafList::kLanes;
     }
@@ -135,6 +143,7 @@ class ListedLeafWalker {
   WAVEISO_HD WAVEISO_INLINE bool next_leaf_one_at_a_time(int (&leaf)[3], float& enter, float& exit, int& depth) {
     while (next_ < list_->count) {
       const int e = next_++;
+      if (e < first_) continue;
       float t0[3], t1[3];
       for (int a = 0; a < 3; ++a) {
         t0[a] = ray_->t(a, list_->lo[a][e]);
@@ -193,7 +202,8 @@ class ListedLeafWalker {
   const LeafList* list_;
   const MirroredRay* ray_;
   float t_min_, t_max_;
-  int next_ = 0; // the next entry (with lanes: the first of the next lanes) to test
+  int first_;
+  int next_; // the next entry (with lanes: the first of the next lanes) to test
   // the lanes' state; declared for nvcc too, so that the class has one layout everywhere
   int base_ = 0;         // the first entry of the lanes tested last
   unsigned entered_ = 0; // their entered entries not yet yielded, bit l for entry base_ + l

@@ -93,7 +93,7 @@ struct MirroredRay {
 
 // The traversal as a resumable walker: next_leaf() yields the next leaf in ray order whose range
 // holds the isovalue, clipped to [t_min, t_max]. Caller-owned state (an explicit stack of one
-// node per level), so a CPU ray packet can advance each ray on its own; traverse_octree() below
+// node per level), so that a caller can advance it a leaf at a time; traverse_octree() below
 // is the callback form. o, d: the ray in cell space (d need not be unit).
 class OctreeWalker {
  public:
