@@ -22,6 +22,7 @@ if(WAVEISO_BUILD_CPP_TESTS)
     cpp/test_hit_gradient.cpp
     cpp/test_ray_cone.cpp
     cpp/test_leaf_list.cpp
+    cpp/test_ray_packet.cpp
     cpp/test_gamma.cpp
     cpp/test_traverse.cpp
     cpp/test_scene_blob.cpp

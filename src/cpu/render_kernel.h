@@ -7,8 +7,10 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "cpu_isa.h"
+#include "ray_packet.h"
 #include "render.h"
 #include "transformed_cell_cache.h"
 #include "waveiso/accel/leaf_list.h"
@@ -42,6 +44,22 @@ inline void write_pixel(const TileJob& job, int r, int c, const PixelValue& p, c
   for (int k = 0; k < 3; ++k) f.normal[3 * px + k] = p.normal[k];
   for (int k = 0; k < 4; ++k) f.rgba[4 * px + k] = p.rgba[k];
   f.level[px] = h.hit ? std::uint8_t(h.level) : kNoLevel;
+}
+
+#ifdef WAVEISO_HAVE_RAY_PACKETS
+// Single-resolution frames of the exact method trace packets (ray_packet.h).
+template <class Scene, class Method>
+inline constexpr bool kTracesPackets = std::is_same_v<Scene, SceneView> && kPacketMethod<Method>;
+#endif
+
+// Whether a frame's blocks with leaf lists trace packets (RenderSettings::packets).
+inline bool traces_packets(const RenderSettings& s) {
+#ifdef WAVEISO_HAVE_RAY_PACKETS
+  return s.packets;
+#else
+  (void)s;
+  return false;
+#endif
 }
 
 template <int D, class Scene, class Method>
@@ -79,6 +97,33 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
       // world_direction(r, c) from its parts, each row's and column's computed once
       double ndc_x[kTile];
       for (int c = c0; c < c1; ++c) ndc_x[c - c0] = rays.camera.ndc_x(c);
+#ifdef WAVEISO_HAVE_RAY_PACKETS
+      if constexpr (kTracesPackets<Scene, Method>) {
+        if (list_leaves && leaves.complete && traces_packets(*job.settings) &&
+            cell_pixels(*job.camera, job.inv_spacing, t_start) >= job.settings->packet_min_cell_pixels) {
+          RayPacket packet;
+          packet.o = rays.eye;
+          Vec3<double> dw[kPacketLanes];
+          for (int r = r0; r < r1; ++r) {
+            const double ndc_y = rays.camera.ndc_y(r);
+            for (int p0 = c0; p0 < c1; p0 += kPacketLanes) {
+              packet.lanes = std::min(kPacketLanes, c1 - p0);
+              for (int l = 0; l < packet.lanes; ++l) {
+                dw[l] = normalize(rays.camera.through(ndc_x[p0 + l - c0], ndc_y));
+                packet.d[l] = rays.cell_direction(dw[l]);
+              }
+              trace_packet(scene, leaves, t_start, t_end, job.iso, method, packet);
+              for (int l = 0; l < packet.lanes; ++l) {
+                const RayHit& h = packet.hit[l];
+                write_pixel(job, r, p0 + l, pixel_value(h, dw[l], job.inv_spacing, job.settings->material), h);
+                hits += h.hit ? 1 : 0;
+              }
+            }
+          }
+          continue;
+        }
+      }
+#endif
       for (int r = r0; r < r1; ++r) {
         const double ndc_y = rays.camera.ndc_y(r);
         for (int c = c0; c < c1; ++c) {

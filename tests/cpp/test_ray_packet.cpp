@@ -1,0 +1,162 @@
+// Ray packets (src/cpu/ray_packet.h) trace eight rays of a block together over its leaf list,
+// slab-testing each leaf's cells in the mirrored frame's lexicographic order, where a ray traced
+// alone steps through them with LeafCellWalker. Both take every plane's ray parameter as
+// MirroredRay::t, so the frames are the same bit for bit: for every degree, composition and root
+// finder, with and without the transformed-cell cache, on any thread count. The views include
+// rays through cell edges and corners to float precision (an eye on a grid point looking along
+// a diagonal), rays parallel to an axis (which packets leave to the rays' own walks), blocks
+// across which the mirror mask changes, and packets of fewer than eight rays at the right edge.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "../../src/cpu/ray_packet.h"
+#include "../../src/cpu/render.h"
+#include "bitwise.h"
+#include "sampled_volume.h"
+
+namespace waveiso {
+namespace {
+
+using test::same_bits;
+using test::sampled;
+
+void expect_same_frame(const Frame& a, const Frame& b, const std::string& what) {
+  EXPECT_TRUE(same_bits(a.depth, b.depth)) << what;
+  EXPECT_TRUE(same_bits(a.normal, b.normal)) << what;
+  EXPECT_EQ(a.rgba, b.rgba) << what;
+  EXPECT_EQ(a.hits, b.hits) << what;
+}
+
+// Smooth noise: many small blobs, so that rays meet many cells that hold the isovalue and many
+// whose range passes but whose polynomial misses; integers, so that faces at the isovalue occur
+// (a whole cell face on the surface, where a segment's end decides the hit).
+Volume blobs() {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> u(0, 9);
+  std::vector<int> coarse(8 * 8 * 8);
+  for (int& x : coarse) x = u(rng);
+  return sampled(29, {1.0, 1.2, 0.9}, [&](int i, int j, int k) {
+    return coarse[std::size_t((k / 4) * 64 + (j / 4) * 8 + i / 4)] + (i + j + k) % 3;
+  });
+}
+constexpr float kIso = 5.0f;
+
+struct View {
+  std::string name;
+  Camera camera;
+};
+
+std::vector<View> views(const Volume& v) {
+  const Vec3<double> o = v.origin(), s = v.spacing();
+  const Vec3<double> c{o.x + 14 * s.x, o.y + 14 * s.y, o.z + 14 * s.z}; // a grid point
+  return {
+      {"outside", Camera{{c.x + 50, c.y - 65, c.z + 45}, c, {0, 0, 1}, 32.0, 150, 110}},
+      // from a grid point along the grid's diagonal: the centre ray runs through cell corners
+      {"diagonal", Camera{{o.x + 2 * s.x, o.y + 2 * s.y, o.z + 2 * s.z}, {o.x + 3 * s.x, o.y + 3 * s.y, o.z + 3 * s.z},
+                          {0, 0, 1}, 60.0, 121, 97}},
+      // along -z with the centre column's rays in the plane x = const: parallel components and
+      // mirror masks that change across blocks
+      {"axis", Camera{{c.x, c.y, c.z + 60}, c, {0, 1, 0}, 40.0, 131, 96}},
+      {"inside", Camera{{c.x + 3.5, c.y - 4.0, c.z + 1.0}, {c.x - 9.0, c.y + 8.0, c.z}, {0, 0, 1}, 70.0, 130, 100}},
+  };
+}
+
+TEST(RayPacket, FramesAreBitwiseThoseOfRaysTracedAlone) {
+  CpuRenderer renderer(2);
+  const Volume v = blobs();
+  for (int degree = 1; degree <= 3; ++degree) {
+    const Octree tree = Octree::build(v.grid(), degree, 2);
+    for (const View& view : views(v)) {
+      for (bool cache : {true, false}) {
+        RenderSettings alone;
+        alone.packets = false;
+        alone.cell_cache = cache;
+        RenderSettings packets = alone;
+        packets.packets = true;
+        packets.packet_min_cell_pixels = 0.0; // every listed block
+        const std::string what = view.name + ", degree " + std::to_string(degree) + (cache ? ", cached" : "");
+        const Frame ref = renderer.render(v, tree, view.camera, kIso, alone);
+        EXPECT_GT(ref.hits, 1000) << what;
+        expect_same_frame(renderer.render(v, tree, view.camera, kIso, packets), ref, what);
+      }
+    }
+  }
+}
+
+TEST(RayPacket, EveryCompositionAndRootFinderAgrees) {
+  CpuRenderer renderer(2);
+  const Volume v = blobs();
+  const Camera cam = views(v)[0].camera;
+  for (int degree : {1, 3}) {
+    const Octree tree = Octree::build(v.grid(), degree, 2);
+    for (Composition c : {Composition::kNaive, Composition::kPF, Composition::kSB0, Composition::kSB1, Composition::kSB2})
+      for (RootFinder f : {RootFinder::kLR81, RootFinder::kMR07, RootFinder::kRegulaFalsi, RootFinder::kSturm})
+        for (bool cache : {true, false}) {
+        RenderSettings alone;
+        alone.composition = c;
+        alone.root_finder = f;
+        alone.cell_cache = cache;
+        alone.packets = false;
+        RenderSettings packets = alone;
+        packets.packets = true;
+        packets.packet_min_cell_pixels = 0.0;
+        const std::string what = "degree " + std::to_string(degree) + ", composition " + std::to_string(int(c)) +
+                                 ", root finder " + std::to_string(int(f)) + (cache ? ", cached" : "");
+        expect_same_frame(renderer.render(v, tree, cam, kIso, packets), renderer.render(v, tree, cam, kIso, alone), what);
+      }
+  }
+}
+
+TEST(RayPacket, LeafSizesAndThreadCounts) {
+  const Volume v = blobs();
+  const Camera cam = views(v)[0].camera;
+  RenderSettings alone;
+  alone.packets = false;
+  RenderSettings packets;
+  ASSERT_TRUE(packets.packets) << "packets are the default";
+  packets.packet_min_cell_pixels = 0.0;
+  for (int b : {1, 4, 8}) {
+    const Octree tree = Octree::build(v.grid(), 1, b);
+    CpuRenderer one(1), three(3);
+    const Frame ref = one.render(v, tree, cam, kIso, alone);
+    const std::string what = "leaves of " + std::to_string(b) + "³ cells";
+    expect_same_frame(one.render(v, tree, cam, kIso, packets), ref, what + ", 1 thread");
+    expect_same_frame(three.render(v, tree, cam, kIso, packets), ref, what + ", 3 threads");
+  }
+}
+
+// With the default threshold, blocks near the eye trace packets and blocks far from it do not:
+// a view down a long volume has both, and the frame is still that of rays traced alone.
+TEST(RayPacket, BlocksChooseByTheirCellsSizeOnScreen) {
+  const Volume v = blobs();
+  const Vec3<double> o = v.origin(), s = v.spacing();
+  const Camera cam{{o.x + 14 * s.x, o.y - 2 * s.y, o.z + 16 * s.z}, {o.x + 14 * s.x, o.y + 28 * s.y, o.z + 12 * s.z},
+                   {0, 0, 1}, 90.0, 160, 120};
+  const CameraFrame frame = make_camera_frame(cam);
+  const Vec3<double> inv{1 / s.x, 1 / s.y, 1 / s.z};
+  const double near = cpu::cell_pixels(frame, inv, 3.0), far = cpu::cell_pixels(frame, inv, 30.0);
+  const double threshold = RenderSettings{}.packet_min_cell_pixels;
+  ASSERT_GT(near, threshold);
+  ASSERT_LT(far, threshold);
+  CpuRenderer renderer(2);
+  const Octree tree = Octree::build(v.grid(), 1, 2);
+  RenderSettings alone;
+  alone.packets = false;
+  expect_same_frame(renderer.render(v, tree, cam, kIso, RenderSettings{}), renderer.render(v, tree, cam, kIso, alone),
+                    "default threshold");
+}
+
+TEST(RayPacket, CellPixelsFollowDistanceAndSpacing) {
+  const Camera cam{{0, 0, 0}, {0, 0, 1}, {0, 1, 0}, 90.0, 200, 100}; // a pixel: 2 t / 100 wide
+  const CameraFrame frame = make_camera_frame(cam);
+  EXPECT_NEAR(cpu::cell_pixels(frame, {1.0, 1.0, 1.0}, 10.0), 5.0, 1e-9);
+  EXPECT_NEAR(cpu::cell_pixels(frame, {1.0, 2.0, 0.5}, 10.0), 2.5, 1e-9); // the smallest spacing
+  EXPECT_EQ(cpu::cell_pixels(frame, {1.0, 1.0, 1.0}, 0.0), std::numeric_limits<double>::infinity());
+}
+
+} // namespace
+} // namespace waveiso
