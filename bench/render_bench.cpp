@@ -259,8 +259,9 @@ std::pair<double, double> list_stats(const Volume& v, const Octree& tree, const 
   return {double(length) / double(blocks), double(complete) / double(blocks)};
 }
 
-// The cache's lookups and misses over a frame, tile by tile as the renderer does (one cache of
-// kEntries per tile, tiles of cpu::kTile pixels), single-threaded.
+// The cache's lookups and misses over a frame, tile by tile as the renderer's rays traced alone
+// do (one cache of kEntries per tile, tiles of cpu::kTile pixels), single-threaded; a packet
+// looks a cell up once for its rays.
 template <int D, int kEntries>
 std::pair<long long, long long> cache_counts(const Volume& v, const Octree& tree, const Camera& cam, float iso) {
   SceneView scene;
@@ -371,12 +372,14 @@ int run(int argc, char** argv) {
   Table work{"Work per ray, tri-cubic frame (rays traced up to their hit)", {"dataset", "leaves with the isovalue", "cells visited", "pass B-spline range (transformed)", "pass Bernstein range (composed)", "hits"}, {}};
   Table cache{"Transformed-cell cache (SB2 + LR81): frame ms without / with, alternating frames, median of 5 pairs", {"dataset", "degree", "ms without", "ms with", "with / without (median of pairs)", "hit rate, 256 / 512 / 1024 entries (renderer: " + std::to_string(cpu::kCellCacheEntries) + ")", "KiB per thread"}, {}};
   Json jcache = Json::array();
-  Table culling{"Block culling (accel/ray_cone.h): frame ms without, and with blocks of 4, 8, 16 pixels (with / without, median of 5 alternating pairs), share of pixels culled", {"dataset", "method", "ms without", "blocks of 4", "blocks of 8", "blocks of 16"}, {}};
+  Table culling{"Block culling (accel/ray_cone.h), rays traced alone: frame ms without, and with blocks of 4, 8, 16 pixels (with / without, median of 5 alternating pairs), share of pixels culled", {"dataset", "method", "ms without", "blocks of 4", "blocks of 8", "blocks of 16"}, {}};
   Json jculling = Json::array();
   Table isa{"Instruction set (cpu_isa.h): frame ms of the baseline code and of the AVX2 twins (twin / baseline, median of 5 alternating pairs; the same frames)", {"dataset", "tri-linear", "tri-quadratic", "tri-cubic", "sampling"}, {}};
   Json jisa = Json::array();
-  Table lists{"Leaf lists (accel/leaf_list.h): frame ms with the rays' own octree walks / with their blocks' lists (listed / walked, median of 5 alternating pairs; the same frames), mean list length and share of blocks listed", {"dataset", "tri-linear", "tri-quadratic", "tri-cubic", "sampling"}, {}};
+  Table lists{"Leaf lists (accel/leaf_list.h), rays traced alone: frame ms with the rays' own octree walks / with their blocks' lists (listed / walked, median of 5 alternating pairs; the same frames), mean list length and share of blocks listed", {"dataset", "tri-linear", "tri-quadratic", "tri-cubic", "sampling"}, {}};
   Json jlists = Json::array();
+  Table packets{"Ray packets (cpu/ray_packet.h): frame ms with rays traced alone / in packets of 8 (packets / alone, median of 5 alternating pairs; the same frames)", {"dataset", "tri-linear", "tri-quadratic", "tri-cubic"}, {}};
+  Json jpackets = Json::array();
   Table leaves{"Octree leaf size b (cells per leaf side): frame ms, median of 5 rounds that render every b in turn (b / b = " + std::to_string(Octree::kDefaultLeafCells) + ": median of the rounds' ratios), octree bytes/voxel", {"dataset", "degree", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
   int column = 0;
   for (const Dataset& ds : kDatasets) {
@@ -389,7 +392,7 @@ int run(int argc, char** argv) {
     const std::size_t count = std::size_t(ds.n[0]) * ds.n[1] * ds.n[2];
     auto t0 = Clock::now();
     const Camera cam = framing_camera(v, W, H);
-    std::vector<std::string> row{ds.label, ds.paper_column}, isa_row{ds.label}, list_row{ds.label};
+    std::vector<std::string> row{ds.label, ds.paper_column}, isa_row{ds.label}, list_row{ds.label}, packet_row{ds.label};
     Json jd = Json::object().set("dataset", ds.label).set("iso", ds.iso).set("width", W).set("height", H);
     double octree3_ms = 0;
     std::size_t octree3_bytes = 0;
@@ -408,14 +411,16 @@ int run(int argc, char** argv) {
       row.push_back(fmt(1000.0 / ms, 3) + " fps (" + fmt(kPaperFps[m][col], 3) + "), " + fmt(mrays, 3) + " Mrays/s");
       jd.set(names[m], Json::object().set("ms", ms).set("fps", 1000.0 / ms).set("mrays_per_s", mrays)
                            .set("hits", double(f.hits)).set("paper_fps", kPaperFps[m][col]));
-      { // block culling: off against blocks of 4, 8 and 16 pixels, alternating frames
+      { // block culling: off against blocks of 4, 8 and 16 pixels, alternating frames, rays
+        // traced alone (without culling there are no lists, so no packets)
         RenderSettings off = s;
+        off.packets = false;
         off.cull_block = 0;
         std::vector<std::string> crow{ds.label, names[m]};
         Json jb = Json::array();
         double off_ms = 0;
         for (int block : {4, 8, 16}) {
-          RenderSettings on = s;
+          RenderSettings on = off;
           on.cull_block = block;
           const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, off, on, pairs);
           if (block == 4) off_ms = p.a_ms;
@@ -429,15 +434,25 @@ int run(int argc, char** argv) {
         jculling.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("blocks", jb));
       }
       { // the blocks' leaf lists against the rays' own walks
-        RenderSettings walked = s;
+        RenderSettings alone = s; // rays traced alone both ways (packets need the lists)
+        alone.packets = false;
+        RenderSettings walked = alone;
         walked.leaf_lists = false;
-        const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, walked, s, pairs);
+        const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, walked, alone, pairs);
         const auto [length, listed] = list_stats(v, tree, cam, ds.iso, degree);
         list_row.push_back(fmt(p.a_ms, 3) + " / " + fmt(p.b_ms, 3) + " (" + fmt(p.ratio, 3) + "), " + fmt(length, 3) +
                            " leaves, " + fmt(100.0 * listed, 3) + " %");
         jlists.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("walked_ms", p.a_ms)
                         .set("listed_ms", p.b_ms).set("ratio", p.ratio).set("mean_list_length", length)
                         .set("listed_block_share", listed));
+      }
+      if (m < 3) { // packets of 8 rays against rays traced alone
+        RenderSettings alone = s;
+        alone.packets = false;
+        const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, alone, s, pairs);
+        packet_row.push_back(fmt(p.a_ms, 3) + " / " + fmt(p.b_ms, 3) + " (" + fmt(p.ratio, 3) + ")");
+        jpackets.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("alone_ms", p.a_ms)
+                          .set("packets_ms", p.b_ms).set("ratio", p.ratio));
       }
       // the twins against the baseline code; not in a -march=native build of this benchmark
       // (WAVEISO_BENCH_NATIVE), whose own copies of the library's inline functions may be the
@@ -533,6 +548,7 @@ int run(int argc, char** argv) {
     fps.rows.push_back(row);
     if (isa_row.size() > 1) isa.rows.push_back(isa_row);
     lists.rows.push_back(list_row);
+    packets.rows.push_back(packet_row);
     if (cubic.hits == 0) {
       std::cerr << "render_bench: no hits on " << ds.label << " at iso " << ds.iso << ": wrong data or camera\n";
       return 1;
@@ -545,6 +561,7 @@ int run(int argc, char** argv) {
   cache.print();
   culling.print();
   lists.print();
+  packets.print();
   if (isa.rows.empty()) std::cout << "\nInstruction set: no baseline code to compare the AVX2 twins with (no twins, or a -march=native build)\n";
   else isa.print();
 
@@ -571,7 +588,7 @@ int run(int argc, char** argv) {
   }
   acc.print();
   write_json(opt.json_path, Json::object().set("machine", machine_json()).set("threads", renderer.threads())
-                                .set("datasets", results).set("cell_cache", jcache).set("block_culling", jculling).set("cpu_isa", jisa).set("leaf_lists", jlists).set("sphere_accuracy", jacc));
+                                .set("datasets", results).set("cell_cache", jcache).set("block_culling", jculling).set("cpu_isa", jisa).set("leaf_lists", jlists).set("ray_packets", jpackets).set("sphere_accuracy", jacc));
   return 0;
 }
 
