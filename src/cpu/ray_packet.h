@@ -72,16 +72,29 @@ namespace packet {
 inline Lanes max_lanes(const Lanes& a, const Lanes& b) { return Lanes(a.v > b.v ? a.v : b.v); }
 inline Lanes min_lanes(const Lanes& a, const Lanes& b) { return Lanes(a.v < b.v ? a.v : b.v); }
 
-// bit l set where lane l of a is below lane l of b
-inline unsigned less_bits(const Lanes& a, const Lanes& b) {
-  typedef int Mask __attribute__((vector_size(4 * kPacketLanes)));
-  const Mask m = a.v < b.v;
+// Lane masks: all ones where a lane's comparison holds (GCC's vector comparison), and as bits.
+typedef int Mask __attribute__((vector_size(4 * kPacketLanes)));
+inline Mask less_mask(const Lanes& a, const Lanes& b) { return a.v < b.v; }
+
+// bit l set where lane l of m is set: one movmskps per half on x86 (SSE, so in the baseline
+// code and the AVX2 twins alike), which the bit-by-bit loop cost 14 % of a tri-linear frame.
+inline unsigned bits(const Mask& m) {
+#if defined(__SSE__)
+  typedef float Half __attribute__((vector_size(16)));
+  const Half lo = (Half)__builtin_shufflevector(m, m, 0, 1, 2, 3);
+  const Half hi = (Half)__builtin_shufflevector(m, m, 4, 5, 6, 7);
+  return unsigned(__builtin_ia32_movmskps(lo)) | unsigned(__builtin_ia32_movmskps(hi)) << 4;
+#else
   int lane[kPacketLanes]; // from an array: GCC 12's UBSan misreads a vector's lane index
   __builtin_memcpy(lane, &m, sizeof m);
   unsigned r = 0;
   for (int l = 0; l < kPacketLanes; ++l) r |= (lane[l] != 0 ? 1u : 0u) << l;
   return r;
+#endif
 }
+
+// bit l set where lane l of a is below lane l of b
+inline unsigned less_bits(const Lanes& a, const Lanes& b) { return bits(less_mask(a, b)); }
 
 inline float lane(const Lanes& v, int l) {
   float x[kPacketLanes];
@@ -100,12 +113,12 @@ inline Lanes load(const float (&x)[kPacketLanes]) {
 template <int N>
 unsigned hull_rejects_bits(const Bernstein<N, Lanes>& g) {
   const Lanes zero(0.0f);
-  unsigned pos = ~0u, neg = ~0u;
-  for (int m = 0; m <= N; ++m) {
-    pos &= less_bits(zero, g[m]);
-    neg &= less_bits(g[m], zero);
+  Mask pos = less_mask(zero, g[0]), neg = less_mask(g[0], zero);
+  for (int m = 1; m <= N; ++m) {
+    pos &= less_mask(zero, g[m]);
+    neg &= less_mask(g[m], zero);
   }
-  return pos | neg;
+  return bits(pos | neg);
 }
 
 // The rays' [enter, exit] for the box [lo, hi] of the mirrored frame (cells), clipped to
@@ -262,20 +275,25 @@ void trace_packet(const SceneView& s, const LeafList& list, float t_start, float
       m_lo[a] = mirrored[a] ? int(size) - 1 - c_hi : c_lo;
       m_hi[a] = mirrored[a] ? int(size) - 1 - c_lo : c_hi;
     }
-    for (int mi = m_lo[0]; mi <= m_hi[0] && open != 0; ++mi)
-      for (int mj = m_lo[1]; mj <= m_hi[1] && open != 0; ++mj)
+    // Each cell's [enter, exit] is box_interval's, taken axis by axis (the max and min of
+    // finite floats are exact, so the same values in any order): a slab of the leaf that no open lane crosses is skipped
+    // with all its cells, so that a leaf of b³ cells costs about b slab tests per axis, not b³.
+    for (int mi = m_lo[0]; mi <= m_hi[0] && open != 0; ++mi) {
+      const Lanes ex = packet::max_lanes(Lanes(float(mi) - om[0]) * rdv[0], leaf.enter);
+      const Lanes xx = packet::min_lanes(Lanes(float(mi + 1) - om[0]) * rdv[0], leaf.exit);
+      if ((packet::less_bits(ex, xx) & open) == 0) continue;
+      for (int mj = m_lo[1]; mj <= m_hi[1] && open != 0; ++mj) {
+        const Lanes ey = packet::max_lanes(Lanes(float(mj) - om[1]) * rdv[1], ex);
+        const Lanes xy = packet::min_lanes(Lanes(float(mj + 1) - om[1]) * rdv[1], xx);
+        if ((packet::less_bits(ey, xy) & open) == 0) continue;
         for (int mk = m_lo[2]; mk <= m_hi[2] && open != 0; ++mk) {
-          const int m[3] = {mi, mj, mk};
-          float clo[3], chi[3];
-          int c[3];
-          for (int a = 0; a < 3; ++a) {
-            clo[a] = float(m[a]);
-            chi[a] = float(m[a] + 1);
-            c[a] = mirrored[a] ? int(size) - 1 - m[a] : m[a];
-          }
-          const packet::BoxInterval in = packet::box_interval(clo, chi, om, rdv, leaf.enter, leaf.exit);
+          const packet::BoxInterval in = {packet::max_lanes(Lanes(float(mk) - om[2]) * rdv[2], ey),
+                                          packet::min_lanes(Lanes(float(mk + 1) - om[2]) * rdv[2], xy)};
           const unsigned inside = packet::less_bits(in.enter, in.exit) & open;
           if (inside == 0) continue;
+          const int m[3] = {mi, mj, mk};
+          int c[3];
+          for (int a = 0; a < 3; ++a) c[a] = mirrored[a] ? int(size) - 1 - m[a] : m[a];
           TransformedCell<C, D, float> scratch;
           const auto* t = packet_cell(method, s, c, iso, scratch);
           if (t == nullptr) continue;
@@ -305,6 +323,8 @@ void trace_packet(const SceneView& s, const LeafList& list, float t_start, float
             live &= ~(1u << l);
           }
         }
+      }
+    }
   }
   for (int l = 0; l < p.lanes; ++l)
     if ((walking >> l & 1u) != 0 && p.hit[l].hit) detail::finish_hit<D>(s, p.o, p.d[l], iso, p.hit[l]);
