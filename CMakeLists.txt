@@ -36,6 +36,7 @@ set(WAVEISO_CUDA AUTO CACHE STRING "Build the CUDA sources: AUTO (if nvcc is fou
 set_property(CACHE WAVEISO_CUDA PROPERTY STRINGS AUTO ON OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(waveiso_ccache)
 include(waveiso_warnings)
 include(waveiso_sanitizers)
 include(waveiso_cuda)
