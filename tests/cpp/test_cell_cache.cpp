@@ -14,7 +14,7 @@
 #include "../../src/core/wavelet_hierarchy.h"
 #include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/render.h"
-#include "bitwise.h"
+#include "same_frame.h"
 #include "sampled_volume.h"
 #include "../../src/cpu/transformed_cell_cache.h"
 #include "waveiso/render/pixel.h"
@@ -22,7 +22,7 @@
 namespace waveiso {
 namespace {
 
-using test::same_bits;
+using test::expect_same_frame;
 struct Scene {
   std::string name;
   Volume volume;
@@ -79,10 +79,7 @@ TEST(CellCache, FramesAreBitwiseTheUncachedOnesOnAnyThreadCount) {
             const Frame f = r->render(s.volume, tree, cam, s.iso, *rs);
             const std::string how = what + (rs->cell_cache ? ", cached, " : ", uncached, ") +
                                     std::to_string(r->threads()) + " threads";
-            EXPECT_TRUE(same_bits(f.depth, ref.depth)) << how;
-            EXPECT_TRUE(same_bits(f.normal, ref.normal)) << how;
-            EXPECT_EQ(f.rgba, ref.rgba) << how;
-            EXPECT_EQ(f.hits, ref.hits) << how;
+            expect_same_frame(f, ref, how);
           }
         }
       }
@@ -108,10 +105,7 @@ TEST(CellCache, MultiresolutionFramesAreBitwiseTheUncachedOnes) {
     int coarse = 0;
     for (std::uint8_t l : ref.level) coarse += l != kNoLevel && l > 0;
     EXPECT_GT(coarse, 100) << what << ": the view should render pixels at coarse levels";
-    EXPECT_TRUE(same_bits(f.depth, ref.depth)) << what;
-    EXPECT_TRUE(same_bits(f.normal, ref.normal)) << what;
-    EXPECT_EQ(f.rgba, ref.rgba) << what;
-    EXPECT_EQ(f.level, ref.level) << what;
+    expect_same_frame(f, ref, what);
   }
 }
 

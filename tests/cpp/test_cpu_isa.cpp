@@ -14,22 +14,17 @@
 #include "../../src/cpu/cpu_isa.h"
 #include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/render.h"
-#include "bitwise.h"
+#include "same_frame.h"
 #include "sampled_volume.h"
 
 namespace waveiso {
 namespace {
 
-using test::same_bits;
 void expect_same_frames(const Frame& base, const Frame& twin, const std::string& what) {
   EXPECT_STREQ(base.cpu_isa, "baseline") << what;
   EXPECT_STREQ(twin.cpu_isa, "avx2") << what;
   EXPECT_GT(base.hits, 200) << what;
-  EXPECT_EQ(twin.hits, base.hits) << what;
-  EXPECT_TRUE(same_bits(twin.depth, base.depth)) << what;
-  EXPECT_TRUE(same_bits(twin.normal, base.normal)) << what;
-  EXPECT_EQ(twin.rgba, base.rgba) << what;
-  EXPECT_EQ(twin.level, base.level) << what;
+  test::expect_same_frame(twin, base, what);
 }
 
 Camera oblique_view(const Volume& v, int w, int h) {

@@ -14,7 +14,7 @@
 #include "../../src/core/wavelet_hierarchy.h"
 #include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/render.h"
-#include "bitwise.h"
+#include "same_frame.h"
 #include "sampled_volume.h"
 #include "waveiso/accel/ray_cone.h"
 #include "waveiso/render/pixel.h"
@@ -46,15 +46,7 @@ std::vector<std::pair<std::string, Camera>> cameras(const Volume& v) {
           {"inside", Camera{{c.x + 6.0, c.y - 9.0, c.z + 2.0}, {c.x - 9.0, c.y + 8.0, c.z}, {0, 0, 1}, 70.0, 130, 100}}};
 }
 
-using test::same_bits;
-
-void expect_same_frame(const Frame& a, const Frame& b, const std::string& what) {
-  EXPECT_TRUE(same_bits(a.depth, b.depth)) << what;
-  EXPECT_TRUE(same_bits(a.normal, b.normal)) << what;
-  EXPECT_EQ(a.rgba, b.rgba) << what;
-  EXPECT_EQ(a.level, b.level) << what;
-  EXPECT_EQ(a.hits, b.hits) << what;
-}
+using test::expect_same_frame;
 
 // The multiresolution view of these tests: from outside the ball, at mixed levels.
 constexpr float kLodIso = 12.0f;

@@ -15,21 +15,14 @@
 
 #include "../../src/cpu/ray_packet.h"
 #include "../../src/cpu/render.h"
-#include "bitwise.h"
+#include "same_frame.h"
 #include "sampled_volume.h"
 
 namespace waveiso {
 namespace {
 
-using test::same_bits;
+using test::expect_same_frame;
 using test::sampled;
-
-void expect_same_frame(const Frame& a, const Frame& b, const std::string& what) {
-  EXPECT_TRUE(same_bits(a.depth, b.depth)) << what;
-  EXPECT_TRUE(same_bits(a.normal, b.normal)) << what;
-  EXPECT_EQ(a.rgba, b.rgba) << what;
-  EXPECT_EQ(a.hits, b.hits) << what;
-}
 
 // Smooth noise: many small blobs, so that rays meet many cells that hold the isovalue and many
 // whose range passes but whose polynomial misses; integers, so that faces at the isovalue occur

@@ -11,6 +11,7 @@
 #include "../../src/cpu/render.h"
 #include "../r2_sphere.h"
 #include "depth_agreement.h"
+#include "same_frame.h"
 
 namespace waveiso {
 namespace {
@@ -79,9 +80,8 @@ TEST(Render, ThreadCountDoesNotChangeTheImage) {
   const Frame a = one.render(v, tree, cam, 50.0f, {});
   const Frame b = two.render(v, tree, cam, 50.0f, {});
   const Frame c = five.render(v, tree, cam, 50.0f, {});
-  EXPECT_EQ(a.rgba, b.rgba);
-  EXPECT_EQ(a.rgba, c.rgba);
-  EXPECT_EQ(a.depth, b.depth);
+  test::expect_same_frame(a, b, "2 threads");
+  test::expect_same_frame(a, c, "5 threads");
   EXPECT_GT(a.hits, 100);
 }
 
