@@ -153,6 +153,16 @@ FramePair frame_pair(CpuRenderer& r, const Volume& v, const Octree& t, const Cam
   return {median(ta), median(tb), median(q)};
 }
 
+// A pair as a table cell, "a / b (ratio)", and as a JSON record naming its two sides.
+std::string pair_cell(const FramePair& p) {
+  return fmt(p.a_ms, 3) + " / " + fmt(p.b_ms, 3) + " (" + fmt(p.ratio, 3) + ")";
+}
+Json pair_json(const std::string& dataset, const std::string& method, const char* a_key, const char* b_key,
+               const FramePair& p) {
+  return Json::object().set("dataset", dataset).set("method", method).set(a_key, p.a_ms).set(b_key, p.b_ms)
+      .set("ratio", p.ratio);
+}
+
 // ---- octree leaf size ----------------------------------------------------------------------------
 
 constexpr int kLeafSizes[4] = {2, 4, 8, 16};
@@ -440,19 +450,17 @@ int run(int argc, char** argv) {
         walked.leaf_lists = false;
         const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, walked, alone, pairs);
         const auto [length, listed] = list_stats(v, tree, cam, ds.iso, degree);
-        list_row.push_back(fmt(p.a_ms, 3) + " / " + fmt(p.b_ms, 3) + " (" + fmt(p.ratio, 3) + "), " + fmt(length, 3) +
-                           " leaves, " + fmt(100.0 * listed, 3) + " %");
-        jlists.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("walked_ms", p.a_ms)
-                        .set("listed_ms", p.b_ms).set("ratio", p.ratio).set("mean_list_length", length)
+        list_row.push_back(pair_cell(p) + ", " + fmt(length, 3) + " leaves, " + fmt(100.0 * listed, 3) + " %");
+        jlists.push(pair_json(ds.label, names[m], "walked_ms", "listed_ms", p)
+                        .set("mean_list_length", length)
                         .set("listed_block_share", listed));
       }
       if (m < 3) { // packets of 8 rays against rays traced alone
         RenderSettings alone = s;
         alone.packets = false;
         const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, alone, s, pairs);
-        packet_row.push_back(fmt(p.a_ms, 3) + " / " + fmt(p.b_ms, 3) + " (" + fmt(p.ratio, 3) + ")");
-        jpackets.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("alone_ms", p.a_ms)
-                          .set("packets_ms", p.b_ms).set("ratio", p.ratio));
+        packet_row.push_back(pair_cell(p));
+        jpackets.push(pair_json(ds.label, names[m], "alone_ms", "packets_ms", p));
       }
       // the twins against the baseline code; not in a -march=native build of this benchmark
       // (WAVEISO_BENCH_NATIVE), whose own copies of the library's inline functions may be the
@@ -462,9 +470,8 @@ int run(int argc, char** argv) {
         RenderSettings base = s;
         base.avx2 = false;
         const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, base, s, pairs);
-        isa_row.push_back(fmt(p.a_ms, 3) + " / " + fmt(p.b_ms, 3) + " (" + fmt(p.ratio, 3) + ")");
-        jisa.push(Json::object().set("dataset", ds.label).set("method", names[m]).set("baseline_ms", p.a_ms)
-                      .set("avx2_ms", p.b_ms).set("ratio", p.ratio));
+        isa_row.push_back(pair_cell(p));
+        jisa.push(pair_json(ds.label, names[m], "baseline_ms", "avx2_ms", p));
       }
 #endif
       if (m == 1 || m == 2) { // the renderer caches degrees 2 and 3 (cpu/render_kernel.h)
