@@ -81,9 +81,9 @@ inline Mask less_mask(const Lanes& a, const Lanes& b) { return a.v < b.v; }
 inline unsigned bits(const Mask& m) {
 #if defined(__SSE__)
   typedef float Half __attribute__((vector_size(16)));
-  const Half lo = (Half)__builtin_shufflevector(m, m, 0, 1, 2, 3);
-  const Half hi = (Half)__builtin_shufflevector(m, m, 4, 5, 6, 7);
-  return unsigned(__builtin_ia32_movmskps(lo)) | unsigned(__builtin_ia32_movmskps(hi)) << 4;
+  Half half[2]; // by memcpy, which GCC of any version turns into register moves
+  __builtin_memcpy(half, &m, sizeof m);
+  return unsigned(__builtin_ia32_movmskps(half[0])) | unsigned(__builtin_ia32_movmskps(half[1])) << 4;
 #else
   int lane[kPacketLanes]; // from an array: GCC 12's UBSan misreads a vector's lane index
   __builtin_memcpy(lane, &m, sizeof m);
@@ -275,19 +275,28 @@ void trace_packet(const SceneView& s, const LeafList& list, float t_start, float
       m_lo[a] = mirrored[a] ? int(size) - 1 - c_hi : c_lo;
       m_hi[a] = mirrored[a] ? int(size) - 1 - c_lo : c_hi;
     }
-    // Each cell's [enter, exit] is box_interval's, taken axis by axis (the max and min of
-    // finite floats are exact, so the same values in any order): a slab of the leaf that no open lane crosses is skipped
-    // with all its cells, so that a leaf of b³ cells costs about b slab tests per axis, not b³.
+    // Each cell's [enter, exit] is box_interval's, taken axis by axis: the x slabs, then the y
+    // slabs of an x slab that open lanes cross, then the cells of such a column (max and min pick
+    // among the same finite planes, so the same values, up to the sign of a zero, which no plane's
+    // parameter has). A slab no open lane crosses is skipped with its cells, and the walk along an
+    // axis stops at the first slab that every open lane leaves the enclosing interval before
+    // entering: the planes grow with the index (rd > 0 in the mirrored frame).
     for (int mi = m_lo[0]; mi <= m_hi[0] && open != 0; ++mi) {
-      const Lanes ex = packet::max_lanes(Lanes(float(mi) - om[0]) * rdv[0], leaf.enter);
+      const Lanes x0 = Lanes(float(mi) - om[0]) * rdv[0];
+      if ((packet::less_bits(x0, leaf.exit) & open) == 0) break;
+      const Lanes ex = packet::max_lanes(x0, leaf.enter);
       const Lanes xx = packet::min_lanes(Lanes(float(mi + 1) - om[0]) * rdv[0], leaf.exit);
       if ((packet::less_bits(ex, xx) & open) == 0) continue;
       for (int mj = m_lo[1]; mj <= m_hi[1] && open != 0; ++mj) {
-        const Lanes ey = packet::max_lanes(Lanes(float(mj) - om[1]) * rdv[1], ex);
+        const Lanes y0 = Lanes(float(mj) - om[1]) * rdv[1];
+        if ((packet::less_bits(y0, xx) & open) == 0) break;
+        const Lanes ey = packet::max_lanes(y0, ex);
         const Lanes xy = packet::min_lanes(Lanes(float(mj + 1) - om[1]) * rdv[1], xx);
         if ((packet::less_bits(ey, xy) & open) == 0) continue;
         for (int mk = m_lo[2]; mk <= m_hi[2] && open != 0; ++mk) {
-          const packet::BoxInterval in = {packet::max_lanes(Lanes(float(mk) - om[2]) * rdv[2], ey),
+          const Lanes z0 = Lanes(float(mk) - om[2]) * rdv[2];
+          if ((packet::less_bits(z0, xy) & open) == 0) break;
+          const packet::BoxInterval in = {packet::max_lanes(z0, ey),
                                           packet::min_lanes(Lanes(float(mk + 1) - om[2]) * rdv[2], xy)};
           const unsigned inside = packet::less_bits(in.enter, in.exit) & open;
           if (inside == 0) continue;

@@ -112,7 +112,7 @@ TEST(RayPacket, LeafSizesAndThreadCounts) {
   RenderSettings packets;
   ASSERT_TRUE(packets.packets) << "packets are the default";
   packets.packet_min_cell_pixels = 0.0;
-  for (int b : {1, 4, 8}) {
+  for (int b : {1, 4, 8, 16}) {
     const Octree tree = Octree::build(v.grid(), 1, b);
     CpuRenderer one(1), three(3);
     const Frame ref = one.render(v, tree, cam, kIso, alone);
@@ -149,6 +149,22 @@ TEST(RayPacket, CellPixelsFollowDistanceAndSpacing) {
   EXPECT_NEAR(cpu::cell_pixels(frame, {1.0, 1.0, 1.0}, 10.0), 5.0, 1e-9);
   EXPECT_NEAR(cpu::cell_pixels(frame, {1.0, 2.0, 0.5}, 10.0), 2.5, 1e-9); // the smallest spacing
   EXPECT_EQ(cpu::cell_pixels(frame, {1.0, 1.0, 1.0}, 0.0), std::numeric_limits<double>::infinity());
+}
+
+// The lane masks' bits (movmskps on x86) are lane l's comparison in bit l, for every mask.
+TEST(RayPacket, LaneMasksAsBits) {
+  for (unsigned want = 0; want < (1u << cpu::kPacketLanes); ++want) {
+    float a[cpu::kPacketLanes], b[cpu::kPacketLanes];
+    for (int l = 0; l < cpu::kPacketLanes; ++l) {
+      a[l] = float(l) - 3.5f;
+      b[l] = (want >> l & 1u) != 0 ? a[l] + 1.0f : (l % 2 == 0 ? a[l] : a[l] - 1.0f); // a tie is not below
+    }
+    const unsigned got = cpu::packet::less_bits(cpu::packet::load(a), cpu::packet::load(b));
+    unsigned expected = 0;
+    for (int l = 0; l < cpu::kPacketLanes; ++l) expected |= (a[l] < b[l] ? 1u : 0u) << l;
+    ASSERT_EQ(expected, want);
+    EXPECT_EQ(got, want);
+  }
 }
 
 } // namespace
