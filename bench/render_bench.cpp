@@ -163,6 +163,19 @@ Json pair_json(const std::string& dataset, const std::string& method, const char
       .set("ratio", p.ratio);
 }
 
+// ---- ray packets by cell size ---------------------------------------------------------------------
+//
+// Whether packets pay depends on how many pixels a cell spans (RenderSettings::
+// packet_min_cell_pixels): the same view at smaller images, every listed block in packets.
+constexpr double kPacketImageScales[4] = {0.5, 0.625, 0.78125, 1.0};
+
+// Pixels a cell spans at the volume's centre (cpu::cell_pixels' measure at the target's depth).
+double centre_cell_pixels(const Volume& v, const Camera& c) {
+  const Vec3<double> sp = v.spacing();
+  const double cell = std::min(sp.x, std::min(sp.y, sp.z));
+  return cell / (length(c.target - c.eye) * 2.0 * make_camera_frame(c).scale_y / c.height);
+}
+
 // ---- octree leaf size ----------------------------------------------------------------------------
 
 constexpr int kLeafSizes[4] = {2, 4, 8, 16};
@@ -390,6 +403,8 @@ int run(int argc, char** argv) {
   Json jlists = Json::array();
   Table packets{"Ray packets (cpu/ray_packet.h): frame ms with rays traced alone / in packets of 8 (packets / alone, median of 5 alternating pairs; the same frames)", {"dataset", "tri-linear", "tri-quadratic", "tri-cubic"}, {}};
   Json jpackets = Json::array();
+  Table packet_sizes{"Ray packets by cell size: the view at smaller images, pixels a cell spans at the volume's centre: frame ms with rays traced alone / with every listed block in packets (packets / alone, median of 5 alternating pairs)", {"dataset", "degree", "image 1/2", "image 5/8", "image 25/32", "image 1"}, {}};
+  Json jpacket_sizes = Json::array();
   Table leaves{"Octree leaf size b (cells per leaf side): frame ms, median of 5 rounds that render every b in turn (b / b = " + std::to_string(Octree::kDefaultLeafCells) + ": median of the rounds' ratios), octree bytes/voxel", {"dataset", "degree", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
   int column = 0;
   for (const Dataset& ds : kDatasets) {
@@ -461,6 +476,18 @@ int run(int argc, char** argv) {
         const FramePair p = frame_pair(renderer, v, tree, cam, ds.iso, alone, s, pairs);
         packet_row.push_back(pair_cell(p));
         jpackets.push(pair_json(ds.label, names[m], "alone_ms", "packets_ms", p));
+        RenderSettings everywhere = s;
+        everywhere.packet_min_cell_pixels = 0.0;
+        std::vector<std::string> size_row{ds.label, names[m]};
+        for (double scale : kPacketImageScales) {
+          const Camera c = framing_camera(v, int(W * scale), int(H * scale));
+          const FramePair q = frame_pair(renderer, v, tree, c, ds.iso, alone, everywhere, pairs);
+          const double px = centre_cell_pixels(v, c);
+          size_row.push_back(fmt(px, 2) + " px: " + pair_cell(q));
+          jpacket_sizes.push(pair_json(ds.label, names[m], "alone_ms", "packets_ms", q)
+                                 .set("width", c.width).set("cell_pixels", px));
+        }
+        packet_sizes.rows.push_back(size_row);
       }
       // the twins against the baseline code; not in a -march=native build of this benchmark
       // (WAVEISO_BENCH_NATIVE), whose own copies of the library's inline functions may be the
@@ -569,6 +596,7 @@ int run(int argc, char** argv) {
   culling.print();
   lists.print();
   packets.print();
+  packet_sizes.print();
   if (isa.rows.empty()) std::cout << "\nInstruction set: no baseline code to compare the AVX2 twins with (no twins, or a -march=native build)\n";
   else isa.print();
 
@@ -595,7 +623,7 @@ int run(int argc, char** argv) {
   }
   acc.print();
   write_json(opt.json_path, Json::object().set("machine", machine_json()).set("threads", renderer.threads())
-                                .set("datasets", results).set("cell_cache", jcache).set("block_culling", jculling).set("cpu_isa", jisa).set("leaf_lists", jlists).set("ray_packets", jpackets).set("sphere_accuracy", jacc));
+                                .set("datasets", results).set("cell_cache", jcache).set("block_culling", jculling).set("cpu_isa", jisa).set("leaf_lists", jlists).set("ray_packets", jpackets).set("packet_cell_sizes", jpacket_sizes).set("sphere_accuracy", jacc));
   return 0;
 }
 

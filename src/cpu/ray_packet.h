@@ -10,7 +10,8 @@
 // vectors: each list entry's and each cell's [enter, exit] (MirroredRay::t of its planes, as
 // the rays' own walks compute them), the composition along the segment (the scalar code's
 // operations in its order, on Lanes) and the convex-hull test of its result. Only the lanes
-// whose polynomial can hold a root call the root finder, one at a time.
+// whose polynomial can hold a root call the root finder, one at a time. A tri-cubic cell that
+// few of the rays cross is composed for each of them by the scalar code (kComposeAloneLanes).
 //
 // Per lane, a cell's segment is the slab test of its box, clipped to the leaf's interval, where
 // a ray traced alone steps from plane to plane (render/trace.h, LeafCellWalker). That walker
@@ -39,10 +40,18 @@ inline constexpr int kPacketLanes = 8;
 // A packet's rays walk together while more than this many of them have no hit yet; the rest
 // go on alone from that entry of the list (a packet would walk on for its one slowest ray).
 inline constexpr int kAloneLanes = 1;
+// A cell that at most this many of a packet's open rays cross is composed for each of them by
+// the scalar code instead of in the lanes: a degree-9 composition of 8 lanes costs about three
+// scalar ones (which use compose_sb2_simd.h), and with 3 packets of tri-cubic rays on the 256³
+// scans went from 1.02-1.09 of the rays' time alone to 0.93-0.95 (every block in packets; 0, 1,
+// 2, 3 and 8 measured). Degrees 1 and 2 compose cheaply, and 0 measured best or even there.
+template <int D>
+inline constexpr int kComposeAloneLanes = D == 3 ? 3 : 0;
 
 // Pixels a cell spans at distance t from the eye (world units), at the image centre: about 13
-// on Bucky in the Table 3 view, 3.3 on hydrogen, 1.7 on the 256³ scans, where packets of
-// tri-cubic rays took 1.2× the time of rays alone (BENCHMARKS.md, "Ray packets").
+// on Bucky in the Table 3 view, 3.3 on hydrogen, 1.7 on the 256³ scans. Packets of the scans'
+// rays took 0.85-0.97 of the rays' time alone where cells spanned 1.3-1.7 pixels, 0.97-1.03 at
+// 1.06, 1.02-1.23 at 0.42-0.85 (BENCHMARKS.md, "Ray packets").
 inline double cell_pixels(const CameraFrame& cam, Vec3<double> inv_spacing, double t) {
   const double cell = 1.0 / max_value(inv_spacing.x, max_value(inv_spacing.y, inv_spacing.z));
   const double pixel = t * 2.0 * cam.scale_y / cam.height;
@@ -77,7 +86,7 @@ typedef int Mask __attribute__((vector_size(4 * kPacketLanes)));
 inline Mask less_mask(const Lanes& a, const Lanes& b) { return a.v < b.v; }
 
 // bit l set where lane l of m is set: one movmskps per half on x86 (SSE, so in the baseline
-// code and the AVX2 twins alike), which the bit-by-bit loop cost 14 % of a tri-linear frame.
+// code and the AVX2 twins alike); the lane-by-lane loop below took 14 % of a tri-linear frame.
 inline unsigned bits(const Mask& m) {
 #if defined(__SSE__)
   typedef float Half __attribute__((vector_size(16)));
@@ -182,6 +191,20 @@ void broadcast(const LaneCell<D>& t, ScaledBernsteinCell<D, Lanes>& out) {
       for (int k = 0; k <= D; ++k) out.c[i][j][k] = Lanes(t.c[j][k][i]);
 }
 #endif
+
+// One ray's composition of a cell from its transform: the scalar code of the ray traced alone
+// (ExactMethod::cell's, CachedExactMethod::compose), so the same polynomial as that ray's.
+template <int D, Composition C, RootFinder F>
+Bernstein<3 * D, float> compose_one(const ExactMethod<D, C, F>&, const TransformedCell<C, D, float>& t,
+                                    const CellSegment<float>& seg) {
+  return compose_transformed<C, D>(t, seg, 0.0f);
+}
+
+template <int D, Composition C, RootFinder F, int E>
+Bernstein<3 * D, float> compose_one(const CachedExactMethod<D, C, F, E>&, const CachedCell<C, D>& t,
+                                    const CellSegment<float>& seg) {
+  return CachedExactMethod<D, C, F, E>::compose(t, seg);
+}
 
 template <int D, Composition C, RootFinder F>
 const ExactMethod<D, C, F>& exact_of(const ExactMethod<D, C, F>& m) { return m; }
@@ -306,6 +329,23 @@ void trace_packet(const SceneView& s, const LeafList& list, float t_start, float
           TransformedCell<C, D, float> scratch;
           const auto* t = packet_cell(method, s, c, iso, scratch);
           if (t == nullptr) continue;
+          // lane l's first root of its polynomial g along the cell, if any: its hit
+          auto find_root = [&](int l, const Bernstein<3 * D, float>& g) {
+            const RootResult<float> r = find_first_root<Exact::kRootFinder>(g, exact.roots);
+            if (!r.hit()) return;
+            const float ta = packet::lane(in.enter, l), tb = packet::lane(in.exit, l);
+            detail::set_hit(p.hit[l], ta + r.s * (tb - ta), c);
+            open &= ~(1u << l);
+            live &= ~(1u << l);
+          };
+          if (__builtin_popcount(inside) <= kComposeAloneLanes<D>) { // each lane by the scalar code
+            for (unsigned rest = inside; rest != 0; rest &= rest - 1u) {
+              const int l = __builtin_ctz(rest);
+              const float ta = packet::lane(in.enter, l), tb = packet::lane(in.exit, l);
+              find_root(l, compose_one(method, *t, detail::cell_segment(p.o, p.d[l], ta, tb, c)));
+            }
+            continue;
+          }
           // the segments' local coordinates (cell_segment's operations) and the composition,
           // the cell's transform broadcast to the lanes
           CellSegment<Lanes> seg;
@@ -324,12 +364,7 @@ void trace_packet(const SceneView& s, const LeafList& list, float t_start, float
             candidates &= candidates - 1u;
             Bernstein<3 * D, float> gl;
             for (int k = 0; k <= 3 * D; ++k) gl[k] = packet::lane(g[k], l);
-            const RootResult<float> r = find_first_root<Exact::kRootFinder>(gl, exact.roots);
-            if (!r.hit()) continue;
-            const float ta = packet::lane(in.enter, l), tb = packet::lane(in.exit, l);
-            detail::set_hit(p.hit[l], ta + r.s * (tb - ta), c);
-            open &= ~(1u << l);
-            live &= ~(1u << l);
+            find_root(l, gl);
           }
         }
       }

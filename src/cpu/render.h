@@ -44,9 +44,10 @@ struct RenderSettings {
   bool leaf_lists = true;
   // CPU, exact method, single resolution, with leaf lists: trace the rays of a block eight at a
   // time over its list (ray_packet.h), in the blocks whose cells span at least
-  // packet_min_cell_pixels pixels (0: every block). Same results either way.
+  // packet_min_cell_pixels pixels (0: every block; below about a pixel per cell, a packet's
+  // rays share too few cells to pay: ray_packet.h, cell_pixels). Same results either way.
   bool packets = true;
-  double packet_min_cell_pixels = 2.5;
+  double packet_min_cell_pixels = 1.25;
   // CPU: run the tile loops' AVX2 twins where the CPU has AVX2 (cpu_isa.h); false runs the
   // portable baseline code. The same frames bit for bit either way; the CUDA backend ignores it.
   bool avx2 = true;

@@ -128,7 +128,7 @@ TEST(RayPacket, BlocksChooseByTheirCellsSizeOnScreen) {
   const Volume v = blobs();
   const Vec3<double> o = v.origin(), s = v.spacing();
   const Camera cam{{o.x + 14 * s.x, o.y - 2 * s.y, o.z + 16 * s.z}, {o.x + 14 * s.x, o.y + 28 * s.y, o.z + 12 * s.z},
-                   {0, 0, 1}, 90.0, 160, 120};
+                   {0, 0, 1}, 90.0, 96, 72}; // cells of about 11 px at t = 3, 1.1 at t = 30
   const CameraFrame frame = make_camera_frame(cam);
   const Vec3<double> inv{1 / s.x, 1 / s.y, 1 / s.z};
   const double near = cpu::cell_pixels(frame, inv, 3.0), far = cpu::cell_pixels(frame, inv, 30.0);
