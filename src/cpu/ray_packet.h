@@ -50,8 +50,8 @@ inline constexpr int kComposeAloneLanes = D == 3 ? 3 : 0;
 
 // Pixels a cell spans at distance t from the eye (world units), at the image centre: about 13
 // on Bucky in the Table 3 view, 3.3 on hydrogen, 1.7 on the 256³ scans. Packets of the scans'
-// rays took 0.85-0.97 of the rays' time alone where cells spanned 1.3-1.7 pixels, 0.97-1.03 at
-// 1.06, 1.02-1.23 at 0.42-0.85 (BENCHMARKS.md, "Ray packets").
+// rays took 0.83-0.94 of the rays' time alone where cells spanned 1.7 pixels, 0.90-0.99 at 1.3,
+// 0.96-1.03 at 1, 1.03-1.09 at 0.84 (render_bench's table of packets by cell size).
 inline double cell_pixels(const CameraFrame& cam, Vec3<double> inv_spacing, double t) {
   const double cell = 1.0 / max_value(inv_spacing.x, max_value(inv_spacing.y, inv_spacing.z));
   const double pixel = t * 2.0 * cam.scale_y / cam.height;
