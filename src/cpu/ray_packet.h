@@ -23,6 +23,10 @@
 // Where packets pay: where a row of eight rays shares its cells. The renderer traces a block in
 // packets where a cell at the block's first leaf spans RenderSettings::packet_min_cell_pixels
 // (cell_pixels below); elsewhere its rays go alone.
+//
+// Multiresolution frames (render/trace_lod.h) trace packets in the blocks whose listed leaves
+// are all of level 0, where a ray's walk is the single-resolution one over level 0's scene
+// (the blocks of a coarser level trace alone).
 #pragma once
 
 #include <type_traits>
@@ -30,6 +34,7 @@
 #include "transformed_cell_cache.h"
 #include "waveiso/accel/leaf_list.h"
 #include "waveiso/render/trace.h"
+#include "waveiso/render/trace_lod.h"
 
 namespace waveiso::cpu {
 
@@ -219,11 +224,28 @@ inline constexpr bool kPacketMethod<ExactMethod<D, C, F>> = true;
 template <int D, Composition C, RootFinder F, int E>
 inline constexpr bool kPacketMethod<CachedExactMethod<D, C, F, E>> = true;
 
+// The scene a packet walks: a single-resolution one, or level 0 of a multiresolution one.
+inline const SceneView& packet_scene(const SceneView& s) { return s; }
+inline const SceneView& packet_scene(const LodSceneView& s) { return s.level[0]; }
+
+// Whether packets may walk the block's list: in a multiresolution scene, where every listed leaf
+// is of level 0.
+inline bool packets_walk(const SceneView&, const LeafList&) { return true; }
+inline bool packets_walk(const LodSceneView& s, const LeafList& list) {
+  const OctreeView& tree = s.level[0].tree;
+  for (int e = 0; e < list.count; ++e)
+    if (tree.stop[tree.node_index(list.depth[e], list.leaf[0][e], list.leaf[1][e], list.leaf[2][e])] != 1)
+      return false;
+  return true;
+}
+
 // The first hits of the packet's rays for t in [t_start, t_end] (trace_first_hit's for each,
-// bit for bit), walking `list` together where it serves them, each ray on its own where not.
-template <class Method>
-void trace_packet(const SceneView& s, const LeafList& list, float t_start, float t_end, float iso,
+// bit for bit), walking `list` together where it serves them (packets_walk must hold), each ray
+// on its own where not.
+template <class Scene, class Method>
+void trace_packet(const Scene& scene, const LeafList& list, float t_start, float t_end, float iso,
                   const Method& method, RayPacket& p) {
+  const SceneView& s = packet_scene(scene);
   constexpr int D = Method::kDegree;
   const auto& exact = exact_of(method);
   using Exact = std::remove_cvref_t<decltype(exact)>;
@@ -246,7 +268,7 @@ void trace_packet(const SceneView& s, const LeafList& list, float t_start, float
     if (!detail::clip_to_box<D>(s, p.o, p.d[l], lo, hi)) continue;
     const MirroredRay ray(p.o, p.d[l], size);
     if (!list.serves(ray)) { // its own walk
-      p.hit[l] = trace_first_hit(s, p.o, p.d[l], t_start, t_end, iso, method, nullptr);
+      p.hit[l] = trace_first_hit(scene, p.o, p.d[l], t_start, t_end, iso, method, nullptr);
       continue;
     }
     for (int a = 0; a < 3; ++a) {

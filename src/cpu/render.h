@@ -42,10 +42,11 @@ struct RenderSettings {
   // rays through a leaf's edge or corner in a multiresolution frame: leaf_list.h); the CUDA
   // backend ignores it.
   bool leaf_lists = true;
-  // CPU, exact method, single resolution, with leaf lists: trace the rays of a block eight at a
-  // time over its list (ray_packet.h), in the blocks whose cells span at least
-  // packet_min_cell_pixels pixels (0: every block; below about a pixel per cell, a packet's
-  // rays share too few cells to pay: ray_packet.h, cell_pixels). Same results either way.
+  // CPU, exact method, with leaf lists: trace the rays of a block eight at a time over its list
+  // (ray_packet.h; in a multiresolution frame, where its leaves are all of level 0), in the
+  // blocks whose cells span at least packet_min_cell_pixels pixels (0: every block; below about
+  // a pixel per cell, a packet's rays share too few cells to pay: ray_packet.h, cell_pixels).
+  // Same results either way.
   bool packets = true;
   double packet_min_cell_pixels = 1.25;
   // CPU: run the tile loops' AVX2 twins where the CPU has AVX2 (cpu_isa.h); false runs the

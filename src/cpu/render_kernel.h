@@ -46,12 +46,6 @@ inline void write_pixel(const TileJob& job, int r, int c, const PixelValue& p, c
   f.level[px] = h.hit ? std::uint8_t(h.level) : kNoLevel;
 }
 
-#ifdef WAVEISO_HAVE_RAY_PACKETS
-// Single-resolution frames of the exact method trace packets (ray_packet.h).
-template <class Scene, class Method>
-inline constexpr bool kTracesPackets = std::is_same_v<Scene, SceneView> && kPacketMethod<Method>;
-#endif
-
 // Whether a frame's blocks with leaf lists trace packets (RenderSettings::packets).
 inline bool traces_packets(const RenderSettings& s) {
 #ifdef WAVEISO_HAVE_RAY_PACKETS
@@ -98,9 +92,10 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
       double ndc_x[kTile];
       for (int c = c0; c < c1; ++c) ndc_x[c - c0] = rays.camera.ndc_x(c);
 #ifdef WAVEISO_HAVE_RAY_PACKETS
-      if constexpr (kTracesPackets<Scene, Method>) {
+      if constexpr (kPacketMethod<Method>) { // multiresolution frames: in blocks of level 0
         if (list_leaves && leaves.complete && traces_packets(*job.settings) &&
-            cell_pixels(*job.camera, job.inv_spacing, t_start) >= job.settings->packet_min_cell_pixels) {
+            cell_pixels(*job.camera, job.inv_spacing, t_start) >= job.settings->packet_min_cell_pixels &&
+            packets_walk(scene, leaves)) {
           RayPacket packet;
           packet.o = rays.eye;
           Vec3<double> dw[kPacketLanes];

@@ -6,13 +6,16 @@
 // rays through cell edges and corners to float precision (an eye on a grid point looking along
 // a diagonal), rays parallel to an axis (which packets leave to the rays' own walks), blocks
 // across which the mirror mask changes, and packets of fewer than eight rays at the right edge.
+// Multiresolution frames trace packets in the blocks whose leaves are all of level 0: the same.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/ray_packet.h"
 #include "../../src/cpu/render.h"
 #include "same_frame.h"
@@ -119,6 +122,39 @@ TEST(RayPacket, LeafSizesAndThreadCounts) {
     const std::string what = "leaves of " + std::to_string(b) + "³ cells";
     expect_same_frame(one.render(v, tree, cam, kIso, packets), ref, what + ", 1 thread");
     expect_same_frame(three.render(v, tree, cam, kIso, packets), ref, what + ", 3 threads");
+  }
+}
+
+// A multiresolution frame's blocks of level 0 trace packets, the others alone: the frame is that
+// of rays traced alone, at mixed levels (both kinds of blocks) and at full resolution, for
+// leaves of 4³ cells (the default) and of one cell (where level-0 leaves are single cells).
+TEST(RayPacket, MultiresolutionFramesAreTheRaysAlone) {
+  // a wavy plane seen at a grazing angle: near rays hit level 0, far ones a coarser level
+  const Volume v = sampled(48, {1, 1, 1}, [](int i, int j, int k) { return k + 2.0 * std::sin(0.3 * i) * std::cos(0.25 * j); });
+  const Camera cam{{-20, 24, 40}, {40, 24, 18}, {0, 0, 1}, 50.0, 120, 90};
+  const float iso = 20.0f;
+  CpuRenderer renderer(2);
+  RenderSettings alone;
+  alone.packets = false;
+  RenderSettings packets;
+  packets.packet_min_cell_pixels = 0.0; // every block of level 0
+  for (int degree = 1; degree <= 3; ++degree) {
+    const WaveletHierarchy h = WaveletHierarchy::build(v, degree, 3, 8);
+    for (const int leaf : {4, 1}) {
+      LodReconstruction lod(h, v, leaf);
+      for (const float epsilon : {0.0f, 1.0f}) {
+        lod.update(cam.eye, iso, epsilon, renderer.pool());
+        const Frame ref = renderer.render(lod, cam, iso, alone);
+        int at_level[2] = {0, 0}; // hits at level 0, and coarser
+        for (std::uint8_t l : ref.level)
+          if (l != kNoLevel) ++at_level[l == 0 ? 0 : 1];
+        const std::string what = "degree " + std::to_string(degree) + ", leaves of " + std::to_string(leaf) +
+                                 ", epsilon " + std::to_string(epsilon);
+        EXPECT_GT(at_level[0], 500) << what;
+        if (epsilon > 0.0f) EXPECT_GT(at_level[1], 500) << what << ": mixed levels";
+        expect_same_frame(renderer.render(lod, cam, iso, packets), ref, what);
+      }
+    }
   }
 }
 

@@ -138,12 +138,13 @@ class LeafCellWalker {
     start(lo, hi);
   }
 
-  // The cells [lo, hi] per axis (a multiresolution leaf of any size: trace_lod.h), mirrored
-  // about max(hi) + 1 on every axis. (Its planes are not the octree walk's: the bitwise
-  // agreement with packets above is the single-resolution walker's.)
-  WAVEISO_HD WAVEISO_INLINE LeafCellWalker(const int (&lo)[3], const int (&hi)[3], Vec3<float> o, Vec3<float> d,
-                                           float t_enter, float t_exit)
-      : ray_(o, d, float(far_corner(hi))), size_(far_corner(hi)), t_(t_enter), t_exit_(t_exit) {
+  // The cells [lo, hi] per axis (a multiresolution leaf of any size: trace_lod.h), in the
+  // mirrored frame of a domain of `size` cells per side: for a level-l leaf, the octree's domain
+  // scaled by 2^-l, so a level-0 leaf is walked exactly as by the constructor above (and so by
+  // packets).
+  WAVEISO_HD WAVEISO_INLINE LeafCellWalker(const int (&lo)[3], const int (&hi)[3], int size, Vec3<float> o,
+                                           Vec3<float> d, float t_enter, float t_exit)
+      : ray_(o, d, float(size)), size_(size), t_(t_enter), t_exit_(t_exit) {
     start(lo, hi);
   }
 
@@ -181,10 +182,6 @@ class LeafCellWalker {
   }
 
  private:
-  WAVEISO_HD static int far_corner(const int (&hi)[3]) {
-    return max_value(hi[0], max_value(hi[1], hi[2])) + 1;
-  }
-
   // lo, hi: cell indices; kept in the mirrored frame, where lo_[a] <= m_[a] <= hi_[a].
   WAVEISO_HD WAVEISO_INLINE void start(const int (&lo)[3], const int (&hi)[3]) {
     float t0[3]; // the first cell's entry planes

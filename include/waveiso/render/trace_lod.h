@@ -75,11 +75,14 @@ WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, V
   RayHit hit;
   float t_min = t_start, t_max = t_end;
   if (!detail::clip_to_box<CellMethod::kDegree>(s.level[0], o, d, t_min, t_max)) return hit;
-  // Consecutive leaves in one cell (parts of a coarse cell) are composed once, over the ray's
-  // piece from the first one's entry to the last one's exit: the parts between them that the
-  // walk skipped hold no root, so the first root is the same, for one composition instead of
-  // one per part. A ray meets a cell in one interval, so no other leaf of positive length comes
-  // between (a zero-length one may, where the walk yields it: accel/leaf_list.h).
+  // Consecutive leaves in one coarse cell (its parts) are composed once, over the ray's piece
+  // from the first one's entry to the last one's exit: the parts between them that the walk
+  // skipped hold no root, so the first root is the same, for one composition instead of one per
+  // part. A ray meets a cell in one interval, so no other leaf of positive length comes between
+  // (a zero-length one may, where the walk yields it: accel/leaf_list.h). Level-0 leaves are
+  // never parts of a cell; they are walked as in a single-resolution frame, even where one holds
+  // a single cell, so that their cells and segments are the same as there (ray packets rely on
+  // it: src/cpu/render_kernel.h).
   int piece_level = -1, piece[3] = {0, 0, 0};
   float piece_a = 0.0f, piece_b = 0.0f;
   auto compose_piece = [&]() {
@@ -97,7 +100,7 @@ WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, V
       s, leaves, o, d, t_min, t_max, iso,
       [&](const SceneView& ls, int l, const int (&lo)[3], const int (&hi)[3], Vec3<float> ol,
           Vec3<float> dl, float ta, float tb) {
-        const bool one_cell = lo[0] == hi[0] && lo[1] == hi[1] && lo[2] == hi[2];
+        const bool one_cell = l > 0 && lo[0] == hi[0] && lo[1] == hi[1] && lo[2] == hi[2];
         if (one_cell && l == piece_level && lo[0] == piece[0] && lo[1] == piece[1] && lo[2] == piece[2]) {
           piece_b = tb;
           return false;
@@ -110,7 +113,7 @@ WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, V
           piece_b = tb;
           return false;
         }
-        detail::LeafCellWalker cells(lo, hi, ol, dl, ta, tb);
+        detail::LeafCellWalker cells(lo, hi, s.level[0].tree.domain_cells() >> l, ol, dl, ta, tb);
         int c[3];
         float a, b;
         while (cells.next_cell(c, a, b))
