@@ -82,7 +82,7 @@ WAVEISO_HD inline RayHit trace_first_hit(const LodSceneView& s, Vec3<float> o, V
   // (a zero-length one may, where the walk yields it: accel/leaf_list.h). Level-0 leaves are
   // never parts of a cell; they are walked as in a single-resolution frame, even where one holds
   // a single cell, so that their cells and segments are the same as there (ray packets rely on
-  // it: src/cpu/render_kernel.h).
+  // it: src/cpu/ray_packet.h).
   int piece_level = -1, piece[3] = {0, 0, 0};
   float piece_a = 0.0f, piece_b = 0.0f;
   auto compose_piece = [&]() {
