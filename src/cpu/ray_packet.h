@@ -24,9 +24,8 @@
 // packets where a cell at the block's first leaf spans RenderSettings::packet_min_cell_pixels
 // (cell_pixels below); elsewhere its rays go alone.
 //
-// Multiresolution frames (render/trace_lod.h) trace packets in the blocks whose listed leaves
-// are all of level 0, where a ray's walk is the single-resolution one over level 0's scene
-// (the blocks of a coarser level trace alone).
+// Multiresolution frames (render/trace_lod.h) trace packets too: a leaf of level l is walked in
+// that level's cell space, where the rays alone walk it (trace_packet).
 #pragma once
 
 #include <type_traits>
@@ -224,101 +223,259 @@ inline constexpr bool kPacketMethod<ExactMethod<D, C, F>> = true;
 template <int D, Composition C, RootFinder F, int E>
 inline constexpr bool kPacketMethod<CachedExactMethod<D, C, F, E>> = true;
 
-// The scene a packet walks: a single-resolution one, or level 0 of a multiresolution one.
-inline const SceneView& packet_scene(const SceneView& s) { return s; }
-inline const SceneView& packet_scene(const LodSceneView& s) { return s.level[0]; }
+// A packet's scene: single-resolution, or multiresolution (Lod), whose level 0 holds the octree.
+template <class Scene>
+inline constexpr bool kLodScene = std::is_same_v<Scene, LodSceneView>;
+inline const SceneView& level_scene(const SceneView& s, int) { return s; }
+inline const SceneView& level_scene(const LodSceneView& s, int l) { return s.level[l]; }
+inline int levels_of(const SceneView&) { return 1; }
+inline int levels_of(const LodSceneView& s) { return s.levels; }
 
-// Whether packets may walk the block's list: in a multiresolution scene, where every listed leaf
-// is of level 0.
-inline bool packets_walk(const SceneView&, const LeafList&) { return true; }
-inline bool packets_walk(const LodSceneView& s, const LeafList& list) {
+// The finest level a block's list holds (0 in a single-resolution scene): its cells are 2^level
+// level-0 cells wide, for the renderer's choice of packets by cells on screen.
+inline int finest_level(const SceneView&, const LeafList&) { return 0; }
+inline int finest_level(const LodSceneView& s, const LeafList& list) {
   const OctreeView& tree = s.level[0].tree;
-  for (int e = 0; e < list.count; ++e)
-    if (tree.stop[tree.node_index(list.depth[e], list.leaf[0][e], list.leaf[1][e], list.leaf[2][e])] != 1)
-      return false;
-  return true;
+  int finest = s.levels - 1;
+  for (int e = 0; e < list.count && finest > 0; ++e)
+    finest = min_value(finest, int(tree.stop[tree.node_index(list.depth[e], list.leaf[0][e], list.leaf[1][e], list.leaf[2][e])]) - 1);
+  return finest;
 }
 
+// The packet's rays in one level's cell space (render/trace_lod.h: level 0's scaled by 2^-l,
+// exactly), as the rays alone take them there: the origin and each lane's direction, and their
+// MirroredRay's origin and 1 / d, whose planes give the cells' segments.
+struct LevelRays {
+  float o[3], om[3]; // one origin for all lanes, and one mirror mask
+  Lanes d[3], rd[3];
+};
+
 // The first hits of the packet's rays for t in [t_start, t_end] (trace_first_hit's for each,
-// bit for bit), walking `list` together where it serves them (packets_walk must hold), each ray
-// on its own where not.
+// bit for bit), walking `list` together where it serves them, each ray on its own where not.
+//
+// In a multiresolution scene a leaf of level l is walked in that level's cell space, as the ray
+// alone walks it (LodRay, render/trace_lod.h), and so are its pieces: consecutive parts of one
+// coarse cell are composed once, per lane, over that lane's entry to the first part and exit
+// from the last. Each lane keeps its piece until a leaf that is not a part of the same cell
+// opens to it; lanes whose pieces are the same cell compose it together.
 template <class Scene, class Method>
 void trace_packet(const Scene& scene, const LeafList& list, float t_start, float t_end, float iso,
                   const Method& method, RayPacket& p) {
-  const SceneView& s = packet_scene(scene);
+  constexpr bool kLod = kLodScene<Scene>;
+  const SceneView& s = level_scene(scene, 0);
   constexpr int D = Method::kDegree;
   const auto& exact = exact_of(method);
   using Exact = std::remove_cvref_t<decltype(exact)>;
   constexpr Composition C = Exact::kComposition;
-  const float size = float(s.tree.domain_cells());
-  float om[3] = {0, 0, 0}; // the origin in the mirrored frame: one mask, so one for all lanes
-  float rd[3][kPacketLanes], d[3][kPacketLanes], t_min[kPacketLanes], t_max[kPacketLanes];
+  const int size = s.tree.domain_cells();
+  const int coarsest = levels_of(scene) - 1;
+  float dm[3][kPacketLanes], t_min[kPacketLanes], t_max[kPacketLanes];
   unsigned live = 0; // lanes walking the list together, not yet hit
   for (int l = 0; l < kPacketLanes; ++l) {
     // unused lanes: an empty interval and finite planes
-    for (int a = 0; a < 3; ++a) {
-      rd[a][l] = 1.0f;
-      d[a][l] = 0.0f;
-    }
+    for (int a = 0; a < 3; ++a) dm[a][l] = 1.0f;
     t_min[l] = __builtin_huge_valf();
     t_max[l] = -__builtin_huge_valf();
     if (l >= p.lanes) continue;
     p.hit[l] = RayHit{};
     float lo = t_start, hi = t_end;
     if (!detail::clip_to_box<D>(s, p.o, p.d[l], lo, hi)) continue;
-    const MirroredRay ray(p.o, p.d[l], size);
-    if (!list.serves(ray)) { // its own walk
-      p.hit[l] = trace_first_hit(scene, p.o, p.d[l], t_start, t_end, iso, method, nullptr);
+    const MirroredRay ray(p.o, p.d[l], float(size));
+    bool alone = !list.serves(ray);
+    if (!alone && coarsest > 0) { // nor parallel in the coarsest level, so in none
+      const float scale = ldexpf(1.0f, -coarsest);
+      alone = MirroredRay(scale * p.o, scale * p.d[l], float(size >> coarsest)).parallel;
+    }
+    if (alone) { // its own walk
+      p.hit[l] = trace_first_hit(scene, p.o, p.d[l], t_start, t_end, iso, method, &list);
       continue;
     }
-    for (int a = 0; a < 3; ++a) {
-      rd[a][l] = ray.rd[a];
-      d[a][l] = p.d[l][a];
-      om[a] = ray.o[a];
-    }
+    for (int a = 0; a < 3; ++a) dm[a][l] = ray.d[a];
     t_min[l] = lo;
     t_max[l] = hi;
     live |= 1u << l;
   }
   if (live == 0) return;
   const unsigned walking = live; // the lanes whose hits are finished below
-  const Lanes rdv[3] = {packet::load(rd[0]), packet::load(rd[1]), packet::load(rd[2])};
-  const Lanes dv[3] = {packet::load(d[0]), packet::load(d[1]), packet::load(d[2])};
-  const Lanes t_minv = packet::load(t_min), t_maxv = packet::load(t_max);
-  const int b = s.tree.leaf_cells;
   bool mirrored[3];
   for (int a = 0; a < 3; ++a) mirrored[a] = (list.mask & (4 >> a)) != 0;
+  const Lanes dmv[3] = {packet::load(dm[0]), packet::load(dm[1]), packet::load(dm[2])};
+  LevelRays level_rays[kLod ? kMaxLodLevels : 1];
+  unsigned have_rays = 0;
+  auto rays_of = [&](int l) -> const LevelRays& {
+    LevelRays& r = level_rays[l];
+    if ((have_rays >> l & 1u) == 0) {
+      have_rays |= 1u << l;
+      const float scale = ldexpf(1.0f, -l);
+      const Lanes scale_v(scale);
+      for (int a = 0; a < 3; ++a) {
+        r.o[a] = scale * p.o[a];
+        r.om[a] = mirrored[a] ? float(size >> l) - r.o[a] : r.o[a];
+        r.d[a] = mirrored[a] ? -(dmv[a] * scale_v) : dmv[a] * scale_v;
+        r.rd[a] = Lanes(1.0f) / (dmv[a] * scale_v);
+      }
+    }
+    return r;
+  };
+  const Lanes t_minv = packet::load(t_min), t_maxv = packet::load(t_max);
+  const int b = s.tree.leaf_cells;
+
+  // Cell c of level l for the lanes `inside`, each over its [enter, exit]: the exact method's
+  // steps, its per-ray ones in the lanes; a lane's first root is its hit.
+  unsigned open = 0; // the lanes in the current list entry, not hit yet
+  auto compose_cell = [&](int l, const int (&c)[3], unsigned inside, const Lanes& enter, const Lanes& exit) {
+    const SceneView& ls = level_scene(scene, l);
+    const LevelRays& r = rays_of(l);
+    TransformedCell<C, D, float> scratch;
+    const auto* t = packet_cell(method, ls, c, iso, scratch);
+    if (t == nullptr) return;
+    auto find_root = [&](int k, const Bernstein<3 * D, float>& g) {
+      const RootResult<float> root = find_first_root<Exact::kRootFinder>(g, exact.roots);
+      if (!root.hit()) return;
+      const float ta = packet::lane(enter, k), tb = packet::lane(exit, k);
+      detail::set_hit(p.hit[k], ta + root.s * (tb - ta), c);
+      p.hit[k].level = l;
+      open &= ~(1u << k);
+      live &= ~(1u << k);
+    };
+    if (__builtin_popcount(inside) <= kComposeAloneLanes<D>) { // each lane by the scalar code
+      for (unsigned rest = inside; rest != 0; rest &= rest - 1u) {
+        const int k = __builtin_ctz(rest);
+        const float ta = packet::lane(enter, k), tb = packet::lane(exit, k);
+        const Vec3<float> d{packet::lane(r.d[0], k), packet::lane(r.d[1], k), packet::lane(r.d[2], k)};
+        find_root(k, compose_one(method, *t, detail::cell_segment({r.o[0], r.o[1], r.o[2]}, d, ta, tb, c)));
+      }
+      return;
+    }
+    // the segments' local coordinates (cell_segment's operations) and the composition, the
+    // cell's transform broadcast to the lanes
+    CellSegment<Lanes> seg;
+    const Lanes zero(0.0f), one(1.0f);
+    for (int a = 0; a < 3; ++a) {
+      const Lanes o(r.o[a]), corner{float(c[a])};
+      seg.u0[a] = packet::min_lanes(packet::max_lanes((o + enter * r.d[a]) - corner, zero), one);
+      seg.u1[a] = packet::min_lanes(packet::max_lanes((o + exit * r.d[a]) - corner, zero), one);
+    }
+    TransformedCell<C, D, Lanes> tl;
+    broadcast(*t, tl);
+    const Bernstein<3 * D, Lanes> g = compose_transformed<C, D, Lanes>(tl, seg, zero);
+    unsigned candidates = inside & ~packet::hull_rejects_bits(g);
+    while (candidates != 0) {
+      const int k = __builtin_ctz(candidates);
+      candidates &= candidates - 1u;
+      Bernstein<3 * D, float> gk;
+      for (int m = 0; m <= 3 * D; ++m) gk[m] = packet::lane(g[m], k);
+      find_root(k, gk);
+    }
+  };
+
+  // Multiresolution: each lane's piece not composed yet (LodRay's), in the lanes `pending`.
+  int piece_level[kPacketLanes], piece[kPacketLanes][3];
+  float piece_a[kPacketLanes] = {}, piece_b[kPacketLanes] = {};
+  unsigned pending = 0;
+  auto same_piece = [&](int k, int l, const int (&c)[3]) {
+    return piece_level[k] == l && piece[k][0] == c[0] && piece[k][1] == c[1] && piece[k][2] == c[2];
+  };
+  auto compose_pieces = [&](unsigned lanes) { // lanes of one piece together
+    pending &= ~lanes;
+    while (lanes != 0) {
+      const int k0 = __builtin_ctz(lanes);
+      unsigned same = 0;
+      for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
+        const int k = __builtin_ctz(rest);
+        if (same_piece(k, piece_level[k0], piece[k0])) same |= 1u << k;
+      }
+      lanes &= ~same;
+      const Lanes enter = packet::load(piece_a), exit = packet::load(piece_b);
+      same &= packet::less_bits(enter, exit);
+      if (same != 0) compose_cell(piece_level[k0], piece[k0], same, enter, exit);
+    }
+  };
 
   for (int e = 0; e < list.count && live != 0; ++e) {
     if (__builtin_popcount(live) <= kAloneLanes) { // the last rays go on alone from here
       for (unsigned rest = live; rest != 0; rest &= rest - 1u) {
-        const int l = __builtin_ctz(rest);
-        const MirroredRay ray(p.o, p.d[l], size);
-        ListedLeafWalker walker(list, ray, t_min[l], t_max[l], e);
+        const int k = __builtin_ctz(rest);
+        const MirroredRay ray(p.o, p.d[k], float(size));
+        ListedLeafWalker walker(list, ray, t_min[k], t_max[k], e);
         int leaf[3], depth;
         float enter, exit;
-        while (walker.next_leaf(leaf, enter, exit, depth))
-          if (detail::for_each_cell(s, ray, leaf, enter, exit, [&](const int (&c)[3], float ta, float tb) {
-                return method.cell(s, c, p.o, p.d[l], ta, tb, iso, p.hit[l]);
-              }))
-            break;
+        if constexpr (kLod) {
+          detail::LodRay<Method> alone{scene, method, p.o, p.d[k], iso, p.hit[k]};
+          if ((pending >> k & 1u) != 0) {
+            alone.piece_level = piece_level[k];
+            for (int a = 0; a < 3; ++a) alone.piece[a] = piece[k][a];
+            alone.piece_a = piece_a[k];
+            alone.piece_b = piece_b[k];
+          }
+          bool found = false;
+          while (!found && walker.next_leaf(leaf, enter, exit, depth)) {
+            int lo[3], hi[3];
+            const int l = detail::lod_leaf_cells(scene, leaf, depth, lo, hi);
+            found = alone.leaf(l, lo, hi, enter, exit);
+          }
+          if (!found) alone.finish();
+          p.hit[k] = alone.hit;
+        } else {
+          while (walker.next_leaf(leaf, enter, exit, depth))
+            if (detail::for_each_cell(s, ray, leaf, enter, exit, [&](const int (&c)[3], float ta, float tb) {
+                  return method.cell(s, c, p.o, p.d[k], ta, tb, iso, p.hit[k]);
+                }))
+              break;
+        }
       }
+      live = pending = 0;
       break;
     }
-    float lo[3], hi[3];
+    const LevelRays& r0 = rays_of(0);
+    float box_lo[3], box_hi[3];
     for (int a = 0; a < 3; ++a) {
-      lo[a] = list.lo[a][e];
-      hi[a] = list.hi[a][e];
+      box_lo[a] = list.lo[a][e];
+      box_hi[a] = list.hi[a][e];
     }
-    const packet::BoxInterval leaf = packet::box_interval(lo, hi, om, rdv, t_minv, t_maxv);
-    unsigned open = packet::less_bits(leaf.enter, leaf.exit) & live; // in the leaf, not hit yet
+    const packet::BoxInterval leaf = packet::box_interval(box_lo, box_hi, r0.om, r0.rd, t_minv, t_maxv);
+    open = packet::less_bits(leaf.enter, leaf.exit) & live;
     if (open == 0) continue;
-    // the leaf's cells in the mirrored frame's lexicographic order: m = c, or size - 1 - c
+    // the leaf's level and cells of that level
+    int l = 0, lo[3], hi[3];
+    if constexpr (kLod) {
+      const int leaf_e[3] = {list.leaf[0][e], list.leaf[1][e], list.leaf[2][e]};
+      l = detail::lod_leaf_cells(scene, leaf_e, list.depth[e], lo, hi);
+      const bool part = detail::part_of_cell(l, lo, hi);
+      unsigned continued = 0; // lanes whose piece this part continues
+      for (unsigned rest = part ? open & pending : 0u; rest != 0; rest &= rest - 1u) {
+        const int k = __builtin_ctz(rest);
+        if (!same_piece(k, l, lo)) continue;
+        piece_b[k] = packet::lane(leaf.exit, k);
+        continued |= 1u << k;
+      }
+      open &= ~continued;
+      compose_pieces(open & pending); // the pieces this leaf ends
+      if (part) { // a new piece for each other open lane
+        for (unsigned rest = open; rest != 0; rest &= rest - 1u) {
+          const int k = __builtin_ctz(rest);
+          piece_level[k] = l;
+          for (int a = 0; a < 3; ++a) piece[k][a] = lo[a];
+          piece_a[k] = packet::lane(leaf.enter, k);
+          piece_b[k] = packet::lane(leaf.exit, k);
+        }
+        pending |= open;
+        continue;
+      }
+      if (open == 0) continue;
+    } else {
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = list.leaf[a][e] * b;
+        hi[a] = min_value(lo[a] + b - 1, s.cells[a] - 1);
+      }
+    }
+    // the leaf's cells in the level's mirrored frame, lexicographic order: m = c, or n - 1 - c
+    const LevelRays& r = rays_of(l);
+    const int n = size >> l;
     int m_lo[3], m_hi[3];
     for (int a = 0; a < 3; ++a) {
-      const int c_lo = list.leaf[a][e] * b, c_hi = min_value(c_lo + b - 1, s.cells[a] - 1);
-      m_lo[a] = mirrored[a] ? int(size) - 1 - c_hi : c_lo;
-      m_hi[a] = mirrored[a] ? int(size) - 1 - c_lo : c_hi;
+      m_lo[a] = mirrored[a] ? n - 1 - hi[a] : lo[a];
+      m_hi[a] = mirrored[a] ? n - 1 - lo[a] : hi[a];
     }
     // Each cell's [enter, exit] is box_interval's, taken axis by axis: the x slabs, then the y
     // slabs of an x slab that open lanes cross, then the cells of such a column (max and min pick
@@ -327,73 +484,40 @@ void trace_packet(const Scene& scene, const LeafList& list, float t_start, float
     // axis stops at the first slab that every open lane leaves the enclosing interval before
     // entering: the planes grow with the index (rd > 0 in the mirrored frame).
     for (int mi = m_lo[0]; mi <= m_hi[0] && open != 0; ++mi) {
-      const Lanes x0 = Lanes(float(mi) - om[0]) * rdv[0];
+      const Lanes x0 = Lanes(float(mi) - r.om[0]) * r.rd[0];
       if ((packet::less_bits(x0, leaf.exit) & open) == 0) break;
       const Lanes ex = packet::max_lanes(x0, leaf.enter);
-      const Lanes xx = packet::min_lanes(Lanes(float(mi + 1) - om[0]) * rdv[0], leaf.exit);
+      const Lanes xx = packet::min_lanes(Lanes(float(mi + 1) - r.om[0]) * r.rd[0], leaf.exit);
       if ((packet::less_bits(ex, xx) & open) == 0) continue;
       for (int mj = m_lo[1]; mj <= m_hi[1] && open != 0; ++mj) {
-        const Lanes y0 = Lanes(float(mj) - om[1]) * rdv[1];
+        const Lanes y0 = Lanes(float(mj) - r.om[1]) * r.rd[1];
         if ((packet::less_bits(y0, xx) & open) == 0) break;
         const Lanes ey = packet::max_lanes(y0, ex);
-        const Lanes xy = packet::min_lanes(Lanes(float(mj + 1) - om[1]) * rdv[1], xx);
+        const Lanes xy = packet::min_lanes(Lanes(float(mj + 1) - r.om[1]) * r.rd[1], xx);
         if ((packet::less_bits(ey, xy) & open) == 0) continue;
         for (int mk = m_lo[2]; mk <= m_hi[2] && open != 0; ++mk) {
-          const Lanes z0 = Lanes(float(mk) - om[2]) * rdv[2];
+          const Lanes z0 = Lanes(float(mk) - r.om[2]) * r.rd[2];
           if ((packet::less_bits(z0, xy) & open) == 0) break;
           const packet::BoxInterval in = {packet::max_lanes(z0, ey),
-                                          packet::min_lanes(Lanes(float(mk + 1) - om[2]) * rdv[2], xy)};
+                                          packet::min_lanes(Lanes(float(mk + 1) - r.om[2]) * r.rd[2], xy)};
           const unsigned inside = packet::less_bits(in.enter, in.exit) & open;
           if (inside == 0) continue;
           const int m[3] = {mi, mj, mk};
           int c[3];
-          for (int a = 0; a < 3; ++a) c[a] = mirrored[a] ? int(size) - 1 - m[a] : m[a];
-          TransformedCell<C, D, float> scratch;
-          const auto* t = packet_cell(method, s, c, iso, scratch);
-          if (t == nullptr) continue;
-          // lane l's first root of its polynomial g along the cell, if any: its hit
-          auto find_root = [&](int l, const Bernstein<3 * D, float>& g) {
-            const RootResult<float> r = find_first_root<Exact::kRootFinder>(g, exact.roots);
-            if (!r.hit()) return;
-            const float ta = packet::lane(in.enter, l), tb = packet::lane(in.exit, l);
-            detail::set_hit(p.hit[l], ta + r.s * (tb - ta), c);
-            open &= ~(1u << l);
-            live &= ~(1u << l);
-          };
-          if (__builtin_popcount(inside) <= kComposeAloneLanes<D>) { // each lane by the scalar code
-            for (unsigned rest = inside; rest != 0; rest &= rest - 1u) {
-              const int l = __builtin_ctz(rest);
-              const float ta = packet::lane(in.enter, l), tb = packet::lane(in.exit, l);
-              find_root(l, compose_one(method, *t, detail::cell_segment(p.o, p.d[l], ta, tb, c)));
-            }
-            continue;
-          }
-          // the segments' local coordinates (cell_segment's operations) and the composition,
-          // the cell's transform broadcast to the lanes
-          CellSegment<Lanes> seg;
-          const Lanes zero(0.0f), one(1.0f);
-          for (int a = 0; a < 3; ++a) {
-            const Lanes o(p.o[a]), corner(float(c[a]));
-            seg.u0[a] = packet::min_lanes(packet::max_lanes((o + in.enter * dv[a]) - corner, zero), one);
-            seg.u1[a] = packet::min_lanes(packet::max_lanes((o + in.exit * dv[a]) - corner, zero), one);
-          }
-          TransformedCell<C, D, Lanes> tl;
-          broadcast(*t, tl);
-          const Bernstein<3 * D, Lanes> g = compose_transformed<C, D, Lanes>(tl, seg, zero);
-          unsigned candidates = inside & ~packet::hull_rejects_bits(g);
-          while (candidates != 0) {
-            const int l = __builtin_ctz(candidates);
-            candidates &= candidates - 1u;
-            Bernstein<3 * D, float> gl;
-            for (int k = 0; k <= 3 * D; ++k) gl[k] = packet::lane(g[k], l);
-            find_root(l, gl);
-          }
+          for (int a = 0; a < 3; ++a) c[a] = mirrored[a] ? n - 1 - m[a] : m[a];
+          compose_cell(l, c, inside, in.enter, in.exit);
         }
       }
     }
   }
-  for (int l = 0; l < p.lanes; ++l)
-    if ((walking >> l & 1u) != 0 && p.hit[l].hit) detail::finish_hit<D>(s, p.o, p.d[l], iso, p.hit[l]);
+  if (pending != 0) compose_pieces(pending); // the walk ended inside them
+  for (int l = 0; l < p.lanes; ++l) {
+    if ((walking >> l & 1u) == 0 || !p.hit[l].hit) continue;
+    if constexpr (kLod)
+      detail::finish_lod_hit<D>(scene, p.o, p.d[l], iso, p.hit[l]);
+    else
+      detail::finish_hit<D>(s, p.o, p.d[l], iso, p.hit[l]);
+  }
 }
 
 #endif

@@ -43,9 +43,10 @@ struct RenderSettings {
   // backend ignores it.
   bool leaf_lists = true;
   // CPU, exact method, with leaf lists: trace the rays of a block eight at a time over its list
-  // (ray_packet.h; in a multiresolution frame, where its leaves are all of level 0), in the
-  // blocks whose cells span at least packet_min_cell_pixels pixels (0: every block; below about
-  // a pixel per cell, a packet's rays share too few cells to pay: ray_packet.h, cell_pixels).
+  // (ray_packet.h), in the blocks whose cells (in a multiresolution frame, those of the finest
+  // level the block's leaves hold) span at least packet_min_cell_pixels pixels (0: every block;
+  // below about a pixel per cell, a packet's rays share too few cells to pay: ray_packet.h,
+  // cell_pixels).
   // Same results either way.
   bool packets = true;
   double packet_min_cell_pixels = 1.25;

@@ -91,10 +91,10 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
       double ndc_x[kTile];
       for (int c = c0; c < c1; ++c) ndc_x[c - c0] = rays.camera.ndc_x(c);
 #ifdef WAVEISO_HAVE_RAY_PACKETS
-      if constexpr (kPacketMethod<Method>) { // multiresolution frames: in blocks of level 0
+      if constexpr (kPacketMethod<Method>) { // cells of the block's finest level on screen
         if (list_leaves && leaves.complete && traces_packets(*job.settings) &&
-            cell_pixels(*job.camera, job.inv_spacing, t_start) >= job.settings->packet_min_cell_pixels &&
-            packets_walk(scene, leaves)) {
+            std::ldexp(cell_pixels(*job.camera, job.inv_spacing, t_start), finest_level(scene, leaves)) >=
+                job.settings->packet_min_cell_pixels) {
           RayPacket packet;
           packet.o = rays.eye;
           Vec3<double> dw[kPacketLanes];

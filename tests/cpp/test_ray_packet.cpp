@@ -125,11 +125,13 @@ TEST(RayPacket, LeafSizesAndThreadCounts) {
   }
 }
 
-// A multiresolution frame's blocks of level 0 trace packets, the others alone: the frame is that
-// of rays traced alone, at mixed levels (both kinds of blocks) and at full resolution, for
-// leaves of 4³ cells (the default) and of one cell (where level-0 leaves are single cells).
+// A multiresolution frame's packets walk each leaf in its level's cell space and merge the parts
+// of a coarse cell per lane: the frame is that of rays traced alone, at full resolution, at
+// mixed levels (0 and 1, 1 and 2) and all at level 3, for leaves of 4³ cells (the default:
+// level 3's cells have parts) and of one cell (level-0 leaves are single cells, and every
+// coarser cell has parts).
 TEST(RayPacket, MultiresolutionFramesAreTheRaysAlone) {
-  // a wavy plane seen at a grazing angle: near rays hit level 0, far ones a coarser level
+  // a wavy plane seen at a grazing angle: near rays hit a finer level than far ones
   const Volume v = sampled(48, {1, 1, 1}, [](int i, int j, int k) { return k + 2.0 * std::sin(0.3 * i) * std::cos(0.25 * j); });
   const Camera cam{{-20, 24, 40}, {40, 24, 18}, {0, 0, 1}, 50.0, 120, 90};
   const float iso = 20.0f;
@@ -137,21 +139,25 @@ TEST(RayPacket, MultiresolutionFramesAreTheRaysAlone) {
   RenderSettings alone;
   alone.packets = false;
   RenderSettings packets;
-  packets.packet_min_cell_pixels = 0.0; // every block of level 0
+  packets.packet_min_cell_pixels = 0.0; // every block
+  struct Case {
+    float epsilon;
+    int finest, coarsest; // the levels that hold more than 500 hits each
+  };
   for (int degree = 1; degree <= 3; ++degree) {
     const WaveletHierarchy h = WaveletHierarchy::build(v, degree, 3, 8);
     for (const int leaf : {4, 1}) {
       LodReconstruction lod(h, v, leaf);
-      for (const float epsilon : {0.0f, 1.0f}) {
-        lod.update(cam.eye, iso, epsilon, renderer.pool());
+      for (const Case& c : {Case{0.0f, 0, 0}, Case{1.0f, 0, 1}, Case{2.0f, 1, 2}, Case{20.0f, 3, 3}}) {
+        lod.update(cam.eye, iso, c.epsilon, renderer.pool());
         const Frame ref = renderer.render(lod, cam, iso, alone);
-        int at_level[2] = {0, 0}; // hits at level 0, and coarser
+        int at_level[4] = {0, 0, 0, 0};
         for (std::uint8_t l : ref.level)
-          if (l != kNoLevel) ++at_level[l == 0 ? 0 : 1];
+          if (l != kNoLevel) ++at_level[l];
         const std::string what = "degree " + std::to_string(degree) + ", leaves of " + std::to_string(leaf) +
-                                 ", epsilon " + std::to_string(epsilon);
-        EXPECT_GT(at_level[0], 500) << what;
-        if (epsilon > 0.0f) EXPECT_GT(at_level[1], 500) << what << ": mixed levels";
+                                 ", epsilon " + std::to_string(c.epsilon);
+        EXPECT_GT(at_level[c.finest], 500) << what;
+        EXPECT_GT(at_level[c.coarsest], 500) << what;
         expect_same_frame(renderer.render(lod, cam, iso, packets), ref, what);
       }
     }
