@@ -21,11 +21,14 @@ centre of the volume's box from the front, right and above with z up, and fits t
 bounding sphere in the field of view); any of them given replaces that part of the default view
 only.
 
-Errors are reported as one line on stderr with a non-zero exit status: 2 for bad arguments,
-1 for failures while running (bad files, bad volumes, degenerate cameras, the CUDA backend
-unavailable or failing, ...). No output file is ever left half-written, and none may be the
-input file. An isovalue outside the volume's
-value range is a warning (the image is empty), not an error.
+Errors are reported as one line on stderr with a non-zero exit status: 2 for bad arguments
+(an unknown option, a value of the wrong form or outside its range, an output format the command
+cannot write, more wavelet levels than the volume allows), 1 for failures while running (bad
+files, bad volumes, degenerate cameras, outputs that would replace the input or each other, the
+CUDA backend unavailable or failing, ...). No output file is ever left half-written, and none may
+be a file the volume is read from (a detached header's data file, a slice of a TIFF folder). An
+isovalue outside the volume's value range is a warning (the image is empty), not an error, and
+so are options that have no effect in the given combination.
 
 Progress bars (waveiso.progress) go to stderr, only when it is a terminal, unless --progress
 forces them or --quiet silences them. ``render --orbit N`` writes an orbit animation
@@ -42,23 +45,27 @@ import re
 import sys
 import time
 import warnings
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from waveiso import COMPOSITIONS, ROOT_FINDERS, __version__
 from waveiso.core_bench import CoreBenchConfig, format_report, run_core_bench
-from waveiso.formats import VOLUME_DTYPES, FormatWarning, read_file
+from waveiso.formats import RAW_DTYPES, FormatWarning, read_file, source_files
 from waveiso.image import encode_png, write_files
-from waveiso.orbit import AnimationWriter, animation_target, orbit_cameras
+from waveiso.orbit import MAX_FPS, AnimationTarget, AnimationWriter, animation_target, check_frame_size, orbit_cameras
 from waveiso.progress import Progress
 from waveiso.render import (
     DEFAULT_FOV_Y,
+    BackendUnavailableError,
     DEFAULT_UP,
     DEFAULT_VIEW_DIRECTION,
     MAX_IMAGE_SIDE,
     METHODS,
     Camera,
+    Frame,
     IsoOutsideRangeWarning,
     Renderer,
     Volume,
@@ -71,12 +78,27 @@ __all__ = ["main"]
 _QUICK = {"cells": 10_000, "repeat": 1}
 _FULL = {"cells": CoreBenchConfig.cells, "repeat": CoreBenchConfig.repeat}
 _RENDER_SIZE = (800, 600)
+_DEFAULT_FPS = 30.0
 _DEMO_SIZE, _DEMO_QUICK_SIZE = (640, 480), (320, 240)
 
 
 class _Parser(argparse.ArgumentParser):
+    # argparse takes an argument for a value where it looks like a negative number, and for an
+    # option name otherwise; its own pattern (-1, -1.5) misses -1e2, -2. and -inf. No option of
+    # waveiso starts with "-" and a digit, a dot or "inf"/"nan", so every such argument is a value.
+    # (add_subparsers makes every subcommand's parser of this class too.)
+    _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*(e[-+]?\d+)?|\.\d+(e[-+]?\d+)?|inf(inity)?|nan)$", re.IGNORECASE)
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = self._NEGATIVE_NUMBER
+
     def error(self, message: str) -> None:  # argparse prints the usage too; one line is enough
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+class _UsageError(ValueError):
+    """A bad argument found after parsing (exit status 2, like argparse's own errors)."""
 
 
 # ---- argument types -----------------------------------------------------------------------------
@@ -128,6 +150,27 @@ def _finite(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not np.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _field_of_view(text: str) -> float:
+    value = _finite(text)
+    if not 0.0 < value < 180.0:
+        raise argparse.ArgumentTypeError(f"expected a field of view in (0, 180) degrees, got {value:g}")
+    return value
+
+
+def _unit(text: str) -> float:
+    value = _finite(text)
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {value:g}")
+    return value
+
+
+def _frame_rate(text: str) -> float:
+    value = _finite(text)
+    if not 0.0 < value <= MAX_FPS:
+        raise argparse.ArgumentTypeError(f"expected a frame rate in (0, {MAX_FPS}], got {value:g}")
     return value
 
 
@@ -206,7 +249,7 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
                       help="render N frames orbiting the target about the up axis (360/N degrees apart) to "
                            "-o OUT.gif, OUT.mp4 or a PNG pattern such as frames_%%03d.png; --depth then holds an "
                            "(N, H, W) array and --stats every frame's statistics")
-    anim.add_argument("--fps", type=_finite, default=30.0, help="frame rate of a GIF or MP4 (default 30)")
+    anim.add_argument("--fps", type=_frame_rate, default=None, help=f"frame rate of a GIF or MP4 (default {_DEFAULT_FPS:g})")
     p.set_defaults(run=_run_render)
 
 
@@ -218,11 +261,11 @@ def _add_camera_options(p: argparse.ArgumentParser, target_help: str) -> None:
     cam.add_argument("--target", type=_finite, nargs=3, metavar=("X", "Y", "Z"), help=target_help)
     cam.add_argument("--up", type=_finite, nargs=3, metavar=("X", "Y", "Z"),
                      help="default 0 0 1 (0 1 0 looking along z)")
-    cam.add_argument("--fov", type=_finite, default=DEFAULT_FOV_Y, metavar="DEG",
+    cam.add_argument("--fov", type=_field_of_view, default=DEFAULT_FOV_Y, metavar="DEG",
                      help=f"vertical field of view in degrees (default {DEFAULT_FOV_Y:g})")
     cam.add_argument("--size", type=_image_size, default=_RENDER_SIZE, metavar="WxH",
                      help=f"image size (default {_RENDER_SIZE[0]}x{_RENDER_SIZE[1]})")
-    p.add_argument("--background", type=_finite, nargs=3, metavar=("R", "G", "B"),
+    p.add_argument("--background", type=_unit, nargs=3, metavar=("R", "G", "B"),
                    help="opaque background colour in [0, 1] (default: transparent)")
 
 
@@ -240,7 +283,7 @@ def _add_volume_options(p: argparse.ArgumentParser) -> None:
     raw = p.add_argument_group("volume file (raw files: size and type; any file: geometry)")
     raw.add_argument("--dims", type=_positive_int, nargs=3, metavar=("X", "Y", "Z"),
                      help="samples along x, y, z of a raw file (default: from the file name)")
-    raw.add_argument("--dtype", type=_lower, choices=VOLUME_DTYPES,
+    raw.add_argument("--dtype", type=_lower, choices=RAW_DTYPES,
                      help="sample type of a raw file (default: from the file name)")
     raw.add_argument("--byte-order", type=_lower, choices=("little", "big"), default=None,
                      help="byte order of a raw file's samples (default little)")
@@ -409,29 +452,35 @@ def _same_file(a: Path, b: Path) -> bool:
         return False
 
 
-def _check_outputs(source: Path | None, outputs: dict[str, Path | None]) -> dict[str, Path]:
-    """Refuse outputs that are the input (if any), each other, folders, or in missing folders."""
+def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
+                   frames: Sequence[Path] = ()) -> dict[str, Path]:
+    """Refuse outputs that would replace a file the input (if any) is read from (itself, a detached
+    header's data file, a slice of a TIFF folder: formats.source_files), each other, folders, or
+    files in missing folders. `frames`, the files of an -o animation, are checked in place of -o."""
     given = {option: path for option, path in outputs.items() if path is not None}
-    seen: dict[str, Path] = {}
-    for option, path in given.items():
-        if source is not None and _same_file(path, source):
-            raise ValueError(f"{option}: refusing to overwrite the input file {source}")
-        for other, other_path in seen.items():
+    sources = [] if source is None else source_files(source)
+    files = [(option, frame) for option, path in given.items()
+             for frame in (frames if option == "-o" and frames else [path])]
+    seen: list[tuple[str, Path]] = []
+    for option, path in files:
+        for read in sources:
+            if _same_file(path, read):
+                of = "" if read == source else f" (read for {source})"
+                raise ValueError(f"{option}: refusing to overwrite the input file {read}{of}")
+        for other, other_path in seen:
             if _same_file(path, other_path):
                 raise ValueError(f"{option}: {path} is also the {other} file")
         if path.is_dir():
             raise ValueError(f"{option}: {path} is a folder")
         if not path.parent.is_dir():
             raise ValueError(f"{option}: folder {path.parent} does not exist")
-        seen[option] = path
+        seen.append((option, path))
     return given
 
 
 def _camera(args: argparse.Namespace, volume: Volume,
             direction: tuple[float, float, float] = DEFAULT_VIEW_DIRECTION) -> Camera:
     width, height = args.size
-    if not 0.0 < args.fov < 180.0:
-        raise ValueError(f"--fov: expected a field of view in (0, 180) degrees, got {args.fov:g}")
     view = Camera.framing(volume, width=width, height=height, fov_y=args.fov, direction=direction)
     if args.eye is None and args.target is None and args.up is None:
         return view
@@ -455,18 +504,21 @@ def _npy_bytes(array: np.ndarray) -> bytes:
 
 def _run_render(args: argparse.Namespace) -> int:
     source: Path = args.volume
+    target = _animation_target(args)
     outputs = _check_outputs(source, {"-o": args.output, "--depth": args.depth, "--stats": args.stats,
-                                      "--level-image": args.level_image})
+                                      "--level-image": args.level_image},
+                             frames=() if target is None else target.paths(args.orbit))
     if "--level-image" in outputs and outputs["--level-image"].suffix.lower() != ".png":
-        raise ValueError(f"--level-image: expected a .png file name, got {args.level_image}")
+        raise _UsageError(f"--level-image: expected a .png file name, got {args.level_image}")
     if args.level_image is not None and args.orbit is not None:
-        raise ValueError("--level-image: not available with --orbit (render the level image of a still)")
-    if args.background is not None and not all(0.0 <= c <= 1.0 for c in args.background):
-        found = " ".join(f"{c:g}" for c in args.background)
-        raise ValueError(f"--background: expected 3 numbers in [0, 1], got {found}")
-    animation = _orbit_writer(args)
-    if animation is None and args.output.suffix.lower() != ".png":
-        raise ValueError(f"-o: expected a .png file name, got {args.output}")
+        raise _UsageError("--level-image: not available with --orbit (render the level image of a still)")
+    if target is None and args.output.suffix.lower() != ".png":
+        raise _UsageError(f"-o: expected a .png file name, got {args.output}")
+    animation = None
+    if target is not None:
+        background = None if args.background is None else tuple(args.background)
+        animation = AnimationWriter(target, args.orbit, fps=_DEFAULT_FPS if args.fps is None else args.fps,
+                                    background=background, size=args.size)
     progress = Progress.choose(quiet=args.quiet, force=args.progress)
 
     start = time.perf_counter()
@@ -475,15 +527,15 @@ def _run_render(args: argparse.Namespace) -> int:
         volume = file.volume()
     load_ms = (time.perf_counter() - start) * 1e3
     camera = _camera(args, volume)
-    renderer = Renderer(volume, args.degree, threads=args.threads, leaf_cells=args.leaf_cells, levels=args.levels)
+    renderer = _renderer(args, volume)
     if animation is not None:
         return _run_orbit(args, animation, renderer, orbit_cameras(camera, args.orbit), outputs, progress,
                           _render_report(args, file, volume, camera, load_ms, outputs))
     with progress.step("rendering"), warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", IsoOutsideRangeWarning)
-        frame = renderer.render(camera, iso=args.iso, **_render_options(args))
-    for w in caught:
-        print(f"waveiso: warning: {w.message}", file=sys.stderr)
+        frame = _render(renderer, camera, args)
+    for message in [*(str(w.message) for w in caught), *_ineffective_options(args, None)]:
+        print(f"waveiso: warning: {message}", file=sys.stderr)
 
     contents = {outputs["-o"]: frame.png(None if args.background is None else tuple(args.background))}
     if "--depth" in outputs:
@@ -506,11 +558,67 @@ def _run_render(args: argparse.Namespace) -> int:
     return 0
 
 
-def _render_options(args: argparse.Namespace) -> dict:
-    """Renderer.render's keywords from the method options (the same for a still and an orbit)."""
-    return {"rootfinder": args.rootfinder, "composition": args.composition, "method": args.method,
-            "iterations": args.iterations, "tolerance": args.tolerance, "sampling_step": args.step,
-            "bisections": args.bisections, "lod": args.lod, "backend": args.backend}
+def _ineffective_options(args: argparse.Namespace, target: AnimationTarget | None) -> list[str]:
+    """Warnings for the options given that have no effect with the others (accepted, as ever; told
+    once the frames are rendered, so that an error stays the only line)."""
+    messages = []
+    if args.fps is not None and (target is None or target.kind == "png"):
+        messages.append("--fps has no effect " + ("without --orbit" if target is None else "on PNG frames")
+                        + " (it sets the frame rate of a GIF or MP4)")
+    if args.method != "sampling":
+        for option, value in (("--step", args.step), ("--bisections", args.bisections)):
+            if value is not None:
+                messages.append(f"{option} has no effect without --method sampling")
+    if args.lod is None and args.levels is not None:
+        messages.append("--levels has no effect without --lod (it sets the depth of the wavelet hierarchy)")
+    if args.lod is None and args.level_image is not None:
+        messages.append("--level-image without --lod: every pixel is at level 0 (full resolution), so the image "
+                        "is the plain one")
+    return messages
+
+
+# Renderer's and render()'s arguments, as the options that set them. Their ValueErrors name the
+# argument first ("iterations: expected 0..64, got 100"): those are bad arguments.
+_RENDER_OPTIONS = {"degree": "--degree", "threads": "--threads", "leaf_cells": "--leaf-cells", "levels": "--levels",
+                   "iterations": "--iterations", "tolerance": "--tolerance", "sampling_step": "--step",
+                   "bisections": "--bisections", "lod": "--lod"}
+
+
+def _option_error(e: ValueError, options: dict[str, str] = _RENDER_OPTIONS) -> ValueError:
+    """`e` as a _UsageError naming the option where it names an argument set by one of `options`
+    (argument name -> option); else `e`."""
+    name, colon, rest = str(e).partition(": ")
+    if colon and name in options and not isinstance(e, BackendUnavailableError):
+        return _UsageError(f"{options[name]}: {rest}")
+    return e
+
+
+def _renderer(args: argparse.Namespace, volume: Volume) -> Renderer:
+    try:
+        renderer = Renderer(volume, args.degree, threads=args.threads, leaf_cells=args.leaf_cells, levels=args.levels)
+    except ValueError as e:
+        raise _option_error(e) from None
+    if args.lod is not None and renderer.levels == 0:
+        size = "x".join(map(str, volume.shape[::-1]))
+        most = (max(volume.shape) - 1).bit_length() - 1  # Renderer's rule: 2^levels <= longest side - 1
+        if most < 1:
+            raise _UsageError(f"--lod: a {size} volume is too small for a wavelet hierarchy (it needs 3 samples "
+                              f"along an axis); render it without --lod")
+        given = "--levels 0 makes" if args.levels == 0 else f"by default a {size} volume gets"
+        raise _UsageError(f"--lod: needs wavelet levels, and {given} none: pass --levels 1..{most}, or render "
+                          f"without --lod")
+    return renderer
+
+
+def _render(renderer: Renderer, camera: Camera, args: argparse.Namespace) -> Frame:
+    """One frame with the method options (the same for a still and an orbit)."""
+    try:
+        return renderer.render(camera, iso=args.iso, rootfinder=args.rootfinder, composition=args.composition,
+                               method=args.method, iterations=args.iterations, tolerance=args.tolerance,
+                               sampling_step=args.step, bisections=args.bisections, lod=args.lod,
+                               backend=args.backend)
+    except ValueError as e:
+        raise _option_error(e) from None
 
 
 def _render_report(args: argparse.Namespace, file, volume: Volume, camera: Camera, load_ms: float,
@@ -530,16 +638,17 @@ def _render_report(args: argparse.Namespace, file, volume: Volume, camera: Camer
 
 # ---- render --orbit -----------------------------------------------------------------------------
 
-def _orbit_writer(args: argparse.Namespace) -> AnimationWriter | None:
-    """With --orbit, the writer of the animation that -o names, checked before any work (every frame
-    file, never the input; the writer makes no file before its first frame); else None."""
+def _animation_target(args: argparse.Namespace) -> AnimationTarget | None:
+    """With --orbit, the animation that -o names (a _UsageError for a name no animation takes, or a
+    size it cannot hold); else None."""
     if args.orbit is None:
         return None
-    target = animation_target(args.output)
-    for path in target.paths(args.orbit):
-        _check_outputs(args.volume, {"-o": path})
-    background = None if args.background is None else tuple(args.background)
-    return AnimationWriter(target, args.orbit, fps=args.fps, background=background, size=args.size)
+    try:
+        target = animation_target(args.output)
+        check_frame_size(target, *args.size)
+    except ValueError as e:
+        raise _UsageError(str(e)) from None
+    return target
 
 
 def _run_orbit(args: argparse.Namespace, animation: AnimationWriter, renderer: Renderer, cameras: list[Camera],
@@ -548,14 +657,15 @@ def _run_orbit(args: argparse.Namespace, animation: AnimationWriter, renderer: R
     with warnings.catch_warnings(record=True) as caught, animation as out:
         warnings.simplefilter("always", IsoOutsideRangeWarning)
         for camera in progress.items(cameras, "rendering the orbit", total=len(cameras), unit="frame"):
-            frame = renderer.render(camera, iso=args.iso, **_render_options(args))
+            frame = _render(renderer, camera, args)
             out.append(frame.image)
             stats.append(frame.stats)
             if "--depth" in outputs:
                 depths.append(frame.depth)
-    for message in dict.fromkeys(str(w.message) for w in caught):  # once, not once per frame
+    for message in [*dict.fromkeys(str(w.message) for w in caught),  # once, not once per frame
+                    *_ineffective_options(args, animation.target)]:
         print(f"waveiso: warning: {message}", file=sys.stderr)
-    report = {**report, "orbit": {"frames": len(cameras), "fps": args.fps, "kind": animation.target.kind},
+    report = {**report, "orbit": {"frames": len(cameras), "fps": animation.fps, "kind": animation.target.kind},
               "render_ms": sum(s["render_ms"] for s in stats), "frames": stats}
     contents = {}
     if "--depth" in outputs:
@@ -625,13 +735,23 @@ def _message(e: BaseException) -> str:
     return str(e).strip().replace("\n", " ") or type(e).__name__
 
 
+def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int, file: Any = None,
+                  line: str | None = None) -> None:
+    print(f"waveiso: warning: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _build_parser().parse_args(argv)
-    try:
-        return args.run(args)
-    except (ValueError, TypeError, OSError, EOFError, MemoryError, RuntimeError) as e:  # RuntimeError: a GPU failure
-        print(f"waveiso: error: {_message(e)}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print("waveiso: interrupted", file=sys.stderr)
-        return 130
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning  # one line, not Python's two with the source line
+        try:
+            return args.run(args)
+        except _UsageError as e:
+            print(f"waveiso: error: {e}", file=sys.stderr)
+            return 2
+        except (ValueError, TypeError, OSError, EOFError, MemoryError, RuntimeError) as e:  # RuntimeError: a GPU
+            print(f"waveiso: error: {_message(e)}", file=sys.stderr)
+            return 1
+        except KeyboardInterrupt:
+            print("waveiso: interrupted", file=sys.stderr)
+            return 130

@@ -44,11 +44,13 @@ length of each axis's direction vector (for NIfTI: the header's pixdim zooms), t
 translation, and the rotation is dropped, with a FormatWarning saying so. The same applies to a
 MetaImage TransformMatrix and a .vti Direction.
 
-Sample types. waveiso.Volume takes uint8, uint16, int16, float32 and float64. Files written by
-other tools (NRRD, NIfTI, TIFF, MetaImage, VTI) may hold other numeric types; these are
-converted exactly: int8 to int16, float16 to float32, and int32, uint32, int64 and uint64 to
-float64 (``VolumeFile.stored_dtype`` keeps the type in the file). Raw files, .npy and .npz
-must already hold one of the five types (their bytes are the caller's choice).
+Sample types. waveiso.Volume takes uint8, uint16, int16, float32 and float64. Files of every
+format may hold other numeric types; these are converted exactly where possible: int8 to int16,
+float16 to float32, int32, uint32, int64 and uint64 to float64 (integers beyond 2^53 are rounded
+there, with a FormatWarning), and bool to uint8 (``VolumeFile.stored_dtype`` keeps the type in
+the file). Raw files name one of these types (RAW_DTYPES); bool is not among them (use uint8).
+waveiso computes in float32 (render.py, "float32 arithmetic"): VolumeFile.volume() refuses
+float64 samples that float32 cannot hold at all (beyond its range, or all rounding to one value).
 
 Errors are ValueErrors whose message is one line that starts with the file name and says what
 was expected and what was found: an unknown extension, a missing library (and the package to
@@ -60,6 +62,7 @@ from __future__ import annotations
 import logging
 import math
 import re
+import shlex
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -69,10 +72,17 @@ import numpy as np
 
 from waveiso.raw import parse_raw_name, read_raw
 
-__all__ = ["EXTENSIONS", "VOLUME_DTYPES", "FormatWarning", "VolumeFile", "load", "read_file"]
+__all__ = ["EXTENSIONS", "RAW_DTYPES", "VOLUME_DTYPES", "FormatWarning", "VolumeFile", "load", "read_file",
+           "source_files"]
 
 # The sample types waveiso.Volume takes.
 VOLUME_DTYPES = ("uint8", "uint16", "int16", "float32", "float64")
+# The other types of files, and the type of VOLUME_DTYPES each is converted to: the narrowest
+# that holds every value exactly (64-bit integers: up to 2^53).
+_CONVERSIONS = {"int8": "int16", "float16": "float32", "int32": "float64", "uint32": "float64",
+                "int64": "float64", "uint64": "float64"}
+# The sample types a raw file may name (bool has no defined byte layout: use uint8).
+RAW_DTYPES = VOLUME_DTYPES + tuple(_CONVERSIONS)
 
 # Extension -> format name, longest first so that ".nii.gz" wins over ".gz".
 _FORMATS = (
@@ -97,7 +107,8 @@ _DEFLATE_MAX_RATIO = 1032
 
 
 class FormatWarning(UserWarning):
-    """A file's header says something waveiso cannot represent exactly (e.g. a rotated grid)."""
+    """A file's header or samples say something waveiso cannot represent exactly (e.g. a rotated
+    grid, int64 samples beyond 2^53, float64 samples finer than float32 resolves)."""
 
 
 @dataclass(frozen=True)
@@ -123,9 +134,10 @@ class VolumeFile:
     def volume(self) -> Any:
         """The waveiso.Volume of these samples, spacing and origin. ValueError, starting with the
         file name, for whatever a Volume refuses (NaN or Inf samples, an axis of one sample)."""
-        from waveiso.render import Volume
+        from waveiso.render import Volume, check_float32_range
 
         try:
+            check_float32_range(self.array)
             return Volume(self.array, spacing=self.spacing, origin=self.origin)
         except ValueError as e:
             raise ValueError(f"{self.path.name}: {e}") from None
@@ -139,7 +151,8 @@ def load(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str | No
     Args:
         path: the file (or a folder of TIFF slices).
         dims: (nx, ny, nz) samples along x, y, z, for raw files whose name does not say them.
-        dtype: sample type of a raw file (uint8, uint16, int16, float32, float64).
+        dtype: sample type of a raw file (one of RAW_DTYPES: uint8, uint16, int16, float32,
+            float64, or int8, float16, int32, uint32, int64, uint64, which are converted).
         byte_order: "little" (default) or "big", for raw files.
         spacing: (sx, sy, sz), replaces the header's spacing.
         origin: (ox, oy, oz), replaces the header's origin.
@@ -173,7 +186,8 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
         reader = _READERS[kind]
         result = reader(path, dims, dtype, byte_order) if kind == "raw" else reader(path)
     array, header_spacing, header_origin, notes = result
-    array = _check_array(path.name, array, strict=kind in ("raw", "npy", "npz"))
+    array, conversion_notes = _check_array(path.name, array)
+    notes = [*notes, *conversion_notes]
     stored = np.dtype(getattr(result[0], "dtype", array.dtype)).name
     final_spacing = _vec3(path.name, "spacing", spacing if spacing is not None else header_spacing,
                           positive=True, source="given" if spacing is not None else "in the header")
@@ -183,6 +197,27 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
         warnings.warn(f"{path.name}: {note}", FormatWarning, stacklevel=2)
     return VolumeFile(path=path, format=kind, array=array, spacing=final_spacing, origin=final_origin,
                       stored_dtype=stored, notes=tuple(notes))
+
+
+def source_files(path: str | Path) -> list[Path]:
+    """The files whose bytes read_file(path) reads: the file itself, the data file(s) of a
+    detached NRRD or MetaImage header, every slice of a TIFF folder (so that no output replaces
+    one of them). Headers that cannot be parsed give [path] (read_file reports what is wrong)."""
+    path = Path(path)
+    if path.is_dir():
+        return _tiff_slices(path)
+    name = path.name.lower()
+    try:
+        if name.endswith(".nhdr") or name.endswith(".nrrd"):
+            import nrrd
+
+            data = _nrrd_data_path(path, nrrd.read_header(str(path)))
+            return [path] if data is None else [path, data]
+        if name.endswith(".mhd") or name.endswith(".mha"):
+            return [path, *(f for f in _metaimage_data_files(path) if f != path)]
+    except Exception:  # a header that does not parse: read_file names the problem
+        return [path]
+    return [path]
 
 
 # ---- dispatch and checks ------------------------------------------------------------------------
@@ -221,7 +256,9 @@ def _library_error(path: Path, what: str, e: BaseException) -> ValueError:
     return ValueError(f"{path.name}: not a readable {what} file ({text})")
 
 
-def _check_array(name: str, array: Any, *, strict: bool) -> np.ndarray:
+def _check_array(name: str, array: Any) -> tuple[np.ndarray, list[str]]:
+    """The array as (nz, ny, nx) of a VOLUME_DTYPES type in native byte order, and notes on what
+    its conversion could not keep."""
     if not isinstance(array, np.ndarray):
         array = np.asarray(array)
     if array.ndim > 3:  # trailing or leading singleton axes (a 4-D NIfTI with one volume, ...)
@@ -234,16 +271,31 @@ def _check_array(name: str, array: Any, *, strict: bool) -> np.ndarray:
         array = array.astype(array.dtype.newbyteorder("="))
     kind = array.dtype
     if kind.name in VOLUME_DTYPES:
-        return array
-    if strict or kind.kind not in "biuf":
-        raise ValueError(f"{name}: dtype {kind.name} is not supported (expected {', '.join(VOLUME_DTYPES)})")
+        return array, []
+    if kind.kind not in "biuf":
+        raise ValueError(f"{name}: dtype {kind.name} is not supported (expected {', '.join(VOLUME_DTYPES)}, or "
+                         f"{', '.join(_CONVERSIONS)} or bool, which are converted)")
     if kind.kind == "b":
-        return array.astype(np.uint8)
-    if kind == np.int8:
-        return array.astype(np.int16)
-    if kind == np.float16:
-        return array.astype(np.float32)
-    return array.astype(np.float64)  # int32, uint32, int64, uint64: exact up to 2**53
+        return array.astype(np.uint8), []
+    converted = array.astype(_CONVERSIONS.get(kind.name, "float64"))  # float64: a longdouble
+    return converted, _rounded_integers(array, converted)
+
+
+def _rounded_integers(array: np.ndarray, converted: np.ndarray) -> list[str]:
+    """A note where 64-bit integers did not survive their conversion to float64 (beyond 2^53)."""
+    if array.dtype.kind not in "iu" or converted.dtype != np.float64 or array.dtype.itemsize < 8:
+        return []
+    beyond = (array > 2**53) | (array < -(2**53)) if array.dtype.kind == "i" else array > 2**53
+    big = array[beyond]
+    if big.size == 0:
+        return []
+    with np.errstate(invalid="ignore"):  # 2^63 and 2^64 (rounded up) do not cast back: they differ anyway
+        rounded = int(np.count_nonzero(big.astype(np.float64).astype(array.dtype) != big))
+    if rounded == 0:
+        return []
+    largest = max(abs(int(big.min())), abs(int(big.max())))
+    return [f"{rounded} {array.dtype.name} samples beyond 2^53 (up to {largest}) are rounded in float64, the type "
+            f"they are converted to (exact only up to 2^53)"]
 
 
 def _vec3(name: str, what: str, value: Any, *, positive: bool, source: str) -> tuple[float, float, float]:
@@ -322,9 +374,9 @@ def _read_raw(path: Path, dims: Any, dtype: Any, byte_order: Any) -> _Result:
     try:
         np_kind = np.dtype(kind)
     except TypeError:
-        raise ValueError(f"{path.name}: unknown dtype {str(kind)!r} (expected {', '.join(VOLUME_DTYPES)})") from None
-    if np_kind.name not in VOLUME_DTYPES:
-        raise ValueError(f"{path.name}: dtype {np_kind.name} is not supported (expected {', '.join(VOLUME_DTYPES)})")
+        raise ValueError(f"{path.name}: unknown dtype {str(kind)!r} (expected {', '.join(RAW_DTYPES)})") from None
+    if np_kind.name not in RAW_DTYPES:
+        raise ValueError(f"{path.name}: dtype {np_kind.name} is not supported (expected {', '.join(RAW_DTYPES)})")
     shape = None
     if dims is not None:
         dims = tuple(int(n) for n in dims)
@@ -384,13 +436,12 @@ def _read_nrrd(path: Path) -> _Result:
         raise _library_error(path, "NRRD", e) from None
     encoding = str(header.get("encoding", "raw")).lower()
     data_file = header.get("data file") or header.get("datafile")
+    data_path = _nrrd_data_path(path, header)
     skip = int(header.get("byte skip", 0) or 0)
     available: int | None = None
     if skip < 0:  # "byte skip: -1": the data are the last bytes of the file, whatever comes before
         pass
-    elif data_file and not isinstance(data_file, (list, tuple)) and "LIST" not in str(data_file) \
-            and "%" not in str(data_file):
-        data_path = Path(data_file) if Path(data_file).is_absolute() else path.parent / data_file
+    elif data_path is not None:
         if not data_path.is_file():
             raise ValueError(f"{path.name}: the header names the data file {data_file}, which does not exist")
         available = data_path.stat().st_size - skip
@@ -430,6 +481,15 @@ def _read_nrrd(path: Path) -> _Result:
         if header.get("axis mins") is not None:
             origin = tuple(float(s) for s in header["axis mins"])
     return data, spacing, origin, notes
+
+
+def _nrrd_data_path(path: Path, header: dict) -> Path | None:
+    """The detached data file a NRRD header names, resolved as pynrrd resolves it; None for
+    attached data (and for the LIST and pattern forms, which pynrrd does not read)."""
+    data_file = header.get("data file") or header.get("datafile")
+    if not data_file or isinstance(data_file, (list, tuple)) or "LIST" in str(data_file) or "%" in str(data_file):
+        return None
+    return Path(data_file) if Path(data_file).is_absolute() else path.parent / data_file
 
 
 def _read_nifti(path: Path) -> _Result:
@@ -563,9 +623,14 @@ def _natural_key(path: Path) -> list[Any]:
     return [int(part) if part.isdigit() else part.lower() for part in re.split(r"(\d+)", path.name)]
 
 
+def _tiff_slices(path: Path) -> list[Path]:
+    """The slices of a TIFF folder, in natural name order."""
+    return sorted((p for p in path.iterdir() if p.is_file() and p.suffix.lower() in (".tif", ".tiff")),
+                  key=_natural_key)
+
+
 def _read_tiff_folder(path: Path) -> _Result:
-    files = sorted((p for p in path.iterdir() if p.is_file() and p.suffix.lower() in (".tif", ".tiff")),
-                   key=_natural_key)
+    files = _tiff_slices(path)
     if not files:
         raise ValueError(f"{path}: expected a folder of .tif/.tiff slices, found none")
     tifffile = _require("tifffile", path, "TIFF")
@@ -667,17 +732,33 @@ def _metaimage_precheck(path: Path) -> None:
 
 def _metaimage_data_file(path: Path) -> Path | None:
     """The single data file a MetaImage header names (the file itself for LOCAL), else None."""
-    for line in _metaimage_header_lines(path):
-        key, _, value = line.partition("=")
-        if key.strip().lower() == "elementdatafile":
-            value = value.strip()
-            if value.upper() == "LOCAL":
-                return path
-            if value.upper() == "LIST" or "%" in value:
-                return None
-            data = Path(value)
-            return data if data.is_absolute() else path.parent / data
-    return None
+    files = _metaimage_data_files(path)
+    return files[0] if len(files) == 1 else None
+
+
+def _metaimage_data_files(path: Path) -> list[Path]:
+    """Every data file a MetaImage header names, as metaimageio resolves them: the header itself
+    for LOCAL, the lines after LIST, or a pattern "name%03d.raw first last step"."""
+    lines = _metaimage_header_lines(path)
+    key, _, value = lines[-1].partition("=") if lines else ("", "", "")
+    if key.strip().lower() != "elementdatafile":
+        return []
+    value = value.strip()
+    if value.upper() == "LOCAL":
+        return [path]
+    if value.upper() == "LIST":
+        with open(path, "rb") as f:
+            names = [line.decode("latin-1").strip() for line in list(f)[len(lines):]]
+        names = [name for name in names if name]
+    elif "%" in value:
+        try:
+            pattern, first, last, step = shlex.split(value)[:4]
+            names = [pattern % k for k in range(int(first), int(last) + int(step), int(step))]
+        except (ValueError, TypeError):  # metaimageio refuses such a header when it reads it
+            return []
+    else:
+        names = [value]
+    return [Path(name) if Path(name).is_absolute() else path.parent / name for name in names]
 
 
 def _metaimage_header_lines(path: Path) -> list[str]:

@@ -76,13 +76,19 @@ def write_files(contents: dict[Path, bytes]) -> None:
     try:
         for path, data in contents.items():
             path = Path(path)
-            fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
-            temporary.append((name, path))
-            with os.fdopen(fd, "wb") as f:
-                f.write(data)
-            os.chmod(name, 0o666 & ~umask)
+            try:
+                fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
+                temporary.append((name, path))
+                with os.fdopen(fd, "wb") as f:
+                    f.write(data)
+                os.chmod(name, 0o666 & ~umask)
+            except OSError as e:  # name the file asked for, not its temporary one
+                raise OSError(e.errno, e.strerror, str(path)) from None
         for name, path in temporary:
-            os.replace(name, path)
+            try:
+                os.replace(name, path)
+            except OSError as e:
+                raise OSError(e.errno, e.strerror, str(path)) from None
     finally:
         for name, _ in temporary:
             if os.path.exists(name):

@@ -11,6 +11,7 @@ sorted and duplicates dropped; a constant volume has none.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -28,7 +29,9 @@ def otsu_thresholds(counts: np.ndarray, edges: np.ndarray, classes: int) -> list
     """The classes-1 thresholds (2 or 3 classes) maximising the between-class variance of a
     histogram, as bin edges."""
     counts = np.asarray(counts, dtype=np.float64)
-    centres = 0.5 * (edges[:-1] + edges[1:])
+    # Bin centres in bin units: the between-class variance only scales under an affine change of
+    # the values, so the thresholds are the same, and no product of huge values overflows.
+    centres = np.arange(len(counts)) + 0.5
     total = counts.sum()
     if total == 0 or len(counts) < classes:
         return []
@@ -81,26 +84,41 @@ def summarize(file: VolumeFile) -> dict[str, Any]:
         report.update(value_range=None, mean=None, histogram={"edges": [], "counts": []}, suggested_isovalues=[])
         return report
     lo, hi = float(values.min()), float(values.max())
+    # Sums and differences of values near float64's limit overflow: compute them on the values
+    # divided by a power of two near the largest magnitude, which is exact.
+    scale = math.ldexp(1.0, math.frexp(max(abs(lo), abs(hi)))[1] - 1) if array.dtype.kind == "f" else 1.0
+    scaled = values / scale if scale != 1.0 else values
     report["value_range"] = [lo, hi]
-    report["mean"] = float(values.mean(dtype=np.float64))
+    report["mean"] = float(scaled.mean(dtype=np.float64)) * scale
     if lo == hi:
         report["histogram"] = {"edges": [lo, hi], "counts": [int(values.size)]}
         report["suggested_isovalues"] = []
         return report
-    counts, edges = np.histogram(values, bins=HISTOGRAM_BINS, range=(lo, hi))
-    report["histogram"] = {"edges": [float(e) for e in edges], "counts": [int(c) for c in counts]}
-    fine, fine_edges = np.histogram(values, bins=_OTSU_BINS, range=(lo, hi))
-    isos = otsu_thresholds(fine, fine_edges, 2) + otsu_thresholds(fine, fine_edges, 3)
+    counts, edges = np.histogram(scaled, bins=HISTOGRAM_BINS, range=(lo / scale, hi / scale))
+    report["histogram"] = {"edges": [float(e) * scale for e in edges], "counts": [int(c) for c in counts]}
+    fine, fine_edges = np.histogram(scaled, bins=_OTSU_BINS, range=(lo / scale, hi / scale))
+    isos = otsu_thresholds(fine, fine_edges * scale, 2) + otsu_thresholds(fine, fine_edges * scale, 3)
+    # Rounded to float32, the isovalue the renderer uses, unless the samples are float64: their
+    # suggestions keep the precision that tells them apart (render warns where float32 cannot).
+    precision = np.float64 if array.dtype == np.float64 else np.float32
     unique: list[float] = []
-    for v in sorted(isos):
+    for v in sorted(float(precision(v)) for v in isos):
         if lo < v < hi and all(abs(v - u) > 1e-9 * (hi - lo) for u in unique):
-            unique.append(float(np.float32(v)))
+            unique.append(v)
     report["suggested_isovalues"] = unique
     return report
 
 
-def _g(v: float) -> str:
-    return f"{v:.6g}"
+def _g(v: float, digits: int = 6) -> str:
+    return f"{v:.{digits}g}"
+
+
+def _digits(values: list[float]) -> int:
+    """The fewest significant digits (at least 6) at which distinct values print distinctly."""
+    for digits in range(6, 17):
+        if len({_g(v, digits) for v in values}) == len(set(values)):
+            return digits
+    return 17
 
 
 def format_summary(report: dict[str, Any]) -> str:
@@ -124,19 +142,22 @@ def format_summary(report: dict[str, Any]) -> str:
         lines.append("range     (no finite samples)")
         return "\n".join(lines)
     lo, hi = report["value_range"]
-    lines.append(f"range     {_g(lo)} .. {_g(hi)} (mean {_g(report['mean'])})")
     counts, edges = report["histogram"]["counts"], report["histogram"]["edges"]
+    isos = report["suggested_isovalues"]
+    digits = _digits([lo, hi, *edges, *isos])  # e.g. 100000.0 .. 100000.255 needs 9
+    lines.append(f"range     {_g(lo, digits)} .. {_g(hi, digits)} (mean {_g(report['mean'], digits)})")
     lines.append(f"histogram ({len(counts)} bins, bar length ~ sqrt(count))")
     peak = max(counts) if counts else 0
-    width = max(len(_g(e)) for e in edges)
+    width = max(len(_g(e, digits)) for e in edges)
     count_width = max(len(str(c)) for c in counts)
     for k, c in enumerate(counts):
         bar = "#" * (int(round(_BAR * np.sqrt(c / peak))) if peak else 0)
         if c and not bar:
             bar = "."
         close = "]" if k == len(counts) - 1 else ")"
-        lines.append(f"  [{_g(edges[k]):>{width}}, {_g(edges[k + 1]):>{width}}{close} {c:>{count_width}} {bar}")
-    isos = report["suggested_isovalues"]
-    lines.append("suggested isovalues  " + (" ".join(map(_g, isos)) if isos else "(none: the volume is constant)")
+        lines.append(f"  [{_g(edges[k], digits):>{width}}, {_g(edges[k + 1], digits):>{width}}{close} "
+                     f"{c:>{count_width}} {bar}")
+    lines.append("suggested isovalues  " + (" ".join(_g(v, digits) for v in isos) if isos else
+                                            "(none: the volume is constant)")
                  + ("  (Otsu thresholds: 2 and 3 classes)" if isos else ""))
     return "\n".join(lines)

@@ -38,10 +38,11 @@ from waveiso.demo import BACKGROUND
 from waveiso.image import composite, encode_png, write_files
 from waveiso.render import Camera
 
-__all__ = ["MAX_ORBIT_FRAMES", "AnimationTarget", "AnimationWriter", "animation_target",
-           "orbit_cameras"]
+__all__ = ["MAX_FPS", "MAX_ORBIT_FRAMES", "AnimationTarget", "AnimationWriter", "animation_target",
+           "check_frame_size", "orbit_cameras"]
 
 MAX_ORBIT_FRAMES = 3600
+MAX_FPS = 240
 _PATTERN = re.compile(r"%0?\d*d")
 
 
@@ -89,6 +90,12 @@ def animation_target(path: Path) -> AnimationTarget:
                      f"got {path}")
 
 
+def check_frame_size(target: AnimationTarget, width: int, height: int) -> None:
+    """ValueError where the animation cannot hold frames of this size (MP4: odd sides)."""
+    if target.kind == "mp4" and (width % 2 or height % 2):
+        raise ValueError(f"--size: MP4 (yuv420p) needs an even width and height, got {width}x{height}")
+
+
 def _imageio() -> Any:
     try:
         import imageio.v2
@@ -110,10 +117,10 @@ class AnimationWriter:
 
     def __init__(self, target: AnimationTarget, frames: int, fps: float = 30.0,
                  background: tuple[float, float, float] | None = None, size: tuple[int, int] | None = None) -> None:
-        if not (math.isfinite(fps) and 0 < fps <= 240):
-            raise ValueError(f"--fps: expected a frame rate in (0, 240], got {fps:g}")
+        if not (math.isfinite(fps) and 0 < fps <= MAX_FPS):
+            raise ValueError(f"--fps: expected a frame rate in (0, {MAX_FPS}], got {fps:g}")
         if size is not None:
-            self._check_size(target, *size)
+            check_frame_size(target, *size)
         self.target, self.frames, self.fps = target, frames, float(fps)
         self.background = background if background is not None or target.kind == "png" else BACKGROUND
         self._images: list[np.ndarray] = []  # GIF: composited frames
@@ -132,7 +139,7 @@ class AnimationWriter:
         """Add the next frame (uint8 (H, W, 4), every frame the same size)."""
         height, width = rgba.shape[:2]
         if self._size is None:
-            self._check_size(self.target, width, height)
+            check_frame_size(self.target, width, height)
             self._size = (width, height)
         elif self._size != (width, height):
             raise ValueError(f"animation: frame {self._count} is {width}x{height}, the first was "
@@ -150,14 +157,12 @@ class AnimationWriter:
             self._writer.append_data(image)
         self._count += 1
 
-    @staticmethod
-    def _check_size(target: AnimationTarget, width: int, height: int) -> None:
-        if target.kind == "mp4" and (width % 2 or height % 2):
-            raise ValueError(f"--size: MP4 (yuv420p) needs an even width and height, got {width}x{height}")
-
     def _temporary_name(self) -> str:
         path = self.target.path
-        fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".part{path.suffix}", dir=path.parent)
+        try:
+            fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".part{path.suffix}", dir=path.parent)
+        except OSError as e:  # name the output, not the temporary file
+            raise OSError(e.errno, e.strerror, str(path)) from None
         os.close(fd)
         self._temporary = name
         return name

@@ -15,7 +15,7 @@ import numpy as np
 
 __all__ = ["parse_raw_name", "read_raw"]
 
-_NAME = re.compile(r"_(\d+)x(\d+)x(\d+)_([a-z]+\d+)\.raw(\.gz)?$")
+_NAME = re.compile(r"_(\d+)x(\d+)x(\d+)_([a-z]+\d+)\.raw(\.gz)?$", re.IGNORECASE)  # any case, like every extension
 
 
 def parse_raw_name(name: str) -> tuple[tuple[int, int, int], str] | None:
@@ -24,7 +24,7 @@ def parse_raw_name(name: str) -> tuple[tuple[int, int, int], str] | None:
     if match is None:
         return None
     nx, ny, nz = (int(g) for g in match.group(1, 2, 3))
-    return (nz, ny, nx), match.group(4)
+    return (nz, ny, nx), match.group(4).lower()
 
 
 _BYTE_ORDERS = {"little": "<", "big": ">"}
@@ -64,7 +64,7 @@ def read_raw(path: str | Path, shape: tuple[int, int, int] | None = None, dtype:
         raise ValueError(f"{path.name}: expected a shape of 3 sizes >= 0 (nz, ny, nx), got {shape}")
     kind = _dtype(path.name, dtype, byte_order)
     expected = int(np.prod(shape, dtype=np.int64)) * kind.itemsize
-    if path.suffix == ".gz":
+    if path.suffix.lower() == ".gz":
         try:
             with gzip.open(path, "rb") as f:
                 data = f.read(expected + 1)  # one byte more tells a longer file from an exact one

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from waveiso import _core
+from waveiso.formats import FormatWarning
 from waveiso.image import composite, encode_png, write_files
 
 __all__ = [
@@ -124,6 +125,60 @@ def _name(name: str, value: Any, example: str) -> str:
     if not isinstance(value, str):
         raise TypeError(f"{name}: expected a name such as '{example}', got {value!r}")
     return value
+
+
+# ---- float32 arithmetic -------------------------------------------------------------------------
+# The core converts the samples to float32 once (Volume) and computes every frame in float32; the
+# isovalue is rounded to float32 as well (stats["iso"] is the value used). uint8, uint16 and int16
+# samples are exact in float32; float64 samples are checked here.
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
+# float32 must resolve at least 2^16 steps across the value range: the resolution of a uint16
+# volume, which float32 holds exactly. Coarser than that, the cast quantises the field (a volume
+# of 1e5 + x/1000 keeps 33 steps of 1/128) and moves the surface by up to half a step over the
+# local gradient, far beyond the root finder's tolerance.
+_MIN_FLOAT32_STEPS = 2**16
+
+
+def _float32_hint(lo: float, hi: float) -> str:
+    """How to bring samples in [lo, hi] (float64) to where float32 resolves them."""
+    big = max(abs(lo), abs(hi))
+    if big > 2.0 * (hi - lo):  # far from 0 for their spread: an offset brings them close
+        return f"subtract an offset such as {lo:.7g} from the samples and the isovalue"
+    return f"rescale the samples and the isovalue (e.g. multiply them by 1e{-math.floor(math.log10(big))})"
+
+
+def check_float32_range(array: np.ndarray) -> None:
+    """ValueError where float64 samples cannot be computed in float32 at all: finite values
+    beyond its range (they would become infinite), or varying samples that all round to one
+    float32 value (e.g. every one below its smallest normal number, 1.2e-38). Other dtypes, and
+    non-finite samples (which Volume refuses by index), pass."""
+    if array.dtype != np.float64 or array.size == 0:
+        return
+    lo, hi = float(np.min(array)), float(np.max(array))
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return
+    big = max(abs(lo), abs(hi))
+    if big > _FLOAT32_MAX:
+        raise ValueError(f"samples up to {big:.6g} in magnitude lie beyond float32's range (±{_FLOAT32_MAX:.6g}), "
+                         f"in which waveiso computes: rescale the samples and the isovalue (e.g. multiply them by "
+                         f"1e{-math.floor(math.log10(big))})")
+    if lo < hi and np.float32(lo) == np.float32(hi):
+        raise ValueError(f"samples from {lo!r} to {hi!r} all round to {float(np.float32(lo))!r} in float32, "
+                         f"in which waveiso computes: {_float32_hint(lo, hi)}")
+
+
+def _warn_float32_precision(volume: Volume) -> None:
+    """A FormatWarning where float32 resolves fewer than _MIN_FLOAT32_STEPS across the value
+    range of a float64 volume (judged from its float32 range: Volume keeps no float64 copy)."""
+    if volume.dtype != "float64":
+        return
+    lo, hi = volume.value_range
+    step = float(np.spacing(np.float32(max(abs(lo), abs(hi)))))
+    if hi > lo and (hi - lo) / step < _MIN_FLOAT32_STEPS:
+        warnings.warn(f"float64 samples in [{lo:.9g}, {hi:.9g}] lose precision in float32, in which waveiso "
+                      f"computes: steps of {step:.3g}, only {(hi - lo) / step:.0f} across the value range (a uint16 "
+                      f"volume has 65536), so the surface is quantised; {_float32_hint(lo, hi)}",
+                      FormatWarning, stacklevel=3)
 
 
 # ---- camera -------------------------------------------------------------------------------------
@@ -300,7 +355,9 @@ class Renderer:
     Renderer(volume, degree=3, *, threads=0, leaf_cells=None, levels=None)
 
     Args:
-        volume: a waveiso.Volume (a numpy array is wrapped with unit spacing).
+        volume: a waveiso.Volume (a numpy array is wrapped with unit spacing). A float64
+            volume that float32, the core's arithmetic, resolves in fewer than 2^16 steps across
+            its value range gives a FormatWarning (the surface is quantised).
         degree: B-spline degree used by default: 1 tri-linear, 2 tri-quadratic, 3 tri-cubic.
         threads: threads of the CPU renderer, 0 for every core (the CUDA backend runs one GPU
             thread per pixel).
@@ -323,9 +380,11 @@ class Renderer:
     def __init__(self, volume: Volume | np.ndarray, degree: int = 3, *, threads: int = 0,
                  leaf_cells: int | None = None, levels: int | None = None) -> None:
         if isinstance(volume, np.ndarray):
+            check_float32_range(volume)
             volume = Volume(volume)
         if not isinstance(volume, Volume):
             raise TypeError(f"volume: expected a waveiso.Volume or a numpy array, got {type(volume).__name__}")
+        _warn_float32_precision(volume)
         defaults = _core.render_defaults()
         self.volume = volume
         if leaf_cells is None:
@@ -372,8 +431,9 @@ class Renderer:
 
         Args:
             camera: a waveiso.Camera.
-            iso: the isovalue. Outside the volume's value range the surface is empty: the frame
-                is empty and an IsoOutsideRangeWarning is issued.
+            iso: the isovalue, rounded to float32 like the samples (stats["iso"] is the value
+                used). Outside the volume's value range the surface is empty: the frame is empty
+                and an IsoOutsideRangeWarning is issued.
             rootfinder: "lr81" (default), "mr07", "rf" or "sturm" (paper Table 2).
             composition: "sb2" (default), "sb1", "sb0", "pf" or "naive" (paper Table 1).
             method: "exact" (compose + first root, the paper's method) or "sampling" (the
@@ -426,7 +486,9 @@ class Renderer:
         if math.isnan(iso):
             raise ValueError("iso: expected a number, got nan")
         lo, hi = self.volume.value_range
-        if not lo <= iso <= hi:
+        with np.errstate(over="ignore"):  # beyond float32's range: inf, outside the range as it should be
+            used = float(np.float32(iso))  # what the core compares with the samples, as they are: float32
+        if not lo <= used <= hi:
             warnings.warn(f"iso {iso:g} is outside the volume's value range [{lo:g}, {hi:g}]: the surface is empty",
                           IsoOutsideRangeWarning, stacklevel=2)
         depth, normal, image, level, stats = self._impl.render(

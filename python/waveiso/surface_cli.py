@@ -20,7 +20,17 @@ import sys
 from pathlib import Path
 
 from waveiso import ROOT_FINDERS
-from waveiso.cli import _add_camera_options, _camera, _check_outputs, _finite, _lower, _npy_bytes
+from waveiso.cli import (
+    _RENDER_OPTIONS,
+    _add_camera_options,
+    _camera,
+    _check_outputs,
+    _finite,
+    _lower,
+    _npy_bytes,
+    _option_error,
+    _UsageError,
+)
 from waveiso.image import write_files
 from waveiso.render import DEFAULT_VIEW_DIRECTION
 from waveiso.surface import DEFAULT_BOX, SURFACE_COMPOSITIONS, SURFACE_METHODS, AlgebraicSurface
@@ -80,15 +90,12 @@ def _run_surface(args: argparse.Namespace) -> int:
     if args.list_examples:
         return _list_examples()
     if (args.polynomial is None) == (args.example is None):
-        raise ValueError("give either a formula EXPR or --example NAME (one of them)")
+        raise _UsageError("give either a formula EXPR or --example NAME (one of them)")
     if args.output is None:
-        raise ValueError("-o: an output image OUT.png is required")
-    outputs = _check_outputs(None, {"-o": args.output, "--depth": args.depth, "--stats": args.stats})
+        raise _UsageError("-o: an output image OUT.png is required")
     if args.output.suffix.lower() != ".png":
-        raise ValueError(f"-o: expected a .png file name, got {args.output}")
-    if args.background is not None and not all(0.0 <= c <= 1.0 for c in args.background):
-        found = " ".join(f"{c:g}" for c in args.background)
-        raise ValueError(f"--background: expected 3 numbers in [0, 1], got {found}")
+        raise _UsageError(f"-o: expected a .png file name, got {args.output}")
+    outputs = _check_outputs(None, {"-o": args.output, "--depth": args.depth, "--stats": args.stats})
 
     chosen = example(args.example) if args.example is not None else None
     formula = chosen.polynomial if chosen else args.polynomial
@@ -96,10 +103,16 @@ def _run_surface(args: argparse.Namespace) -> int:
         box = (tuple(args.box[:3]), tuple(args.box[3:]))
     else:
         box = chosen.box if chosen else DEFAULT_BOX
-    surface = AlgebraicSurface(formula, box, threads=args.threads)
+    try:
+        surface = AlgebraicSurface(formula, box, threads=args.threads)
+    except ValueError as e:
+        raise _option_error(e, {**_RENDER_OPTIONS, "box": "--box"}) from None
     camera = _camera(args, surface, chosen.direction if chosen else DEFAULT_VIEW_DIRECTION)
-    frame = surface.render(camera, rootfinder=args.rootfinder, composition=args.composition, method=args.method,
-                           backend=args.backend, iterations=args.iterations, tolerance=args.tolerance)
+    try:
+        frame = surface.render(camera, rootfinder=args.rootfinder, composition=args.composition, method=args.method,
+                               backend=args.backend, iterations=args.iterations, tolerance=args.tolerance)
+    except ValueError as e:
+        raise _option_error(e) from None
 
     contents = {outputs["-o"]: frame.png(None if args.background is None else tuple(args.background))}
     if "--depth" in outputs:

@@ -90,3 +90,23 @@ def test06_read_raw_errors(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="NAME_64x64x32_uint8"):
         read_raw(odd)
     assert read_raw(odd, shape=(1, 2, 4), dtype="uint8").shape == (1, 2, 4)
+
+
+def test07_raw_names_in_any_case(tmp_path: Path) -> None:
+    from waveiso.raw import parse_raw_name
+
+    assert parse_raw_name("a_4x3x2_UINT16.RAW") == parse_raw_name("A_4X3X2_uint16.Raw.Gz") == ((2, 3, 4), "uint16")
+    data = np.arange(24, dtype="<u2").reshape(2, 3, 4)
+    with gzip.open(tmp_path / "v_4x3x2_uint16.RAW.GZ", "wb") as f:
+        f.write(data.tobytes())
+    np.testing.assert_array_equal(read_raw(tmp_path / "v_4x3x2_uint16.RAW.GZ"), data)
+
+
+def test08_write_errors_name_the_file_asked_for(tmp_path: Path) -> None:
+    from waveiso.image import write_files
+
+    missing = tmp_path / "missing" / "x.png"
+    with pytest.raises(OSError) as error:
+        write_files({tmp_path / "ok.png": b"1", missing: b"2"})
+    assert error.value.filename == str(missing) and ".part" not in str(error.value)
+    assert list(tmp_path.iterdir()) == []  # nothing written, no temporary file left

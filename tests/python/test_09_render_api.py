@@ -248,3 +248,31 @@ def test13_numpy_volume_and_repr() -> None:
     assert set(defaults) == {"iterations", "tolerance", "sampling_step", "bisections", "leaf_cells", "lod_leaf_cells",
                              "chunk", "lod_max"}
     assert renderer.leaf_cells == defaults["leaf_cells"] and renderer.lod_leaf_cells == defaults["lod_leaf_cells"]
+
+
+def test14_float32_arithmetic_is_told() -> None:
+    """The core computes in float32: a float64 volume whose value range float32 resolves in fewer
+    than 2^16 steps gives a FormatWarning that says how to fix it; one it cannot hold at all is
+    refused; the isovalue is compared with the range as it is rendered, in float32."""
+    base = np.random.default_rng(9).random(SHAPE)
+    with pytest.warns(waveiso.FormatWarning, match=r"lose precision in float32.*only 32 across the value range.*"
+                                                    r"subtract an offset such as 100000"):
+        waveiso.Renderer(waveiso.Volume(1e5 + np.round(base * 32) / 128))
+    with pytest.warns(waveiso.FormatWarning, match=r"rescale .* \(e\.g\. multiply them by 1e42"):
+        waveiso.Renderer(base * 1e-42)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for quiet in (base, 1e3 + base * 100, base * 1e-30, (base * 65535).astype(np.uint16)):
+            waveiso.Renderer(quiet)
+    with pytest.raises(ValueError, match=r"samples up to 1e\+300 in magnitude lie beyond float32's range"):
+        waveiso.Renderer(np.full(SHAPE, 1e300))
+    with pytest.raises(ValueError, match=r"samples from .*e-30\d to .*e-301 all round to 0\.0 in float32"):
+        waveiso.Renderer(base * 1e-300)
+    flat = waveiso.Renderer(np.full((3, 3, 3), 0.1))
+    camera = waveiso.Camera.framing(flat.volume, width=8, height=6)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        frame = flat.render(camera, iso=0.1)  # 0.1 rounds to the samples' float32 value: inside the range
+    assert frame.stats["iso"] == float(np.float32(0.1))

@@ -138,15 +138,15 @@ ERRORS = {
     "not gzip": ({"n_4x4x4_uint8.raw.gz": b"\0" * 64}, ["n_4x4x4_uint8.raw.gz", "--iso", "1"], 1, "gzip"),
     "short gzip": ({"s_4x4x4_uint8.raw.gz": gzip.compress(b"\0" * 60)}, ["s_4x4x4_uint8.raw.gz", "--iso", "1"], 1,
                    "expected 64 bytes for shape (4, 4, 4) uint8, got 60"),
-    "unsupported dtype in the name": ({"i_4x4x4_int32.raw": b"\0" * 256}, ["i_4x4x4_int32.raw", "--iso", "1"], 1,
-                                      "dtype int32 is not supported (expected uint8, uint16, int16, float32, float64)"),
+    "unsupported dtype in the name": ({"c_4x4x4_complex64.raw": b"\0" * 512}, ["c_4x4x4_complex64.raw", "--iso", "1"],
+                                      1, "dtype complex64 is not supported (expected uint8, uint16, int16, float32"),
     "unknown dtype in the name": ({"f_4x4x4_foo32.raw": b"\0" * 256}, ["f_4x4x4_foo32.raw", "--iso", "1"], 1,
                                   "unknown dtype 'foo32'"),
-    "unsupported --dtype": ({"a.bin": b"\0" * 64}, ["a.bin", "--dims", "4", "4", "4", "--dtype", "int32", "--iso", "1"],
-                            2, "--dtype"),
+    "unsupported --dtype": ({"a.bin": b"\0" * 64}, ["a.bin", "--dims", "4", "4", "4", "--dtype", "complex64", "--iso",
+                                                     "1"], 2, "--dtype"),
     "no size in the name": ({"a.bin": b"\0" * 64}, ["a.bin", "--iso", "1"], 1, "pass --dims X Y Z and --dtype T"),
-    "unsupported npy dtype": ({"i.npy": np.zeros((4, 4, 4), np.int64)}, ["i.npy", "--iso", "1"], 1,
-                              "dtype int64 is not supported"),
+    "unsupported npy dtype": ({"c.npy": np.zeros((4, 4, 4), np.complex64)}, ["c.npy", "--iso", "1"], 1,
+                              "dtype complex64 is not supported"),
     "2-D npy": ({"flat.npy": np.zeros((4, 4), np.float32)}, ["flat.npy", "--iso", "1"], 1, "shape (nz, ny, nx)"),
     "not an npy": ({"bad.npy": b"garbage"}, ["bad.npy", "--iso", "1"], 1, "not a readable .npy file"),
     "NaN sample": ({"nan.npy": NAN_VOLUME}, ["nan.npy", "--iso", "1"], 1,
@@ -159,7 +159,7 @@ ERRORS = {
                      1, "eye and target coincide"),
     "up parallel to the view": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--eye", "13.5", "11.5", "60",
                                      "--up", "0", "0", "-1"], 1, "up is parallel to the view direction"),
-    "fov 180": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--fov", "180"], 1, "--fov"),
+    "fov 180": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--fov", "180"], 2, "--fov"),
     "absurd size": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--size", "20000x100"], 2, "1..16384 pixels"),
     "zero size": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--size", "0x100"], 2, "--size"),
     "malformed size": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--size", "640*480"], 2, "WIDTHxHEIGHT"),
@@ -170,13 +170,33 @@ ERRORS = {
     "degree 4": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--degree", "4"], 2, "--degree"),
     "NaN iso": ({}, ["ball_28x24x20_uint8.raw", "--iso", "nan"], 2, "--iso: expected a finite number"),
     "missing iso": ({}, ["ball_28x24x20_uint8.raw"], 2, "--iso"),
-    "bad step": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--method", "sampling", "--step", "0"], 1,
-                 "sampling_step"),
-    "bad iterations": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--iterations", "100"], 1, "iterations"),
+    "bad step": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--method", "sampling", "--step", "0"], 2,
+                 "--step: expected a finite step"),
+    "bad iterations": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--iterations", "100"], 2, "--iterations"),
     "leaf size 0": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--leaf-cells", "0"], 2, "--leaf-cells"),
-    "negative threads": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--threads", "-3"], 1, "threads"),
-    "bad background": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--background", "2", "0", "0"], 1,
+    "negative threads": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--threads", "-3"], 2, "--threads"),
+    "bad background": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--background", "2", "0", "0"], 2,
                        "--background"),
+    # Every invalid option value is a bad argument (exit 2), whether argparse or the renderer finds it.
+    "fov 0": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--fov", "0"], 2, "--fov: expected a field of view"),
+    "negative lod": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--lod", "-1"], 2, "--lod: expected"),
+    "negative iterations": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--iterations", "-3"], 2, "--iterations"),
+    "bisections 99": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--method", "sampling", "--bisections", "99"], 2,
+                      "--bisections: expected 0..40"),
+    "negative tolerance": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--tolerance", "-1"], 2, "--tolerance"),
+    "too many levels": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--lod", "0.1", "--levels", "9"], 2,
+                        "--levels: expected 0..4"),
+    "lod on a volume too small": ({"t_2x2x2_uint8.raw": b"\0" * 8}, ["t_2x2x2_uint8.raw", "--iso", "0", "--lod", "0"],
+                                  2, "--lod: a 2x2x2 volume is too small for a wavelet hierarchy"),
+    "lod with no levels by default": ({"n_9x9x9_uint8.raw": b"\0" * 729},
+                                      ["n_9x9x9_uint8.raw", "--iso", "0", "--lod", "0"], 2, "pass --levels 1..3"),
+    "jpg output": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "-o", "x.jpg"], 2, "-o: expected a .png file name"),
+    "negative exponent number": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--eye", "-inf", "0", "0"], 2,
+                                 "--eye: expected a finite number, got '-inf'"),
+    "huge float64 samples": ({"huge.npy": np.full((4, 4, 4), 1e300)}, ["huge.npy", "--iso", "1"], 1,
+                             "huge.npy: samples up to 1e+300 in magnitude lie beyond float32's range"),
+    "tiny float64 samples": ({"tiny.npy": np.arange(64.0).reshape(4, 4, 4) * 1e-300}, ["tiny.npy", "--iso", "1e-299"],
+                             1, "all round to 0.0 in float32, in which waveiso computes: rescale the samples"),
 }
 
 
@@ -230,7 +250,7 @@ def test08_outputs_must_differ_and_have_a_folder(tmp_path: Path, raw_file: Path)
     run = waveiso_cli("render", raw_file, "--iso", ISO, "-o", tmp_path / "x.png", "--stats", tmp_path / "no" / "s.json")
     assert run.returncode == 1 and "--stats: folder" in run.stderr and "does not exist" in run.stderr, run.stderr
     run = waveiso_cli("render", raw_file, "--iso", ISO, "-o", tmp_path / "x.jpg")
-    assert run.returncode == 1 and "-o: expected a .png file name" in run.stderr, run.stderr
+    assert run.returncode == 2 and "-o: expected a .png file name" in run.stderr, run.stderr
     run = waveiso_cli("render", raw_file, "--iso", ISO, "-o", tmp_path)
     assert run.returncode == 1 and "is a folder" in run.stderr, run.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == [raw_file.name]
@@ -247,3 +267,113 @@ def test09_existing_outputs_are_replaced_whole(tmp_path: Path, raw_file: Path) -
     assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (tmp_path / "old-link.png").read_bytes() == b"old image"
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([raw_file.name, "img.png", "old-link.png"])
+
+
+def test10_never_overwrites_a_file_the_input_is_read_from(tmp_path: Path) -> None:
+    """The data file of a detached NRRD or MetaImage header and the slices of a TIFF folder are
+    input files too: no output may replace one of them."""
+    nrrd = pytest.importorskip("nrrd")
+    metaimageio = pytest.importorskip("metaimageio")
+    tifffile = pytest.importorskip("tifffile")
+    samples = ball()
+    nrrd.write(str(tmp_path / "vol.nhdr"), samples.T.copy(), {"encoding": "raw"}, detached_header=True)
+    metaimageio.write(str(tmp_path / "meta.mhd"), samples)
+    (tmp_path / "slices").mkdir()
+    for k, image in enumerate(samples):
+        tifffile.imwrite(tmp_path / "slices" / f"s{k}.tif", image)
+    cases = [("vol.nhdr", "--depth", "vol.raw"), ("vol.nhdr", "--stats", "sub/../vol.raw"),
+             ("meta.mhd", "--depth", "meta.raw"), ("slices", "--depth", "slices/s0.tif"),
+             ("slices", "--stats", "slices/s19.tif")]
+    (tmp_path / "sub").mkdir()
+    before = {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
+    for volume, option, data in cases:
+        run = waveiso_cli("render", volume, "--iso", ISO, "--size", "16x12", "-o", "o.png", option, data, cwd=tmp_path)
+        assert run.returncode == 1 and run.stderr.count("\n") == 1, (volume, run.stderr)
+        assert f"{option}: refusing to overwrite the input file" in run.stderr and f"(read for {volume})" in run.stderr
+        assert {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()} == before, (volume, option)
+
+
+def test11_orbit_frames_and_other_outputs_must_differ(tmp_path: Path, raw_file: Path) -> None:
+    run = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "16x12", "--orbit", "2", "-o", "fr_%03d.png",
+                      "--depth", "fr_001.png", cwd=tmp_path)
+    assert run.returncode == 1 and "--depth: fr_001.png is also the -o file" in run.stderr, run.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == [raw_file.name]
+
+
+def test12_write_errors_name_the_output(tmp_path: Path, raw_file: Path) -> None:
+    """A folder where no file can be created (Linux's /proc, even for root): the error names the
+    output asked for, not the temporary file it is written to first."""
+    if not Path("/proc/self").is_dir():
+        pytest.skip("needs Linux's /proc")
+    for outputs in (["-o", "/proc/x.png"], ["-o", tmp_path / "o.png", "--depth", "/proc/d.npy"]):
+        run = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "16x12", *outputs)
+        assert run.returncode == 1 and run.stderr == f"waveiso: error: {outputs[-1]}: No such file or directory\n", \
+            run.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == [raw_file.name]
+
+
+def test13_negative_numbers_in_any_notation(tmp_path: Path, raw_file: Path) -> None:
+    """-1e2 and -2. are numbers, not option names, for every option that takes numbers."""
+    plain = waveiso_cli("render", raw_file, "--iso", "-10", "--size", "16x12", "--eye", "-100", "50", "50",
+                        "--origin", "-1000", "0", "0", "-o", tmp_path / "a.png", "--stats", tmp_path / "a.json")
+    forms = waveiso_cli("render", raw_file, "--iso", "-1e1", "--size", "16x12", "--eye", "-1e2", "50.", "5e1",
+                        "--origin", "-1e3", "-0.", "-.0", "-o", tmp_path / "b.png", "--stats", tmp_path / "b.json")
+    assert plain.returncode == forms.returncode == 0, forms.stderr
+    a, b = (json.loads((tmp_path / f"{n}.json").read_text()) for n in "ab")
+    assert a["camera"] == b["camera"] and a["volume"]["origin"] == b["volume"]["origin"] == [-1000, 0, 0]
+    assert a["iso"] == b["iso"] == -10
+
+
+def test14_options_without_effect_are_warnings(tmp_path: Path, raw_file: Path) -> None:
+    cases = [(["--fps", "10"], "--fps has no effect without --orbit"),
+             (["--step", "0.25"], "--step has no effect without --method sampling"),
+             (["--bisections", "4"], "--bisections has no effect without --method sampling"),
+             (["--levels", "2"], "--levels has no effect without --lod"),
+             (["--level-image", tmp_path / "l.png"], "--level-image without --lod: every pixel is at level 0"),
+             (["--orbit", "2", "-o", tmp_path / "f_%d.png", "--fps", "10"], "--fps has no effect on PNG frames")]
+    for extra, warning in cases:
+        output = [] if "-o" in extra else ["-o", tmp_path / "o.png"]
+        run = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "16x12", *output, *extra)
+        assert run.returncode == 0 and run.stderr.startswith(f"waveiso: warning: {warning}"), (extra, run.stderr)
+        assert run.stderr.count("\n") == 1
+    quiet = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "16x12", "--method", "sampling", "--step", "0.25",
+                        "--bisections", "4", "-o", tmp_path / "o.png")
+    assert quiet.returncode == 0 and quiet.stderr == "", quiet.stderr
+
+
+def test15_float64_precision_loss_is_a_warning(tmp_path: Path) -> None:
+    """A constant offset that float32 cannot resolve is told, with the fix; the same volume without
+    the offset renders quietly."""
+    np.save(tmp_path / "offset.npy", 1e5 + ball().astype(np.float64) / 1000)
+    np.save(tmp_path / "plain.npy", ball().astype(np.float64) / 1000)
+    run = waveiso_cli("render", tmp_path / "offset.npy", "--iso", "100000.04", "--size", "16x12", "-o",
+                      tmp_path / "o.png")
+    assert run.returncode == 0 and run.stderr.count("\n") == 1, run.stderr
+    assert run.stderr.startswith("waveiso: warning: float64 samples in [100000, 100000.25")
+    assert "lose precision in float32" in run.stderr and "subtract an offset such as 100000" in run.stderr
+    run = waveiso_cli("render", tmp_path / "plain.npy", "--iso", "0.04", "--size", "16x12", "-o", tmp_path / "o.png")
+    assert run.returncode == 0 and run.stderr == "", run.stderr
+
+
+def test16_raw_names_in_any_case(tmp_path: Path, raw_file: Path) -> None:
+    for name in ("b_28x24x20_uint8.RAW", "B_28X24X20_UINT8.raw"):
+        (tmp_path / name).write_bytes(raw_file.read_bytes())
+        run = waveiso_cli("render", tmp_path / name, "--iso", ISO, "--size", "16x12", "-o", tmp_path / "o.png")
+        assert run.returncode == 0 and run.stderr == "", (name, run.stderr)
+    with gzip.open(tmp_path / "g_28x24x20_uint8.Raw.GZ", "wb") as f:
+        f.write(raw_file.read_bytes())
+    run = waveiso_cli("render", tmp_path / "g_28x24x20_uint8.Raw.GZ", "--iso", ISO, "--size", "16x12", "-o",
+                      tmp_path / "o.png")
+    assert run.returncode == 0 and run.stderr == "", run.stderr
+
+
+def test17_converted_types_in_raw_and_npy_files(tmp_path: Path, raw_file: Path) -> None:
+    """The conversions of the guide apply to raw and .npy files as to the header formats."""
+    (tmp_path / "s_28x24x20_int8.raw").write_bytes((ball() // 2).astype(np.int8).tobytes())
+    np.save(tmp_path / "h.npy", ball().astype(np.float16))
+    for source, iso in ((tmp_path / "s_28x24x20_int8.raw", "20"), (tmp_path / "h.npy", ISO)):
+        run = waveiso_cli("render", source, "--iso", iso, "--size", "16x12", "-o", tmp_path / "o.png", "--stats",
+                          tmp_path / "s.json")
+        assert run.returncode == 0 and run.stderr == "", run.stderr
+        report = json.loads((tmp_path / "s.json").read_text())
+        assert report["volume"]["dtype"] == ("int16" if source.suffix == ".raw" else "float32") and report["hits"] > 0

@@ -9,6 +9,7 @@ from __future__ import annotations
 import gzip
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -312,9 +313,9 @@ def test14_header_formats_refuse_raw_options_and_strict_types(tmp_path: Path) ->
     nrrd.write(str(tmp_path / "v.nrrd"), samples("uint16"), index_order="C")
     with pytest.raises(ValueError, match="--dims is for raw files; a NRRD file knows its shape and dtype"):
         read_file(tmp_path / "v.nrrd", dims=(9, 7, 5))
-    np.save(tmp_path / "i.npy", samples("int64"))
-    with pytest.raises(ValueError, match="dtype int64 is not supported"):
-        read_file(tmp_path / "i.npy")
+    np.save(tmp_path / "c.npy", samples("complex64"))
+    with pytest.raises(ValueError, match="dtype complex64 is not supported"):
+        read_file(tmp_path / "c.npy")
     (tmp_path / "x.dat").write_bytes(b"\0" * 8)
     with pytest.raises(ValueError, match="byte order of little or big"):
         read_file(tmp_path / "x.dat", dims=(2, 2, 2), dtype="uint8", byte_order="middle")
@@ -330,3 +331,73 @@ def test15_missing_library_names_the_package(tmp_path: Path, monkeypatch: pytest
     (tmp_path / "v.vti").write_text("<VTKFile/>")
     with pytest.raises(ValueError, match=r"needs the Python package 'vtk'.*waveiso\[vti\]"):
         read_file(tmp_path / "v.vti")
+
+
+@pytest.mark.parametrize("stored, converted", [("int8", "int16"), ("float16", "float32"), ("int32", "float64"),
+                                               ("uint32", "float64"), ("int64", "float64"), ("uint64", "float64"),
+                                               ("bool", "uint8")])
+def test16_npy_npz_and_raw_convert_like_the_header_formats(tmp_path: Path, stored: str, converted: str) -> None:
+    a = (samples("uint8") % 2).astype(bool) if stored == "bool" else samples(stored)
+    np.save(tmp_path / "v.npy", a)
+    np.savez(tmp_path / "v.npz", volume=a, spacing=SPACING, origin=ORIGIN)
+    paths = [tmp_path / "v.npy", tmp_path / "v.npz"]
+    if stored != "bool":  # raw files name a numeric type
+        paths.append(tmp_path / f"v_{SHAPE[2]}x{SHAPE[1]}x{SHAPE[0]}_{stored}.raw")
+        a.tofile(paths[-1])
+    for path in paths:
+        f = read_file(path)
+        assert f.stored_dtype == stored and f.array.dtype == converted, path.name
+        np.testing.assert_array_equal(f.array, a.astype(converted))
+        f.volume()
+
+
+def test17_64_bit_integers_beyond_2_53_are_a_warning(tmp_path: Path) -> None:
+    exact = samples("int64") * 2**20 + 2**53  # beyond 2^53 but multiples of 2^20: exact in float64
+    np.save(tmp_path / "exact.npy", exact)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", FormatWarning)
+        assert read_file(tmp_path / "exact.npy").array.dtype == np.float64
+    odd = samples("uint64") + np.uint64(2**60 + 1)
+    nrrd.write(str(tmp_path / "odd.nrrd"), odd, index_order="C")
+    np.save(tmp_path / "odd.npy", odd)
+    for path in (tmp_path / "odd.nrrd", tmp_path / "odd.npy"):
+        with pytest.warns(FormatWarning, match=rf"{path.name}: \d+ uint64 samples beyond 2\^53 .* rounded in float64"):
+            read_file(path)
+
+
+def test18_float64_samples_float32_cannot_hold_are_refused(tmp_path: Path) -> None:
+    for name, a, message in [("huge.npy", samples("float64") * 1e300, "beyond float32's range"),
+                             ("tiny.npy", samples("float64") * 1e-300, "all round to 0.0 in float32"),
+                             ("flat.npy", 1e5 + samples("float64") * 1e-9, "all round to 100000.0 in float32")]:
+        np.save(tmp_path / name, a)
+        with pytest.raises(ValueError, match=rf"^{name}: samples .*{message}"):
+            waveiso.load(tmp_path / name)
+
+
+def test19_source_files(tmp_path: Path) -> None:
+    """Every file a volume is read from: detached NRRD data, MetaImage data files (one, LIST,
+    pattern, LOCAL), the slices of a TIFF folder."""
+    from waveiso.formats import source_files
+
+    a = samples("uint8")
+    nrrd.write(str(tmp_path / "d.nhdr"), a, {"encoding": "raw"}, index_order="C", detached_header=True)
+    assert source_files(tmp_path / "d.nhdr") == [tmp_path / "d.nhdr", tmp_path / "d.raw"]
+    assert read_file(tmp_path / "d.nhdr").array.shape == SHAPE
+    metaimageio.write(str(tmp_path / "m.mhd"), a)
+    assert source_files(tmp_path / "m.mhd") == [tmp_path / "m.mhd", tmp_path / "m.raw"]
+    metaimageio.write(str(tmp_path / "l.mha"), a)
+    assert source_files(tmp_path / "l.mha") == [tmp_path / "l.mha"]
+    header = f"NDims = 3\nDimSize = {SHAPE[2]} {SHAPE[1]} {SHAPE[0]}\nElementType = MET_UCHAR\nElementDataFile = "
+    for k, image in enumerate(a):
+        image.tofile(tmp_path / f"z{k:02d}.raw")
+    slices = [tmp_path / f"z{k:02d}.raw" for k in range(SHAPE[0])]
+    (tmp_path / "list.mhd").write_text(header + "LIST\n" + "".join(f"{p.name}\n" for p in slices))
+    (tmp_path / "pattern.mhd").write_text(header + f"z%02d.raw 0 {SHAPE[0] - 1} 1\n")
+    for name in ("list.mhd", "pattern.mhd"):
+        assert source_files(tmp_path / name) == [tmp_path / name, *slices], name
+        np.testing.assert_array_equal(read_file(tmp_path / name).array, a)
+    (tmp_path / "stack").mkdir()
+    for k, image in enumerate(a):
+        tifffile.imwrite(tmp_path / "stack" / f"s{k}.tif", image)
+    assert source_files(tmp_path / "stack") == [tmp_path / "stack" / f"s{k}.tif" for k in range(SHAPE[0])]
+    assert source_files(tmp_path / "v.npy") == [tmp_path / "v.npy"]

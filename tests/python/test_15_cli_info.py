@@ -147,7 +147,7 @@ ERRORS = {
                                 "--dims is for raw files; a NRRD file knows its shape and dtype"),
     "raw without a size": ({"a.bin": b"\0" * 64}, ["a.bin"], 1, "pass --dims X Y Z and --dtype T"),
     "bad --byte-order": ({}, ["block.nrrd", "--byte-order", "middle"], 2, "--byte-order"),
-    "bad --dtype": ({}, ["block.nrrd", "--dtype", "int64"], 2, "--dtype"),
+    "bad --dtype": ({}, ["block.nrrd", "--dtype", "complex64"], 2, "--dtype"),
     "zero spacing": ({}, ["block.nrrd", "--spacing", "0", "1", "1"], 1,
                      "expected a positive finite spacing, got 0 1 1"),
 }
@@ -176,3 +176,29 @@ def test08_console_entry_point(tmp_path: Path, nrrd_file: Path) -> None:
     bad = subprocess.run([*cli, tmp_path / "t.nii"], capture_output=True, text=True, timeout=60)
     assert bad.returncode == 1 and bad.stderr.startswith("waveiso: error: t.nii: "), bad.stderr
     assert "Traceback" not in bad.stderr and bad.stderr.count("\n") == 1
+
+
+def test09_extreme_float_data(tmp_path: Path) -> None:
+    """Values near each other print with the digits that tell them apart; values near float64's
+    limit give finite suggestions and no RuntimeWarning (run as a user does, warnings visible)."""
+    block = two_populations().astype(np.float64)
+    cases = {"offset": 1e5 + block / 1000, "huge": block * 1e300, "limit": np.where(block > 100, 1.7e308, -1.7e308),
+             "tiny": block * 1e-300}
+    cli = [sys.executable, "-W", "default", "-m", "waveiso", "info"]
+    for name, data in cases.items():
+        np.save(tmp_path / f"{name}.npy", data)
+        run = subprocess.run([*cli, tmp_path / f"{name}.npy"], capture_output=True, text=True, timeout=60)
+        assert run.returncode == 0 and run.stderr == "", (name, run.stderr)
+        report = json.loads(subprocess.run([*cli, tmp_path / f"{name}.npy", "--json"], capture_output=True, text=True,
+                                           timeout=60).stdout)
+        isos = report["suggested_isovalues"]
+        assert isos and all(np.isfinite(isos)) and all(data.min() < v < data.max() for v in isos), (name, isos)
+        assert np.isfinite(report["mean"]), name
+        lines = run.stdout.splitlines()
+        lo, hi = (float(v) for v in next(line for line in lines if line.startswith("range")).split()[1:4:2])
+        assert lo == pytest.approx(data.min(), rel=1e-9) and hi == pytest.approx(data.max(), rel=1e-9), name
+        printed = next(line for line in lines if line.startswith("suggested")).split()[2:2 + len(isos)]
+        assert len(set(printed)) == len(isos), (name, printed)
+    offset = json.loads(subprocess.run([*cli, tmp_path / "offset.npy", "--json"], capture_output=True, text=True,
+                                       timeout=60).stdout)
+    assert offset["suggested_isovalues"][0] != float(np.float32(offset["suggested_isovalues"][0]))  # float64 kept

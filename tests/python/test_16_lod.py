@@ -167,11 +167,11 @@ def test09_cli(tmp_path) -> None:
     assert levels.read_bytes().startswith(b"\x89PNG") and out.read_bytes().startswith(b"\x89PNG")
     bad = subprocess.run([sys.executable, "-m", "waveiso", "render", str(raw), "--iso", "1", "--lod", "-1",
                           "-o", str(tmp_path / "x.png")], capture_output=True, text=True)
-    assert bad.returncode == 1 and bad.stderr.count("\n") == 1 and "lod: expected a finite threshold" in bad.stderr
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--lod: expected a finite threshold" in bad.stderr
     assert not (tmp_path / "x.png").exists()
     bad = subprocess.run([sys.executable, "-m", "waveiso", "render", str(raw), "--iso", "1", "--levels", "9",
                           "-o", str(tmp_path / "x.png")], capture_output=True, text=True)
-    assert bad.returncode == 1 and "levels: expected 0..5" in bad.stderr
+    assert bad.returncode == 2 and "--levels: expected 0..5" in bad.stderr
 
 
 def test10_leaf_cells_per_kind_of_frame(volume: waveiso.Volume) -> None:

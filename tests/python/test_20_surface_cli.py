@@ -79,17 +79,18 @@ def test04_camera_box_and_method_options(tmp_path: Path) -> None:
     (["x +* y", "-o", "{d}/o.png"], ["expected a number, x, y, z or '('", "column 4"], 1),
     (["x^7", "-o", "{d}/o.png"], ["degree 7 in x exceeds"], 1),
     (["3", "-o", "{d}/o.png"], ["constant", "no surface"], 1),
-    (["x", "--example", "fig4a", "-o", "{d}/o.png"], ["either a formula EXPR or --example NAME"], 1),
-    (["-o", "{d}/o.png"], ["either a formula EXPR or --example NAME"], 1),
-    (["x"], ["-o: an output image OUT.png is required"], 1),
-    (["x", "-o", "{d}/o.jpg"], ["expected a .png file name"], 1),
+    (["x", "--example", "fig4a", "-o", "{d}/o.png"], ["either a formula EXPR or --example NAME"], 2),
+    (["-o", "{d}/o.png"], ["either a formula EXPR or --example NAME"], 2),
+    (["x"], ["-o: an output image OUT.png is required"], 2),
+    (["x", "-o", "{d}/o.jpg"], ["expected a .png file name"], 2),
     (["x", "-o", "{d}/missing/o.png"], ["does not exist"], 1),
     (["x", "-o", "{d}/o.png", "--depth", "{d}/o.png"], ["is also the -o file"], 1),
-    (["x", "--box", "0", "0", "0", "1", "-1", "1", "-o", "{d}/o.png"], ["box", "x0 < x1"], 1),
-    (["x", "--fov", "190", "-o", "{d}/o.png"], ["--fov", "(0, 180)"], 1),
+    (["x", "--box", "0", "0", "0", "1", "-1", "1", "-o", "{d}/o.png"], ["--box: expected x0 < x1"], 2),
+    (["x", "--fov", "190", "-o", "{d}/o.png"], ["--fov", "(0, 180)"], 2),
     (["x", "--eye", "0", "0", "0", "--target", "0", "0", "0", "-o", "{d}/o.png"], ["eye and target coincide"], 1),
-    (["x", "--iterations", "100", "-o", "{d}/o.png"], ["iterations", "0..64"], 1),
-    (["x", "--background", "2", "0", "0", "-o", "{d}/o.png"], ["--background"], 1),
+    (["x", "--iterations", "100", "-o", "{d}/o.png"], ["--iterations", "0..64"], 2),
+    (["x", "--threads", "-1", "-o", "{d}/o.png"], ["--threads: expected 0"], 2),
+    (["x", "--background", "2", "0", "0", "-o", "{d}/o.png"], ["--background"], 2),
     (["--example", "fig9", "-o", "{d}/o.png"], ["invalid choice", "fig9"], 2),
     (["x", "--method", "ff", "-o", "{d}/o.png"], ["invalid choice", "'ff'"], 2),
     (["x", "--size", "0x10", "-o", "{d}/o.png"], ["1..16384 pixels per side"], 2),
@@ -103,3 +104,10 @@ def test05_errors_are_one_line_and_leave_no_file(tmp_path: Path, args: list[str]
     assert all(f in lines[0] for f in fragments), lines[0]
     assert "Traceback" not in run.stderr and run.stdout == ""
     assert list(tmp_path.iterdir()) == []
+
+
+def test06_box_with_negative_numbers_in_any_notation(tmp_path: Path) -> None:
+    run = waveiso_cli("x^2+y^2+z^2-1", "--box", "-2.", "-2e0", "-.2e1", "2", "2", "2", "--size", "16x12", "-o",
+                      tmp_path / "s.png", "--stats", tmp_path / "s.json")
+    assert run.returncode == 0, run.stderr
+    assert json.loads((tmp_path / "s.json").read_text())["box"] == [[-2.0, -2.0, -2.0], [2.0, 2.0, 2.0]]

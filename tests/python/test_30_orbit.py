@@ -146,17 +146,20 @@ def test07_cli_frames_are_the_still_renders(tmp_path: Path, raw_file: Path, caps
 
 
 def test08_cli_animation_errors(tmp_path: Path, raw_file: Path, capsys: pytest.CaptureFixture) -> None:
-    cases = [
-        (["--orbit", "3", "-o", str(tmp_path / "x.png")], "expected OUT.gif, OUT.mp4 or a PNG pattern"),
-        (["--orbit", "3", "--size", "41x30", "-o", str(tmp_path / "x.mp4")], "needs an even width and height"),
-        (["--orbit", "3", "--fps", "0", "-o", str(tmp_path / "x.gif")], "--fps: expected a frame rate"),
-        (["-o", str(tmp_path / "x.gif")], "-o: expected a .png file name"),
-        (["--orbit", "3", "-o", str(tmp_path / "missing" / "f_%d.png")], "does not exist"),
+    cases = [  # bad arguments exit with 2, a missing folder with 1
+        (["--orbit", "3", "-o", str(tmp_path / "x.png")], "expected OUT.gif, OUT.mp4 or a PNG pattern", 2),
+        (["--orbit", "3", "--size", "41x30", "-o", str(tmp_path / "x.mp4")], "needs an even width and height", 2),
+        (["-o", str(tmp_path / "x.gif")], "-o: expected a .png file name", 2),
+        (["--orbit", "3", "-o", str(tmp_path / "missing" / "f_%d.png")], "does not exist", 1),
     ]
-    for extra, fragment in cases:
-        assert main(["render", str(raw_file), "--iso", "40", *extra]) == 1, extra
+    for extra, fragment, code in cases:
+        assert main(["render", str(raw_file), "--iso", "40", *extra]) == code, extra
         err = capsys.readouterr().err
         assert err.startswith("waveiso: error: ") and fragment in err and err.count("\n") == 1, err
+    with pytest.raises(SystemExit) as exit_status:  # argparse checks the frame rate
+        main(["render", str(raw_file), "--iso", "40", "--orbit", "3", "--fps", "0", "-o", str(tmp_path / "x.gif")])
+    err = capsys.readouterr().err
+    assert exit_status.value.code == 2 and "--fps: expected a frame rate in (0, 240], got 0" in err
     # A frame name that is the input: refused before anything is written.
     source = tmp_path / "f_001.png"
     source.write_bytes(ball().tobytes())

@@ -31,7 +31,7 @@ import numpy as np
 from waveiso.formats import VolumeFile
 from waveiso.info import otsu_thresholds
 from waveiso.demo import BACKGROUND
-from waveiso.render import Camera, Renderer, Volume
+from waveiso.render import Camera, Renderer, Volume, check_float32_range
 
 __all__ = ["DEFAULT_HOST", "Viewer", "suggested_isovalues"]
 
@@ -122,6 +122,7 @@ class Viewer:
             suggested = suggested_isovalues(volume.array)
             volume = volume.volume()
         elif isinstance(volume, np.ndarray):
+            check_float32_range(volume)
             suggested = suggested_isovalues(volume)
             volume = Volume(volume)
         renderer = volume if isinstance(volume, Renderer) else Renderer(volume, degree, threads=threads)
