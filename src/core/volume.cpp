@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
+#include <string>
 
 namespace waveiso {
 
@@ -22,6 +24,18 @@ void check_placement(int nx, int ny, int nz, Vec3<double> spacing, Vec3<double> 
   }
   if (std::int64_t(nx) * ny * nz > (std::int64_t(1) << 34))
     throw std::invalid_argument("volume too large (more than 2^34 samples)");
+}
+
+// Why sample (i, j, k), `value` as given, is not finite once in float32: it was not, or it lies
+// beyond float32's range (a float64 sample), in which every frame is computed.
+std::string not_finite_sample(double value, std::int64_t i, std::int64_t j, std::int64_t k) {
+  std::string message = "volume sample (x=" + std::to_string(i) + ", y=" + std::to_string(j) + ", z=" +
+                        std::to_string(k) + ")";
+  if (!std::isfinite(value)) return message + " is not finite";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", value);
+  return message + " = " + text + " lies beyond float32's range (±3.40282e+38), in which waveiso computes: " +
+         "rescale the samples";
 }
 } // namespace
 
@@ -49,10 +63,7 @@ Volume Volume::from_samples(const Sample* samples, int nx, int ny, int nz, Vec3<
       if (k == sk + p && j == sj + p) { // an interior row: validate and take the range
         for (std::int64_t i = 0; i < nx; ++i) {
           const float x = out[i + p];
-          if (!std::isfinite(x))
-            throw std::invalid_argument("volume sample (x=" + std::to_string(i) + ", y=" +
-                                        std::to_string(sj) + ", z=" + std::to_string(sk) +
-                                        ") is not finite");
+          if (!std::isfinite(x)) throw std::invalid_argument(not_finite_sample(double(row[i]), i, sj, sk));
           lo = std::min(lo, x);
           hi = std::max(hi, x);
         }

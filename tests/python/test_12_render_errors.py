@@ -55,7 +55,7 @@ VOLUME_CASES = {
     "single voxel": (lambda: waveiso.Volume(np.zeros((1, 1, 1))), ValueError, ["got (1, 1, 1)"]),
     "NaN sample": (lambda: waveiso.Volume(volume_with(np.nan)), ValueError, ["x=2, y=1, z=0", "not finite"]),
     "infinite sample": (lambda: waveiso.Volume(volume_with(-np.inf, np.float32)), ValueError, ["x=2, y=1, z=0"]),
-    "sample beyond float32": (lambda: waveiso.Volume(volume_with(1e300)), ValueError, ["x=2, y=1, z=0", "not finite"]),
+    "sample beyond float32": (lambda: waveiso.Volume(volume_with(1e300)), ValueError, ["x=2, y=1, z=0", "= 1e+300 lies beyond float32's range", "rescale"]),
     "zero spacing": (lambda: waveiso.Volume(GOOD, spacing=(1, 0, 1)), ValueError, ["spacing", "> 0", "(1, 0, 1)"]),
     "negative spacing": (lambda: waveiso.Volume(GOOD, spacing=(-1, 1, 1)), ValueError, ["spacing", "(-1, 1, 1)"]),
     "NaN spacing": (lambda: waveiso.Volume(GOOD, spacing=(1, np.nan, 1)), ValueError, ["spacing", "finite"]),
