@@ -6,7 +6,8 @@
 // rays through cell edges and corners to float precision (an eye on a grid point looking along
 // a diagonal), rays parallel to an axis (which packets leave to the rays' own walks), blocks
 // across which the mirror mask changes, and packets of fewer than eight rays at the right edge.
-// Multiresolution frames trace packets in the blocks whose leaves are all of level 0: the same.
+// Multiresolution frames: the same, where a packet walks each leaf in its level's cell space and
+// merges the parts of a coarse cell per lane.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,6 +19,8 @@
 #include "../../src/cpu/lod_reconstruction.h"
 #include "../../src/cpu/ray_packet.h"
 #include "../../src/cpu/render.h"
+#include "waveiso/render/pixel.h"
+#include "bitwise.h"
 #include "same_frame.h"
 #include "sampled_volume.h"
 
@@ -162,6 +165,57 @@ TEST(RayPacket, MultiresolutionFramesAreTheRaysAlone) {
       }
     }
   }
+}
+
+// A ray whose direction has a component so small that its 1 / d overflows in a coarse level's
+// cell space (scaled by 2^-l) but not in level 0's is served by the block's list, and parallel
+// to that axis where the coarse level walks it (MirroredRay::parallel): the packet leaves it to
+// its own walk, and every lane's hit is the ray's traced alone, bit for bit.
+TEST(RayPacket, RaysParallelOnlyInACoarseLevelGoAlone) {
+  const Volume v = sampled(48, {1, 1, 1}, [](int i, int j, int k) { return k + 2.0 * std::sin(0.3 * i) * std::cos(0.25 * j); });
+  const Camera cam{{-20, 24, 40}, {40, 24, 18}, {0, 0, 1}, 50.0, 120, 90};
+  const float iso = 20.0f;
+  CpuRenderer renderer(2);
+  const WaveletHierarchy h = WaveletHierarchy::build(v, 3, 3, 8);
+  LodReconstruction lod(h, v, 4);
+  lod.update(cam.eye, iso, 20.0f, renderer.pool()); // every hit at level 3
+  const LodSceneView scene = lod.view();
+  ASSERT_EQ(scene.levels, 4);
+  const Vec3<double> inv{1.0, 1.0, 1.0};
+  const CameraFrame frame = make_camera_frame(cam);
+  const PixelRays rays = make_pixel_rays<3>(frame, v.origin(), inv);
+  // the block right of the image's centre column: every ray's y component is < 0, and lane 0's
+  // ray, next to the centre, stays inside the block's cone with its y made tiny
+  const int r0 = 56, c0 = 60;
+  LeafList list;
+  const BlockSpan span = block_leaves(scene.level[0].tree, frame, rays.eye, inv, iso, r0, r0 + 8, c0, c0 + 8, list);
+  ASSERT_TRUE(span.any());
+  cpu::RayPacket p;
+  p.o = rays.eye;
+  for (int l = 0; l < cpu::kPacketLanes; ++l) p.d[l] = rays.cell_direction(rays.world_direction(r0, c0 + l));
+  const int odd = 0;
+  p.d[odd].y = std::copysign(1e-38f, p.d[odd].y); // a normal float, whose 1 / d is finite; 2^-3 of it is not
+  const float size = float(scene.level[0].tree.domain_cells());
+  ASSERT_TRUE(list.serves(MirroredRay(p.o, p.d[odd], size)));
+  ASSERT_TRUE(MirroredRay(0.125f * p.o, 0.125f * p.d[odd], size / 8).parallel);
+  const ExactMethod<3, Composition::kSB2, RootFinder::kLR81> method{};
+  cpu::trace_packet(scene, list, span.t_start, span.t_end, iso, method, p);
+  int hits = 0;
+  for (int l = 0; l < cpu::kPacketLanes; ++l) {
+    const RayHit alone = trace_first_hit(scene, p.o, p.d[l], span.t_start, span.t_end, iso, method, &list);
+    const std::string lane = "lane " + std::to_string(l);
+    ASSERT_EQ(p.hit[l].hit, alone.hit) << lane;
+    if (!alone.hit) continue;
+    ++hits;
+    EXPECT_EQ(p.hit[l].level, 3) << lane;
+    EXPECT_EQ(test::bits(p.hit[l].t), test::bits(alone.t)) << lane;
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_EQ(p.hit[l].cell[a], alone.cell[a]) << lane;
+      EXPECT_EQ(test::bits(p.hit[l].gradient[a]), test::bits(alone.gradient[a])) << lane;
+    }
+  }
+  EXPECT_TRUE(p.hit[odd].hit);
+  EXPECT_EQ(hits, cpu::kPacketLanes);
 }
 
 // With the default threshold, blocks near the eye trace packets and blocks far from it do not:
