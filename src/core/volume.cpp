@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace waveiso {
 
@@ -53,6 +54,7 @@ Volume Volume::from_samples(const Sample* samples, int nx, int ny, int nz, Vec3<
   const std::int64_t px = nx + 2 * p, py = ny + 2 * p, pz = nz + 2 * p;
   v.padded_.resize(static_cast<std::size_t>(px * py * pz));
   float lo = INFINITY, hi = -INFINITY;
+  double given_lo = INFINITY, given_hi = -INFINITY; // of float64 samples, before rounding
   for (std::int64_t k = 0; k < pz; ++k) {
     const std::int64_t sk = std::clamp<std::int64_t>(k - p, 0, nz - 1);
     for (std::int64_t j = 0; j < py; ++j) {
@@ -66,9 +68,19 @@ Volume Volume::from_samples(const Sample* samples, int nx, int ny, int nz, Vec3<
           if (!std::isfinite(x)) throw std::invalid_argument(not_finite_sample(double(row[i]), i, sj, sk));
           lo = std::min(lo, x);
           hi = std::max(hi, x);
+          if constexpr (std::is_same_v<Sample, double>) {
+            given_lo = std::min(given_lo, row[i]);
+            given_hi = std::max(given_hi, row[i]);
+          }
         }
       }
     }
+  }
+  if (lo == hi && given_lo < given_hi) { // a field float32 cannot tell from a constant
+    char text[160];
+    std::snprintf(text, sizeof text, "volume samples from %.17g to %.17g all round to %.9g in float32", given_lo,
+                  given_hi, double(lo));
+    throw std::invalid_argument(std::string(text) + ", in which waveiso computes: subtract an offset or rescale them");
   }
   v.min_ = lo;
   v.max_ = hi;

@@ -56,6 +56,8 @@ VOLUME_CASES = {
     "NaN sample": (lambda: waveiso.Volume(volume_with(np.nan)), ValueError, ["x=2, y=1, z=0", "not finite"]),
     "infinite sample": (lambda: waveiso.Volume(volume_with(-np.inf, np.float32)), ValueError, ["x=2, y=1, z=0"]),
     "sample beyond float32": (lambda: waveiso.Volume(volume_with(1e300)), ValueError, ["x=2, y=1, z=0", "= 1e+300 lies beyond float32's range", "rescale"]),
+    "float64 variation float32 cannot hold": (lambda: waveiso.Volume(np.full((3, 4, 5), 1e5) + volume_with(1e-9)),
+                                              ValueError, ["round to 100000 in float32", "subtract an offset"]),
     "zero spacing": (lambda: waveiso.Volume(GOOD, spacing=(1, 0, 1)), ValueError, ["spacing", "> 0", "(1, 0, 1)"]),
     "negative spacing": (lambda: waveiso.Volume(GOOD, spacing=(-1, 1, 1)), ValueError, ["spacing", "(-1, 1, 1)"]),
     "NaN spacing": (lambda: waveiso.Volume(GOOD, spacing=(1, np.nan, 1)), ValueError, ["spacing", "finite"]),
