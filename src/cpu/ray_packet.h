@@ -18,11 +18,13 @@
 // takes the same planes' parameters and starts at its first cell's last entry plane, so the two
 // give the same cells with the same segments, and the frames are bitwise those of rays traced
 // alone (tests/cpp/test_ray_packet.cpp). Rays a block's list does not serve (another mirror
-// mask, a direction parallel to an axis) are traced alone inside the packet.
+// mask, a direction parallel to an axis) are traced alone inside the packet, and so are, in a
+// multiresolution frame, rays parallel to an axis in the coarsest level's cell space only.
 //
 // Where packets pay: where a row of eight rays shares its cells. The renderer traces a block in
-// packets where a cell at the block's first leaf spans RenderSettings::packet_min_cell_pixels
-// (cell_pixels below); elsewhere its rays go alone.
+// packets where a cell (of the finest level the block's list holds: finest_level) spans
+// RenderSettings::packet_min_cell_pixels at the block's first entry (cell_pixels below);
+// elsewhere its rays go alone.
 //
 // Multiresolution frames (render/trace_lod.h) trace packets too: a leaf of level l is walked in
 // that level's cell space, where the rays alone walk it (trace_packet).
@@ -242,9 +244,9 @@ inline int finest_level(const LodSceneView& s, const LeafList& list) {
   return finest;
 }
 
-// The packet's rays in one level's cell space (render/trace_lod.h: level 0's scaled by 2^-l,
-// exactly), as the rays alone take them there: the origin and each lane's direction, and their
-// MirroredRay's origin and 1 / d, whose planes give the cells' segments.
+// The packet's rays in one level's cell space (render/trace_lod.h: level 0's scaled by 2^-l),
+// computed with the operations of the rays alone there: the origin and each lane's direction,
+// and their MirroredRay's origin and 1 / d, whose planes give the cells' segments.
 struct LevelRays {
   float o[3], om[3]; // one origin for all lanes, and one mirror mask
   Lanes d[3], rd[3];
@@ -282,7 +284,7 @@ void trace_packet(const Scene& scene, const LeafList& list, float t_start, float
     if (!detail::clip_to_box<D>(s, p.o, p.d[l], lo, hi)) continue;
     const MirroredRay ray(p.o, p.d[l], float(size));
     bool alone = !list.serves(ray);
-    if (!alone && coarsest > 0) { // nor parallel in the coarsest level, so in none
+    if (!alone && coarsest > 0) { // parallel in a coarse level's space? then in the coarsest's
       const float scale = ldexpf(1.0f, -coarsest);
       alone = MirroredRay(scale * p.o, scale * p.d[l], float(size >> coarsest)).parallel;
     }
@@ -352,7 +354,7 @@ void trace_packet(const Scene& scene, const LeafList& list, float t_start, float
     CellSegment<Lanes> seg;
     const Lanes zero(0.0f), one(1.0f);
     for (int a = 0; a < 3; ++a) {
-      const Lanes o(r.o[a]), corner{float(c[a])};
+      const Lanes o(r.o[a]), corner{float(c[a])}; // braces: corner(float(c[a])) declares a function
       seg.u0[a] = packet::min_lanes(packet::max_lanes((o + enter * r.d[a]) - corner, zero), one);
       seg.u1[a] = packet::min_lanes(packet::max_lanes((o + exit * r.d[a]) - corner, zero), one);
     }
@@ -370,13 +372,13 @@ void trace_packet(const Scene& scene, const LeafList& list, float t_start, float
   };
 
   // Multiresolution: each lane's piece not composed yet (LodRay's), in the lanes `pending`.
-  int piece_level[kPacketLanes], piece[kPacketLanes][3];
+  int piece_level[kPacketLanes] = {}, piece[kPacketLanes][3] = {};
   float piece_a[kPacketLanes] = {}, piece_b[kPacketLanes] = {};
   unsigned pending = 0;
   auto same_piece = [&](int k, int l, const int (&c)[3]) {
     return piece_level[k] == l && piece[k][0] == c[0] && piece[k][1] == c[1] && piece[k][2] == c[2];
   };
-  auto compose_pieces = [&](unsigned lanes) { // lanes of one piece together
+  auto compose_pieces = [&](unsigned lanes) { // the lanes' pieces, those of one cell together
     pending &= ~lanes;
     while (lanes != 0) {
       const int k0 = __builtin_ctz(lanes);

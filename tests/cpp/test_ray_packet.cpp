@@ -129,39 +129,60 @@ TEST(RayPacket, LeafSizesAndThreadCounts) {
 }
 
 // A multiresolution frame's packets walk each leaf in its level's cell space and merge the parts
-// of a coarse cell per lane: the frame is that of rays traced alone, at full resolution, at
-// mixed levels (0 and 1, 1 and 2) and all at level 3, for leaves of 4³ cells (the default:
-// level 3's cells have parts) and of one cell (level-0 leaves are single cells, and every
-// coarser cell has parts).
+// of a coarse cell per lane: the frame is that of rays traced alone. A wavy plane seen at a
+// grazing angle, so that near rays hit a finer level than far ones:
+// - 48³ seen from -x, its rays along +x: at full resolution, at mixed levels (0 and 1, 1 and 2) and
+//   all at level 3, for leaves of 4³ cells (the default: level 3's cells have parts) and of one
+//   cell (level-0 leaves are single cells, and every coarser cell has parts);
+// - 45³ seen from +x, its rays along -x, so mirrored in x too (levels whose cells do not tile
+//   the volume: parts at its far faces), for leaves of 3³ (not a power of two) and of one cell,
+//   without the cell cache.
 TEST(RayPacket, MultiresolutionFramesAreTheRaysAlone) {
-  // a wavy plane seen at a grazing angle: near rays hit a finer level than far ones
-  const Volume v = sampled(48, {1, 1, 1}, [](int i, int j, int k) { return k + 2.0 * std::sin(0.3 * i) * std::cos(0.25 * j); });
-  const Camera cam{{-20, 24, 40}, {40, 24, 18}, {0, 0, 1}, 50.0, 120, 90};
-  const float iso = 20.0f;
-  CpuRenderer renderer(2);
-  RenderSettings alone;
-  alone.packets = false;
-  RenderSettings packets;
-  packets.packet_min_cell_pixels = 0.0; // every block
+  auto wavy = [](int n) {
+    return sampled(n, {1, 1, 1}, [](int i, int j, int k) { return k + 2.0 * std::sin(0.3 * i) * std::cos(0.25 * j); });
+  };
   struct Case {
     float epsilon;
     int finest, coarsest; // the levels that hold more than 500 hits each
   };
-  for (int degree = 1; degree <= 3; ++degree) {
-    const WaveletHierarchy h = WaveletHierarchy::build(v, degree, 3, 8);
-    for (const int leaf : {4, 1}) {
-      LodReconstruction lod(h, v, leaf);
-      for (const Case& c : {Case{0.0f, 0, 0}, Case{1.0f, 0, 1}, Case{2.0f, 1, 2}, Case{20.0f, 3, 3}}) {
-        lod.update(cam.eye, iso, c.epsilon, renderer.pool());
-        const Frame ref = renderer.render(lod, cam, iso, alone);
-        int at_level[4] = {0, 0, 0, 0};
-        for (std::uint8_t l : ref.level)
-          if (l != kNoLevel) ++at_level[l];
-        const std::string what = "degree " + std::to_string(degree) + ", leaves of " + std::to_string(leaf) +
-                                 ", epsilon " + std::to_string(c.epsilon);
-        EXPECT_GT(at_level[c.finest], 500) << what;
-        EXPECT_GT(at_level[c.coarsest], 500) << what;
-        expect_same_frame(renderer.render(lod, cam, iso, packets), ref, what);
+  struct Scene {
+    Volume volume;
+    Camera camera;
+    std::vector<int> leaves;
+    std::vector<Case> cases;
+    bool cell_cache;
+  };
+  const Scene scenes[] = {
+      {wavy(48), Camera{{-20, 24, 40}, {40, 24, 18}, {0, 0, 1}, 50.0, 120, 90}, {4, 1},
+       {{0.0f, 0, 0}, {1.0f, 0, 1}, {2.0f, 1, 2}, {20.0f, 3, 3}}, true},
+      {wavy(45), Camera{{66, 22, 40}, {6, 22, 18}, {0, 0, 1}, 50.0, 120, 90}, {3, 1}, {{1.0f, 0, 1}, {20.0f, 3, 3}},
+       false},
+  };
+  const float iso = 20.0f;
+  CpuRenderer renderer(2);
+  for (const Scene& scene : scenes) {
+    RenderSettings alone;
+    alone.packets = false;
+    alone.cell_cache = scene.cell_cache;
+    RenderSettings packets = alone;
+    packets.packets = true;
+    packets.packet_min_cell_pixels = 0.0; // every block
+    for (int degree = 1; degree <= 3; ++degree) {
+      const WaveletHierarchy h = WaveletHierarchy::build(scene.volume, degree, 3, 8);
+      for (const int leaf : scene.leaves) {
+        LodReconstruction lod(h, scene.volume, leaf);
+        for (const Case& c : scene.cases) {
+          lod.update(scene.camera.eye, iso, c.epsilon, renderer.pool());
+          const Frame ref = renderer.render(lod, scene.camera, iso, alone);
+          int at_level[4] = {0, 0, 0, 0};
+          for (std::uint8_t l : ref.level)
+            if (l != kNoLevel) ++at_level[l];
+          const std::string what = std::to_string(scene.volume.size(0)) + "³, degree " + std::to_string(degree) +
+                                   ", leaves of " + std::to_string(leaf) + ", epsilon " + std::to_string(c.epsilon);
+          EXPECT_GT(at_level[c.finest], 500) << what;
+          EXPECT_GT(at_level[c.coarsest], 500) << what;
+          expect_same_frame(renderer.render(lod, scene.camera, iso, packets), ref, what);
+        }
       }
     }
   }

@@ -140,8 +140,8 @@ class LeafCellWalker {
 
   // The cells [lo, hi] per axis (a multiresolution leaf of any size: trace_lod.h), in the
   // mirrored frame of a domain of `size` cells per side: for a level-l leaf, the octree's domain
-  // scaled by 2^-l, so a level-0 leaf is walked exactly as by the constructor above (and so by
-  // packets).
+  // scaled by 2^-l, so a level-0 leaf is walked exactly as by the constructor above, and a leaf
+  // of any level as by packets (src/cpu/ray_packet.h, LevelRays).
   WAVEISO_HD WAVEISO_INLINE LeafCellWalker(const int (&lo)[3], const int (&hi)[3], int size, Vec3<float> o,
                                            Vec3<float> d, float t_enter, float t_exit)
       : ray_(o, d, float(size)), size_(size), t_(t_enter), t_exit_(t_exit) {
