@@ -22,6 +22,9 @@ void check_placement(int nx, int ny, int nz, Vec3<double> spacing, Vec3<double> 
                                   " must be finite and > 0, found " + std::to_string(spacing[a]));
     if (!std::isfinite(origin[a]))
       throw std::invalid_argument(std::string("origin along ") + axis[a] + " is not finite");
+    if (!std::isfinite(origin[a] + (n[a] - 1) * spacing[a]))
+      throw std::invalid_argument(std::string("the volume's extent along ") + axis[a] +
+                                  " is not finite (origin + (n - 1) spacing overflows)");
   }
   if (std::int64_t(nx) * ny * nz > (std::int64_t(1) << 34))
     throw std::invalid_argument("volume too large (more than 2^34 samples)");
@@ -75,6 +78,19 @@ Volume Volume::from_samples(const Sample* samples, int nx, int ny, int nz, Vec3<
         }
       }
     }
+  }
+  // A cell's polynomial along a ray has coefficients up to about 2^27 times its samples' (the
+  // B-spline to Bernstein constants and the composition's sums and binomials, tri-cubic), and
+  // f - iso is up to twice the largest sample: below 2^96, that stays below float32's 2^128.
+  // Measured: tri-cubic frames lose hits from samples of about 2^117 on.
+  constexpr float kLargestSample = 0x1p96f;
+  if (std::max(-lo, hi) > kLargestSample) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "volume samples up to %.6g in magnitude exceed 2^96 (%.6g), beyond which a cell's polynomial may "
+                  "overflow float32, in which waveiso computes: rescale the samples and the isovalue",
+                  double(std::max(-lo, hi)), double(kLargestSample));
+    throw std::invalid_argument(text);
   }
   if (lo == hi && given_lo < given_hi) { // a field float32 cannot tell from a constant
     char text[160];

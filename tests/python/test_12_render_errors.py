@@ -58,6 +58,10 @@ VOLUME_CASES = {
     "sample beyond float32": (lambda: waveiso.Volume(volume_with(1e300)), ValueError, ["x=2, y=1, z=0", "= 1e+300 lies beyond float32's range", "rescale"]),
     "float64 variation float32 cannot hold": (lambda: waveiso.Volume(np.full((3, 4, 5), 1e5) + volume_with(1e-9)),
                                               ValueError, ["round to 100000 in float32", "subtract an offset"]),
+    "sample beyond 2^96": (lambda: waveiso.Volume(volume_with(-1e30, np.float32)), ValueError,
+                           ["up to 1e+30", "exceed 2^96", "overflow float32", "rescale"]),
+    "extent overflows": (lambda: waveiso.Volume(GOOD, spacing=(1e308, 1, 1)), ValueError,
+                         ["extent along x is not finite"]),
     "zero spacing": (lambda: waveiso.Volume(GOOD, spacing=(1, 0, 1)), ValueError, ["spacing", "> 0", "(1, 0, 1)"]),
     "negative spacing": (lambda: waveiso.Volume(GOOD, spacing=(-1, 1, 1)), ValueError, ["spacing", "(-1, 1, 1)"]),
     "NaN spacing": (lambda: waveiso.Volume(GOOD, spacing=(1, np.nan, 1)), ValueError, ["spacing", "finite"]),
@@ -73,6 +77,11 @@ CAMERA_CASES = {
                                 ValueError, ["camera", "up is parallel to the view direction"]),
     "up antiparallel": (lambda: cam(eye=(0, 5, 0), target=(0, 0, 0), up=(0, 1, 0)), ValueError, ["up is parallel"]),
     "zero up": (lambda: cam(up=(0, 0, 0)), ValueError, ["camera", "up vector is zero"]),
+    "eye too far": (lambda: cam(eye=(1e300, 0, 0)), ValueError,
+                    ["camera", "distance from eye to target overflows", "(1e+300, 0.0, 0.0)"]),
+    "eye and target too far apart": (lambda: cam(eye=(1e308, 0, 0), target=(-1e308, 0, 0)), ValueError,
+                                     ["distance from eye to target overflows"]),
+    "up too long": (lambda: cam(up=(1e300, 1e300, 1e300)), ValueError, ["up: its length overflows"]),
     "fov 0": (lambda: cam(fov_y=0), ValueError, ["fov_y", "(0, 180)", "got 0"]),
     "fov 180": (lambda: cam(fov_y=180), ValueError, ["fov_y", "got 180"]),
     "fov NaN": (lambda: cam(fov_y=float("nan")), ValueError, ["fov_y", "(0, 180)", "got nan"]),
@@ -121,8 +130,14 @@ RENDERER_CASES = {
     "tiny step": (lambda: render(method="sampling", sampling_step=1e-4), ValueError, ["sampling_step", "got 1e-04"]),
     "NaN step": (lambda: render(sampling_step=float("nan")), ValueError, ["sampling_step", "nan"]),
     "too many samples": (lambda: waveiso.Renderer(np.zeros((2, 2, 6000), np.uint8)).render(cam(), 0.0,
+                                                                                          method="sampling",
                                                                                           sampling_step=1e-3),
                          ValueError, ["sampling_step", "samples per ray"]),
+    "huge integer iso": (lambda: render(iso=10**400), ValueError, ["iso", "finite", "1e+400"]),
+    "colour name as background": (lambda: render().png(background="white"),
+                                  ValueError, ["background", "3 numbers in [0, 1]", "'white'"]),
+    "object as background": (lambda: render().save("never.png", background=object()),
+                             ValueError, ["background", "3 numbers in [0, 1]", "object"]),
     "41 bisections": (lambda: render(bisections=41), ValueError, ["bisections", "0..40", "got 41"]),
     "negative threads per frame": (lambda: render(threads=-2), ValueError, ["threads", "got -2"]),
     "fractional threads": (lambda: render(threads=1.5), TypeError, ["threads", "1.5"]),
@@ -148,3 +163,17 @@ def test02_errors_leave_the_renderer_usable() -> None:
 def test03_names_are_case_insensitive() -> None:
     frame = render(rootfinder="LR81", composition="SB2", method="Exact", backend="CPU")
     assert (frame.stats["rootfinder"], frame.stats["composition"], frame.stats["method"]) == ("lr81", "sb2", "exact")
+
+
+def test04_the_sample_limit_binds_the_sampling_method_only() -> None:
+    # Strongly anisotropic spacing: 0.5 voxels of the smallest spacing would be 2.1e7 samples per ray.
+    volume = waveiso.Volume(np.pad(GOOD, 2), spacing=(1, 1, 1e-6))
+    camera = waveiso.Camera.framing(volume, width=16, height=12)
+    renderer = waveiso.Renderer(volume, degree=1)
+    for step in (None, 1e-3):
+        frame = renderer.render(camera, iso=50.0, sampling_step=step)
+        assert frame.stats["sampling_step"] == pytest.approx(0.5 if step is None else 1e-3)
+    with pytest.raises(ValueError, match="sampling_step: 0.5 voxels would take up to .* samples per ray"):
+        renderer.render(camera, iso=50.0, method="sampling")
+    with pytest.raises(ValueError, match="sampling_step: expected a finite step >= 0.001"):
+        renderer.render(camera, iso=50.0, sampling_step=0)  # a bad step stays an error for every method
