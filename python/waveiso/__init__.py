@@ -20,9 +20,9 @@ a cell's polynomial with a ray segment (``compose``), the four first-root finder
 space.
 
 Modules beside these: ``waveiso.cells`` (cell lookup and coefficient gathering in numpy),
-``waveiso.volumes`` (synthetic volumes: C60, Marschner-Lobb), ``waveiso.raw`` and
-``waveiso.files`` (volume files), ``waveiso.info`` (``waveiso info``), ``waveiso.image`` (PNG), ``waveiso.demo`` and
-``waveiso.cli`` (the ``waveiso`` command).
+``waveiso.field`` (``evaluate``), ``waveiso.volumes`` (synthetic volumes: C60, Marschner-Lobb),
+``waveiso.raw`` and ``waveiso.files`` (volume files), ``waveiso.info`` (``waveiso info``),
+``waveiso.image`` (PNG), ``waveiso.demo`` and ``waveiso.cli`` (the ``waveiso`` command).
 """
 
 from waveiso._core import (
@@ -36,10 +36,10 @@ from waveiso._core import (
     __version__,
     build_info,
     compose,
-    evaluate,
     first_root,
     solve_cells,
 )
+from waveiso.field import evaluate
 from waveiso.formats import FormatWarning, VolumeFile, load, read_file
 from waveiso.polynomial import PolynomialSyntaxError, parse_polynomial
 from waveiso.render import (

@@ -15,10 +15,11 @@ import tempfile
 import zlib
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-__all__ = ["composite", "encode_png", "write_files"]
+__all__ = ["background_colour", "composite", "encode_png", "write_files"]
 
 
 def _check_image(rgba: np.ndarray) -> np.ndarray:
@@ -29,12 +30,22 @@ def _check_image(rgba: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(rgba)
 
 
+def background_colour(background: Any) -> tuple[float, float, float]:
+    """background as 3 floats (r, g, b); ValueError naming `background` unless it is 3 numbers
+    in [0, 1] (a colour name such as "white" included)."""
+    try:
+        bg = np.asarray(background, dtype=np.float64)
+    except (TypeError, ValueError):
+        bg = None
+    if bg is None or bg.shape != (3,) or not np.all((bg >= 0) & (bg <= 1)):
+        raise ValueError(f"background: expected 3 numbers in [0, 1] (r, g, b), got {background!r}")
+    return (float(bg[0]), float(bg[1]), float(bg[2]))
+
+
 def composite(rgba: np.ndarray, background: Sequence[float]) -> np.ndarray:
     """The RGBA image over an opaque background colour (3 numbers in [0, 1]); (H, W, 3) uint8."""
     rgba = _check_image(rgba)
-    bg = np.asarray(background, dtype=np.float64)
-    if bg.shape != (3,) or not np.all((bg >= 0) & (bg <= 1)):
-        raise ValueError(f"background: expected 3 numbers in [0, 1] (r, g, b), got {background!r}")
+    bg = np.array(background_colour(background))
     if rgba.shape[2] == 3:
         return rgba
     alpha = rgba[..., 3:4] / 255.0

@@ -25,6 +25,7 @@ is complete (all PNG frames together), so a failed or interrupted run leaves not
 from __future__ import annotations
 
 import math
+import numbers
 import os
 import re
 import tempfile
@@ -48,8 +49,10 @@ _PATTERN = re.compile(r"%0?\d*d")
 
 def orbit_cameras(camera: Camera, frames: int) -> list[Camera]:
     """`frames` cameras whose eyes turn about the line through camera.target along camera.up."""
-    if isinstance(frames, bool) or not isinstance(frames, int) or not 1 <= frames <= MAX_ORBIT_FRAMES:
+    if isinstance(frames, (bool, np.bool_)) or not isinstance(frames, numbers.Integral) \
+            or not 1 <= frames <= MAX_ORBIT_FRAMES:  # numpy integers too, as Camera's sizes
         raise ValueError(f"frames: expected 1..{MAX_ORBIT_FRAMES} frames, got {frames!r}")
+    frames = int(frames)
     target = np.array(camera.target)
     axis = np.array(camera.up) / np.linalg.norm(camera.up)
     offset = np.array(camera.eye) - target

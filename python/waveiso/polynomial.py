@@ -22,7 +22,8 @@ parenthesis):
 Every error is a ``PolynomialSyntaxError`` (a ``ValueError``) whose one-line message names the
 problem and its column, e.g. ``expected ')' at column 8 in 'x*(y + 1'``. A degree above
 ``MAX_AXIS_DEGREE`` in any variable is refused as soon as a power or product would exceed it, so
-no input can make the expansion large.
+no input can make the expansion large; parentheses nested deeper than ``MAX_NESTING`` (100)
+levels are refused too, so no input can exhaust Python's recursion limit.
 """
 
 from __future__ import annotations
@@ -35,10 +36,14 @@ import numpy as np
 
 from waveiso import _core
 
-__all__ = ["MAX_AXIS_DEGREE", "PolynomialSyntaxError", "coefficient_array", "format_polynomial", "parse_polynomial"]
+__all__ = ["MAX_AXIS_DEGREE", "MAX_NESTING", "PolynomialSyntaxError", "coefficient_array", "format_polynomial",
+           "parse_polynomial"]
 
 MAX_AXIS_DEGREE: int = _core.MAX_AXIS_DEGREE
 _MAX_LENGTH = 10_000  # characters: far more than any formula, bounded so that parsing is too
+# Parentheses recurse in the parser (about 5 Python frames a level); 100 levels stay far below
+# Python's recursion limit wherever parse_polynomial is called from.
+MAX_NESTING = 100
 _VARIABLES = "xyz"
 _SUPERSCRIPTS = {c: str(d) for d, c in enumerate("⁰¹²³⁴⁵⁶⁷⁸⁹")}
 _NUMBER = re.compile(r"(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
@@ -141,6 +146,7 @@ class _Parser:
         self.text = text
         self.tokens = _tokens(text)
         self.at = 0
+        self.depth = 0  # parentheses open around the current token
 
     def peek(self) -> _Token:
         return self.tokens[self.at]
@@ -204,12 +210,22 @@ class _Parser:
                 return p
 
     def signed(self) -> Poly:
-        token = self.peek()
-        if token.kind in "+-":
-            self.take()
-            p = self.signed()
-            return p if token.kind == "+" else {m: -c for m, c in p.items()}
-        return self.power()
+        negative = False
+        while self.peek().kind in "+-":  # a loop, not recursion: "--...-x" has no depth limit
+            negative ^= self.take().kind == "-"
+        p = self.power()
+        return {m: -c for m, c in p.items()} if negative else p
+
+    def open_parenthesis(self) -> _Token:
+        token = self.take()
+        self.depth += 1
+        if self.depth > MAX_NESTING:
+            raise self.fail(f"parentheses nested deeper than {MAX_NESTING} levels", token)
+        return token
+
+    def close_parenthesis(self, why: str) -> None:
+        self.expect(")", why)
+        self.depth -= 1
 
     def power(self) -> Poly:
         start = self.peek()
@@ -229,9 +245,9 @@ class _Parser:
     def exponent(self) -> int:
         token = self.peek()
         if token.kind == "(":
-            self.take()
+            self.open_parenthesis()
             value = self.exponent()
-            self.expect(")", "to close the exponent")
+            self.close_parenthesis("to close the exponent")
             return value
         if token.kind == "-":
             raise self.fail("negative exponents do not make a polynomial")
@@ -256,7 +272,7 @@ class _Parser:
         return self.check_degree(result, start)
 
     def atom(self) -> Poly:
-        token = self.take()
+        token = self.open_parenthesis() if self.peek().kind == "(" else self.take()
         if token.kind == "number":
             return {(0, 0, 0): token.value}
         if token.kind == "var":
@@ -267,7 +283,7 @@ class _Parser:
             if self.peek().kind == ")":
                 raise self.fail("empty parentheses")
             p = self.expression()
-            self.expect(")", f"to close the '(' at column {token.column}")
+            self.close_parenthesis(f"to close the '(' at column {token.column}")
             return p
         raise self.fail(f"expected a number, x, y, z or '(', found {self.describe(token)}", token)
 

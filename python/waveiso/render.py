@@ -65,6 +65,16 @@ DEFAULT_VIEW_DIRECTION = (math.cos(_AZIMUTH) * math.cos(_ELEVATION), math.sin(_A
 DEFAULT_UP = (0.0, 0.0, 1.0)
 DEFAULT_FOV_Y = 30.0
 
+_NO_PICKLE = ("cannot pickle a waveiso.{}: it holds the samples in native memory; pass the numpy array, "
+              "spacing and origin to other processes and build the Volume and Renderer there")
+
+
+def _refuse_pickle(self: Any) -> None:
+    raise TypeError(_NO_PICKLE.format(type(self).__name__))
+
+
+Volume.__reduce__ = _refuse_pickle  # else pickle's own "cannot pickle 'Volume' object", without the way out
+
 
 class BackendUnavailableError(RuntimeError, ValueError):
     """A known backend that this build or machine cannot run (e.g. "cuda" without CUDA)."""
@@ -106,7 +116,12 @@ def _vec3(name: str, value: Any) -> tuple[float, float, float]:
 def _real(name: str, value: Any) -> float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name}: expected a number, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:  # an int (or Fraction) beyond float's range; its repr may be huge
+        sign = "-" if value < 0 else ""
+        raise ValueError(f"{name}: expected a finite number, got one too large for a float "
+                         f"(about {sign}1e+{math.floor(math.log10(abs(int(value))))})") from None
 
 
 def _integer(name: str, value: Any, what: str = "an integer") -> int:
@@ -192,7 +207,8 @@ class Camera:
     dir = normalize(forward + ndc_x right + ndc_y up') with ndc_x = ((c + 0.5)/W 2 - 1) tan(fov_y/2) W/H,
     ndc_y = (1 - (r + 0.5)/H 2) tan(fov_y/2), right = normalize(forward x up), up' = right x forward.
     ValueError for a degenerate camera (eye = target, up parallel to the view direction, fov_y
-    outside (0, 180), an image side outside 1..MAX_IMAGE_SIDE).
+    outside (0, 180), an image side outside 1..MAX_IMAGE_SIDE, an eye so far from the target
+    that their distance overflows).
     """
 
     eye: tuple[float, float, float]
@@ -213,6 +229,14 @@ class Camera:
             if not 1 <= pixels <= MAX_IMAGE_SIDE:
                 raise ValueError(f"{name}: expected 1..{MAX_IMAGE_SIDE} pixels, got {pixels}")
             object.__setattr__(self, name, pixels)
+        # The core measures lengths in double precision: an overflowing length would make it see
+        # a zero direction and report up as parallel to it.
+        view = [t - e for t, e in zip(self.target, self.eye)]  # Python floats: inf on overflow, no warning
+        if not math.isfinite(sum(v * v for v in view)):
+            raise ValueError(f"camera: the distance from eye to target overflows in double precision "
+                             f"(eye {self.eye}, target {self.target}): bring them closer together")
+        if not math.isfinite(sum(u * u for u in self.up)):
+            raise ValueError(f"up: its length overflows in double precision, got {self.up}")
         problem = _core.camera_problem(self.eye, self.target, self.up, self.fov_y, self.width, self.height)
         if problem is not None:
             raise ValueError(f"camera: {problem}")
@@ -374,8 +398,11 @@ class Renderer:
     hierarchy_build_ms); consecutive lod frames reconstruct only what changed. With
     backend="cuda" the volume and that octree are uploaded to the GPU on the first render of the
     degree and kept there.
-    Builds and renders release the GIL; one Renderer renders one frame at a time.
+    Builds and renders release the GIL; one Renderer renders one frame at a time. A Renderer,
+    like its Volume, cannot be pickled (TypeError): pass the samples to other processes instead.
     """
+
+    __reduce__ = _refuse_pickle
 
     def __init__(self, volume: Volume | np.ndarray, degree: int = 3, *, threads: int = 0,
                  leaf_cells: int | None = None, levels: int | None = None) -> None:

@@ -143,8 +143,8 @@ class RendererObject {
     if (!(std::isfinite(step) && step >= kMinSamplingStep))
       throw_value_error("sampling_step: expected a finite step >= ", kMinSamplingStep,
                         " voxels, got ", step);
-    const double samples = diagonal_in_voxels(*m_volume) / step;
-    if (samples > kMaxSamplesPerRay)
+    const double samples = diagonal_in_voxels(*m_volume) / step; // the sampling method's only
+    if (settings.method == Method::kSampling && samples > kMaxSamplesPerRay)
       throw_value_error("sampling_step: ", step, " voxels would take up to ", std::round(samples),
                         " samples per ray across this volume (at most ", kMaxSamplesPerRay,
                         ")");

@@ -19,13 +19,14 @@ RENDERER_NAMES = {"Volume", "Camera", "Renderer", "Frame", "backends", "render_d
 FORMAT_NAMES = {"load", "read_file", "VolumeFile", "FormatWarning"}
 SURFACE_NAMES = {"AlgebraicSurface", "SURFACE_METHODS", "SURFACE_COMPOSITIONS"}
 POLYNOMIAL_NAMES = {"PolynomialSyntaxError", "parse_polynomial"}
+FIELD_NAMES = {"evaluate"}  # the core's, with one-line errors where nanobind cannot convert an argument
 
 
 def test01_public_api() -> None:
-    from waveiso import formats, polynomial, render, surface
+    from waveiso import field, formats, polynomial, render, surface
 
     sources = [(RENDERER_NAMES, render), (FORMAT_NAMES, formats), (SURFACE_NAMES, surface),
-               (POLYNOMIAL_NAMES, polynomial)]
+               (POLYNOMIAL_NAMES, polynomial), (FIELD_NAMES, field)]
     for name in waveiso.__all__:
         source = next((module for names, module in sources if name in names), _core)
         assert getattr(waveiso, name) is getattr(source, name), name

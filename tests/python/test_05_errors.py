@@ -36,6 +36,9 @@ CASES = {
     "negative point": (lambda: evaluate(VOLUME, np.array([[0.0, -1e-9, 0.0]]), 3),
                        ValueError, ["points[0]", "-1e-09"]),
     "list volume": (lambda: evaluate([[[1.0]]], POINTS, 1), TypeError, ["evaluate", "volume"]),
+    "list points": (lambda: evaluate(VOLUME, [[1, 2, 3]], 3), TypeError, ["points", "numpy array", "got list"]),
+    "float degree": (lambda: evaluate(VOLUME, POINTS, 3.0), TypeError, ["degree", "1, 2 or 3", "got 3.0"]),
+    "no degree": (lambda: evaluate(VOLUME, POINTS, None), TypeError, ["degree", "got None"]),
     # compose
     "cells for another degree": (lambda: compose(CELLS3, U, U, 0.0, 2),
                                  ValueError, ["cells", "(n, 3, 3, 3)", "degree 2", "got (2, 4, 4, 4)"]),
@@ -76,6 +79,12 @@ CASES = {
 @pytest.mark.parametrize("name", list(CASES))
 def test01_bad_input_is_named(name: str) -> None:
     check_named_error(name, CASES[name])
+
+
+@pytest.mark.parametrize("name", ["list volume", "list points", "float degree", "no degree"])
+def test01b_evaluate_conversion_errors_are_one_line(name: str) -> None:
+    # Not nanobind's list of supported signatures: one line naming the argument.
+    check_named_error(name, CASES[name], one_line=True)
 
 
 def test02_errors_leave_the_module_usable() -> None:

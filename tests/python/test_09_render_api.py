@@ -276,3 +276,15 @@ def test14_float32_arithmetic_is_told() -> None:
         warnings.simplefilter("error")
         frame = flat.render(camera, iso=0.1)  # 0.1 rounds to the samples' float32 value: inside the range
     assert frame.stats["iso"] == float(np.float32(0.1))
+
+
+def test15_volumes_and_renderers_cannot_be_pickled_and_say_why() -> None:
+    import copy
+    import pickle
+
+    volume = waveiso.Volume(np.zeros((3, 3, 3), np.float32))
+    for thing, name in ((volume, "Volume"), (waveiso.Renderer(volume, degree=1), "Renderer")):
+        for attempt in (pickle.dumps, copy.deepcopy, copy.copy):
+            with pytest.raises(TypeError, match=rf"^cannot pickle a waveiso\.{name}: it holds the samples in native "
+                                                r"memory; pass the numpy array, spacing and origin to other processes"):
+                attempt(thing)

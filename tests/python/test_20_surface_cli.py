@@ -78,6 +78,7 @@ def test04_camera_box_and_method_options(tmp_path: Path) -> None:
 @pytest.mark.parametrize("args, fragments, code", [
     (["x +* y", "-o", "{d}/o.png"], ["expected a number, x, y, z or '('", "column 4"], 1),
     (["x^7", "-o", "{d}/o.png"], ["degree 7 in x exceeds"], 1),
+    (["(" * 200 + "x" + ")" * 200 + " - y", "-o", "{d}/o.png"], ["parentheses nested deeper than 100 levels"], 1),
     (["3", "-o", "{d}/o.png"], ["constant", "no surface"], 1),
     (["x", "--example", "fig4a", "-o", "{d}/o.png"], ["either a formula EXPR or --example NAME"], 2),
     (["-o", "{d}/o.png"], ["either a formula EXPR or --example NAME"], 2),

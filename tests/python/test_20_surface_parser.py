@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from waveiso import PolynomialSyntaxError, parse_polynomial
-from waveiso.polynomial import MAX_AXIS_DEGREE, coefficient_array, format_polynomial
+from waveiso.polynomial import MAX_AXIS_DEGREE, MAX_NESTING, coefficient_array, format_polynomial
 
 
 def dense(terms: dict[tuple[int, int, int], float]) -> np.ndarray:
@@ -137,6 +137,29 @@ def test05_errors_name_the_problem_and_the_column(text: str, fragment: str, colu
     assert fragment in message and "\n" not in message, message
     assert f"at column {column} in {text!r}" in message, message
     assert info.value.column == column and isinstance(info.value, ValueError)
+
+
+@pytest.mark.parametrize("text, column", [
+    ("(" * 101 + "x" + ")" * 101, 101),
+    ("(" * 200 + "x" + ")" * 200 + " - y", 101),
+    ("x^" + "(" * 101 + "2" + ")" * 101, 103),
+])
+def test05b_deep_nesting_is_a_syntax_error(text: str, column: int) -> None:
+    # Never Python's RecursionError: the documented error, naming the depth and where it is exceeded.
+    with pytest.raises(PolynomialSyntaxError) as info:
+        parse_polynomial(text)
+    message = str(info.value)
+    assert f"parentheses nested deeper than 100 levels at column {column} in " in message, message
+    assert "\n" not in message and info.value.column == column
+
+
+def test05c_nesting_up_to_the_limit_and_long_sign_chains_parse() -> None:
+    assert MAX_NESTING == 100
+    np.testing.assert_array_equal(parse_polynomial("(" * 100 + "x" + ")" * 100 + " - y"), parse_polynomial("x - y"))
+    np.testing.assert_array_equal(parse_polynomial("x^" + "(" * 100 + "2" + ")" * 100), parse_polynomial("x^2"))
+    np.testing.assert_array_equal(parse_polynomial("-" * 1000 + "x - y"), parse_polynomial("x - y"))
+    np.testing.assert_array_equal(parse_polynomial("-" * 999 + "x - y"), parse_polynomial("-x - y"))
+    np.testing.assert_array_equal(parse_polynomial("+-+x*-(y)"), parse_polynomial("x*y"))
 
 
 def test06_nothing_is_executed(tmp_path) -> None:

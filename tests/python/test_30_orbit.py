@@ -36,9 +36,12 @@ def test01_cameras_turn_about_up_through_the_target(up: tuple) -> None:
 
 def test02_camera_count_is_checked() -> None:
     camera = waveiso.Camera(eye=(1, 0, 0), target=(0, 0, 0))
-    for bad in (0, -1, 3601, 2.5, True):
+    for bad in (0, -1, 3601, 2.5, True, np.int64(0), np.bool_(True), "3"):
         with pytest.raises(ValueError, match="frames: expected 1..3600"):
             orbit_cameras(camera, bad)
+    # numpy integers count as Camera's sizes do
+    assert orbit_cameras(camera, np.int64(3)) == orbit_cameras(camera, 3)
+    assert len(orbit_cameras(camera, np.uint16(2))) == 2
 
 
 def test03_output_names() -> None:

@@ -2,7 +2,8 @@
 chromedriver): the page loads, draws the first frame, the isovalue slider and a mouse orbit
 change the image (with previews while dragging), the keyboard orbits and zooms, switching the method re-renders and disables
 what does not apply, the screenshot button saves a non-blank PNG, and a renderer that takes an
-``lod`` keyword gets its slider.
+``lod`` keyword gets its slider, which starts off and is switched on by its check box (and a
+renderer without wavelet levels gets none).
 
 Chromium and chromedriver come from apt (scripts/bootstrap --with-browser installs them when run
 as root; $WAVEISO_CHROMIUM and $WAVEISO_CHROMEDRIVER point elsewhere), Selenium from
@@ -238,3 +239,29 @@ def test06_lod_slider_appears_when_the_renderer_takes_lod(browser) -> None:
         before = full_frames(browser)
         drag(browser, slider, [(20, 0)] * 2)
         assert wait_full_frame(browser, before)["params"]["lod"] > 0
+
+
+def test07_lod_starts_off_and_its_check_box_switches_it(page, viewer) -> None:
+    toggle = page.find_element("id", "control-lod-on")
+    slider = page.find_element("id", "control-lod")
+    assert not toggle.is_selected() and toggle.is_enabled() and not slider.is_enabled()
+    first = page.execute_script("return window.waveisoViewer.last")
+    assert first["params"]["lod"] is None and first["stats"]["lod"] is None  # plain frames, no hierarchy
+    before = full_frames(page)
+    toggle.click()
+    on = wait_full_frame(page, before)
+    assert on["params"]["lod"] == on["stats"]["lod"] == 0.0 and slider.is_enabled()
+    before = full_frames(page)
+    toggle.click()
+    assert wait_full_frame(page, before)["stats"]["lod"] is None and not slider.is_enabled()
+
+
+def test08_no_lod_control_without_wavelet_levels(browser) -> None:
+    from waveiso.viewer import Viewer
+
+    renderer = waveiso.Renderer(waveiso.Volume(buckyball(24).astype(np.float32)), levels=0)
+    with Viewer(renderer, iso=BUCKYBALL_ISO) as v:
+        browser.get(v.url)
+        header = wait_full_frame(browser, 0)  # frames, not "this renderer has no wavelet levels"
+        assert header["stats"]["hits"] > 0 and "lod" not in header["params"]
+        assert not browser.find_elements("id", "control-lod") and not browser.find_elements("id", "control-colour")

@@ -269,7 +269,7 @@ def test10_latest_only_and_preview_sizes() -> None:
 def test11_parse_request_defaults(viewer: Viewer) -> None:
     request = parse_request(frame_request(viewer, params={"method": "sampling"}), viewer.app.controls)
     assert request.params == {"degree": 3, "method": "sampling", "rootfinder": "lr81", "composition": "sb2",
-                              "sampling_step": 0.5, "backend": "cpu", "lod": 0.0, "colour": "shaded"}
+                              "sampling_step": 0.5, "backend": "cpu", "lod": None, "colour": "shaded"}
     assert (request.camera.width, request.camera.height, request.preview) == (*SIZE, False)
 
 
@@ -348,3 +348,58 @@ def test15_loopback_server_answers_loopback_names_only(viewer: Viewer) -> None:
         except urllib.error.HTTPError as e:
             code = e.code
         assert code == status, host
+
+
+def test16_lod_starts_off_and_is_offered_only_with_wavelet_levels(viewer: Viewer, volume: np.ndarray) -> None:
+    lod = {c["name"]: c for c in viewer.app.controls}["lod"]
+    assert lod["value"] is None and lod["optional"] is True and lod["start"] == 0.0
+    # Plain frames by default (no hierarchy is built); null switches lod off, a number on.
+    plain, off, on = (asyncio.run(exchange(viewer, [frame_request(viewer, params=params)], 1))[0][0]
+                      for params in ({}, {"lod": None}, {"lod": 0.0}))
+    assert plain["params"]["lod"] is None and plain["stats"]["lod"] is None and "hierarchy_built" not in plain["stats"]
+    assert off["stats"]["lod"] is None and on["stats"]["lod"] == 0.0 and on["stats"]["hits"] == plain["stats"]["hits"]
+    # No levels (levels=0, or a volume of 12 or fewer samples per side): no LOD control, and frames.
+    g = np.linspace(-1, 1, 9)
+    z, y, x = np.meshgrid(g, g, g, indexing="ij")
+    for source in (waveiso.Renderer(waveiso.Volume(volume), levels=0), np.sqrt(x**2 + y**2 + z**2).astype(np.float32)):
+        with Viewer(source, iso=0.6 if isinstance(source, np.ndarray) else BUCKYBALL_ISO) as v:
+            assert v.renderer.levels == 0
+            assert not {"lod", "colour"} & {c["name"] for c in v.app.controls}
+            request = frame_request(v, iso=v.app.iso)
+            (header, _), = asyncio.run(exchange(v, [request], 1))
+            assert header["type"] == "frame" and header["stats"]["hits"] > 0
+            (error,) = asyncio.run(exchange(v, [{**request, "params": {"lod": 0.1}}], 1))
+            assert "params: unknown parameter 'lod'" in error["message"]
+            body = json.dumps(request).encode()
+            post = urllib.request.Request(v.url + "api/screenshot", data=body,
+                                          headers={"Content-Type": "application/json"})
+            with urllib.request.urlopen(post, timeout=60) as response:
+                assert response.status == 200
+
+
+@pytest.mark.parametrize("arguments, error, fragment", [
+    ({"camera": "x"}, TypeError, "camera: expected a waveiso.Camera or None, got str"),
+    ({"background": "red"}, ValueError, "background: expected 3 numbers in [0, 1] (r, g, b), got 'red'"),
+    ({"background": (1, 2, 3)}, ValueError, "background: expected 3 numbers in [0, 1]"),
+    ({"name": 5}, TypeError, "name: expected a string"),
+    ({"isovalues": [1, "a"]}, TypeError, "isovalues[1]: expected a number, got 'a'"),
+    ({"isovalues": [float("nan")]}, ValueError, "isovalues[0]: expected a finite number, got nan"),
+    ({"isovalues": 5}, TypeError, "isovalues: expected a list of numbers, got 5"),
+    ({"isovalues": "0.3"}, TypeError, "isovalues: expected a list of numbers, got '0.3'"),
+    ({"iso": "0.3"}, TypeError, "iso: expected a number, got '0.3'"),
+    ({"iso": 10**400}, ValueError, "iso: expected a finite number, got inf"),
+    ({"host": 5}, TypeError, "host: expected a host name or address"),
+    ({"degree": 4}, ValueError, "degree"),
+])
+def test17_constructor_checks_its_arguments(volume: np.ndarray, arguments: dict, error: type, fragment: str) -> None:
+    # In the constructor, in one line: not on every later request (a 500 or a 400 per frame).
+    with pytest.raises(error) as info:
+        Viewer(volume, **{"iso": BUCKYBALL_ISO, **arguments})
+    assert fragment in str(info.value) and "\n" not in str(info.value), str(info.value)
+    with pytest.raises(TypeError, match="volume: expected a numpy array, a waveiso.Volume, a waveiso.VolumeFile or a "
+                                        "waveiso.Renderer, got list"):
+        Viewer([[[1.0]]])
+    with Viewer(volume, iso=np.float32(BUCKYBALL_ISO), isovalues=np.array([0.2, 0.4]),
+                background=np.array([1.0, 1.0, 1.0])) as v:
+        config = json.loads(get(v.url + "api/config"))
+        assert config["isovalues"] == [0.2, 0.4] and config["background"] == [1.0, 1.0, 1.0]

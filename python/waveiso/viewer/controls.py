@@ -11,7 +11,9 @@ parameters are detected by introspecting its signature, never assumed. A control
 A control is a dict:
     name    the keyword of Renderer.render it sets
     label   what the page shows
-    kind    "select" (with "options": [{"value", "label"}]) or "range" ("min", "max", "step")
+    kind    "select" (with "options": [{"value", "label"}]) or "range" ("min", "max", "step"; with
+            "optional": true the value may also be None, off, shown as a check box beside the
+            slider, and "start" is where the slider stands while off)
     value   the initial value
     when    None, or {other control's name: [values]}: the control applies (is enabled) only
             while the other one has one of those values (e.g. the root finder only for the exact
@@ -21,9 +23,12 @@ With ``lod`` comes one control that is not a render keyword: ``colour`` ("shaded
 which the server applies to the finished frame (Frame.level_image(): the wavelet level of each
 pixel, the paper's Figure 1 overlay). VIEW_CONTROLS names such controls.
 
-The LOD slider spans [0, render_defaults()["lod_max"]] where the renderer states it, else
-[0, LOD_MAX]: ε compares a node's diameter with its distance from the eye, so 0 refines
-everything and 0.1 keeps only nodes that look larger than a tenth of their distance.
+The LOD control is offered only where the renderer has wavelet levels (renderer.levels > 0: not
+with levels=0, nor for a volume of 12 or fewer samples per side), and it starts as render's own
+default, None (off): plain full-resolution frames, without building the hierarchy. Switched on, its
+slider spans [0, render_defaults()["lod_max"]] where the renderer states it, else [0, LOD_MAX]:
+ε compares a node's diameter with its distance from the eye, so 0 refines everything and 0.1
+keeps only nodes that look larger than a tenth of their distance.
 """
 
 from __future__ import annotations
@@ -81,10 +86,12 @@ def controls(renderer: Renderer) -> list[dict]:
          "step": 0.05, "value": defaults["sampling_step"], "when": {"method": ["sampling"]}},
         _select("backend", "backend", backends(), keywords.get("backend") or backends()[0]),
     ]
-    if "lod" in keywords:
+    if "lod" in keywords and renderer.levels > 0:  # without levels every lod frame is an error
         lod_max = float(defaults.get("lod_max", LOD_MAX))
-        lod = keywords["lod"] if keywords["lod"] is not None else defaults.get("lod", 0.0)
+        lod = keywords["lod"]
+        start = float(defaults.get("lod", 0.0) if lod is None else lod)
         candidates.append({"name": "lod", "label": "LOD ε", "kind": "range", "min": 0.0, "max": lod_max,
-                           "step": lod_max / 200.0, "value": float(lod), "when": None})
+                           "step": lod_max / 200.0, "value": None if lod is None else float(lod),
+                           "optional": True, "start": start, "when": None})
         candidates.append(_select("colour", "colour", ("shaded", "levels"), "shaded"))
-    return [c for c in candidates if c["name"] in keywords or c["name"] in VIEW_CONTROLS and "lod" in keywords]
+    return [c for c in candidates if c["name"] in keywords or c["name"] in VIEW_CONTROLS]

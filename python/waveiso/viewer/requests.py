@@ -6,7 +6,8 @@
 
 where width x height is the full frame size (a preview is rendered smaller, see preview.py) and
 params sets the render keywords of the controls (controls.py); a control left out keeps its
-initial value. Anything else is a ValueError whose one-line message names the field.
+initial value, and an optional one (the LOD slider) may be null: off. Anything else is a
+ValueError whose one-line message names the field.
 """
 
 from __future__ import annotations
@@ -49,6 +50,8 @@ def _param(control: dict, value: Any) -> Any:
         if not any(type(value) is type(v) and value == v for v in values):  # 3.0 or True is not degree 3
             raise ValueError(f"params.{name}: expected one of {', '.join(map(repr, values))}, got {value!r}")
         return value
+    if value is None and control.get("optional"):
+        return None
     number = _number(f"params.{name}", value)
     if not control["min"] <= number <= control["max"]:
         raise ValueError(f"params.{name}: expected a number in [{control['min']:g}, {control['max']:g}], got {number:g}")

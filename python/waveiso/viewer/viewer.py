@@ -21,16 +21,19 @@ import asyncio
 import errno
 import ipaddress
 import math
+import numbers
 import socket
 import threading
+from collections.abc import Iterable
 from html import escape
 from typing import Any
 
 import numpy as np
 
-from waveiso.formats import VolumeFile
-from waveiso.info import otsu_thresholds
 from waveiso.demo import BACKGROUND
+from waveiso.formats import VolumeFile
+from waveiso.image import background_colour
+from waveiso.info import otsu_thresholds
 from waveiso.render import Camera, Renderer, Volume, check_float32_range
 
 __all__ = ["DEFAULT_HOST", "Viewer", "suggested_isovalues"]
@@ -64,6 +67,26 @@ def suggested_isovalues(samples: np.ndarray) -> tuple[float, list[float]]:
     two = otsu_thresholds(counts, edges, 2)
     every = sorted({float(np.float32(v)) for v in two + otsu_thresholds(counts, edges, 3) if lo < v < hi})
     return (float(np.float32(two[0])) if two else (lo + hi) / 2), every
+
+
+def _finite(name: str, value: Any) -> float:
+    """value as a finite float; TypeError or ValueError naming `name` otherwise."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name}: expected a number, got {value!r}")
+    try:
+        number = float(value)
+    except OverflowError:  # an int beyond float's range
+        number = math.inf
+    if not math.isfinite(number):
+        raise ValueError(f"{name}: expected a finite number, got {number}")
+    return number
+
+
+def _isovalues(values: Any) -> list[float]:
+    """The suggested isovalues as floats; TypeError or ValueError naming `isovalues` otherwise."""
+    if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+        raise TypeError(f"isovalues: expected a list of numbers, got {values!r}")
+    return [_finite(f"isovalues[{k}]", value) for k, value in enumerate(values)]
 
 
 def is_loopback(host: str) -> bool:
@@ -117,6 +140,21 @@ class Viewer:
 
         from waveiso.viewer.server import ViewerApp
 
+        # Checked here, before any work: the server would otherwise fail on every request.
+        if not isinstance(volume, (np.ndarray, Volume, VolumeFile, Renderer)):
+            raise TypeError(f"volume: expected a numpy array, a waveiso.Volume, a waveiso.VolumeFile or a "
+                            f"waveiso.Renderer, got {type(volume).__name__}")
+        if not isinstance(name, str):
+            raise TypeError(f"name: expected a string (the volume's name on the page), got {name!r}")
+        if not isinstance(host, str):
+            raise TypeError(f"host: expected a host name or address such as {DEFAULT_HOST!r}, got {host!r}")
+        if camera is not None and not isinstance(camera, Camera):
+            raise TypeError(f"camera: expected a waveiso.Camera or None, got {type(camera).__name__}")
+        background = background_colour(background)
+        if isovalues is not None:
+            isovalues = _isovalues(isovalues)
+        if iso is not None:
+            iso = _finite("iso", iso)
         suggested: tuple[float | None, list[float]] = (None, [])
         if isinstance(volume, VolumeFile):
             suggested = suggested_isovalues(volume.array)
@@ -128,9 +166,7 @@ class Viewer:
         renderer = volume if isinstance(volume, Renderer) else Renderer(volume, degree, threads=threads)
         lo, hi = renderer.volume.value_range
         iso = suggested[0] if iso is None else iso
-        iso = (lo + hi) / 2 if iso is None else float(iso)
-        if not math.isfinite(iso):
-            raise ValueError(f"iso: expected a finite number, got {iso}")
+        iso = (lo + hi) / 2 if iso is None else iso
         camera = camera or Camera.framing(renderer.volume, *_FRAMING)
         self.app = ViewerApp(renderer, iso=iso, camera=camera, name=name, background=background,
                              isovalues=tuple(suggested[1] if isovalues is None else isovalues),

@@ -170,8 +170,14 @@
     return Object.entries(control.when).every(([name, values]) => values.includes(state.params[name]));
   }
 
+  // An optional control (the LOD slider) is off while its value is null: its check box stays
+  // usable, its slider does not.
   function updateEnabled() {
-    for (const control of state.config.controls) $(`control-${control.name}`).disabled = !applies(control);
+    for (const control of state.config.controls) {
+      const on = applies(control);
+      if (control.optional) $(`control-${control.name}-on`).disabled = !on;
+      $(`control-${control.name}`).disabled = !on || state.params[control.name] === null;
+    }
   }
 
   function buildControl(control) {
@@ -194,9 +200,9 @@
     }
     const slider = document.createElement("input");
     Object.assign(slider, { id: label.htmlFor, type: "range", min: control.min, max: control.max, step: control.step,
-                            value: control.value });
+                            value: control.value === null ? control.start : control.value });
     const readout = document.createElement("output");
-    readout.textContent = control.value;
+    readout.textContent = control.value === null ? "off" : control.value;
     const set = (full) => {
       state.params[control.name] = Number(slider.value);
       readout.textContent = slider.value;
@@ -206,6 +212,18 @@
     slider.addEventListener("change", () => set(true));
     const row = document.createElement("div");
     row.className = "row";
+    if (control.optional) {
+      const toggle = document.createElement("input");
+      Object.assign(toggle, { id: `${label.htmlFor}-on`, type: "checkbox", checked: control.value !== null,
+                              title: `${control.label}: on or off` });
+      toggle.setAttribute("aria-label", `${control.label} on`);
+      toggle.addEventListener("change", () => {
+        if (toggle.checked) set(true);
+        else { state.params[control.name] = null; readout.textContent = "off"; schedule(true); }
+        updateEnabled();
+      });
+      row.append(toggle);
+    }
     row.append(slider, readout);
     $("controls").append(label, row);
   }
