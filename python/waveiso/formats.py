@@ -134,10 +134,9 @@ class VolumeFile:
     def volume(self) -> Any:
         """The waveiso.Volume of these samples, spacing and origin. ValueError, starting with the
         file name, for whatever a Volume refuses (NaN or Inf samples, an axis of one sample)."""
-        from waveiso.render import Volume, check_float32_range
+        from waveiso.render import Volume
 
         try:
-            check_float32_range(self.array)
             return Volume(self.array, spacing=self.spacing, origin=self.origin)
         except ValueError as e:
             raise ValueError(f"{self.path.name}: {e}") from None

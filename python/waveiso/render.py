@@ -145,8 +145,9 @@ def _name(name: str, value: Any, example: str) -> str:
 # ---- float32 arithmetic -------------------------------------------------------------------------
 # The core converts the samples to float32 once (Volume) and computes every frame in float32; the
 # isovalue is rounded to float32 as well (stats["iso"] is the value used). uint8, uint16 and int16
-# samples are exact in float32; float64 samples are checked here.
-_FLOAT32_MAX = float(np.finfo(np.float32).max)
+# samples are exact in float32. float64 samples that float32 cannot hold at all (beyond its range,
+# or varying samples that round to one value) are refused by Volume (src/core/volume.cpp, with
+# the same hints as _float32_hint's); those it resolves coarsely are warned about here.
 # float32 must resolve at least 2^16 steps across the value range: the resolution of a uint16
 # volume, which float32 holds exactly. Coarser than that, the cast quantises the field (a volume
 # of 1e5 + x/1000 keeps 33 steps of 1/128) and moves the surface by up to half a step over the
@@ -160,26 +161,6 @@ def _float32_hint(lo: float, hi: float) -> str:
     if big > 2.0 * (hi - lo):  # far from 0 for their spread: an offset brings them close
         return f"subtract an offset such as {lo:.7g} from the samples and the isovalue"
     return f"rescale the samples and the isovalue (e.g. multiply them by 1e{-math.floor(math.log10(big))})"
-
-
-def check_float32_range(array: np.ndarray) -> None:
-    """ValueError where float64 samples cannot be computed in float32 at all: finite values
-    beyond its range (they would become infinite), or varying samples that all round to one
-    float32 value (e.g. every one below its smallest normal number, 1.2e-38). Other dtypes, and
-    non-finite samples (which Volume refuses by index), pass."""
-    if array.dtype != np.float64 or array.size == 0:
-        return
-    lo, hi = float(np.min(array)), float(np.max(array))
-    if not (math.isfinite(lo) and math.isfinite(hi)):
-        return
-    big = max(abs(lo), abs(hi))
-    if big > _FLOAT32_MAX:
-        raise ValueError(f"samples up to {big:.6g} in magnitude lie beyond float32's range (±{_FLOAT32_MAX:.6g}), "
-                         f"in which waveiso computes: rescale the samples and the isovalue (e.g. multiply them by "
-                         f"1e{-math.floor(math.log10(big))})")
-    if lo < hi and np.float32(lo) == np.float32(hi):
-        raise ValueError(f"samples from {lo!r} to {hi!r} all round to {float(np.float32(lo))!r} in float32, "
-                         f"in which waveiso computes: {_float32_hint(lo, hi)}")
 
 
 def _warn_float32_precision(volume: Volume) -> None:
@@ -407,7 +388,6 @@ class Renderer:
     def __init__(self, volume: Volume | np.ndarray, degree: int = 3, *, threads: int = 0,
                  leaf_cells: int | None = None, levels: int | None = None) -> None:
         if isinstance(volume, np.ndarray):
-            check_float32_range(volume)
             volume = Volume(volume)
         if not isinstance(volume, Volume):
             raise TypeError(f"volume: expected a waveiso.Volume or a numpy array, got {type(volume).__name__}")

@@ -30,6 +30,18 @@ void check_placement(int nx, int ny, int nz, Vec3<double> spacing, Vec3<double> 
     throw std::invalid_argument("volume too large (more than 2^34 samples)");
 }
 
+// How to bring samples of magnitude up to `big`, spread over `spread`, to where float32 holds
+// them: an offset where they lie far from 0 for their spread, else a power of ten.
+std::string float32_hint(double big, double spread, double lo) {
+  char text[120];
+  if (big > 2.0 * spread)
+    std::snprintf(text, sizeof text, "subtract an offset such as %.7g from the samples and the isovalue", lo);
+  else
+    std::snprintf(text, sizeof text, "rescale the samples and the isovalue (e.g. multiply them by 1e%d)",
+                  -int(std::floor(std::log10(big))));
+  return text;
+}
+
 // Why sample (i, j, k), `value` as given, is not finite once in float32: it was not, or it lies
 // beyond float32's range (a float64 sample), in which every frame is computed.
 std::string not_finite_sample(double value, std::int64_t i, std::int64_t j, std::int64_t k) {
@@ -39,7 +51,7 @@ std::string not_finite_sample(double value, std::int64_t i, std::int64_t j, std:
   char text[32];
   std::snprintf(text, sizeof text, "%.6g", value);
   return message + " = " + text + " lies beyond float32's range (±3.40282e+38), in which waveiso computes: " +
-         "rescale the samples";
+         float32_hint(std::fabs(value), std::fabs(value), value);
 }
 } // namespace
 
@@ -96,7 +108,8 @@ Volume Volume::from_samples(const Sample* samples, int nx, int ny, int nz, Vec3<
     char text[160];
     std::snprintf(text, sizeof text, "volume samples from %.17g to %.17g all round to %.9g in float32", given_lo,
                   given_hi, double(lo));
-    throw std::invalid_argument(std::string(text) + ", in which waveiso computes: subtract an offset or rescale them");
+    throw std::invalid_argument(std::string(text) + ", in which waveiso computes: " +
+                                float32_hint(std::max(-given_lo, given_hi), given_hi - given_lo, given_lo));
   }
   v.min_ = lo;
   v.max_ = hi;

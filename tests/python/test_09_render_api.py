@@ -266,9 +266,9 @@ def test14_float32_arithmetic_is_told() -> None:
         warnings.simplefilter("error")
         for quiet in (base, 1e3 + base * 100, base * 1e-30, (base * 65535).astype(np.uint16)):
             waveiso.Renderer(quiet)
-    with pytest.raises(ValueError, match=r"samples up to 1e\+300 in magnitude lie beyond float32's range"):
+    with pytest.raises(ValueError, match=r"= 1e\+300 lies beyond float32's range"):
         waveiso.Renderer(np.full(SHAPE, 1e300))
-    with pytest.raises(ValueError, match=r"samples from .*e-30\d to .*e-301 all round to 0\.0 in float32"):
+    with pytest.raises(ValueError, match=r"samples from .* to .*e-30\d all round to 0 in float32, .* rescale"):
         waveiso.Renderer(base * 1e-300)
     flat = waveiso.Renderer(np.full((3, 3, 3), 0.1))
     camera = waveiso.Camera.framing(flat.volume, width=8, height=6)

@@ -194,9 +194,9 @@ ERRORS = {
     "negative exponent number": ({}, ["ball_28x24x20_uint8.raw", "--iso", "40", "--eye", "-inf", "0", "0"], 2,
                                  "--eye: expected a finite number, got '-inf'"),
     "huge float64 samples": ({"huge.npy": np.full((4, 4, 4), 1e300)}, ["huge.npy", "--iso", "1"], 1,
-                             "huge.npy: samples up to 1e+300 in magnitude lie beyond float32's range"),
+                             "huge.npy: volume sample (x=0, y=0, z=0) = 1e+300 lies beyond float32's range"),
     "tiny float64 samples": ({"tiny.npy": np.arange(64.0).reshape(4, 4, 4) * 1e-300}, ["tiny.npy", "--iso", "1e-299"],
-                             1, "all round to 0.0 in float32, in which waveiso computes: rescale the samples"),
+                             1, "all round to 0 in float32, in which waveiso computes: rescale the samples"),
 }
 
 

@@ -367,10 +367,10 @@ def test17_64_bit_integers_beyond_2_53_are_a_warning(tmp_path: Path) -> None:
 
 def test18_float64_samples_float32_cannot_hold_are_refused(tmp_path: Path) -> None:
     for name, a, message in [("huge.npy", samples("float64") * 1e300, "beyond float32's range"),
-                             ("tiny.npy", samples("float64") * 1e-300, "all round to 0.0 in float32"),
-                             ("flat.npy", 1e5 + samples("float64") * 1e-9, "all round to 100000.0 in float32")]:
+                             ("tiny.npy", samples("float64") * 1e-300, "all round to 0 in float32"),
+                             ("flat.npy", 1e5 + samples("float64") * 1e-9, "all round to 100000 in float32")]:
         np.save(tmp_path / name, a)
-        with pytest.raises(ValueError, match=rf"^{name}: samples .*{message}"):
+        with pytest.raises(ValueError, match=rf"^{name}: volume sample.*{message}"):
             waveiso.load(tmp_path / name)
 
 

@@ -34,7 +34,7 @@ from waveiso.demo import BACKGROUND
 from waveiso.formats import VolumeFile
 from waveiso.image import background_colour
 from waveiso.info import otsu_thresholds
-from waveiso.render import Camera, Renderer, Volume, check_float32_range
+from waveiso.render import Camera, Renderer, Volume
 
 __all__ = ["DEFAULT_HOST", "Viewer", "suggested_isovalues"]
 
@@ -160,7 +160,6 @@ class Viewer:
             suggested = suggested_isovalues(volume.array)
             volume = volume.volume()
         elif isinstance(volume, np.ndarray):
-            check_float32_range(volume)
             suggested = suggested_isovalues(volume)
             volume = Volume(volume)
         renderer = volume if isinstance(volume, Renderer) else Renderer(volume, degree, threads=threads)
