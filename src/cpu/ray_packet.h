@@ -163,6 +163,7 @@ struct RayPacket {
   Vec3<float> d[kPacketLanes]; // directions, cell space
   int lanes = kPacketLanes;    // rays in use (fewer at a block's right edge)
   RayHit hit[kPacketLanes];
+  int handed_over = 0; // lanes that went on alone with a coarse cell's piece open (tests count these)
 };
 
 // Where a packet takes a cell's transform: the exact method's own steps (gather f - iso, the
@@ -405,6 +406,7 @@ void trace_packet(const Scene& scene, const LeafList& list, float t_start, float
         if constexpr (kLod) {
           detail::LodRay<Method> alone{scene, method, p.o, p.d[k], iso, p.hit[k]};
           if ((pending >> k & 1u) != 0) {
+            ++p.handed_over;
             alone.piece_level = piece_level[k];
             for (int a = 0; a < 3; ++a) alone.piece[a] = piece[k][a];
             alone.piece_a = piece_a[k];

@@ -10,6 +10,7 @@
 // merges the parts of a coarse cell per lane.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -237,6 +238,56 @@ TEST(RayPacket, RaysParallelOnlyInACoarseLevelGoAlone) {
   }
   EXPECT_TRUE(p.hit[odd].hit);
   EXPECT_EQ(hits, cpu::kPacketLanes);
+}
+
+// Where a packet's last ray goes on alone (kAloneLanes) inside a coarse cell, the part of that
+// cell it walked with the packet goes with it, as LodRay's pending piece. Over every packet of a
+// frame at level 3 with leaves of one cell, such hand-overs occur, and every lane's hit is the
+// ray's traced alone, bit for bit.
+TEST(RayPacket, LastRaysGoOnAloneWithTheirOpenPiece) {
+  const Volume v = sampled(48, {1, 1, 1}, [](int i, int j, int k) { return k + 2.0 * std::sin(0.3 * i) * std::cos(0.25 * j); });
+  const Camera cam{{-20, 24, 40}, {40, 24, 18}, {0, 0, 1}, 50.0, 120, 90};
+  const float iso = 20.0f;
+  CpuRenderer renderer(2);
+  const WaveletHierarchy h = WaveletHierarchy::build(v, 3, 3, 8);
+  LodReconstruction lod(h, v, 1);
+  lod.update(cam.eye, iso, 20.0f, renderer.pool()); // every hit at level 3, cells of 8³ leaves
+  const LodSceneView scene = lod.view();
+  const Vec3<double> inv{1.0, 1.0, 1.0};
+  const CameraFrame frame = make_camera_frame(cam);
+  const PixelRays rays = make_pixel_rays<3>(frame, v.origin(), inv);
+  const ExactMethod<3, Composition::kSB2, RootFinder::kLR81> method{};
+  static_assert(120 % cpu::kPacketLanes == 0);
+  int handed_over = 0, hits = 0;
+  for (int r0 = 0; r0 < cam.height; r0 += 8) {
+    const int r1 = std::min(r0 + 8, cam.height);
+    for (int c0 = 0; c0 < cam.width; c0 += cpu::kPacketLanes) {
+      LeafList list;
+      const BlockSpan span =
+          block_leaves(scene.level[0].tree, frame, rays.eye, inv, iso, r0, r1, c0, c0 + cpu::kPacketLanes, list);
+      if (!span.any()) continue;
+      for (int r = r0; r < r1; ++r) {
+        cpu::RayPacket p;
+        p.o = rays.eye;
+        for (int l = 0; l < cpu::kPacketLanes; ++l) p.d[l] = rays.cell_direction(rays.world_direction(r, c0 + l));
+        cpu::trace_packet(scene, list, span.t_start, span.t_end, iso, method, p);
+        handed_over += p.handed_over;
+        for (int l = 0; l < cpu::kPacketLanes; ++l) {
+          const RayHit alone = trace_first_hit(scene, p.o, p.d[l], span.t_start, span.t_end, iso, method, &list);
+          const std::string pixel = "pixel " + std::to_string(r) + ", " + std::to_string(c0 + l);
+          ASSERT_EQ(p.hit[l].hit, alone.hit) << pixel;
+          if (!alone.hit) continue;
+          ++hits;
+          EXPECT_EQ(p.hit[l].level, 3) << pixel;
+          EXPECT_EQ(test::bits(p.hit[l].t), test::bits(alone.t)) << pixel;
+          for (int a = 0; a < 3; ++a)
+            EXPECT_EQ(test::bits(p.hit[l].gradient[a]), test::bits(alone.gradient[a])) << pixel;
+        }
+      }
+    }
+  }
+  EXPECT_GT(hits, 2000);
+  EXPECT_GT(handed_over, 0);
 }
 
 // With the default threshold, blocks near the eye trace packets and blocks far from it do not:
