@@ -20,7 +20,8 @@ a cell's polynomial with a ray segment (``compose``), the four first-root finder
 space.
 
 Modules beside these: ``waveiso.cells`` (cell lookup and coefficient gathering in numpy),
-``waveiso.field`` (``evaluate``), ``waveiso.volumes`` (synthetic volumes: C60, Marschner-Lobb),
+``waveiso.field`` (``evaluate``), ``waveiso.algebra`` (``compose``, ``first_root``,
+``solve_cells``), ``waveiso.volumes`` (synthetic volumes: C60, Marschner-Lobb),
 ``waveiso.raw`` and ``waveiso.files`` (volume files), ``waveiso.info`` (``waveiso info``),
 ``waveiso.image`` (PNG), ``waveiso.demo`` and ``waveiso.cli`` (the ``waveiso`` command).
 """
@@ -31,14 +32,13 @@ from waveiso._core import (
     HIT,
     INVALID,
     MAX_ITERATIONS,
+    MAX_THREADS,
     MISS,
     ROOT_FINDERS,
     __version__,
     build_info,
-    compose,
-    first_root,
-    solve_cells,
 )
+from waveiso.algebra import compose, first_root, solve_cells
 from waveiso.field import evaluate
 from waveiso.formats import FormatWarning, VolumeFile, load, read_file
 from waveiso.polynomial import PolynomialSyntaxError, parse_polynomial
@@ -73,6 +73,7 @@ __all__ = [
     "INVALID",
     "MAX_IMAGE_SIDE",
     "MAX_ITERATIONS",
+    "MAX_THREADS",
     "METHODS",
     "MISS",
     "NO_LEVEL",

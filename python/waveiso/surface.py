@@ -75,6 +75,12 @@ def _name(name: str, value: Any, example: str) -> str:
     return value
 
 
+def _unpickle_surface(text: str, coefficients: np.ndarray, box: tuple, threads: int) -> AlgebraicSurface:
+    surface = AlgebraicSurface(coefficients, box, threads=threads)
+    surface._text = text
+    return surface
+
+
 class AlgebraicSurface:
     """The surface {f = 0} of a trivariate polynomial f inside an axis-aligned box.
 
@@ -89,7 +95,7 @@ class AlgebraicSurface:
 
     PolynomialSyntaxError (a ValueError) for a bad formula, ValueError for a degree above
     MAX_AXIS_DEGREE, a non-finite coefficient, an empty box or a constant polynomial (which has
-    no surface), TypeError for arguments of the wrong kind.
+    no surface), TypeError for arguments of the wrong kind. Surfaces can be pickled.
     """
 
     def __init__(self, polynomial: str | Any, box: Any = DEFAULT_BOX, *, threads: int = 0) -> None:
@@ -102,8 +108,13 @@ class AlgebraicSurface:
         self._box = _box(box)
         self._coefficients = coefficients
         self._coefficients.flags.writeable = False
-        self._impl = _core.Surface(np.ascontiguousarray(coefficients), self._box[0], self._box[1],
-                                   _optional_int("threads", threads) or 0)
+        self._threads = _optional_int("threads", threads) or 0
+        self._impl = _core.Surface(np.ascontiguousarray(coefficients), self._box[0], self._box[1], self._threads)
+
+    def __reduce__(self) -> tuple:
+        # Picklable (to worker processes, say), unlike its native renderer: rebuilt from the
+        # coefficients, which reproduce it exactly, keeping the formula as it was written.
+        return _unpickle_surface, (self._text, self._coefficients, self._box, self._threads)
 
     @classmethod
     def example(cls, name: str, *, threads: int = 0) -> AlgebraicSurface:

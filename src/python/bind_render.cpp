@@ -33,6 +33,7 @@
 #include "root_outputs.h"
 #include "scene_args.h"
 #include "scene_objects.h"
+#include "thread_count.h"
 
 namespace waveiso::python {
 
@@ -45,16 +46,9 @@ inline constexpr std::array<std::pair<std::string_view, Method>, 2> kMethods{{
 
 // Bounds of the user-facing knobs. The sampling method steps a float sample counter along each
 // ray, so the sample count per ray is kept well below float's integer resolution (2^24).
-inline constexpr int kMaxThreads = 1024;
 inline constexpr double kMinSamplingStep = 1e-3;  // voxels
 inline constexpr double kMaxSamplesPerRay = 4e6;
 inline constexpr int kMaxBisections = 40;
-
-void require_threads(int threads) {
-  if (threads < 0 || threads > kMaxThreads)
-    throw_value_error("threads: expected 0 (all cores) or a count up to ", kMaxThreads, ", got ",
-                      threads);
-}
 
 void require_leaf_cells(const char* name, int leaf_cells) {
   if (leaf_cells < 1 || leaf_cells > 64)

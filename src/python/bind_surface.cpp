@@ -27,6 +27,7 @@
 #include "names.h"
 #include "root_outputs.h"
 #include "scene_args.h"
+#include "thread_count.h"
 
 namespace waveiso::python {
 
@@ -42,7 +43,6 @@ inline constexpr std::array<std::pair<std::string_view, SurfaceMethod>, 2> kSurf
     {"exact", SurfaceMethod::kExact},
     {"frustum", SurfaceMethod::kFrustum},
 }};
-inline constexpr int kMaxThreads = 1024;
 
 std::string_view composition_name(SurfaceComposition c) {
   return c == SurfaceComposition::kHomogeneous ? "homogeneous" : "tensor";
@@ -52,8 +52,7 @@ class SurfaceObject {
  public:
   SurfaceObject(nb::handle coefficients, nb::handle lo_arg, nb::handle hi_arg, int threads)
       : m_threads(threads) {
-    if (threads < 0 || threads > kMaxThreads)
-      throw_value_error("threads: expected 0 (all cores) or a count up to ", kMaxThreads, ", got ", threads);
+    require_threads(threads);
     const Vec3<double> lo = parse_vec3(lo_arg, "box", "(x0, y0, z0)");
     const Vec3<double> hi = parse_vec3(hi_arg, "box", "(x1, y1, z1)");
     InputArray a;
@@ -92,8 +91,7 @@ class SurfaceObject {
     settings.iterations = iterations_arg ? opt.iterations : -1;
     settings.tolerance = opt.tolerance;
     const int threads = threads_arg.value_or(m_threads);
-    if (threads < 0 || threads > kMaxThreads)
-      throw_value_error("threads: expected 0 (all cores) or a count up to ", kMaxThreads, ", got ", threads);
+    require_threads(threads);
     const Backend backend = parse_name(kBackends, "backend", backend_name);
     if (backend == Backend::kCuda && threads_arg)
       throw_value_error("threads: the cuda backend has no thread count, got ", *threads_arg);

@@ -10,6 +10,7 @@
 
 #include "bindings.h"
 #include "names.h"
+#include "thread_count.h"
 
 namespace nb = nanobind;
 
@@ -56,6 +57,7 @@ NB_MODULE(_core, m) {
   m.attr("HIT") = static_cast<int>(RootStatus::kHit);
   m.attr("INVALID") = static_cast<int>(RootStatus::kInvalid);
   m.attr("MAX_ITERATIONS") = RootOptions<double>::kMaxIterations;
+  m.attr("MAX_THREADS") = python::kMaxThreads;
   m.def("build_info", &build_info,
         "Compiler, language standard and assertion setting the extension was built with.");
   python::bind_field(m);

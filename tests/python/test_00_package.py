@@ -19,14 +19,16 @@ RENDERER_NAMES = {"Volume", "Camera", "Renderer", "Frame", "backends", "render_d
 FORMAT_NAMES = {"load", "read_file", "VolumeFile", "FormatWarning"}
 SURFACE_NAMES = {"AlgebraicSurface", "SURFACE_METHODS", "SURFACE_COMPOSITIONS"}
 POLYNOMIAL_NAMES = {"PolynomialSyntaxError", "parse_polynomial"}
-FIELD_NAMES = {"evaluate"}  # the core's, with one-line errors where nanobind cannot convert an argument
+# The core's, with one-line errors where nanobind cannot convert an argument:
+FIELD_NAMES = {"evaluate"}
+ALGEBRA_NAMES = {"compose", "first_root", "solve_cells"}
 
 
 def test01_public_api() -> None:
-    from waveiso import field, formats, polynomial, render, surface
+    from waveiso import algebra, field, formats, polynomial, render, surface
 
     sources = [(RENDERER_NAMES, render), (FORMAT_NAMES, formats), (SURFACE_NAMES, surface),
-               (POLYNOMIAL_NAMES, polynomial), (FIELD_NAMES, field)]
+               (POLYNOMIAL_NAMES, polynomial), (FIELD_NAMES, field), (ALGEBRA_NAMES, algebra)]
     for name in waveiso.__all__:
         source = next((module for names, module in sources if name in names), _core)
         assert getattr(waveiso, name) is getattr(source, name), name
@@ -35,6 +37,8 @@ def test01_public_api() -> None:
     assert waveiso.Volume is _core.Volume and waveiso.METHODS == ("exact", "sampling")
     for name in PUBLIC_FUNCTIONS:
         assert callable(getattr(waveiso, name)) and len(getattr(waveiso, name).__doc__) > 50
+    for name in FIELD_NAMES | ALGEBRA_NAMES:  # the wrappers carry the core's documentation
+        assert getattr(waveiso, name).__doc__ == getattr(_core, name).__doc__.partition("\n\n")[2]
     assert waveiso.COMPOSITIONS == ("naive", "pf", "sb0", "sb1", "sb2")
     assert waveiso.ROOT_FINDERS == ("lr81", "mr07", "rf", "sturm")
     assert waveiso.DEGREES == (1, 2, 3)

@@ -73,6 +73,19 @@ CASES = {
     "solve: NaN u0": (lambda: solve_cells(CELLS3, np.full((2, 3), np.nan), U, 0.0, 3), ValueError, ["u0[0]"]),
     "solve: iterations": (lambda: solve_cells(CELLS3, U, U, 0.0, 3, iterations=100),
                           ValueError, ["iterations", "got 100"]),
+    # arguments nanobind cannot convert: named in one line, not as its list of signatures
+    "list cells": (lambda: compose([[0.0]], U, U, 0.0, 3), TypeError, ["cells", "compose()", "numpy array", "got list"]),
+    "object u1": (lambda: compose(CELLS3, U, U.astype(object), 0.0, 3),
+                  TypeError, ["u1", "numpy array", "dtype object"]),
+    "text iso": (lambda: compose(CELLS3, U, U, "0.5", 3), TypeError, ["iso", "a number", "got '0.5'"]),
+    "composition None": (lambda: compose(CELLS3, U, U, 0.0, 3, None), TypeError, ["composition", "got None"]),
+    "tuple coefficients": (lambda: first_root((1.0, -1.0)), TypeError, ["coeffs", "first_root()", "got tuple"]),
+    "float iterations": (lambda: first_root(COEFFS, iterations=2.5), TypeError, ["iterations", "integer", "2.5"]),
+    "finder number": (lambda: first_root(COEFFS, 3), TypeError, ["rootfinder", "'lr81'", "got 3"]),
+    "text tolerance": (lambda: first_root(COEFFS, tolerance="1e-3"), TypeError, ["tolerance", "got '1e-3'"]),
+    "solve: float degree": (lambda: solve_cells(CELLS3, U, U, 0.0, 3.0),
+                            TypeError, ["degree", "solve_cells()", "got 3.0"]),
+    "solve: list u0": (lambda: solve_cells(CELLS3, [0.5, 0.5, 0.5], U, 0.0, 3), TypeError, ["u0", "got list"]),
 }
 
 
@@ -81,8 +94,13 @@ def test01_bad_input_is_named(name: str) -> None:
     check_named_error(name, CASES[name])
 
 
-@pytest.mark.parametrize("name", ["list volume", "list points", "float degree", "no degree"])
-def test01b_evaluate_conversion_errors_are_one_line(name: str) -> None:
+_CONVERSIONS = ["list volume", "list points", "float degree", "no degree", "list cells", "object u1", "text iso",
+                "composition None", "tuple coefficients", "float iterations", "finder number", "text tolerance",
+                "solve: float degree", "solve: list u0"]
+
+
+@pytest.mark.parametrize("name", _CONVERSIONS)
+def test01b_conversion_errors_are_one_line(name: str) -> None:
     # Not nanobind's list of supported signatures: one line naming the argument.
     check_named_error(name, CASES[name], one_line=True)
 

@@ -220,6 +220,20 @@ def test10_threads_do_not_change_the_image() -> None:
     assert one.stats["threads"] == 1 and three.stats["threads"] == 3
 
 
+def test10b_surfaces_can_be_pickled() -> None:
+    import copy
+    import pickle
+
+    surface = waveiso.AlgebraicSurface("x^2 + y^2 + z^2 - 1 + 0.1*x*y", box=((-1.5,) * 3, (1.5,) * 3), threads=2)
+    camera = waveiso.Camera.framing(surface, width=40, height=30)
+    expected = surface.render(camera)
+    for clone in (pickle.loads(pickle.dumps(surface)), copy.deepcopy(surface)):
+        assert clone.expression == surface.expression and clone.box == surface.box
+        frame = clone.render(camera)
+        np.testing.assert_array_equal(frame.depth, expected.depth)
+        assert frame.stats["threads"] == expected.stats["threads"] == 2
+
+
 CAMERA = waveiso.Camera(eye=(4, -4, 3), target=(0, 0, 0), width=8, height=8)
 ERRORS = {
     "box shape": (lambda: waveiso.AlgebraicSurface("x", box=(0, 1)), ValueError,
