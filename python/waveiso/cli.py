@@ -14,8 +14,9 @@ Subcommands:
 ``waveiso render VOLUME --iso V -o OUT.png`` and ``waveiso info VOLUME`` read volumes through
 waveiso.formats (the loader of ``waveiso.load``): NAME_XxYxZ_DTYPE.raw[.gz] files (size and type
 from the name, or --dims X Y Z --dtype T [--byte-order big] for any raw file), NRRD, NIfTI, TIFF
-stacks (a multi-page file or a folder of slices), .npy/.npz, MetaImage and VTK .vti; spacing and
-origin come from the file's header unless --spacing/--origin are given. Without
+stacks (a multi-page file or a folder of slices), .npy/.npz, MetaImage, VTK .vti, Zarr stores
+(OME-Zarr too) and HDF5 files (--dataset NAME picks one of their arrays); spacing and origin
+come from the file's header unless --spacing/--origin are given. Without
 --eye/--target/--up the camera frames the whole volume (see waveiso.render: it looks at the
 centre of the volume's box from the front, right and above with z up, and fits the box's
 bounding sphere in the field of view); any of them given replaces that part of the default view
@@ -51,7 +52,7 @@ from typing import Any
 
 import numpy as np
 
-from waveiso import COMPOSITIONS, ROOT_FINDERS, __version__
+from waveiso import COMPOSITIONS, MAX_THREADS, ROOT_FINDERS, __version__
 from waveiso.core_bench import CoreBenchConfig, format_report, run_core_bench
 from waveiso.formats import RAW_DTYPES, FormatWarning, read_file, source_files
 from waveiso.image import encode_png, write_files
@@ -143,6 +144,16 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _threads(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= MAX_THREADS:
+        raise argparse.ArgumentTypeError(f"expected 0 (every core) or a thread count up to {MAX_THREADS}, got {text!r}")
+    return value
+
+
 def _finite(text: str) -> float:
     try:
         value = float(text)
@@ -230,7 +241,7 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
     method.add_argument("--leaf-cells", type=_positive_int, default=None,
                         help=f"octree leaf size in cells per axis (default {defaults['leaf_cells']}, "
                              f"{defaults['lod_leaf_cells']} for --lod frames)")
-    method.add_argument("--threads", type=int, default=0, help="threads, 0 for every core (default 0)")
+    method.add_argument("--threads", type=_threads, default=0, help="threads, 0 for every core (default 0)")
     lod = p.add_argument_group("multiresolution (wavelet hierarchy, paper §3.5)")
     lod.add_argument("--lod", type=_finite, default=None, metavar="EPS",
                      help="render the view-dependent wavelet reconstruction with threshold EPS >= 0 "
@@ -276,17 +287,21 @@ def _add_script_options(p: argparse.ArgumentParser, json_help: str) -> None:
 
 
 _VOLUME_HELP = ("volume file: NAME_XxYxZ_DTYPE.raw[.gz] (or any raw file with --dims/--dtype), .nrrd/.nhdr, "
-                ".nii[.gz], .tif/.tiff (multi-page) or a folder of .tif slices, .npy, .npz, .mha/.mhd, .vti")
+                ".nii[.gz], .tif/.tiff (multi-page) or a folder of .tif slices, .npy, .npz, .mha/.mhd, .vti, "
+                "a .zarr folder (Zarr, OME-Zarr), .h5/.hdf5/.he5")
 
 
 def _add_volume_options(p: argparse.ArgumentParser) -> None:
-    raw = p.add_argument_group("volume file (raw files: size and type; any file: geometry)")
+    raw = p.add_argument_group("volume file (raw: size and type; Zarr, HDF5: which array; any file: geometry)")
     raw.add_argument("--dims", type=_positive_int, nargs=3, metavar=("X", "Y", "Z"),
                      help="samples along x, y, z of a raw file (default: from the file name)")
     raw.add_argument("--dtype", type=_lower, choices=RAW_DTYPES,
                      help="sample type of a raw file (default: from the file name)")
     raw.add_argument("--byte-order", type=_lower, choices=("little", "big"), default=None,
                      help="byte order of a raw file's samples (default little)")
+    raw.add_argument("--dataset", metavar="NAME",
+                     help="the array of a Zarr store or HDF5 file to read, a path inside it like images/raw "
+                          "(default: its only 3-D array, or its OME-Zarr image's full resolution)")
     raw.add_argument("--spacing", type=_finite, nargs=3, default=None, metavar=("SX", "SY", "SZ"),
                      help="world distance between samples (default: from the file's header, else 1 1 1)")
     raw.add_argument("--origin", type=_finite, nargs=3, default=None, metavar=("OX", "OY", "OZ"),
@@ -299,7 +314,7 @@ def _read_volume_file(args: argparse.Namespace):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", FormatWarning)
         file = read_file(args.volume, dims=args.dims, dtype=args.dtype, byte_order=args.byte_order,
-                         spacing=args.spacing, origin=args.origin)
+                         spacing=args.spacing, origin=args.origin, dataset=args.dataset)
     for w in caught:
         if issubclass(w.category, FormatWarning):
             print(f"waveiso: warning: {w.message}", file=sys.stderr)
@@ -347,7 +362,7 @@ def _add_bench(commands: argparse._SubParsersAction) -> None:
     p.add_argument("--lod", type=_lods, default=(0.0, 0.1, 0.3), metavar="E1,E2,...",
                    help="ε values of the multiresolution rows (default 0,0.1,0.3)")
     p.add_argument("--quick", action="store_true", help="a smoke run: 256x192, one frame each")
-    p.add_argument("--threads", type=int, default=0, help="threads, 0 for every core (default 0)")
+    p.add_argument("--threads", type=_threads, default=0, help="threads, 0 for every core (default 0)")
     _add_script_options(p, json_help="print the results as JSON instead of tables")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     _add_volume_options(p)
@@ -359,7 +374,7 @@ def _run_bench(args: argparse.Namespace) -> int:
     from waveiso.render_bench import BenchConfig, BenchVolume, format_report, run_render_bench
 
     if args.volumes and args.iso is None:
-        raise ValueError("--iso: required when volume files are given")
+        raise _UsageError("--iso: required when volume files are given")
     progress = Progress.choose(quiet=args.quiet, force=args.progress)
     volumes = []
     for path in args.volumes:
@@ -415,7 +430,7 @@ def _add_demo(commands: argparse._SubParsersAction) -> None:
                         f"{_DEMO_QUICK_SIZE[0]}x{_DEMO_QUICK_SIZE[1]} with --quick)")
     p.add_argument("--quick", action="store_true", help="smaller images (or a short --core run)")
     p.add_argument("--degree", type=int, choices=(1, 2, 3), default=3, help="B-spline degree (default 3)")
-    p.add_argument("--threads", type=int, default=0, help="threads, 0 for every core (default 0)")
+    p.add_argument("--threads", type=_threads, default=0, help="threads, 0 for every core (default 0)")
     p.add_argument("--core", action="store_true", help="run the core benchmark (bench-core) instead")
     p.set_defaults(run=_run_demo)
 
@@ -455,8 +470,9 @@ def _same_file(a: Path, b: Path) -> bool:
 def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
                    frames: Sequence[Path] = ()) -> dict[str, Path]:
     """Refuse outputs that would replace a file the input (if any) is read from (itself, a detached
-    header's data file, a slice of a TIFF folder: formats.source_files), each other, folders, or
-    files in missing folders. `frames`, the files of an -o animation, are checked in place of -o."""
+    header's data file, a slice of a TIFF folder: formats.source_files) or land in a folder read
+    as a whole (a Zarr store), each other, folders, or files in missing folders. `frames`, the
+    files of an -o animation, are checked in place of -o."""
     given = {option: path for option, path in outputs.items() if path is not None}
     sources = [] if source is None else source_files(source)
     files = [(option, frame) for option, path in given.items()
@@ -467,6 +483,8 @@ def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
             if _same_file(path, read):
                 of = "" if read == source else f" (read for {source})"
                 raise ValueError(f"{option}: refusing to overwrite the input file {read}{of}")
+            if read.is_dir() and read.resolve() in path.resolve().parents:
+                raise ValueError(f"{option}: refusing to write into the input folder {read}")
         for other, other_path in seen:
             if _same_file(path, other_path):
                 raise ValueError(f"{option}: {path} is also the {other} file")
@@ -579,7 +597,7 @@ def _ineffective_options(args: argparse.Namespace, target: AnimationTarget | Non
 
 # Renderer's and render()'s arguments, as the options that set them. Their ValueErrors name the
 # argument first ("iterations: expected 0..64, got 100"): those are bad arguments.
-_RENDER_OPTIONS = {"degree": "--degree", "threads": "--threads", "leaf_cells": "--leaf-cells", "levels": "--levels",
+_RENDER_OPTIONS = {"degree": "--degree", "leaf_cells": "--leaf-cells", "levels": "--levels",
                    "iterations": "--iterations", "tolerance": "--tolerance", "sampling_step": "--step",
                    "bisections": "--bisections", "lod": "--lod"}
 
@@ -703,6 +721,11 @@ def _run_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+# CoreBenchConfig's fields, as the options of bench-core that set them.
+_BENCH_CORE_OPTIONS = {name: "--" + name for name in ("size", "cells", "repeat", "degrees", "iso", "iterations",
+                                                      "tolerance")}
+
+
 def _run_bench_core(args: argparse.Namespace) -> int:
     if args.json is not None and not args.json.parent.is_dir():  # fail before the run, not after
         raise ValueError(f"--json: folder {args.json.parent} does not exist")
@@ -717,7 +740,10 @@ def _run_bench_core(args: argparse.Namespace) -> int:
         repeat=sizes["repeat"] if args.repeat is None else args.repeat,
         seed=args.seed,
     )
-    report = run_core_bench(config)
+    try:
+        report = run_core_bench(config)
+    except ValueError as e:  # CoreBenchConfig's checks, and an isovalue no cell contains
+        raise _option_error(e, _BENCH_CORE_OPTIONS) from None
     print(format_report(report))
     if args.json is not None:
         write_files({args.json: (json.dumps(report, indent=2) + "\n").encode()})

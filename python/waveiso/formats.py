@@ -3,6 +3,7 @@
     volume = waveiso.load("head.nrrd")                        # spacing/origin from the header
     volume = waveiso.load("scan.bin", dims=(256, 256, 128), dtype="uint16", byte_order="big")
     info = waveiso.read_file("brain.nii.gz")                  # VolumeFile: array, spacing, origin
+    volume = waveiso.load("cells.h5", dataset="images/raw")   # one dataset of several
 
 The loader is chosen by the file's extension (case-insensitive):
 
@@ -14,12 +15,23 @@ The loader is chosen by the file's extension (case-insensitive):
     .nii, .nii.gz   NIfTI-1/2 (nibabel)
     .tif, .tiff     a multi-page TIFF, one page per z slice (tifffile)
     a folder        a stack of single-page .tif/.tiff slices, in natural name order
-                    (slice_2 before slice_10) (tifffile)
+                    (slice_2 before slice_10) (tifffile); a Zarr store if it is one (below)
     .npy            one numpy array of shape (nz, ny, nx)
     .npz            the array named "volume", or the only array; optional arrays "spacing"
                     and "origin" of 3 numbers (x, y, z) act as its header
     .mha, .mhd      MetaImage, one file or a header and its data file (metaimageio)
     .vti            VTK XML image data (vtk, an optional dependency; see below)
+    .zarr           a Zarr store, format 2 or 3 (a folder; zarr 3): an array, an OME-Zarr
+                    image (NGFF v0.4/v0.5: its full resolution, placed by the axes, scale and
+                    translation of its metadata), or a group with one 3-D array
+    .h5, .hdf5,     HDF5: the only 3-D dataset; its attributes "spacing" and "origin" (x, y, z),
+    .he5            or "element_size_um" (z, y, x), give its geometry (h5py)
+
+A folder is a Zarr store where its name ends in .zarr or it holds zarr.json, .zgroup or
+.zarray. Zarr and HDF5 files may hold many arrays: ``dataset=`` (``--dataset``) names the one to
+read, as a path inside the file ("images/raw"; a group so named: its only 3-D array, or its
+OME-Zarr image); waveiso.zarr_hdf5 has the rules. Units are not converted: an OME-Zarr
+spacing is in the file's units, element_size_um's in micrometres.
 
 Library choices. pynrrd, nibabel and tifffile are the reference Python readers of their formats.
 For MetaImage the full implementations are ITK and SimpleITK (tens of MB each); metaimageio is a
@@ -28,7 +40,10 @@ it is the one used (extra ``formats``). For VTK's .vti files (XML with inline/ap
 or raw, optionally compressed blocks) the only complete reader is VTK itself (a ~100 MB wheel),
 and the light alternatives are young or pull in h5py and more; rather than hand-parse that
 format, .vti files are read through ``vtk`` when it is installed (extra ``vti``), and otherwise
-the error says to install it. Every library is imported only when a file of its kind is read.
+the error says to install it. Zarr stores are read by zarr, the reference implementation
+(version 3 reads both store formats and needs Python >= 3.11; an older zarr is refused), and
+HDF5 files by h5py, the NumPy binding of the HDF5 library. Every library is imported only when
+a file of its kind is read.
 
 Conventions (DESIGN §1): arrays are (nz, ny, nx), x fastest; ``dims``, ``spacing`` and
 ``origin`` are (x, y, z). Spacing and origin come from the file's header (1 and 0 where it has
@@ -70,6 +85,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from waveiso.zarr_hdf5 import read_hdf5, read_zarr
 from waveiso.raw import parse_raw_name, read_raw
 
 __all__ = ["EXTENSIONS", "RAW_DTYPES", "VOLUME_DTYPES", "FormatWarning", "VolumeFile", "load", "read_file",
@@ -93,14 +109,22 @@ _FORMATS = (
     (".npy", "npy"), (".npz", "npz"),
     (".mha", "metaimage"), (".mhd", "metaimage"),
     (".vti", "vti"),
+    (".zarr", "zarr"),
+    (".hdf5", "hdf5"), (".h5", "hdf5"), (".he5", "hdf5"),
 )
 EXTENSIONS: tuple[str, ...] = tuple(ext for ext, _ in _FORMATS)
-_SUPPORTED = ".raw[.gz], .nrrd/.nhdr, .nii[.gz], .tif/.tiff or a folder of them, .npy, .npz, .mha/.mhd, .vti"
+_SUPPORTED = (".raw[.gz], .nrrd/.nhdr, .nii[.gz], .tif/.tiff or a folder of them, .npy, .npz, .mha/.mhd, .vti, "
+              ".zarr, .h5/.hdf5/.he5")
 _LABELS = {"raw": "raw", "nrrd": "NRRD", "nifti": "NIfTI", "tiff": "TIFF", "tiff-folder": "TIFF folder",
-           "npy": ".npy", "npz": ".npz", "metaimage": "MetaImage", "vti": "VTK image data"}
-# The extra that installs each library (pyproject.toml).
+           "npy": ".npy", "npz": ".npz", "metaimage": "MetaImage", "vti": "VTK image data", "zarr": "Zarr",
+           "hdf5": "HDF5"}
+# The formats whose files hold several arrays, one of which dataset= names.
+_DATASET_FORMATS = ("zarr", "hdf5")
+# The files that mark a folder as a Zarr store (format 3; format 2 group and array).
+_ZARR_METADATA = ("zarr.json", ".zgroup", ".zarray")
+# The package that provides each library; the extra that installs it (pyproject.toml).
 _PACKAGES = {"nrrd": "pynrrd", "nibabel": "nibabel", "tifffile": "tifffile", "metaimageio": "metaimageio",
-             "vtkmodules": "vtk"}
+             "vtkmodules": "vtk", "zarr": "zarr", "h5py": "h5py"}
 _EXTRAS = {"vtkmodules": "vti"}
 # Deflate never expands more than 1032:1; a compressed header promising more is lying.
 _DEFLATE_MAX_RATIO = 1032
@@ -144,27 +168,30 @@ class VolumeFile:
 
 def load(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str | None = None,
          byte_order: str | None = None, spacing: Sequence[float] | None = None,
-         origin: Sequence[float] | None = None) -> Any:
+         origin: Sequence[float] | None = None, dataset: str | None = None) -> Any:
     """Read a volume file (see the module docstring for the formats) as a waveiso.Volume.
 
     Args:
-        path: the file (or a folder of TIFF slices).
+        path: the file (or a folder of TIFF slices, or a Zarr store).
         dims: (nx, ny, nz) samples along x, y, z, for raw files whose name does not say them.
         dtype: sample type of a raw file (one of RAW_DTYPES: uint8, uint16, int16, float32,
             float64, or int8, float16, int32, uint32, int64, uint64, which are converted).
         byte_order: "little" (default) or "big", for raw files.
         spacing: (sx, sy, sz), replaces the header's spacing.
         origin: (ox, oy, oz), replaces the header's origin.
+        dataset: the array to read from a Zarr store or HDF5 file, a path inside it such as
+            "images/raw" (default: its only 3-D array, or its OME-Zarr image's full resolution).
 
     ValueError (one line, starting with the file name) for unreadable, truncated or
     inconsistent files and unknown extensions.
     """
-    return read_file(path, dims=dims, dtype=dtype, byte_order=byte_order, spacing=spacing, origin=origin).volume()
+    return read_file(path, dims=dims, dtype=dtype, byte_order=byte_order, spacing=spacing, origin=origin,
+                     dataset=dataset).volume()
 
 
 def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str | None = None,
               byte_order: str | None = None, spacing: Sequence[float] | None = None,
-              origin: Sequence[float] | None = None) -> VolumeFile:
+              origin: Sequence[float] | None = None, dataset: str | None = None) -> VolumeFile:
     """Like ``load`` but returns the samples, spacing and origin as a VolumeFile (no Volume is
     built, so non-finite samples are kept; ``waveiso info`` reads files this way)."""
     path = Path(path)
@@ -177,13 +204,23 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
         raise ValueError(f"{path.name}: {given} are for raw files; a {_LABELS[kind]} file knows its shape and dtype"
                          if " and " in given else
                          f"{path.name}: {given} is for raw files; a {_LABELS[kind]} file knows its shape and dtype")
-    if kind == "tiff-folder":
-        result = _read_tiff_folder(path)
+    if dataset is not None:
+        if kind not in _DATASET_FORMATS:
+            raise ValueError(f"{path.name}: --dataset is for Zarr and HDF5 files; a {_LABELS[kind]} file holds one "
+                             "volume")
+        if not isinstance(dataset, str):
+            raise ValueError(f"{path.name}: expected the dataset as a path inside the file like 'images/raw', got "
+                             f"{dataset!r}")
+        dataset = dataset.strip("/") or None  # "/": the root, as in HDF5
+    if kind not in ("tiff-folder", "zarr") and not path.is_file():
+        raise ValueError(f"{path}: not a regular file")
+    reader = _READERS[kind]
+    if kind == "raw":
+        result = reader(path, dims, dtype, byte_order)
+    elif kind in _DATASET_FORMATS:
+        result = reader(path, dataset)
     else:
-        if not path.is_file():
-            raise ValueError(f"{path}: not a regular file")
-        reader = _READERS[kind]
-        result = reader(path, dims, dtype, byte_order) if kind == "raw" else reader(path)
+        result = reader(path)
     array, header_spacing, header_origin, notes = result
     array, conversion_notes = _check_array(path.name, array)
     notes = [*notes, *conversion_notes]
@@ -200,11 +237,12 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
 
 def source_files(path: str | Path) -> list[Path]:
     """The files whose bytes read_file(path) reads: the file itself, the data file(s) of a
-    detached NRRD or MetaImage header, every slice of a TIFF folder (so that no output replaces
-    one of them). Headers that cannot be parsed give [path] (read_file reports what is wrong)."""
+    detached NRRD or MetaImage header, every slice of a TIFF folder, a Zarr store's folder as a
+    whole (so that no output replaces one of them, or lands in the store). Headers that cannot
+    be parsed give [path] (read_file reports what is wrong)."""
     path = Path(path)
     if path.is_dir():
-        return _tiff_slices(path)
+        return [path] if _is_zarr(path) else _tiff_slices(path)
     name = path.name.lower()
     try:
         if name.endswith(".nhdr") or name.endswith(".nrrd"):
@@ -223,7 +261,7 @@ def source_files(path: str | Path) -> list[Path]:
 
 def _format_of(path: Path, dims: Any, dtype: Any) -> str:
     if path.is_dir():
-        return "tiff-folder"
+        return "zarr" if _is_zarr(path) else "tiff-folder"
     name = path.name.lower()
     for ext, kind in _FORMATS:
         if name.endswith(ext):
@@ -233,6 +271,10 @@ def _format_of(path: Path, dims: Any, dtype: Any) -> str:
     suffix = "".join(path.suffixes[-2:]) if path.suffixes else "(none)"
     raise ValueError(f"{path.name}: unknown volume format {suffix!r} (supported: {_SUPPORTED}); to read it as "
                      f"raw samples, x fastest, pass --dims X Y Z and --dtype T")
+
+
+def _is_zarr(folder: Path) -> bool:
+    return folder.name.lower().endswith(".zarr") or any((folder / name).is_file() for name in _ZARR_METADATA)
 
 
 def _require(module: str, path: Path, what: str) -> Any:
@@ -815,5 +857,37 @@ def _read_vti(path: Path) -> _Result:
     return data, spacing, origin, notes
 
 
+def _read_zarr(path: Path, dataset: str | None) -> _Result:
+    if not path.is_dir():
+        raise ValueError(f"{path.name}: expected a Zarr store (a folder), found a file")
+    if not any((path / name).is_file() for name in _ZARR_METADATA):
+        raise ValueError(f"{path.name}: expected a Zarr store (a folder holding zarr.json, .zgroup or .zarray), "
+                         "found none of these files")
+    zarr = _require("zarr", path, "Zarr")
+    if int(zarr.__version__.split(".")[0]) < 3:  # zarr 2: another API, and format 2 stores only
+        raise ValueError(f"{path.name}: reading Zarr stores needs zarr 3 or later (which needs Python >= 3.11), "
+                         f"found zarr {zarr.__version__}")
+    return _read_tree(path, "Zarr", lambda: read_zarr(zarr, path, dataset))
+
+
+def _read_hdf5(path: Path, dataset: str | None) -> _Result:
+    h5py = _require("h5py", path, "HDF5")
+    return _read_tree(path, "HDF5", lambda: read_hdf5(h5py, path, dataset))
+
+
+def _read_tree(path: Path, what: str, read: Any) -> _Result:
+    """read() of waveiso.zarr_hdf5, with what the library raises as a one-line error."""
+    try:
+        data, spacing, origin = read()
+    except MemoryError:
+        raise
+    except Exception as e:  # OSError of a truncated HDF5 file, zarr's errors of a damaged chunk, ...
+        if isinstance(e, ValueError) and str(e).startswith(f"{path.name}: "):
+            raise
+        raise _library_error(path, what, e) from None
+    return data, spacing, origin, []
+
+
 _READERS = {"raw": _read_raw, "npy": _read_npy, "npz": _read_npz, "nrrd": _read_nrrd, "nifti": _read_nifti,
-            "tiff": _read_tiff, "metaimage": _read_metaimage, "vti": _read_vti}
+            "tiff": _read_tiff, "tiff-folder": _read_tiff_folder, "metaimage": _read_metaimage, "vti": _read_vti,
+            "zarr": _read_zarr, "hdf5": _read_hdf5}

@@ -29,6 +29,7 @@ from waveiso.cli import (
     _lower,
     _npy_bytes,
     _option_error,
+    _threads,
     _UsageError,
 )
 from waveiso.image import write_files
@@ -71,7 +72,7 @@ def add_surface_command(commands: argparse._SubParsersAction) -> None:
     method.add_argument("--iterations", type=int, default=None,
                         help="fixed root-finder iterations with --tolerance 0 "
                              "(default: the paper's 6(d+1), at most 64)")
-    method.add_argument("--threads", type=int, default=0, help="threads, 0 for every core (default 0)")
+    method.add_argument("--threads", type=_threads, default=0, help="threads, 0 for every core (default 0)")
     method.add_argument("--backend", type=_lower, choices=("cpu", "cuda"), default="cpu",
                         help="cpu (default) or cuda: an error says why where cuda cannot run")
     _add_camera_options(p, target_help="default: the box's centre")

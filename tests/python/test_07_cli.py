@@ -54,13 +54,18 @@ def test02_tolerance_mode_agrees_with_the_reference(capsys: pytest.CaptureFixtur
     (["paint"], 2, "invalid choice"),
     (["bench-core", "--degrees", "4"], 2, "--degrees"),
     (["bench-core", "--cells", "many"], 2, "--cells"),
-    (["bench-core", "--cells", "0"], 1, "cells: expected at least 1, got 0"),
-    (["bench-core", "--iterations", "99"], 1, "iterations: expected 0..64, got 99"),
-    (["bench-core", "--quick", "--iso", "7"], 1, "no cell of the volume contains the isovalue 7"),
+    (["bench-core", "--cells", "0"], 2, "--cells: expected at least 1, got 0"),
+    (["bench-core", "--iterations", "99"], 2, "--iterations: expected 0..64, got 99"),
+    (["bench-core", "--tolerance", "-1"], 2, "--tolerance: expected a finite number >= 0, got -1"),
+    (["bench-core", "--quick", "--iso", "7"], 2, "--iso: no cell of the volume contains the isovalue 7"),
     (["bench-core", "--json", "/nonexistent-folder/x.json"], 1, "--json: folder /nonexistent-folder does not exist"),
     (["demo", "--size", "0x10"], 2, "--size"),
     (["demo", "--size", "huge"], 2, "WIDTHxHEIGHT"),
     (["demo", "--degree", "5"], 2, "--degree"),
+    (["demo", "--threads", "-1"], 2, "--threads: expected 0 (every core) or a thread count up to 1024, got '-1'"),
+    (["bench", "--threads", "many"], 2, "--threads: expected 0 (every core) or a thread count up to 1024, got 'many'"),
+    (["view", "x.raw", "--threads", "1025"], 2, "--threads: expected 0 (every core)"),
+    (["surface", "x^2+y^2+z^2-1", "-o", "x.png", "--threads", "-2"], 2, "--threads: expected 0"),
 ])
 def test03_errors_are_one_line(args: list[str], code: int, fragment: str, capsys: pytest.CaptureFixture) -> None:
     try:

@@ -41,7 +41,7 @@ def test_tables_and_json(tmp_path: Path) -> None:
 def test_errors(tmp_path: Path) -> None:
     path = ball_file(tmp_path)
     missing = run(path)
-    assert missing.returncode == 1 and "--iso: required when volume files are given" in missing.stderr
+    assert missing.returncode == 2 and "--iso: required when volume files are given" in missing.stderr
     bad = run(path, "--iso", "10", "--lod", "0,-1")
     assert bad.returncode == 2 and "expected comma-separated numbers >= 0" in bad.stderr
     assert bad.stderr.count("\n") == 1

@@ -14,7 +14,7 @@ import webbrowser
 from collections.abc import Callable
 from typing import Any
 
-from waveiso.cli import _finite
+from waveiso.cli import _finite, _threads
 from waveiso.progress import Progress
 from waveiso.viewer.viewer import DEFAULT_HOST
 
@@ -43,7 +43,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         f"forward the port with ssh -L)")
     p.add_argument("--no-browser", action="store_true", help="do not open the page in a web browser")
     p.add_argument("--degree", type=int, choices=(1, 2, 3), default=3, help="initial B-spline degree (default 3)")
-    p.add_argument("--threads", type=int, default=0, help="render threads, 0 for every core (default 0)")
+    p.add_argument("--threads", type=_threads, default=0, help="render threads, 0 for every core (default 0)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     p.add_argument("--progress", action="store_true", help="progress bars even when stderr is not a terminal")
 

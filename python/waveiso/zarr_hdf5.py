@@ -1,0 +1,229 @@
+"""Zarr stores and HDF5 files: volume files that hold a tree of named arrays (HDF5 calls them
+datasets) in groups, of which one is the volume. waveiso.formats imports the library (zarr,
+h5py) and calls read_zarr or read_hdf5 with it; this module chooses the array and its geometry.
+
+Which array. ``dataset`` (a path inside the file such as "images/raw"; None: the root) names an
+array or a group. An array is the volume (3-D, (nz, ny, nx), or with extra axes of size 1). A
+Zarr group that is an OME-Zarr image (``multiscales`` metadata) gives its first dataset, the
+full resolution; any other group the only 3-D array beneath it, at any depth. Several 3-D
+arrays, none, or a name the file lacks is an error that lists what the file holds.
+
+OME-Zarr (NGFF v0.4 in .zattrs, v0.5 under "ome" in zarr.json; zarr gives both as the group's
+attributes). The multiscale's ``axes`` name the array's dimensions: x, y and z become (nz, ny,
+nx) in whatever order the file has them, and every other axis (t, c, ...) must have size 1 and
+is dropped. Spacing and origin come from the ``coordinateTransformations``: the dataset's (a
+scale, optionally then a translation), then the multiscale's, applied in that order as the
+spec says, so that world = ms_scale * (ds_scale * index + ds_translation) + ms_translation. An
+array named by ``dataset`` that is one of an image's datasets (e.g. "1", a coarser level) is
+read the same way, with its own transformations. Units (an axis's ``unit``) are not converted:
+the spacing is in the file's units. A plain Zarr array has spacing 1 and origin 0.
+
+HDF5 has no standard geometry; the dataset's attributes ``spacing`` and ``origin`` in waveiso's
+(x, y, z) order (as in an .npz file) are read, and where ``spacing`` is absent
+``element_size_um``, the sample size in micrometres in (z, y, x) order (ilastik, Fiji's HDF5
+plugins). Without them: spacing 1, origin 0.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["read_hdf5", "read_zarr"]
+
+_SPACE = ("x", "y", "z")
+_LISTED = 12  # arrays named in an error message, at most
+_Volume = tuple[np.ndarray, Any, Any]  # samples, spacing (x, y, z), origin (x, y, z)
+_UNIT = (1.0, 1.0, 1.0)
+_ZERO = (0.0, 0.0, 0.0)
+
+
+def read_zarr(zarr: Any, path: Path, dataset: str | None) -> _Volume:
+    """The volume of the Zarr store ``path`` (a folder) named by ``dataset`` (see above)."""
+    root = zarr.open(store=str(path), mode="r")
+    if dataset is None:
+        if isinstance(root, zarr.Group):
+            return _zarr_group(zarr, path.name, root)
+        return np.asarray(root[...]), _UNIT, _ZERO
+    if not isinstance(root, zarr.Group):
+        raise ValueError(f"{path.name}: expected a Zarr group holding {dataset!r}, found a single array of shape "
+                         f"{tuple(root.shape)} (read it without dataset= or --dataset)")
+    try:
+        node = root[dataset]
+    except KeyError:
+        raise ValueError(f"{path.name}: expected an array or group named {dataset!r}, found none "
+                         f"({_listing(_volumes(_zarr_arrays(zarr, root)), '3-D arrays')})") from None
+    if isinstance(node, zarr.Group):
+        return _zarr_group(zarr, path.name, node)
+    parent, _, base = dataset.rpartition("/")
+    group = root[parent] if parent else root
+    multiscale = _multiscale(path.name, group)
+    entry = None if multiscale is None else next((d for d in multiscale["datasets"] if d.get("path") == base), None)
+    if entry is not None:  # one level of an OME-Zarr image: its own geometry
+        return _ome_image(path.name, group, multiscale, entry)
+    _check_named(path.name, "array", dataset, node.shape, lambda: _zarr_arrays(zarr, root))
+    return np.asarray(node[...]), _UNIT, _ZERO
+
+
+def read_hdf5(h5py: Any, path: Path, dataset: str | None) -> _Volume:
+    """The volume of the HDF5 file ``path`` named by ``dataset`` (see above)."""
+    with h5py.File(str(path), "r") as f:
+        node = f if dataset is None else f.get(dataset)
+        if node is None:
+            raise ValueError(f"{path.name}: expected a dataset or group named {dataset!r}, found none "
+                             f"({_listing(_volumes(_hdf5_datasets(h5py, f)), '3-D datasets')})")
+        if isinstance(node, h5py.Group):
+            node = _only_volume(path.name, _hdf5_datasets(h5py, node), "dataset", dataset)
+        elif not isinstance(node, h5py.Dataset):
+            raise ValueError(f"{path.name}: expected {dataset!r} to be a dataset or group, found a "
+                             f"{type(node).__name__}")
+        else:
+            _check_named(path.name, "dataset", dataset, node.shape or (), lambda: _hdf5_datasets(h5py, f))
+        attrs = node.attrs
+        if "spacing" in attrs:
+            spacing = attrs["spacing"]
+        elif "element_size_um" in attrs:
+            spacing = np.asarray(attrs["element_size_um"]).reshape(-1)[::-1]  # (z, y, x) -> (x, y, z)
+        else:
+            spacing = _UNIT
+        return node[()], spacing, attrs["origin"] if "origin" in attrs else _ZERO
+
+
+# ---- choosing the array ---------------------------------------------------------------------------
+
+def _is_volume(shape: tuple[int, ...] | None) -> bool:
+    """3-D, or 3-D once axes of size 1 are dropped (as formats reads such an array)."""
+    shape = shape or ()
+    return len(shape) == 3 or (len(shape) > 3 and sum(n != 1 for n in shape) == 3)
+
+
+def _volumes(items: list[tuple[str, Any, Any, Any]]) -> list[tuple[str, Any, Any, Any]]:
+    return [item for item in items if _is_volume(item[1])]
+
+
+def _check_named(name: str, noun: str, dataset: str, shape: tuple[int, ...], items: Any) -> None:
+    """Refuse the array ``dataset`` names unless it is 3-D; items() lists the file's arrays."""
+    if not _is_volume(shape):
+        raise ValueError(f"{name}: expected a 3-D {noun} (nz, ny, nx), found {dataset!r} of shape {tuple(shape)} "
+                         f"({_listing(_volumes(items()), f'3-D {noun}s')})")
+
+
+def _listing(items: list[tuple[str, Any, Any, Any]], what: str) -> str:
+    if not items:
+        return f"no {what}"
+    named = [f"{name} {tuple(shape)} {np.dtype(dtype).name}" for name, shape, dtype, _ in items[:_LISTED]]
+    more = f", and {len(items) - _LISTED} more" if len(items) > _LISTED else ""
+    return f"{what}: {', '.join(named)}{more}"
+
+
+def _only_volume(name: str, items: list[tuple[str, Any, Any, Any]], noun: str, group: str | None) -> Any:
+    """The node of the one 3-D entry of ``items`` (path, shape, dtype, node), else the error."""
+    volumes = _volumes(items)
+    where = f" in group {group!r}" if group else ""
+    if len(volumes) == 1:
+        return volumes[0][3]
+    if volumes:
+        raise ValueError(f"{name}: expected one 3-D {noun}{where}, found {len(volumes)} "
+                         f"({_listing(volumes, f'3-D {noun}s')}); choose one with dataset= or --dataset NAME")
+    raise ValueError(f"{name}: expected a 3-D {noun} (nz, ny, nx){where}, found none ({_listing(items, f'{noun}s')})")
+
+
+def _zarr_arrays(zarr: Any, group: Any) -> list[tuple[str, Any, Any, Any]]:
+    arrays = [node for _, node in group.members(max_depth=None) if not isinstance(node, zarr.Group)]
+    return sorted(((a.path, a.shape, a.dtype, a) for a in arrays), key=lambda item: item[0])
+
+
+def _hdf5_datasets(h5py: Any, group: Any) -> list[tuple[str, Any, Any, Any]]:
+    found: list[tuple[str, Any, Any, Any]] = []
+
+    def visit(_: str, node: Any) -> None:
+        if isinstance(node, h5py.Dataset):
+            found.append((node.name.lstrip("/"), node.shape or (), node.dtype, node))
+
+    group.visititems(visit)
+    return found
+
+
+def _zarr_group(zarr: Any, name: str, group: Any) -> _Volume:
+    """An OME-Zarr image's full resolution, else the group's only 3-D array."""
+    multiscale = _multiscale(name, group)
+    if multiscale is not None:
+        return _ome_image(name, group, multiscale, multiscale["datasets"][0])
+    array = _only_volume(name, _zarr_arrays(zarr, group), "array", group.path or None)
+    return np.asarray(array[...]), _UNIT, _ZERO
+
+
+# ---- OME-Zarr -------------------------------------------------------------------------------------
+
+def _multiscale(name: str, group: Any) -> dict | None:
+    """The group's first OME-Zarr multiscale (v0.5 keeps it under "ome"), or None."""
+    attrs = dict(group.attrs)
+    meta = attrs["ome"] if isinstance(attrs.get("ome"), dict) else attrs
+    multiscales = meta.get("multiscales")
+    if multiscales is None:
+        return None
+    first = multiscales[0] if isinstance(multiscales, list) and multiscales else None
+    datasets = first.get("datasets") if isinstance(first, dict) else None
+    if not isinstance(datasets, list) or not datasets or not all(isinstance(d, dict) for d in datasets):
+        raise ValueError(f"{name}: expected OME-Zarr multiscales listing their datasets, found {multiscales!r}")
+    return first
+
+
+def _ome_image(name: str, group: Any, multiscale: dict, entry: dict) -> _Volume:
+    where = str(entry.get("path"))
+    try:
+        array = group[where]
+    except KeyError:
+        raise ValueError(f"{name}: expected the array {where!r} that the OME-Zarr multiscales list, found none in "
+                         f"group {group.path or '/'!r}") from None
+    full = f"{group.path}/{where}" if group.path else where
+    shape = tuple(array.shape)
+    # Before NGFF v0.3 there were no axes: the arrays were 5-D (t, c, z, y, x).
+    axes = [str(a.get("name") if isinstance(a, dict) else a).lower()
+            for a in multiscale.get("axes", "tczyx"[-len(shape):])]
+    if len(axes) != len(shape):
+        raise ValueError(f"{name}: expected {len(shape)} OME-Zarr axes for dataset {full!r} of shape {shape}, found "
+                         f"{len(axes)} ({', '.join(axes)})")
+    if sorted(a for a in axes if a in _SPACE) != sorted(_SPACE):
+        raise ValueError(f"{name}: expected OME-Zarr axes x, y and z (once each), found {', '.join(axes)}")
+    for axis, n in zip(axes, shape):
+        if axis not in _SPACE and n != 1:
+            index = [":" if a in _SPACE else "0" for a in axes]
+            while index[-1] == ":":  # trailing full slices go without saying
+                index.pop()
+            raise ValueError(f"{name}: expected size 1 along axis {axis!r}, found {n} (axes {', '.join(axes)}, "
+                             f"shape {shape}); waveiso reads one 3-D volume: pick one by slicing in numpy, e.g. "
+                             f"waveiso.Volume(zarr.open_array({f'{name}/{full}'!r}, mode='r')[{', '.join(index)}]) for "
+                             f"{axis} = 0")
+    scale, shift = _transform(name, [*entry.get("coordinateTransformations", []),
+                                     *multiscale.get("coordinateTransformations", [])], len(shape))
+    data = np.asarray(array[tuple(slice(None) if a in _SPACE else 0 for a in axes)])
+    kept = [a for a in axes if a in _SPACE]
+    data = data.transpose([kept.index(a) for a in ("z", "y", "x")])
+    return data, tuple(scale[axes.index(a)] for a in _SPACE), tuple(shift[axes.index(a)] for a in _SPACE)
+
+
+def _transform(name: str, transforms: list, ndim: int) -> tuple[list[float], list[float]]:
+    """The per-axis scale and translation of a sequence of OME-Zarr transformations, the first
+    applied first."""
+    scale, shift = [1.0] * ndim, [0.0] * ndim
+    for transform in transforms:
+        kind = transform.get("type") if isinstance(transform, dict) else None
+        if kind == "identity":
+            continue
+        values = transform.get(kind) if kind in ("scale", "translation") else None
+        try:
+            values = [float(v) for v in values]  # type: ignore[union-attr]
+        except (TypeError, ValueError):
+            values = None
+        if values is None or len(values) != ndim:
+            raise ValueError(f"{name}: expected OME-Zarr coordinateTransformations of type scale or translation "
+                             f"with {ndim} numbers (one per axis), found {transform!r}")
+        if kind == "scale":
+            scale = [s * v for s, v in zip(scale, values)]
+            shift = [t * v for t, v in zip(shift, values)]
+        else:
+            shift = [t + v for t, v in zip(shift, values)]
+    return scale, shift
