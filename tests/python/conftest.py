@@ -105,3 +105,15 @@ def check_named_error(name: str, case: tuple, one_line: bool = False) -> None:
     assert not missing, f"{name}: {missing} not in message {message!r}"
     if one_line:
         assert "\n" not in message, f"{name}: message spans lines: {message!r}"
+
+
+def cli(capsys: pytest.CaptureFixture, *args: str | Path) -> tuple[int, str, str]:
+    """``waveiso ARGS`` in this process: (exit status, stdout, stderr)."""
+    from waveiso.cli import main
+
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as e:  # argparse errors
+        code = e.code
+    out, err = capsys.readouterr()
+    return code, out, err

@@ -16,10 +16,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ball
+from conftest import ball, cli
 
 import waveiso
-from waveiso.cli import main
 from waveiso.formats import FormatWarning, read_file, source_files
 
 SHAPE = (5, 7, 9)  # (nz, ny, nx), all different
@@ -387,15 +386,6 @@ def test11_import_waveiso_imports_neither_library() -> None:
 
 
 # ---- the command line -------------------------------------------------------------------------------
-
-def cli(capsys: pytest.CaptureFixture, *args: str | Path) -> tuple[int, str, str]:
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as e:  # argparse errors
-        code = e.code
-    out, err = capsys.readouterr()
-    return code, out, err
-
 
 @pytest.fixture
 def ball_zarr(tmp_path: Path, zarr) -> Path:

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import cli
 
-from waveiso.cli import main
 from waveiso.info import otsu_thresholds
 
 nrrd = pytest.importorskip("nrrd")
@@ -40,17 +40,8 @@ def nrrd_file(tmp_path: Path) -> Path:
     return path
 
 
-def run(capsys: pytest.CaptureFixture, *args: str | Path) -> tuple[int, str, str]:
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as e:  # argparse errors
-        code = e.code
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 def test01_text_report(capsys: pytest.CaptureFixture, nrrd_file: Path) -> None:
-    code, out, err = run(capsys, "info", nrrd_file)
+    code, out, err = cli(capsys, "info", nrrd_file)
     assert code == 0 and err == "", err
     lines = out.splitlines()
     assert lines[0] == f"file      {nrrd_file} (nrrd)"
@@ -65,7 +56,7 @@ def test01_text_report(capsys: pytest.CaptureFixture, nrrd_file: Path) -> None:
 
 
 def test02_json_report_and_suggested_isovalues(capsys: pytest.CaptureFixture, nrrd_file: Path) -> None:
-    code, out, err = run(capsys, "info", nrrd_file, "--json")
+    code, out, err = cli(capsys, "info", nrrd_file, "--json")
     assert code == 0 and err == ""
     report = json.loads(out)
     a = two_populations()
@@ -93,22 +84,22 @@ def test03_otsu_on_three_populations() -> None:
 
 def test04_overrides_raw_options_and_nonfinite(capsys: pytest.CaptureFixture, tmp_path: Path,
                                                nrrd_file: Path) -> None:
-    code, out, _ = run(capsys, "info", nrrd_file, "--json", "--spacing", "1", "2", "3", "--origin", "0", "0", "0")
+    code, out, _ = cli(capsys, "info", nrrd_file, "--json", "--spacing", "1", "2", "3", "--origin", "0", "0", "0")
     report = json.loads(out)
     assert code == 0 and report["spacing"] == [1, 2, 3] and report["origin"] == [0, 0, 0]
     raw = tmp_path / "anon.bin"
     raw.write_bytes(two_populations().astype(">u2").tobytes())
-    code, out, err = run(capsys, "info", raw, "--dims", "14", "10", "6", "--dtype", "uint16", "--byte-order", "big",
+    code, out, err = cli(capsys, "info", raw, "--dims", "14", "10", "6", "--dtype", "uint16", "--byte-order", "big",
                          "--json")
     assert code == 0, err
     assert json.loads(out)["value_range"] == [float(two_populations().min()), float(two_populations().max())]
     a = two_populations().astype(np.float32)
     a[0, 0, 0] = np.nan
     np.save(tmp_path / "nan.npy", a)
-    code, out, _ = run(capsys, "info", tmp_path / "nan.npy")
+    code, out, _ = cli(capsys, "info", tmp_path / "nan.npy")
     assert code == 0 and "1 samples are NaN or infinite" in out
     np.save(tmp_path / "flat.npy", np.full((2, 3, 4), 7.0))
-    code, out, _ = run(capsys, "info", tmp_path / "flat.npy", "--json")
+    code, out, _ = cli(capsys, "info", tmp_path / "flat.npy", "--json")
     report = json.loads(out)
     assert report["value_range"] == [7.0, 7.0] and report["suggested_isovalues"] == []
 
@@ -117,13 +108,13 @@ def test05_render_takes_the_header_geometry(capsys: pytest.CaptureFixture, tmp_p
     image = nib.Nifti1Image(two_populations().transpose(2, 1, 0), np.diag([*SPACING, 1.0]))
     nib.save(image, str(tmp_path / "block.nii.gz"))
     for source in (nrrd_file, tmp_path / "block.nii.gz"):
-        code, out, err = run(capsys, "render", source, "--iso", "100", "--size", "24x18", "-o", tmp_path / "o.png",
+        code, out, err = cli(capsys, "render", source, "--iso", "100", "--size", "24x18", "-o", tmp_path / "o.png",
                              "--stats", tmp_path / "s.json", "-q")
         assert code == 0 and out == "" and err == "", err
         stats = json.loads((tmp_path / "s.json").read_text())
         assert stats["volume"]["spacing"] == list(SPACING) and stats["volume"]["shape"] == list(SHAPE)
         assert stats["hits"] > 0
-    code, _, _ = run(capsys, "render", nrrd_file, "--iso", "100", "--size", "24x18", "-o", tmp_path / "o.png",
+    code, _, _ = cli(capsys, "render", nrrd_file, "--iso", "100", "--size", "24x18", "-o", tmp_path / "o.png",
                      "--stats", tmp_path / "s.json", "--spacing", "1", "1", "1")
     assert code == 0 and json.loads((tmp_path / "s.json").read_text())["volume"]["spacing"] == [1, 1, 1]
 
@@ -133,7 +124,7 @@ def test06_rotated_grid_is_a_warning_line(capsys: pytest.CaptureFixture, tmp_pat
     affine = np.eye(4)
     affine[:3, :3] = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
     nib.save(nib.Nifti1Image(two_populations().transpose(2, 1, 0), affine), str(tmp_path / "rot.nii"))
-    code, out, err = run(capsys, "info", tmp_path / "rot.nii")
+    code, out, err = cli(capsys, "info", tmp_path / "rot.nii")
     assert code == 0 and err.count("\n") == 1 and err.startswith("waveiso: warning: rot.nii: the header places")
     assert "ignores the rotation" in out
 
@@ -161,7 +152,7 @@ def test07_errors_are_one_line(capsys: pytest.CaptureFixture, tmp_path: Path, nr
             content = nrrd_file.read_bytes()[:-100]
         (tmp_path / file_name).write_bytes(content)
     args = [str(tmp_path / args[0]), *args[1:]]
-    got, out, err = run(capsys, "info", *args)
+    got, out, err = cli(capsys, "info", *args)
     assert got == code, (name, got, err)
     assert out == "" and err.count("\n") == 1 and err.startswith("waveiso"), (name, err)
     assert fragment in err, (name, err)
