@@ -41,7 +41,7 @@ or raw, optionally compressed blocks) the only complete reader is VTK itself (a 
 and the light alternatives are young or pull in h5py and more; rather than hand-parse that
 format, .vti files are read through ``vtk`` when it is installed (extra ``vti``), and otherwise
 the error says to install it. Zarr stores are read by zarr, the reference implementation
-(version 3 reads both store formats and needs Python >= 3.11; an older zarr is refused), and
+(version 3 reads both store formats; an older zarr is refused), and
 HDF5 files by h5py, the NumPy binding of the HDF5 library. Every library is imported only when
 a file of its kind is read.
 
@@ -865,8 +865,8 @@ def _read_zarr(path: Path, dataset: str | None) -> _Result:
                          "found none of these files")
     zarr = _require("zarr", path, "Zarr")
     if int(zarr.__version__.split(".")[0]) < 3:  # zarr 2: another API, and format 2 stores only
-        raise ValueError(f"{path.name}: reading Zarr stores needs zarr 3 or later (which needs Python >= 3.11), "
-                         f"found zarr {zarr.__version__}")
+        raise ValueError(f"{path.name}: reading Zarr stores needs zarr 3 or later, found zarr {zarr.__version__} "
+                         "(pip install 'zarr>=3')")
     return _read_tree(path, "Zarr", lambda: read_zarr(zarr, path, dataset))
 
 

@@ -3,7 +3,7 @@
 # Layout of the installed package: python/waveiso/*.py are copied by scikit-build-core
 # (tool.scikit-build.wheel.packages); this file adds the compiled module, its generated stub and
 # the PEP 561 marker next to them.
-find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
 execute_process(
   COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
   OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)

@@ -34,7 +34,7 @@ ISO = 40.0  # conftest.ball: a sphere
 
 @pytest.fixture
 def zarr():
-    return pytest.importorskip("zarr", minversion="3")  # zarr 3 needs Python >= 3.11
+    return pytest.importorskip("zarr", minversion="3")
 
 
 @pytest.fixture
@@ -372,10 +372,10 @@ def test10_missing_or_old_library_names_the_package(tmp_path: Path, monkeypatch:
     with pytest.raises(ValueError, match=r"^v\.h5: reading HDF5 files needs the Python package 'h5py' "
                                          r"\(pip install h5py, or pip install 'waveiso\[formats\]'\)$"):
         read_file(tmp_path / "v.h5")
-    # zarr 2 (what pip installs on Python 3.10) has another API.
+    # zarr 2 (an older install) has another API.
     monkeypatch.setitem(sys.modules, "zarr", types.SimpleNamespace(__version__="2.18.3"))
-    with pytest.raises(ValueError, match=r"^v\.zarr: reading Zarr stores needs zarr 3 or later \(which needs "
-                                         r"Python >= 3\.11\), found zarr 2\.18\.3$"):
+    with pytest.raises(ValueError, match=r"^v\.zarr: reading Zarr stores needs zarr 3 or later, found zarr 2\.18\.3 "
+                                         r"\(pip install 'zarr>=3'\)$"):
         read_file(tmp_path / "v.zarr")
 
 
