@@ -145,36 +145,14 @@ def _name(name: str, value: Any, example: str) -> str:
 # ---- float32 arithmetic -------------------------------------------------------------------------
 # The core converts the samples to float32 once (Volume) and computes every frame in float32; the
 # isovalue is rounded to float32 as well (stats["iso"] is the value used). uint8, uint16 and int16
-# samples are exact in float32. float64 samples that float32 cannot hold at all (beyond its range,
-# or varying samples that round to one value) are refused by Volume (src/core/volume.cpp, with
-# the same hints as _float32_hint's); those it resolves coarsely are warned about here.
-# float32 must resolve at least 2^16 steps across the value range: the resolution of a uint16
-# volume, which float32 holds exactly. Coarser than that, the cast quantises the field (a volume
-# of 1e5 + x/1000 keeps 33 steps of 1/128) and moves the surface by up to half a step over the
-# local gradient, far beyond the root finder's tolerance.
-_MIN_FLOAT32_STEPS = 2**16
-
-
-def _float32_hint(lo: float, hi: float) -> str:
-    """How to bring samples in [lo, hi] (float64) to where float32 resolves them."""
-    big = max(abs(lo), abs(hi))
-    if big > 2.0 * (hi - lo):  # far from 0 for their spread: an offset brings them close
-        return f"subtract an offset such as {lo:.7g} from the samples and the isovalue"
-    return f"rescale the samples and the isovalue (e.g. multiply them by 1e{-math.floor(math.log10(big))})"
-
+# samples are exact in float32. float64 samples that float32 cannot hold at all are refused by
+# Volume; those it resolves coarsely are warned about (the rules and the advice are one place:
+# src/core/float32_precision.h).
 
 def _warn_float32_precision(volume: Volume) -> None:
-    """A FormatWarning where float32 resolves fewer than _MIN_FLOAT32_STEPS across the value
-    range of a float64 volume (judged from its float32 range: Volume keeps no float64 copy)."""
-    if volume.dtype != "float64":
-        return
-    lo, hi = volume.value_range
-    step = float(np.spacing(np.float32(max(abs(lo), abs(hi)))))
-    if hi > lo and (hi - lo) / step < _MIN_FLOAT32_STEPS:
-        warnings.warn(f"float64 samples in [{lo:.9g}, {hi:.9g}] lose precision in float32, in which waveiso "
-                      f"computes: steps of {step:.3g}, only {(hi - lo) / step:.0f} across the value range (a uint16 "
-                      f"volume has 65536), so the surface is quantised; {_float32_hint(lo, hi)}",
-                      FormatWarning, stacklevel=3)
+    """A FormatWarning where float32 resolves the samples of a float64 volume coarsely."""
+    if volume._precision_note:
+        warnings.warn(volume._precision_note, FormatWarning, stacklevel=3)
 
 
 # ---- camera -------------------------------------------------------------------------------------

@@ -1,5 +1,7 @@
 #include "volume.h"
 
+#include "float32_precision.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -28,18 +30,6 @@ void check_placement(int nx, int ny, int nz, Vec3<double> spacing, Vec3<double> 
   }
   if (std::int64_t(nx) * ny * nz > (std::int64_t(1) << 34))
     throw std::invalid_argument("volume too large (more than 2^34 samples)");
-}
-
-// How to bring samples of magnitude up to `big`, spread over `spread`, to where float32 holds
-// them: an offset where they lie far from 0 for their spread, else a power of ten.
-std::string float32_hint(double big, double spread, double lo) {
-  char text[120];
-  if (big > 2.0 * spread)
-    std::snprintf(text, sizeof text, "subtract an offset such as %.7g from the samples and the isovalue", lo);
-  else
-    std::snprintf(text, sizeof text, "rescale the samples and the isovalue (e.g. multiply them by 1e%d)",
-                  -int(std::floor(std::log10(big))));
-  return text;
 }
 
 // Why sample (i, j, k), `value` as given, is not finite once in float32: it was not, or it lies

@@ -14,6 +14,7 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 
+#include "../core/float32_precision.h"
 #include "array_args.h"
 #include "bindings.h"
 #include "errors.h"
@@ -87,7 +88,9 @@ void init_volume(VolumeObject* self, nb::handle array, nb::handle spacing_arg,
     else volume = std::make_shared<Volume>(volume_from<double>(a, spacing, origin));
   }
   const std::chrono::duration<double, std::milli> elapsed = std::chrono::steady_clock::now() - start;
-  new (self) VolumeObject{std::move(volume), std::move(dtype), elapsed.count()};
+  std::string note = d == nb::dtype<double>() ? float32_precision_note(volume->min_value(), volume->max_value())
+                                              : std::string();
+  new (self) VolumeObject{std::move(volume), std::move(dtype), elapsed.count(), std::move(note)};
 }
 
 nb::tuple vec3_tuple(const Vec3<double>& v) { return nb::make_tuple(v.x, v.y, v.z); }
@@ -152,6 +155,9 @@ unsupported dtype, ValueError for a bad shape, spacing or origin or a NaN/infini
                    "Bytes of the padded float32 coefficient grid.")
       .def_prop_ro("build_ms", [](const VolumeObject& s) { return s.build_ms; },
                    "Milliseconds spent validating and converting the samples.")
+      .def_prop_ro("_precision_note", [](const VolumeObject& s) { return s.precision_note; },
+                   "For float64 samples that float32 resolves in fewer than 2^16 steps across their "
+                   "range: why, and what to do (Renderer warns with it); else empty.")
       .def("__repr__", &volume_repr);
 }
 

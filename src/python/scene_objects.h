@@ -22,6 +22,7 @@ struct VolumeObject {
   std::shared_ptr<const Volume> volume;
   std::string dtype;      // numpy name of the source samples' dtype
   double build_ms = 0.0;  // validation, conversion to float32 and padding
+  std::string precision_note; // float64 samples float32 resolves coarsely: the warning, else empty
 };
 
 // The octree's leaf size b (cells per leaf and axis) when the caller does not choose one.
