@@ -17,22 +17,48 @@ import numpy as np
 __all__ = ["call"]
 
 
+# Each test returns None where nanobind takes the value, else what was found, for the message.
+
 def _array(value: Any) -> str | None:
+    """numpy arrays of numbers in native byte order; other objects with the buffer protocol or
+    DLPack (whose dtype the core then checks)."""
     if isinstance(value, np.ndarray):
-        return None if value.dtype.kind in "biufc" else f"an array of dtype {value.dtype}"
-    return type(value).__name__
+        if value.dtype.kind not in "biufc":
+            return f"an array of dtype {value.dtype}"
+        if not value.dtype.isnative:
+            return f"an array of dtype {value.dtype.str} (not in this machine's byte order: convert it with .astype)"
+        return None
+    if hasattr(value, "__dlpack__"):
+        return None
+    try:
+        memoryview(value)
+    except TypeError:
+        return type(value).__name__
+    return None
 
 
-def _integer(value: Any) -> str | None:
-    return None if isinstance(value, numbers.Integral) and not isinstance(value, bool) else repr(value)
+def _integer(value: Any) -> str | None:  # a C int
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+        return None if -2**31 <= int(value) < 2**31 else f"{int(value)} (beyond a 32-bit integer)"
+    return repr(value)
 
 
-def _number(value: Any) -> str | None:
-    return None if isinstance(value, numbers.Real) and not isinstance(value, bool) else repr(value)
+def _number(value: Any) -> str | None:  # a C double
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        try:
+            float(value)
+        except OverflowError:
+            return f"{value} (beyond a double)"
+        return None
+    return repr(value)
 
 
 def _text(value: Any) -> str | None:
     return None if isinstance(value, str) else repr(value)
+
+
+def _given(value: Any) -> str | None:
+    return None if value is not None else "None"
 
 
 # What each argument of the core functions takes: (test returning what was found if refused, or
@@ -46,6 +72,7 @@ _EXPECTED: dict[str, tuple[Callable[[Any], str | None], str]] = {
     "tolerance": (_number, "a number"),
     "composition": (_text, "a name such as 'sb2'"),
     "rootfinder": (_text, "a name such as 'lr81'"),
+    "dtype": (_given, "float32 or float64"),
 }
 
 
@@ -62,7 +89,11 @@ def _refused(function: str, arguments: dict[str, Any]) -> str:
 
 
 def call(core_function: Callable[..., Any], **arguments: Any) -> Any:
-    """core_function(**arguments), with nanobind's conversion errors as one-line TypeErrors."""
+    """core_function(**arguments), with nanobind's conversion errors as one-line TypeErrors, and
+    True and False refused where an integer is due (nanobind would take them as 1 and 0)."""
+    for name in ("degree", "iterations"):
+        if isinstance(arguments.get(name), bool):
+            raise TypeError(_refused(core_function.__name__, {name: arguments[name]}))
     try:
         return core_function(**arguments)
     except TypeError as e:

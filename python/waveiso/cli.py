@@ -144,13 +144,23 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
+
+
 def _threads(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
         value = -1
     if not 0 <= value <= MAX_THREADS:
-        raise argparse.ArgumentTypeError(f"expected 0 (every core) or a thread count up to {MAX_THREADS}, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected 0 (all cores) or a count up to {MAX_THREADS}, got {text!r}")
     return value
 
 
@@ -446,12 +456,13 @@ def _add_bench_core(commands: argparse._SubParsersAction) -> None:
     p.add_argument("--repeat", type=int, help=f"timed runs per pair, median reported (default {_FULL['repeat']})")
     p.add_argument("--degrees", type=_degrees, default=CoreBenchConfig.degrees, help="e.g. 1,3 (default 1,2,3)")
     p.add_argument("--size", type=int, default=CoreBenchConfig.size, help="samples per axis (default %(default)s)")
-    p.add_argument("--iso", type=float, default=CoreBenchConfig.iso, help="isovalue (default %(default)s)")
+    p.add_argument("--iso", type=_finite, default=CoreBenchConfig.iso, help="isovalue (default %(default)s)")
     p.add_argument("--iterations", type=int, default=CoreBenchConfig.iterations,
                    help="fixed root-finder iterations (default %(default)s)")
     p.add_argument("--tolerance", type=float, default=CoreBenchConfig.tolerance,
                    help="if > 0, iterate to this tolerance in s instead")
-    p.add_argument("--seed", type=int, default=CoreBenchConfig.seed, help="random seed (default %(default)s)")
+    p.add_argument("--seed", type=_non_negative_int, default=CoreBenchConfig.seed,
+                   help="random seed (default %(default)s)")
     p.add_argument("--json", type=Path, metavar="PATH", help="also write the figures and their context as JSON")
     p.set_defaults(run=_run_bench_core)
 
@@ -482,7 +493,8 @@ def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
         for read in sources:
             if _same_file(path, read):
                 of = "" if read == source else f" (read for {source})"
-                raise ValueError(f"{option}: refusing to overwrite the input file {read}{of}")
+                kind = "folder" if read.is_dir() else "file"
+                raise ValueError(f"{option}: refusing to overwrite the input {kind} {read}{of}")
             if read.is_dir() and read.resolve() in path.resolve().parents:
                 raise ValueError(f"{option}: refusing to write into the input folder {read}")
         for other, other_path in seen:

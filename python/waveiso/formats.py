@@ -206,8 +206,8 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
                          f"{path.name}: {given} is for raw files; a {_LABELS[kind]} file knows its shape and dtype")
     if dataset is not None:
         if kind not in _DATASET_FORMATS:
-            raise ValueError(f"{path.name}: --dataset is for Zarr and HDF5 files; a {_LABELS[kind]} file holds one "
-                             "volume")
+            raise ValueError(f"{path.name}: dataset= (--dataset) is for Zarr stores and HDF5 files, which hold "
+                             f"several arrays; a {_LABELS[kind]} file is read as one volume")
         if not isinstance(dataset, str):
             raise ValueError(f"{path.name}: expected the dataset as a path inside the file like 'images/raw', got "
                              f"{dataset!r}")

@@ -75,8 +75,8 @@ def _name(name: str, value: Any, example: str) -> str:
     return value
 
 
-def _unpickle_surface(text: str, coefficients: np.ndarray, box: tuple, threads: int) -> AlgebraicSurface:
-    surface = AlgebraicSurface(coefficients, box, threads=threads)
+def _unpickle_surface(cls: type, text: str, coefficients: np.ndarray, box: tuple, threads: int) -> AlgebraicSurface:
+    surface = cls(coefficients, box, threads=threads)
     surface._text = text
     return surface
 
@@ -114,7 +114,7 @@ class AlgebraicSurface:
     def __reduce__(self) -> tuple:
         # Picklable (to worker processes, say), unlike its native renderer: rebuilt from the
         # coefficients, which reproduce it exactly, keeping the formula as it was written.
-        return _unpickle_surface, (self._text, self._coefficients, self._box, self._threads)
+        return _unpickle_surface, (type(self), self._text, self._coefficients, self._box, self._threads)
 
     @classmethod
     def example(cls, name: str, *, threads: int = 0) -> AlgebraicSurface:

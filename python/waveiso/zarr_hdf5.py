@@ -14,8 +14,9 @@ nx) in whatever order the file has them, and every other axis (t, c, ...) must h
 is dropped. Spacing and origin come from the ``coordinateTransformations``: the dataset's (a
 scale, optionally then a translation), then the multiscale's, applied in that order as the
 spec says, so that world = ms_scale * (ds_scale * index + ds_translation) + ms_translation. An
-array named by ``dataset`` that is one of an image's datasets (e.g. "1", a coarser level) is
-read the same way, with its own transformations. Units (an axis's ``unit``) are not converted:
+array that is one of an image's datasets is read the same way, with its own transformations:
+named by ``dataset`` (e.g. "1", a coarser level), the only array beneath a plain group (an image
+nested in one), or a store of its own in the image's folder (a path such as image.zarr/0). Units (an axis's ``unit``) are not converted:
 the spacing is in the file's units. A plain Zarr array has spacing 1 and origin 0.
 
 HDF5 has no standard geometry; the dataset's attributes ``spacing`` and ``origin`` in waveiso's
@@ -43,28 +44,21 @@ _ZERO = (0.0, 0.0, 0.0)
 def read_zarr(zarr: Any, path: Path, dataset: str | None) -> _Volume:
     """The volume of the Zarr store ``path`` (a folder) named by ``dataset`` (see above)."""
     root = zarr.open(store=str(path), mode="r")
-    if dataset is None:
-        if isinstance(root, zarr.Group):
-            return _zarr_group(zarr, path.name, root)
-        return np.asarray(root[...]), _UNIT, _ZERO
     if not isinstance(root, zarr.Group):
-        raise ValueError(f"{path.name}: expected a Zarr group holding {dataset!r}, found a single array of shape "
-                         f"{tuple(root.shape)} (read it without dataset= or --dataset)")
+        if dataset is not None:
+            raise ValueError(f"{path.name}: expected a Zarr group holding {dataset!r}, found a single array of "
+                             f"shape {tuple(root.shape)} (read it without dataset= or --dataset)")
+        return _level_of_parent_image(zarr, path, root)
+    if dataset is None:
+        return _zarr_group(zarr, path.name, root, root)
     try:
         node = root[dataset]
-    except KeyError:
+    except (KeyError, ValueError):  # ValueError: a path zarr does not take, such as "a/../b"
         raise ValueError(f"{path.name}: expected an array or group named {dataset!r}, found none "
                          f"({_listing(_volumes(_zarr_arrays(zarr, root)), '3-D arrays')})") from None
     if isinstance(node, zarr.Group):
-        return _zarr_group(zarr, path.name, node)
-    parent, _, base = dataset.rpartition("/")
-    group = root[parent] if parent else root
-    multiscale = _multiscale(path.name, group)
-    entry = None if multiscale is None else next((d for d in multiscale["datasets"] if d.get("path") == base), None)
-    if entry is not None:  # one level of an OME-Zarr image: its own geometry
-        return _ome_image(path.name, group, multiscale, entry)
-    _check_named(path.name, "array", dataset, node.shape, lambda: _zarr_arrays(zarr, root))
-    return np.asarray(node[...]), _UNIT, _ZERO
+        return _zarr_group(zarr, path.name, root, node)
+    return _zarr_array(path.name, root, node, lambda: _zarr_arrays(zarr, root))
 
 
 def read_hdf5(h5py: Any, path: Path, dataset: str | None) -> _Volume:
@@ -85,10 +79,25 @@ def read_hdf5(h5py: Any, path: Path, dataset: str | None) -> _Volume:
         if "spacing" in attrs:
             spacing = attrs["spacing"]
         elif "element_size_um" in attrs:
-            spacing = np.asarray(attrs["element_size_um"]).reshape(-1)[::-1]  # (z, y, x) -> (x, y, z)
+            spacing = _element_size(path.name, attrs["element_size_um"], node.shape)
         else:
             spacing = _UNIT
         return node[()], spacing, attrs["origin"] if "origin" in attrs else _ZERO
+
+
+def _element_size(name: str, value: Any, shape: tuple[int, ...]) -> tuple[float, ...]:
+    """element_size_um, one size per axis of the dataset in its (z, y, x) order, as (x, y, z):
+    the sizes of extra axes of size 1 (a channel axis, say) dropped, as the axes are."""
+    try:
+        sizes = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        sizes = None
+    if sizes is not None and len(sizes) == len(shape) and len(shape) > 3:
+        sizes = sizes[[i for i, n in enumerate(shape) if n != 1]]
+    if sizes is None or len(sizes) != 3:
+        raise ValueError(f"{name}: expected element_size_um to give 3 sizes (z, y, x), or one per axis of the "
+                         f"dataset's shape {tuple(shape)}, found {value!r}")
+    return tuple(float(v) for v in sizes[::-1])
 
 
 # ---- choosing the array ---------------------------------------------------------------------------
@@ -146,13 +155,36 @@ def _hdf5_datasets(h5py: Any, group: Any) -> list[tuple[str, Any, Any, Any]]:
     return found
 
 
-def _zarr_group(zarr: Any, name: str, group: Any) -> _Volume:
+def _zarr_group(zarr: Any, name: str, root: Any, group: Any) -> _Volume:
     """An OME-Zarr image's full resolution, else the group's only 3-D array."""
     multiscale = _multiscale(name, group)
     if multiscale is not None:
         return _ome_image(name, group, multiscale, multiscale["datasets"][0])
-    array = _only_volume(name, _zarr_arrays(zarr, group), "array", group.path or None)
+    arrays = _zarr_arrays(zarr, group)
+    return _zarr_array(name, root, _only_volume(name, arrays, "array", group.path or None), lambda: arrays)
+
+
+def _zarr_array(name: str, root: Any, array: Any, items: Any) -> _Volume:
+    """An array of the store: one level of an OME-Zarr image (the multiscales of the group it is
+    in list it) with that level's geometry, else a plain 3-D array (spacing 1, origin 0); items()
+    lists the store's arrays for the error where it is not 3-D."""
+    parent, _, base = array.path.rpartition("/")
+    image = _ome_level(name, root[parent] if parent else root, base)
+    if image is not None:
+        return image
+    _check_named(name, "array", array.path, array.shape, items)
     return np.asarray(array[...]), _UNIT, _ZERO
+
+
+def _level_of_parent_image(zarr: Any, path: Path, array: Any) -> _Volume:
+    """A store that is one array: a level of the OME-Zarr image in the folder above, if that
+    image lists it (a path such as image.zarr/0), else a plain array."""
+    try:
+        parent = zarr.open_group(store=str(path.parent), mode="r")
+    except Exception:  # no Zarr group above: an array store of its own
+        parent = None
+    image = None if parent is None else _ome_level(path.name, parent, path.name)
+    return image if image is not None else (np.asarray(array[...]), _UNIT, _ZERO)
 
 
 # ---- OME-Zarr -------------------------------------------------------------------------------------
@@ -166,9 +198,19 @@ def _multiscale(name: str, group: Any) -> dict | None:
         return None
     first = multiscales[0] if isinstance(multiscales, list) and multiscales else None
     datasets = first.get("datasets") if isinstance(first, dict) else None
-    if not isinstance(datasets, list) or not datasets or not all(isinstance(d, dict) for d in datasets):
-        raise ValueError(f"{name}: expected OME-Zarr multiscales listing their datasets, found {multiscales!r}")
+    if not isinstance(datasets, list) or not datasets or not all(
+            isinstance(d, dict) and isinstance(d.get("path"), str) for d in datasets):
+        raise ValueError(f"{name}: expected OME-Zarr multiscales listing their datasets by path, found "
+                         f"{multiscales!r}")
     return first
+
+
+def _ome_level(name: str, group: Any, path: str) -> _Volume | None:
+    """The dataset ``path`` of the group's OME-Zarr image with its geometry, or None where the
+    group is no image or its multiscales do not list that path."""
+    multiscale = _multiscale(name, group)
+    entry = None if multiscale is None else next((d for d in multiscale["datasets"] if d.get("path") == path), None)
+    return None if entry is None else _ome_image(name, group, multiscale, entry)
 
 
 def _ome_image(name: str, group: Any, multiscale: dict, entry: dict) -> _Volume:
@@ -197,8 +239,11 @@ def _ome_image(name: str, group: Any, multiscale: dict, entry: dict) -> _Volume:
                              f"shape {shape}); waveiso reads one 3-D volume: pick one by slicing in numpy, e.g. "
                              f"waveiso.Volume(zarr.open_array({f'{name}/{full}'!r}, mode='r')[{', '.join(index)}]) for "
                              f"{axis} = 0")
-    scale, shift = _transform(name, [*entry.get("coordinateTransformations", []),
-                                     *multiscale.get("coordinateTransformations", [])], len(shape))
+    transforms = [entry.get("coordinateTransformations", []), multiscale.get("coordinateTransformations", [])]
+    for given in transforms:
+        if not isinstance(given, list):
+            raise ValueError(f"{name}: expected OME-Zarr coordinateTransformations as a list, found {given!r}")
+    scale, shift = _transform(name, transforms[0] + transforms[1], len(shape))
     data = np.asarray(array[tuple(slice(None) if a in _SPACE else 0 for a in axes)])
     kept = [a for a in axes if a in _SPACE]
     data = data.transpose([kept.index(a) for a in ("z", "y", "x")])

@@ -1,7 +1,7 @@
 // float64 samples in float32, in which waveiso computes every frame. Volume::from_samples refuses
 // those float32 cannot hold at all (beyond its range, or varying samples that round to one
-// value); the Python Volume warns about those it resolves coarsely (float32_precision_note).
-// Both give the same advice (float32_hint).
+// value); for those it resolves coarsely the Python Volume keeps a note (float32_precision_note)
+// with which Renderer warns. Both give the same advice (float32_hint).
 #pragma once
 
 #include <cmath>
@@ -29,7 +29,7 @@ inline std::string float32_hint(double big, double spread, double lo) {
 inline constexpr double kMinFloat32Steps = 65536.0;
 
 // The warning for float64 samples whose float32 values span [lo, hi] in fewer than
-// kMinFloat32Steps steps of float32 (judged after the conversion: Volume keeps no float64 copy);
+// kMinFloat32Steps steps of float32 (the range after the conversion, which the Volume keeps);
 // empty where float32 resolves them finely enough.
 inline std::string float32_precision_note(float lo, float hi) {
   const float big = std::fmax(std::fabs(lo), std::fabs(hi));

@@ -86,6 +86,16 @@ CASES = {
     "solve: float degree": (lambda: solve_cells(CELLS3, U, U, 0.0, 3.0),
                             TypeError, ["degree", "solve_cells()", "got 3.0"]),
     "solve: list u0": (lambda: solve_cells(CELLS3, [0.5, 0.5, 0.5], U, 0.0, 3), TypeError, ["u0", "got list"]),
+    # the argument at fault, not one before it that the core takes (a buffer, a DLPack array)
+    "memoryview cells, text iso": (lambda: compose(memoryview(CELLS3), U, U, "x", 3), TypeError, ["iso", "got 'x'"]),
+    "big-endian cells": (lambda: compose(CELLS3.astype(">f8"), U, U, 0.0, 3),
+                         TypeError, ["cells", "dtype >f8", "byte order"]),
+    "huge iterations": (lambda: first_root(COEFFS, iterations=2**40), TypeError, ["iterations", "32-bit"]),
+    "huge iso": (lambda: compose(CELLS3, U, U, 10**400, 3), TypeError, ["iso", "beyond a double"]),
+    "dtype None": (lambda: compose(CELLS3, U, U, 0.0, 3, dtype=None), TypeError, ["dtype", "float32 or float64",
+                                                                                  "got None"]),
+    "bool degree": (lambda: compose(CELLS3, U, U, 0.0, True), TypeError, ["degree", "1, 2 or 3", "got True"]),
+    "bool iterations": (lambda: first_root(COEFFS, iterations=False), TypeError, ["iterations", "got False"]),
 }
 
 
@@ -96,7 +106,8 @@ def test01_bad_input_is_named(name: str) -> None:
 
 _CONVERSIONS = ["list volume", "list points", "float degree", "no degree", "list cells", "object u1", "text iso",
                 "composition None", "tuple coefficients", "float iterations", "finder number", "text tolerance",
-                "solve: float degree", "solve: list u0"]
+                "solve: float degree", "solve: list u0", "memoryview cells, text iso", "big-endian cells",
+                "huge iterations", "huge iso", "dtype None", "bool degree", "bool iterations"]
 
 
 @pytest.mark.parametrize("name", _CONVERSIONS)

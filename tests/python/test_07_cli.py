@@ -58,13 +58,15 @@ def test02_tolerance_mode_agrees_with_the_reference(capsys: pytest.CaptureFixtur
     (["bench-core", "--iterations", "99"], 2, "--iterations: expected 0..64, got 99"),
     (["bench-core", "--tolerance", "-1"], 2, "--tolerance: expected a finite number >= 0, got -1"),
     (["bench-core", "--quick", "--iso", "7"], 2, "--iso: no cell of the volume contains the isovalue 7"),
+    (["bench-core", "--iso", "nan"], 2, "--iso: expected a finite number, got 'nan'"),
+    (["bench-core", "--seed", "-1"], 2, "--seed: expected an integer >= 0, got '-1'"),
     (["bench-core", "--json", "/nonexistent-folder/x.json"], 1, "--json: folder /nonexistent-folder does not exist"),
     (["demo", "--size", "0x10"], 2, "--size"),
     (["demo", "--size", "huge"], 2, "WIDTHxHEIGHT"),
     (["demo", "--degree", "5"], 2, "--degree"),
-    (["demo", "--threads", "-1"], 2, "--threads: expected 0 (every core) or a thread count up to 1024, got '-1'"),
-    (["bench", "--threads", "many"], 2, "--threads: expected 0 (every core) or a thread count up to 1024, got 'many'"),
-    (["view", "x.raw", "--threads", "1025"], 2, "--threads: expected 0 (every core)"),
+    (["demo", "--threads", "-1"], 2, "--threads: expected 0 (all cores) or a count up to 1024, got '-1'"),
+    (["bench", "--threads", "many"], 2, "--threads: expected 0 (all cores) or a count up to 1024, got 'many'"),
+    (["view", "x.raw", "--threads", "1025"], 2, "--threads: expected 0 (all cores)"),
     (["surface", "x^2+y^2+z^2-1", "-o", "x.png", "--threads", "-2"], 2, "--threads: expected 0"),
 ])
 def test03_errors_are_one_line(args: list[str], code: int, fragment: str, capsys: pytest.CaptureFixture) -> None:

@@ -144,6 +144,28 @@ def test03_ome_zarr(tmp_path: Path, zarr, version: str) -> None:
     assert volume.spacing == OME_SPACING and volume.origin == OME_ORIGIN
 
 
+def test03b_ome_zarr_level_found_otherwise_keeps_its_geometry(tmp_path: Path, zarr) -> None:
+    """A level of an image is read with its geometry however it is reached: as the only array
+    beneath a plain group (an image nested in one, with a single level), or as a store of its
+    own in the image's folder (bioformats2raw's layout, image.zarr/0)."""
+    a = samples("uint16")
+    root = tmp_path / "plate.zarr"
+    zarr.open_group(str(root), mode="w", zarr_format=2)
+    image = zarr.open_group(str(root / "img"), mode="w", zarr_format=2)
+    image.create_array("0", shape=SHAPE, dtype=a.dtype)[...] = a
+    image.attrs["multiscales"] = [{"version": "0.4", "axes": [axis(n) for n in "zyx"], "datasets": [
+        {"path": "0", "coordinateTransformations": [{"type": "scale", "scale": list(SPACING[::-1])},
+                                                    {"type": "translation", "translation": list(ORIGIN[::-1])}]}]}]
+    for path, dataset in ((root, None), (root, "img"), (root, "img/0"), (root / "img", None), (root / "img/0", None)):
+        check(read_file(path, dataset=dataset), a)
+    write_ome(zarr, tmp_path / "two.zarr", a, "tczyx", 2)
+    coarse = read_file(tmp_path / "two.zarr" / "1")
+    assert coarse.spacing == tuple(2 * s for s in OME_SPACING) and coarse.origin == OME_ORIGIN
+    # an array store with no image above it: a plain array
+    zarr.create_array(str(tmp_path / "plain.zarr"), shape=SHAPE, dtype=a.dtype, zarr_format=3)[...] = a
+    check(read_file(tmp_path / "plain.zarr"), a, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
+
+
 def test04_ome_zarr_identity_and_no_multiscale_transform(tmp_path: Path, zarr) -> None:
     a = samples("uint8")
     group = zarr.open_group(str(tmp_path / "i.zarr"), mode="w", zarr_format=2)
@@ -177,6 +199,9 @@ def test06_hdf5_element_size_um_and_no_geometry(tmp_path: Path, h5py) -> None:
     # "spacing" (x, y, z) wins over element_size_um.
     write_h5(h5py, tmp_path / "both.h5", {"v": a}, {"spacing": SPACING, "element_size_um": (9.0, 9.0, 9.0)})
     check(read_file(tmp_path / "both.h5"), a, SPACING, (0.0, 0.0, 0.0))
+    # with a channel axis of size 1, one size per axis of the dataset
+    write_h5(h5py, tmp_path / "c.h5", {"v": a[..., None]}, {"element_size_um": (*SPACING[::-1], 1.0)})
+    check(read_file(tmp_path / "c.h5"), a, SPACING, (0.0, 0.0, 0.0))
     write_h5(h5py, tmp_path / "plain.h5", {"v": a})
     check(read_file(tmp_path / "plain.h5"), a, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
     check(read_file(tmp_path / "plain.h5", spacing=SPACING, origin=ORIGIN), a)
@@ -233,14 +258,16 @@ def _make_bad(tmp_path: Path, request: pytest.FixtureRequest, case: str) -> tupl
     a = samples("uint16")
     zarr = request.getfixturevalue("zarr") if case.startswith("zarr") else None
     h5py = request.getfixturevalue("h5py") if case.startswith("h5") else None
-    if case in ("zarr: two 3-D arrays", "zarr: no 3-D array", "zarr: no such dataset", "zarr: dataset not 3-D"):
+    if case in ("zarr: two 3-D arrays", "zarr: no 3-D array", "zarr: no such dataset", "zarr: dataset not 3-D",
+                "zarr: a dataset path zarr refuses"):
         group = zarr.open_group(str(tmp_path / "g.zarr"), mode="w")
         group.create_array("flat", shape=(7, 9), dtype="uint8")
-        if case in ("zarr: two 3-D arrays", "zarr: no such dataset"):
+        if case in ("zarr: two 3-D arrays", "zarr: no such dataset", "zarr: a dataset path zarr refuses"):
             group.create_array("a", shape=SHAPE, dtype="uint16")
             group.create_array("sub/b", shape=SHAPE, dtype="float32")
         return tmp_path / "g.zarr", {"zarr: no such dataset": {"dataset": "c"},
-                                     "zarr: dataset not 3-D": {"dataset": "flat"}}.get(case, {})
+                                     "zarr: dataset not 3-D": {"dataset": "flat"},
+                                     "zarr: a dataset path zarr refuses": {"dataset": "sub/../a"}}.get(case, {})
     if case == "zarr: array store not 3-D":
         zarr.create_array(str(tmp_path / "flat.zarr"), shape=(7, 9), dtype="uint8")
         return tmp_path / "flat.zarr", {}
@@ -265,6 +292,15 @@ def _make_bad(tmp_path: Path, request: pytest.FixtureRequest, case: str) -> tupl
     if case in ome:
         _ome_group(zarr, tmp_path / "i.zarr", *ome[case])
         return tmp_path / "i.zarr", {}
+    if case in ("zarr ome: a dataset without a path", "zarr ome: transformations not a list"):
+        _ome_group(zarr, tmp_path / "m.zarr", SHAPE, "zyx")
+        dataset = ({"coordinateTransformations": []} if "path" in case else
+                   {"path": "0", "coordinateTransformations": {"type": "scale", "scale": [1.0, 1.0, 1.0]}})
+        zarr.open_group(str(tmp_path / "m.zarr"), mode="a").attrs["ome"] = {"version": "0.5", "multiscales": [
+            {"axes": [axis(n) for n in "zyx"], "datasets": [dataset]}]}
+        return tmp_path / "m.zarr", {}
+    if case == "h5: element_size_um of two sizes":
+        return write_h5(h5py, tmp_path / "e.h5", {"v": a}, {"element_size_um": (1.0, 2.0)}), {}
     if case == "zarr ome: missing dataset":
         _ome_group(zarr, tmp_path / "m.zarr", SHAPE, "zyx")
         zarr.open_group(str(tmp_path / "m.zarr"), mode="a").attrs["ome"] = {"version": "0.5", "multiscales": [
@@ -330,6 +366,12 @@ BAD = {
     "zarr ome: zero scale": ("expected a positive finite spacing, got 1 0 1 in the header",),
     "zarr ome: missing dataset": ("expected the array 's0' that the OME-Zarr multiscales list, found none in group "
                                   "'/'",),
+    "zarr: a dataset path zarr refuses": ("expected an array or group named 'sub/../a', found none",),
+    "zarr ome: a dataset without a path": ("expected OME-Zarr multiscales listing their datasets by path",),
+    "zarr ome: transformations not a list": ("expected OME-Zarr coordinateTransformations as a list, found {'type': "
+                                             "'scale'",),
+    "h5: element_size_um of two sizes": ("expected element_size_um to give 3 sizes (z, y, x), or one per axis of the "
+                                         "dataset's shape (5, 7, 9), found array([1., 2.])",),
     "a .zarr folder without metadata": ("expected a Zarr store (a folder holding zarr.json, .zgroup or .zarray), "
                                         "found none",),
     "a file named .zarr": ("expected a Zarr store (a folder), found a file",),
@@ -343,8 +385,9 @@ BAD = {
     "h5: not an HDF5 file": ("not a readable HDF5 file (",),
     "h5: truncated": ("not a readable HDF5 file (",),
     "dataset= not a path": ("expected the dataset as a path inside the file like 'images/raw', got 0",),
-    "dataset= on a raw file": ("--dataset is for Zarr and HDF5 files; a raw file holds one volume",),
-    "dataset= on .npy": ("--dataset is for Zarr and HDF5 files; a .npy file holds one volume",),
+    "dataset= on a raw file": ("dataset= (--dataset) is for Zarr stores and HDF5 files, which hold several arrays; "
+                               "a raw file is read as one volume",),
+    "dataset= on .npy": ("(--dataset) is for Zarr stores and HDF5 files", "a .npy file is read as one volume"),
 }
 
 
@@ -437,15 +480,15 @@ def test14_cli_render(capsys: pytest.CaptureFixture, request: pytest.FixtureRequ
 
 def test15_cli_dataset_on_a_raw_file(capsys: pytest.CaptureFixture, tmp_path: Path, raw_file: Path) -> None:
     code, out, err = cli(capsys, "render", raw_file, "--dataset", "x", "--iso", ISO, "-o", tmp_path / "o.png")
-    assert code == 1 and err == (f"waveiso: error: {raw_file.name}: --dataset is for Zarr and HDF5 files; a raw "
-                                 "file holds one volume\n"), err
+    assert code == 1 and err == (f"waveiso: error: {raw_file.name}: dataset= (--dataset) is for Zarr stores and "
+                                 "HDF5 files, which hold several arrays; a raw file is read as one volume\n"), err
     assert not (tmp_path / "o.png").exists()
 
 
 def test16_cli_never_writes_into_the_input_store(capsys: pytest.CaptureFixture, tmp_path: Path,
                                                 ball_zarr: Path) -> None:
     before = {p: p.read_bytes() for p in ball_zarr.rglob("*") if p.is_file()}
-    cases = [("-o", ball_zarr, "refusing to overwrite the input file"),
+    cases = [("-o", ball_zarr, "refusing to overwrite the input folder"),
              ("-o", ball_zarr / "out.png", "refusing to write into the input folder"),
              ("--depth", ball_zarr / "0" / "d.npy", "refusing to write into the input folder"),
              ("--stats", ball_zarr / "zarr.json", "refusing to write into the input folder")]
