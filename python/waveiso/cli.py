@@ -134,34 +134,27 @@ def _image_size(text: str) -> tuple[int, int]:
     return width, height
 
 
-def _positive_int(text: str) -> int:
+def _int_within(text: str, lo: int, hi: int | None, expected: str) -> int:
+    """An integer in [lo, hi] (hi None: no bound), or an argparse error saying what was `expected`."""
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+        value = None
+    if value is None or value < lo or (hi is not None and value > hi):
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
     return value
+
+
+def _positive_int(text: str) -> int:
+    return _int_within(text, 1, None, "a positive integer")
 
 
 def _non_negative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
-    return value
+    return _int_within(text, 0, None, "an integer >= 0")
 
 
 def _threads(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if not 0 <= value <= MAX_THREADS:
-        raise argparse.ArgumentTypeError(f"expected 0 (all cores) or a count up to {MAX_THREADS}, got {text!r}")
-    return value
+    return _int_within(text, 0, MAX_THREADS, f"0 (all cores) or a count up to {MAX_THREADS}")
 
 
 def _finite(text: str) -> float:
