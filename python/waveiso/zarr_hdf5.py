@@ -17,7 +17,8 @@ spec says, so that world = ms_scale * (ds_scale * index + ds_translation) + ms_t
 array that is one of an image's datasets is read the same way, with its own transformations:
 named by ``dataset`` (e.g. "1", a coarser level), the only array beneath a plain group (an image
 nested in one), or a store of its own in the image's folder (a path such as image.zarr/0). Units (an axis's ``unit``) are not converted:
-the spacing is in the file's units. A plain Zarr array has spacing 1 and origin 0.
+the spacing is in the file's units. A plain Zarr array has spacing 1 and origin 0; where its
+format 3 ``dimension_names`` name x, y and z, they order its dimensions as an image's axes do.
 
 HDF5 has no standard geometry; the dataset's attributes ``spacing`` and ``origin`` in waveiso's
 (x, y, z) order (as in an .npz file) are read, and where ``spacing`` is absent
@@ -173,7 +174,7 @@ def _zarr_array(name: str, root: Any, array: Any, items: Any) -> _Volume:
     if image is not None:
         return image
     _check_named(name, "array", array.path, array.shape, items)
-    return np.asarray(array[...]), _UNIT, _ZERO
+    return _plain(name, array)
 
 
 def _level_of_parent_image(zarr: Any, path: Path, array: Any) -> _Volume:
@@ -184,7 +185,7 @@ def _level_of_parent_image(zarr: Any, path: Path, array: Any) -> _Volume:
     except Exception:  # no Zarr group above: an array store of its own
         parent = None
     image = None if parent is None else _ome_level(path.name, parent, path.name)
-    return image if image is not None else (np.asarray(array[...]), _UNIT, _ZERO)
+    return image if image is not None else _plain(path.name, array)
 
 
 # ---- OME-Zarr -------------------------------------------------------------------------------------
@@ -228,26 +229,44 @@ def _ome_image(name: str, group: Any, multiscale: dict, entry: dict) -> _Volume:
     if len(axes) != len(shape):
         raise ValueError(f"{name}: expected {len(shape)} OME-Zarr axes for dataset {full!r} of shape {shape}, found "
                          f"{len(axes)} ({', '.join(axes)})")
-    if sorted(a for a in axes if a in _SPACE) != sorted(_SPACE):
-        raise ValueError(f"{name}: expected OME-Zarr axes x, y and z (once each), found {', '.join(axes)}")
-    for axis, n in zip(axes, shape):
-        if axis not in _SPACE and n != 1:
-            index = [":" if a in _SPACE else "0" for a in axes]
-            while index[-1] == ":":  # trailing full slices go without saying
-                index.pop()
-            raise ValueError(f"{name}: expected size 1 along axis {axis!r}, found {n} (axes {', '.join(axes)}, "
-                             f"shape {shape}); waveiso reads one 3-D volume: pick one by slicing in numpy, e.g. "
-                             f"waveiso.Volume(zarr.open_array({f'{name}/{full}'!r}, mode='r')[{', '.join(index)}]) for "
-                             f"{axis} = 0")
+    data = _arranged(name, full, array, axes, "OME-Zarr axes")
     transforms = [entry.get("coordinateTransformations", []), multiscale.get("coordinateTransformations", [])]
     for given in transforms:
         if not isinstance(given, list):
             raise ValueError(f"{name}: expected OME-Zarr coordinateTransformations as a list, found {given!r}")
     scale, shift = _transform(name, transforms[0] + transforms[1], len(shape))
+    return data, tuple(scale[axes.index(a)] for a in _SPACE), tuple(shift[axes.index(a)] for a in _SPACE)
+
+
+def _arranged(name: str, full: str, array: Any, axes: list[str], what: str) -> np.ndarray:
+    """The samples of ``array`` (at ``full`` in the store ``name``) as (nz, ny, nx), its
+    dimensions named by ``axes``: x, y and z once each, every other one of size 1 (dropped)."""
+    shape = tuple(array.shape)
+    if sorted(a for a in axes if a in _SPACE) != sorted(_SPACE):
+        raise ValueError(f"{name}: expected {what} x, y and z (once each), found {', '.join(axes)}")
+    for axis, n in zip(axes, shape):
+        if axis not in _SPACE and n != 1:
+            index = [":" if a in _SPACE else "0" for a in axes]
+            while index[-1] == ":":  # trailing full slices go without saying
+                index.pop()
+            where = f"{name}/{full}" if full else name
+            raise ValueError(f"{name}: expected size 1 along axis {axis!r}, found {n} (axes {', '.join(axes)}, "
+                             f"shape {shape}); waveiso reads one 3-D volume: pick one by slicing in numpy, e.g. "
+                             f"waveiso.Volume(zarr.open_array({where!r}, mode='r')[{', '.join(index)}]) for "
+                             f"{axis} = 0")
     data = np.asarray(array[tuple(slice(None) if a in _SPACE else 0 for a in axes)])
     kept = [a for a in axes if a in _SPACE]
-    data = data.transpose([kept.index(a) for a in ("z", "y", "x")])
-    return data, tuple(scale[axes.index(a)] for a in _SPACE), tuple(shift[axes.index(a)] for a in _SPACE)
+    return data.transpose([kept.index(a) for a in ("z", "y", "x")])
+
+
+def _plain(name: str, array: Any) -> _Volume:
+    """A Zarr array that is no level of an image: spacing 1, origin 0, its dimensions in the
+    order its format 3 dimension_names give where they name x, y and z, else (nz, ny, nx)."""
+    names = getattr(array.metadata, "dimension_names", None)
+    axes = [str(n).lower() for n in names] if names and None not in names else []
+    if set(_SPACE) <= set(axes):
+        return _arranged(name, array.path, array, axes, "dimension names"), _UNIT, _ZERO
+    return np.asarray(array[...]), _UNIT, _ZERO
 
 
 def _transform(name: str, transforms: list, ndim: int) -> tuple[list[float], list[float]]:

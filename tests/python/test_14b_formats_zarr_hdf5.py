@@ -166,6 +166,22 @@ def test03b_ome_zarr_level_found_otherwise_keeps_its_geometry(tmp_path: Path, za
     check(read_file(tmp_path / "plain.zarr"), a, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
 
 
+def test03c_zarr_dimension_names_order_a_plain_array(tmp_path: Path, zarr) -> None:
+    a = samples("uint16")
+    for names, data in ((("x", "y", "z"), a.transpose()), (("C", "Z", "Y", "X"), a[None]),
+                        (("y", "z", "x", "t"), a.transpose(1, 0, 2)[..., None])):
+        path = tmp_path / f"{''.join(names)}.zarr"
+        zarr.create_array(str(path), shape=data.shape, dtype=data.dtype, dimension_names=names)[...] = data
+        check(read_file(path), a, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
+    # names that are not x, y and z leave the array as it is, (nz, ny, nx)
+    zarr.create_array(str(tmp_path / "abc.zarr"), shape=SHAPE, dtype=a.dtype, dimension_names=("a", "b", "c"))[...] = a
+    check(read_file(tmp_path / "abc.zarr"), a, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
+    zarr.create_array(str(tmp_path / "c3.zarr"), shape=(2,) + SHAPE, dtype=a.dtype, dimension_names=("c", "z", "y", "x"))
+    with pytest.raises(ValueError, match=r"^c3\.zarr: expected size 1 along axis 'c', found 2 .*open_array\('c3\.zarr', "
+                                         r"mode='r'\)\[0\]\) for c = 0$"):
+        read_file(tmp_path / "c3.zarr")
+
+
 def test04_ome_zarr_identity_and_no_multiscale_transform(tmp_path: Path, zarr) -> None:
     a = samples("uint8")
     group = zarr.open_group(str(tmp_path / "i.zarr"), mode="w", zarr_format=2)
