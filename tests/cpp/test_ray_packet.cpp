@@ -138,10 +138,24 @@ TEST(RayPacket, LeafSizesAndThreadCounts) {
 // - 45³ seen from +x, its rays along -x, so mirrored in x too (levels whose cells do not tile
 //   the volume: parts at its far faces), for leaves of 3³ (not a power of two) and of one cell,
 //   without the cell cache.
+// A wavy plane z = 20 - 2 sin(0.3 x) cos(0.25 y) in an n³ volume.
+Volume wavy(int n) {
+  return sampled(n, {1, 1, 1}, [](int i, int j, int k) { return k + 2.0 * std::sin(0.3 * i) * std::cos(0.25 * j); });
+}
+
+// The wavy plane of 48³ seen from -x, reconstructed at level 3 wherever it is hit (ε = 20), with
+// octree leaves of `leaf` cells: the scene of the tests that trace single packets.
+struct CoarseWavy {
+  Volume v = wavy(48);
+  Camera cam{{-20, 24, 40}, {40, 24, 18}, {0, 0, 1}, 50.0, 120, 90};
+  float iso = 20.0f;
+  CpuRenderer renderer{2};
+  WaveletHierarchy h = WaveletHierarchy::build(v, 3, 3, 8);
+  LodReconstruction lod;
+  explicit CoarseWavy(int leaf) : lod(h, v, leaf) { lod.update(cam.eye, iso, 20.0f, renderer.pool()); }
+};
+
 TEST(RayPacket, MultiresolutionFramesAreTheRaysAlone) {
-  auto wavy = [](int n) {
-    return sampled(n, {1, 1, 1}, [](int i, int j, int k) { return k + 2.0 * std::sin(0.3 * i) * std::cos(0.25 * j); });
-  };
   struct Case {
     float epsilon;
     int finest, coarsest; // the levels that hold more than 500 hits each
@@ -194,14 +208,11 @@ TEST(RayPacket, MultiresolutionFramesAreTheRaysAlone) {
 // to that axis where the coarse level walks it (MirroredRay::parallel): the packet leaves it to
 // its own walk, and every lane's hit is the ray's traced alone, bit for bit.
 TEST(RayPacket, RaysParallelOnlyInACoarseLevelGoAlone) {
-  const Volume v = sampled(48, {1, 1, 1}, [](int i, int j, int k) { return k + 2.0 * std::sin(0.3 * i) * std::cos(0.25 * j); });
-  const Camera cam{{-20, 24, 40}, {40, 24, 18}, {0, 0, 1}, 50.0, 120, 90};
-  const float iso = 20.0f;
-  CpuRenderer renderer(2);
-  const WaveletHierarchy h = WaveletHierarchy::build(v, 3, 3, 8);
-  LodReconstruction lod(h, v, 4);
-  lod.update(cam.eye, iso, 20.0f, renderer.pool()); // every hit at level 3
-  const LodSceneView scene = lod.view();
+  const CoarseWavy c(4);
+  const Volume& v = c.v;
+  const Camera& cam = c.cam;
+  const float iso = c.iso;
+  const LodSceneView scene = c.lod.view();
   ASSERT_EQ(scene.levels, 4);
   const Vec3<double> inv{1.0, 1.0, 1.0};
   const CameraFrame frame = make_camera_frame(cam);
@@ -245,14 +256,11 @@ TEST(RayPacket, RaysParallelOnlyInACoarseLevelGoAlone) {
 // frame at level 3 with leaves of one cell, such hand-overs occur, and every lane's hit is the
 // ray's traced alone, bit for bit.
 TEST(RayPacket, LastRaysGoOnAloneWithTheirOpenPiece) {
-  const Volume v = sampled(48, {1, 1, 1}, [](int i, int j, int k) { return k + 2.0 * std::sin(0.3 * i) * std::cos(0.25 * j); });
-  const Camera cam{{-20, 24, 40}, {40, 24, 18}, {0, 0, 1}, 50.0, 120, 90};
-  const float iso = 20.0f;
-  CpuRenderer renderer(2);
-  const WaveletHierarchy h = WaveletHierarchy::build(v, 3, 3, 8);
-  LodReconstruction lod(h, v, 1);
-  lod.update(cam.eye, iso, 20.0f, renderer.pool()); // every hit at level 3, cells of 8³ leaves
-  const LodSceneView scene = lod.view();
+  const CoarseWavy c(1); // cells of 8³ leaves
+  const Volume& v = c.v;
+  const Camera& cam = c.cam;
+  const float iso = c.iso;
+  const LodSceneView scene = c.lod.view();
   const Vec3<double> inv{1.0, 1.0, 1.0};
   const CameraFrame frame = make_camera_frame(cam);
   const PixelRays rays = make_pixel_rays<3>(frame, v.origin(), inv);
