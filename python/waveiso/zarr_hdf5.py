@@ -17,13 +17,13 @@ spec says, so that world = ms_scale * (ds_scale * index + ds_translation) + ms_t
 array that is one of an image's datasets is read the same way, with its own transformations:
 named by ``dataset`` (e.g. "1", a coarser level), the only array beneath a plain group (an image
 nested in one), or a store of its own in the image's folder (a path such as image.zarr/0). Units (an axis's ``unit``) are not converted:
-the spacing is in the file's units. A plain Zarr array has spacing 1 and origin 0; where its
-format 3 ``dimension_names`` name x, y and z, they order its dimensions as an image's axes do.
+the spacing is in the file's units. Where a plain Zarr array's format 3 ``dimension_names`` name
+x, y and z, they order its dimensions as an image's axes do.
 
-HDF5 has no standard geometry; the dataset's attributes ``spacing`` and ``origin`` in waveiso's
-(x, y, z) order (as in an .npz file) are read, and where ``spacing`` is absent
-``element_size_um``, the sample size in micrometres in (z, y, x) order (ilastik, Fiji's HDF5
-plugins). Without them: spacing 1, origin 0.
+HDF5 datasets and plain Zarr arrays have no standard geometry. Their attributes ``spacing`` and
+``origin`` in waveiso's (x, y, z) order (as in an .npz file) are read, and where ``spacing`` is
+absent ``element_size_um``, the sample size in micrometres in (z, y, x) order (ilastik, Fiji's
+HDF5 plugins). Without them: spacing 1, origin 0.
 """
 
 from __future__ import annotations
@@ -67,7 +67,9 @@ def read_hdf5(h5py: Any, path: Path, dataset: str | None) -> _Volume:
     with h5py.File(str(path), "r") as f:
         node = f if dataset is None else f.get(dataset)
         if node is None:
-            raise ValueError(f"{path.name}: expected a dataset or group named {dataset!r}, found none "
+            link = f.get(dataset, getlink=True)
+            found = "none" if link is None else f"{_link_text(link)}, whose target does not exist"
+            raise ValueError(f"{path.name}: expected a dataset or group named {dataset!r}, found {found} "
                              f"({_listing(_volumes(_hdf5_datasets(h5py, f)), '3-D datasets')})")
         if isinstance(node, h5py.Group):
             node = _only_volume(path.name, _hdf5_datasets(h5py, node), "dataset", dataset)
@@ -76,14 +78,26 @@ def read_hdf5(h5py: Any, path: Path, dataset: str | None) -> _Volume:
                              f"{type(node).__name__}")
         else:
             _check_named(path.name, "dataset", dataset, node.shape or (), lambda: _hdf5_datasets(h5py, f))
-        attrs = node.attrs
-        if "spacing" in attrs:
-            spacing = attrs["spacing"]
-        elif "element_size_um" in attrs:
-            spacing = _element_size(path.name, attrs["element_size_um"], node.shape)
-        else:
-            spacing = _UNIT
-        return node[()], spacing, attrs["origin"] if "origin" in attrs else _ZERO
+        return (node[()], *_attribute_geometry(path.name, node.attrs, node.shape))
+
+
+def _link_text(link: Any) -> str:
+    """An h5py SoftLink or ExternalLink in words."""
+    target = getattr(link, "path", "?")
+    where = getattr(link, "filename", None)
+    return f"a link to {target!r}" + ("" if where is None else f" in file {where!r}")
+
+
+def _attribute_geometry(name: str, attrs: Any, shape: tuple[int, ...]) -> tuple[Any, Any]:
+    """Spacing and origin (x, y, z) from an array's attributes ``spacing`` and ``origin``, or
+    ``element_size_um``; read_file checks their values."""
+    if "spacing" in attrs:
+        spacing = attrs["spacing"]
+    elif "element_size_um" in attrs:
+        spacing = _element_size(name, attrs["element_size_um"], shape)
+    else:
+        spacing = _UNIT
+    return spacing, attrs["origin"] if "origin" in attrs else _ZERO
 
 
 def _element_size(name: str, value: Any, shape: tuple[int, ...]) -> tuple[float, ...]:
@@ -167,7 +181,7 @@ def _zarr_group(zarr: Any, name: str, root: Any, group: Any) -> _Volume:
 
 def _zarr_array(name: str, root: Any, array: Any, items: Any) -> _Volume:
     """An array of the store: one level of an OME-Zarr image (the multiscales of the group it is
-    in list it) with that level's geometry, else a plain 3-D array (spacing 1, origin 0); items()
+    in list it) with that level's geometry, else a plain 3-D array (geometry from its attributes); items()
     lists the store's arrays for the error where it is not 3-D."""
     parent, _, base = array.path.rpartition("/")
     image = _ome_level(name, root[parent] if parent else root, base)
@@ -260,13 +274,15 @@ def _arranged(name: str, full: str, array: Any, axes: list[str], what: str) -> n
 
 
 def _plain(name: str, array: Any) -> _Volume:
-    """A Zarr array that is no level of an image: spacing 1, origin 0, its dimensions in the
-    order its format 3 dimension_names give where they name x, y and z, else (nz, ny, nx)."""
+    """A Zarr array that is no level of an image: its dimensions in the order its format 3
+    dimension_names give where they name x, y and z, else (nz, ny, nx); its geometry from its
+    attributes."""
     names = getattr(array.metadata, "dimension_names", None)
     axes = [str(n).lower() for n in names] if names and None not in names else []
+    geometry = _attribute_geometry(name, dict(array.attrs), tuple(array.shape))
     if set(_SPACE) <= set(axes):
-        return _arranged(name, array.path, array, axes, "dimension names"), _UNIT, _ZERO
-    return np.asarray(array[...]), _UNIT, _ZERO
+        return (_arranged(name, array.path, array, axes, "dimension names"), *geometry)
+    return (np.asarray(array[...]), *geometry)
 
 
 def _transform(name: str, transforms: list, ndim: int) -> tuple[list[float], list[float]]:

@@ -166,6 +166,26 @@ def test03b_ome_zarr_level_found_otherwise_keeps_its_geometry(tmp_path: Path, za
     check(read_file(tmp_path / "plain.zarr"), a, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
 
 
+@pytest.mark.parametrize("zarr_format", [2, 3])
+def test03b2_plain_zarr_geometry_from_attributes(tmp_path: Path, zarr, zarr_format: int) -> None:
+    """A plain array's attributes spacing and origin (x, y, z), or element_size_um (z, y, x), as
+    for an HDF5 dataset: in an array store, and in a group named by dataset=."""
+    a = samples("float32")
+    store = zarr.create_array(str(tmp_path / "s.zarr"), shape=SHAPE, dtype=a.dtype, zarr_format=zarr_format)
+    store[...] = a
+    store.attrs.update({"spacing": list(SPACING), "origin": list(ORIGIN)})
+    check(read_file(tmp_path / "s.zarr"), a)
+    group = zarr.open_group(str(tmp_path / "g.zarr"), mode="w", zarr_format=zarr_format)
+    um = group.create_array("raw", shape=SHAPE, dtype=a.dtype)
+    um[...] = a
+    um.attrs["element_size_um"] = list(SPACING[::-1])
+    check(read_file(tmp_path / "g.zarr"), a, SPACING, (0.0, 0.0, 0.0))
+    check(read_file(tmp_path / "g.zarr", dataset="raw"), a, SPACING, (0.0, 0.0, 0.0))
+    store.attrs["spacing"] = [1.0, -2.0, 1.0]
+    with pytest.raises(ValueError, match=r"^s\.zarr: expected a positive finite spacing, got 1 -2 1 in the header"):
+        read_file(tmp_path / "s.zarr")
+
+
 def test03c_zarr_dimension_names_order_a_plain_array(tmp_path: Path, zarr) -> None:
     a = samples("uint16")
     for names, data in ((("x", "y", "z"), a.transpose()), (("C", "Z", "Y", "X"), a[None]),
@@ -337,6 +357,12 @@ def _make_bad(tmp_path: Path, request: pytest.FixtureRequest, case: str) -> tupl
         write_h5(h5py, tmp_path / "v.h5", datasets)
         return tmp_path / "v.h5", {"h5: no such dataset": {"dataset": "c"}, "h5: dataset not 3-D": {"dataset": "flat"},
                                    "h5: dataset='/', the root": {"dataset": "/"}}.get(case, {})
+    if case in ("h5: a soft link to nothing", "h5: an external link to a missing file"):
+        path = write_h5(h5py, tmp_path / "l.h5", {"v": a})
+        with h5py.File(path, "a") as f:
+            f["soft"] = h5py.SoftLink("/gone")
+            f["ext"] = h5py.ExternalLink("missing.h5", "/v")
+        return path, {"dataset": "soft" if "soft" in case else "ext"}
     if case == "h5: not an HDF5 file":
         (tmp_path / "g.h5").write_bytes(b"garbage " * 100)
         return tmp_path / "g.h5", {}
@@ -396,6 +422,10 @@ BAD = {
     "h5: no 3-D dataset": ("expected a 3-D dataset (nz, ny, nx), found none (datasets: flat (7, 9) uint16)",),
     "h5: no such dataset": ("expected a dataset or group named 'c', found none (3-D datasets: a (5, 7, 9) uint16, "
                             "g/b (5, 7, 9) uint16)",),
+    "h5: a soft link to nothing": ("expected a dataset or group named 'soft', found a link to '/gone', whose target "
+                                   "does not exist (3-D datasets: v (5, 7, 9) uint16)",),
+    "h5: an external link to a missing file": ("found a link to '/v' in file 'missing.h5', whose target does not "
+                                               "exist",),
     "h5: dataset not 3-D": ("expected a 3-D dataset (nz, ny, nx), found 'flat' of shape (7, 9) (no 3-D datasets)",),
     "h5: dataset='/', the root": ("expected a 3-D dataset (nz, ny, nx), found none",),
     "h5: not an HDF5 file": ("not a readable HDF5 file (",),
