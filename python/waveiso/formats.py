@@ -85,7 +85,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from waveiso.zarr_hdf5 import read_hdf5, read_zarr
+from waveiso.zarr_hdf5 import hdf5_files, read_hdf5, read_zarr
 from waveiso.raw import parse_raw_name, read_raw
 
 __all__ = ["EXTENSIONS", "RAW_DTYPES", "VOLUME_DTYPES", "FormatWarning", "VolumeFile", "load", "read_file",
@@ -238,8 +238,9 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
 def source_files(path: str | Path) -> list[Path]:
     """The files whose bytes read_file(path) reads: the file itself, the data file(s) of a
     detached NRRD or MetaImage header, every slice of a TIFF folder, a Zarr store's folder as a
-    whole (so that no output replaces one of them, or lands in the store). Headers that cannot
-    be parsed give [path] (read_file reports what is wrong)."""
+    whole, the files an HDF5 file's links and datasets point to (so that no output replaces one
+    of them, or lands in the store). Headers that cannot be parsed give [path] (read_file
+    reports what is wrong)."""
     path = Path(path)
     if path.is_dir():
         return [path] if _is_zarr(path) else _tiff_slices(path)
@@ -252,6 +253,10 @@ def source_files(path: str | Path) -> list[Path]:
             return [path] if data is None else [path, data]
         if name.endswith(".mhd") or name.endswith(".mha"):
             return [path, *(f for f in _metaimage_data_files(path) if f != path)]
+        if name.endswith((".h5", ".hdf5", ".he5")):
+            import h5py
+
+            return hdf5_files(h5py, path)
     except Exception:  # a header that does not parse: read_file names the problem
         return [path]
     return [path]

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["read_hdf5", "read_zarr"]
+__all__ = ["hdf5_files", "read_hdf5", "read_zarr"]
 
 _SPACE = ("x", "y", "z")
 _LISTED = 12  # arrays named in an error message, at most
@@ -79,6 +79,42 @@ def read_hdf5(h5py: Any, path: Path, dataset: str | None) -> _Volume:
         else:
             _check_named(path.name, "dataset", dataset, node.shape or (), lambda: _hdf5_datasets(h5py, f))
         return (node[()], *_attribute_geometry(path.name, node.attrs, node.shape))
+
+
+def hdf5_files(h5py: Any, path: Path) -> list[Path]:
+    """The HDF5 file ``path`` and the files its data may be read from, each once, at any depth:
+    the HDF5 files of its external links and virtual datasets' sources, and its datasets'
+    external raw storage. HDF5 takes a relative name beside the file or in the working directory
+    (by default and by its prefix variables): both are listed where they exist."""
+    found = [path]
+    pending = [path]
+    while pending:
+        current = pending.pop()
+        hdf5: list[str] = []
+        raw: list[str] = []
+
+        def link(_: str, node: Any) -> None:
+            if isinstance(node, h5py.ExternalLink):
+                hdf5.append(node.filename)
+
+        def dataset(_: str, node: Any) -> None:
+            if isinstance(node, h5py.Dataset):
+                raw.extend(name for name, *_ in node.external or [])
+                if node.is_virtual:
+                    hdf5.extend(source.file_name for source in node.virtual_sources())
+
+        with h5py.File(str(current), "r") as f:
+            f.visititems_links(link)
+            f.visititems(dataset)
+        for names, is_hdf5 in ((hdf5, True), (raw, False)):
+            for name in names:
+                name = Path(name.decode() if isinstance(name, bytes) else name)
+                for candidate in (name,) if name.is_absolute() else (current.parent / name, name):
+                    if candidate.is_file() and not any(candidate.samefile(seen) for seen in found):
+                        found.append(candidate)
+                        if is_hdf5:
+                            pending.append(candidate)
+    return found
 
 
 def _link_text(link: Any) -> str:
