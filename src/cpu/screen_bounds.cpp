@@ -33,10 +33,13 @@ ScreenBounds screen_bounds(const SurfaceView& s, const CameraFrame& cam) {
   if (!(b.z_max > 0.0)) return b; // the box is behind the eye
   int col_lo = 0, col_hi = cam.width - 1, row_lo = 0, row_hi = cam.height - 1;
   if (all_in_front) {
-    col_lo = std::max(col_lo, int(std::floor(c_min - 0.5)) - 1);
-    col_hi = std::min(col_hi, int(std::ceil(c_max - 0.5)) + 1);
-    row_lo = std::max(row_lo, int(std::floor(r_min - 0.5)) - 1);
-    row_hi = std::min(row_hi, int(std::ceil(r_max - 0.5)) + 1);
+    // A corner barely in front of the eye has an image far beyond any int: clamp to just past
+    // the image in double first, so that the conversions below are exact.
+    const auto pixel = [](double v, int n) { return int(std::clamp(v, -2.0, double(n) + 2.0)); };
+    col_lo = std::max(col_lo, pixel(std::floor(c_min - 0.5), cam.width) - 1);
+    col_hi = std::min(col_hi, pixel(std::ceil(c_max - 0.5), cam.width) + 1);
+    row_lo = std::max(row_lo, pixel(std::floor(r_min - 0.5), cam.height) - 1);
+    row_hi = std::min(row_hi, pixel(std::ceil(r_max - 0.5), cam.height) + 1);
   }
   if (col_hi < col_lo || row_hi < row_lo) return b;
   b.col0 = col_lo;

@@ -375,37 +375,53 @@ TEST(FrustumForm, RayPolynomialsAreTheSurfaceAlongTheRays) {
   }
 }
 
-// Every pixel whose centre ray meets the box lies in the screen bounds (the renderer traces no other).
+// The pixels of `camera` whose centre rays meet the box of `s` (a slab test in double), each
+// expected inside the screen bounds (the renderer traces no other).
+int expect_bounds_hold_the_box(const SurfaceView& s, const Camera& camera) {
+  const CameraFrame cam = make_camera_frame(camera);
+  const ScreenBounds b = screen_bounds(s, cam);
+  int inside = 0;
+  for (int r = 0; r < cam.height; ++r)
+    for (int c = 0; c < cam.width; ++c) {
+      const Vec3<double> d = cam.direction(r, c);
+      double t0 = 0, t1 = INFINITY;
+      for (int a = 0; a < 3; ++a) {
+        const double lo = double(s.centre[a]) - double(s.half[a]), hi = double(s.centre[a]) + double(s.half[a]);
+        double ta = (lo - camera.eye[a]) / d[a], tb = (hi - camera.eye[a]) / d[a];
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+      }
+      if (!(t0 <= t1)) continue;
+      ++inside;
+      EXPECT_TRUE(r >= b.row0 && r < b.row0 + b.rows && c >= b.col0 && c < b.col0 + b.cols)
+          << "eye " << camera.eye.x << " " << camera.eye.y << " " << camera.eye.z << " pixel " << r << "," << c;
+    }
+  return inside;
+}
+
 TEST(ScreenBounds, HoldEveryRayThatMeetsTheBox) {
   const AlgebraicSurface surface = make_surface({{1, 1, 0, 0}, {-0.5, 0, 0, 0}}, {-1, -2, 0.5}, {2, 1, 1.5});
-  const SurfaceView& s = surface.view();
   std::mt19937_64 rng(test::test_seed());
   std::uniform_real_distribution<double> u(-6, 6);
   int inside = 0;
   for (int trial = 0; trial < 60; ++trial) {
     const Vec3<double> eye = trial % 10 == 0 ? Vec3<double>{0.5, -0.5, 1.0} : Vec3<double>{u(rng), u(rng), u(rng)};
     const Camera camera{eye, {0.3, -0.4, 1.0}, {0, 0, 1}, 20.0 + trial, 37, 29};
-    if (camera_problem(camera)) continue;
-    const CameraFrame cam = make_camera_frame(camera);
-    const ScreenBounds b = screen_bounds(s, cam);
-    for (int r = 0; r < cam.height; ++r)
-      for (int c = 0; c < cam.width; ++c) {
-        const Vec3<double> d = cam.direction(r, c);
-        double t0 = 0, t1 = INFINITY; // slab test in double
-        for (int a = 0; a < 3; ++a) {
-          const double lo = double(s.centre[a]) - double(s.half[a]), hi = double(s.centre[a]) + double(s.half[a]);
-          double ta = (lo - eye[a]) / d[a], tb = (hi - eye[a]) / d[a];
-          if (ta > tb) std::swap(ta, tb);
-          t0 = std::max(t0, ta);
-          t1 = std::min(t1, tb);
-        }
-        if (!(t0 <= t1)) continue;
-        ++inside;
-        EXPECT_TRUE(r >= b.row0 && r < b.row0 + b.rows && c >= b.col0 && c < b.col0 + b.cols)
-            << "trial " << trial << " pixel " << r << "," << c;
-      }
+    if (!camera_problem(camera)) inside += expect_bounds_hold_the_box(surface.view(), camera);
   }
   EXPECT_GT(inside, 1000);
+}
+
+// An eye a hair above a face, looking straight at it: the face's corners are barely in front,
+// and their images lie far beyond any int. The bounds must still hold the whole view (every
+// ray meets the box), not wrap around to an empty rectangle.
+TEST(ScreenBounds, EyeJustOutsideAFaceSeesTheWholeBox) {
+  const AlgebraicSurface surface = make_surface({{1, 1, 0, 0}, {-0.5, 0, 0, 0}}, {-1, -2, 0.5}, {2, 1, 1.5});
+  for (const double gap : {1e-3, 1e-9, 1e-15}) {
+    const Camera camera{{0.5, -0.5, 1.5 + gap}, {0.5, -0.5, 1.0}, {0, 1, 0}, 60.0, 37, 29};
+    EXPECT_EQ(expect_bounds_hold_the_box(surface.view(), camera), 37 * 29) << "gap " << gap;
+  }
 }
 
 TEST(FrustumForm, BoxBehindTheEyeIsNotInView) {
