@@ -420,7 +420,11 @@ def _read_raw(path: Path, dims: Any, dtype: Any, byte_order: Any) -> _Result:
     try:
         np_kind = np.dtype(kind)
     except TypeError:
-        raise ValueError(f"{path.name}: unknown dtype {str(kind)!r} (expected {', '.join(RAW_DTYPES)})") from None
+        np_kind = None
+    # A type is named in full: numpy's codes mislead here ('u8' is uint64, 'f16' float128).
+    if np_kind is None or (isinstance(kind, str) and kind != np_kind.name):
+        where = " in the file name" if dtype is None else ""
+        raise ValueError(f"{path.name}: unknown dtype {str(kind)!r}{where} (expected {', '.join(RAW_DTYPES)})")
     if np_kind.name not in RAW_DTYPES:
         raise ValueError(f"{path.name}: dtype {np_kind.name} is not supported (expected {', '.join(RAW_DTYPES)})")
     shape = None

@@ -35,6 +35,11 @@ def _dtype(name: str, dtype: str | np.dtype, byte_order: str = "little") -> np.d
         kind = np.dtype(dtype)
     except TypeError:
         raise ValueError(f"{name}: unknown dtype {str(dtype)!r}") from None
+    # A type is named in full: numpy's codes mislead here ('u8' is uint64, 'f16' float128),
+    # and the byte order is byte_order's.
+    if isinstance(dtype, str) and dtype != kind.name:
+        raise ValueError(f"{name}: expected a dtype name such as uint8, int16 or float32, got {dtype!r} "
+                         f"(numpy reads it as {kind.name})")
     if kind.kind not in "uif" or kind.itemsize > 8:
         raise ValueError(f"{name}: expected an integer or floating-point dtype, got {kind.name}")
     if byte_order not in _BYTE_ORDERS:

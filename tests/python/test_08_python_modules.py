@@ -90,6 +90,13 @@ def test06_read_raw_errors(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="NAME_64x64x32_uint8"):
         read_raw(odd)
     assert read_raw(odd, shape=(1, 2, 4), dtype="uint8").shape == (1, 2, 4)
+    assert read_raw(odd, shape=(1, 1, 4), dtype=np.uint16).dtype == np.uint16
+    # numpy's codes are refused: 'u8' is uint64 to numpy, uint8 to many a reader
+    code = tmp_path / "v_1x1x1_u8.raw"
+    code.write_bytes(b"\0" * 8)
+    with pytest.raises(ValueError, match=r"v_1x1x1_u8\.raw: expected a dtype name such as uint8, int16 or float32, "
+                                         r"got 'u8' \(numpy reads it as uint64\)"):
+        read_raw(code)
 
 
 def test07_raw_names_in_any_case(tmp_path: Path) -> None:

@@ -142,6 +142,11 @@ ERRORS = {
                                       1, "dtype complex64 is not supported (expected uint8, uint16, int16, float32"),
     "unknown dtype in the name": ({"f_4x4x4_foo32.raw": b"\0" * 256}, ["f_4x4x4_foo32.raw", "--iso", "1"], 1,
                                   "unknown dtype 'foo32'"),
+    # numpy reads 'u8' as uint64 (and would take these 512 bytes), 'f16' as float128: names only
+    "a numpy code in the name": ({"u_4x4x4_u8.raw": b"\0" * 512}, ["u_4x4x4_u8.raw", "--iso", "1"], 1,
+                                 "u_4x4x4_u8.raw: unknown dtype 'u8' in the file name (expected uint8, uint16"),
+    "float16 as f16": ({"h_4x4x4_f16.raw": b"\0" * 1024}, ["h_4x4x4_f16.raw", "--iso", "1"], 1,
+                       "unknown dtype 'f16' in the file name"),
     "unsupported --dtype": ({"a.bin": b"\0" * 64}, ["a.bin", "--dims", "4", "4", "4", "--dtype", "complex64", "--iso",
                                                      "1"], 2, "--dtype"),
     "no size in the name": ({"a.bin": b"\0" * 64}, ["a.bin", "--iso", "1"], 1, "pass --dims X Y Z and --dtype T"),
