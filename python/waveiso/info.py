@@ -5,8 +5,10 @@ Suggested isovalues are Otsu thresholds of the samples' histogram (256 bins over
 value range): the value that best splits the samples into two classes (maximal between-class
 variance), then the two values that best split them into three. A threshold is the edge between
 the last bin of one class and the first of the next, so it lies between the two populations -
-for a scan, typically between background and tissue, and between tissue and bone. They are
-sorted and duplicates dropped; a constant volume has none.
+for a scan, typically between background and tissue, and between tissue and bone. Where empty
+bins separate the classes, every edge among them splits alike: the threshold is the middle of
+that gap (a 0/255 mask gives 127.5, not a value next to 0 or 255). They are sorted and
+duplicates dropped; a constant volume has none.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import numpy as np
 
 from waveiso.formats import VolumeFile
 
-__all__ = ["HISTOGRAM_BINS", "format_summary", "otsu_thresholds", "summarize"]
+__all__ = ["HISTOGRAM_BINS", "format_summary", "histogram", "otsu_thresholds", "suggestions", "summarize"]
 
 HISTOGRAM_BINS = 16
 _OTSU_BINS = 256
@@ -44,20 +46,66 @@ def otsu_thresholds(counts: np.ndarray, edges: np.ndarray, classes: int) -> list
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(weight > 0, (m[hi] - m[lo]) ** 2 / weight, -np.inf)
 
+    def middle(best: float, scores: np.ndarray, cut: int) -> float:
+        """The middle of the run of cuts around ``cut`` (scores[c] of cut c + 1) that score as
+        well: the cuts across empty bins, whose classes and so scores are exactly the same."""
+        first = last = cut
+        while first > 1 and scores[first - 2] == best:
+            first -= 1
+        while last < n - 1 and scores[last] == best:
+            last += 1
+        return 0.5 * (float(edges[first]) + float(edges[last]))
+
+    cuts = np.arange(1, n)
     if classes == 2:
-        cuts = np.arange(1, n)
-        best = cuts[np.argmax(score(np.zeros_like(cuts), cuts) + score(cuts, np.full_like(cuts, n)))]
-        return [float(edges[best])]
-    a, b = np.meshgrid(np.arange(1, n), np.arange(1, n), indexing="ij")
-    valid = a < b
-    a, b = a[valid], b[valid]
-    if a.size == 0:
+        scores = score(np.zeros_like(cuts), cuts) + score(cuts, np.full_like(cuts, n))
+        k = int(np.argmax(scores))
+        return [middle(scores[k], scores, int(cuts[k]))]
+    a, b = np.meshgrid(cuts, cuts, indexing="ij")
+    total_score = np.where(a < b, score(np.zeros_like(a), a) + score(a, b) + score(b, np.full_like(b, n)), -np.inf)
+    i, j = np.unravel_index(int(np.argmax(total_score)), total_score.shape)
+    best = total_score[i, j]
+    if not np.isfinite(best):
         return []
-    total_score = score(np.zeros_like(a), a) + score(a, b) + score(b, np.full_like(b, n))
-    k = int(np.argmax(total_score))
-    if not np.isfinite(total_score[k]):
-        return []
-    return [float(edges[a[k]]), float(edges[b[k]])]
+    # each cut moved alone, the other held: the runs of empty bins around them
+    return [middle(best, total_score[:, j], int(cuts[i])), middle(best, total_score[i, :], int(cuts[j]))]
+
+
+def histogram(values: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarray]:
+    """numpy's histogram of finite ``values`` that are not all equal, over their range, as
+    (counts, edges). Computed on the values' offsets from the smallest, divided by a power of
+    two near the largest magnitude (exact): values near float64's limit would overflow, and
+    numpy finds no bins in a range far narrower than the values' magnitude."""
+    lo, hi = values.min(), values.max()
+    if values.dtype.kind == "f":
+        scale = math.ldexp(1.0, math.frexp(max(abs(float(lo)), abs(float(hi))))[1] - 1)
+        low, offsets = float(lo) / scale, values.astype(np.float64) / scale - float(lo) / scale
+    else:
+        scale, low, offsets = 1.0, float(lo), (values - lo).astype(np.float64)  # ints: the offsets exact
+    counts, edges = np.histogram(offsets, bins=bins, range=(0.0, float(offsets.max())))
+    return counts, (edges + low) * scale
+
+
+def suggestions(values: np.ndarray) -> tuple[list[float], list[float]]:
+    """The Otsu thresholds of finite ``values`` (see above) for 2 classes, and for 2 and 3
+    sorted without duplicates, each strictly between the smallest and largest value: rounded to
+    float32, the isovalue the renderer uses, unless the values are float64, whose suggestions
+    keep the precision that tells them apart (render warns where float32 cannot)."""
+    lo, hi = float(values.min()), float(values.max())
+    if lo == hi:
+        return [], []
+    counts, edges = histogram(values, _OTSU_BINS)
+    precision = np.float64 if values.dtype == np.float64 else np.float32
+
+    def kept(thresholds: list[float]) -> list[float]:
+        return [v for v in (float(precision(t)) for t in thresholds) if lo < v < hi]
+
+    two = kept(otsu_thresholds(counts, edges, 2))
+    every: list[float] = []
+    for v in sorted(two + kept(otsu_thresholds(counts, edges, 3))):
+        if all(abs(v - u) > 1e-9 * (hi - lo) for u in every):
+            every.append(v)
+    return two, every
 
 
 def summarize(file: VolumeFile) -> dict[str, Any]:
@@ -84,28 +132,18 @@ def summarize(file: VolumeFile) -> dict[str, Any]:
         report.update(value_range=None, mean=None, histogram={"edges": [], "counts": []}, suggested_isovalues=[])
         return report
     lo, hi = float(values.min()), float(values.max())
-    # Sums and differences of values near float64's limit overflow: compute them on the values
-    # divided by a power of two near the largest magnitude, which is exact.
+    # A sum of values near float64's limit overflows: take the mean of the values divided by a
+    # power of two near the largest magnitude, which is exact.
     scale = math.ldexp(1.0, math.frexp(max(abs(lo), abs(hi)))[1] - 1) if array.dtype.kind == "f" else 1.0
-    scaled = values / scale if scale != 1.0 else values
     report["value_range"] = [lo, hi]
-    report["mean"] = float(scaled.mean(dtype=np.float64)) * scale
+    report["mean"] = float((values / scale if scale != 1.0 else values).mean(dtype=np.float64)) * scale
     if lo == hi:
         report["histogram"] = {"edges": [lo, hi], "counts": [int(values.size)]}
         report["suggested_isovalues"] = []
         return report
-    counts, edges = np.histogram(scaled, bins=HISTOGRAM_BINS, range=(lo / scale, hi / scale))
-    report["histogram"] = {"edges": [float(e) * scale for e in edges], "counts": [int(c) for c in counts]}
-    fine, fine_edges = np.histogram(scaled, bins=_OTSU_BINS, range=(lo / scale, hi / scale))
-    isos = otsu_thresholds(fine, fine_edges * scale, 2) + otsu_thresholds(fine, fine_edges * scale, 3)
-    # Rounded to float32, the isovalue the renderer uses, unless the samples are float64: their
-    # suggestions keep the precision that tells them apart (render warns where float32 cannot).
-    precision = np.float64 if array.dtype == np.float64 else np.float32
-    unique: list[float] = []
-    for v in sorted(float(precision(v)) for v in isos):
-        if lo < v < hi and all(abs(v - u) > 1e-9 * (hi - lo) for u in unique):
-            unique.append(v)
-    report["suggested_isovalues"] = unique
+    counts, edges = histogram(values, HISTOGRAM_BINS)
+    report["histogram"] = {"edges": [float(e) for e in edges], "counts": [int(c) for c in counts]}
+    report["suggested_isovalues"] = suggestions(values)[1]
     return report
 
 
@@ -157,7 +195,7 @@ def format_summary(report: dict[str, Any]) -> str:
         close = "]" if k == len(counts) - 1 else ")"
         lines.append(f"  [{_g(edges[k], digits):>{width}}, {_g(edges[k + 1], digits):>{width}}{close} "
                      f"{c:>{count_width}} {bar}")
-    lines.append("suggested isovalues  " + (" ".join(_g(v, digits) for v in isos) if isos else
-                                            "(none: the volume is constant)")
+    none = "(none: the volume is constant)" if lo == hi else "(none: float32 has no value between the samples')"
+    lines.append("suggested isovalues  " + (" ".join(_g(v, digits) for v in isos) if isos else none)
                  + ("  (Otsu thresholds: 2 and 3 classes)" if isos else ""))
     return "\n".join(lines)

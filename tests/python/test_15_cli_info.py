@@ -82,6 +82,37 @@ def test03_otsu_on_three_populations() -> None:
     assert 0 < t <= 100 and 0 < t1 <= 50 < t2 <= 100
 
 
+@pytest.mark.parametrize("levels, two, three", [((0, 1), [0.5], []), ((0, 255), [127.5], []),
+                                                ((0, 100, 200), [50.390625], [50.390625, 150.0])])
+def test03b_otsu_thresholds_lie_mid_gap(levels: tuple, two: list, three: list) -> None:
+    """Labels and masks: every cut across the empty bins between two labels splits alike; the
+    threshold is the middle of those cuts (bin edges 1/256 of the range apart), not the first."""
+    a = np.zeros((20, 20, 20))
+    a[5:15, 5:15, 5:15] = levels[1]
+    if len(levels) == 3:
+        a[8:12, 8:12, 8:12] = levels[2]
+    counts, edges = np.histogram(a, bins=256, range=(a.min(), a.max()))
+    assert otsu_thresholds(counts, edges, 2) == two and otsu_thresholds(counts, edges, 3) == three
+
+
+def test03c_a_range_far_below_the_values_magnitude(capsys: pytest.CaptureFixture, tmp_path: Path) -> None:
+    """numpy finds no bins in [1e5, 1e5 + 1e-9] by itself; offsets from the smallest value have
+    them. float32 0 and its smallest subnormal have no value between them to suggest."""
+    a = np.full((4, 4, 4), 1e5)
+    a[0, 0, 0] = 1e5 + 1e-9
+    np.save(tmp_path / "narrow.npy", a)
+    code, out, err = cli(capsys, "info", tmp_path / "narrow.npy", "--json")
+    report = json.loads(out)
+    assert code == 0 and err == "" and sum(report["histogram"]["counts"]) == 64
+    assert len(report["suggested_isovalues"]) == 1 and 1e5 < report["suggested_isovalues"][0] < 1e5 + 1e-9
+    b = np.zeros((4, 4, 4), np.float32)
+    b[0, 0, 0] = np.float32(1e-45)
+    np.save(tmp_path / "subnormal.npy", b)
+    code, out, err = cli(capsys, "info", tmp_path / "subnormal.npy")
+    assert code == 0 and err == ""
+    assert out.splitlines()[-1] == "suggested isovalues  (none: float32 has no value between the samples')"
+
+
 def test04_overrides_raw_options_and_nonfinite(capsys: pytest.CaptureFixture, tmp_path: Path,
                                                nrrd_file: Path) -> None:
     code, out, _ = cli(capsys, "info", nrrd_file, "--json", "--spacing", "1", "2", "3", "--origin", "0", "0", "0")

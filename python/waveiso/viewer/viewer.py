@@ -33,7 +33,7 @@ import numpy as np
 from waveiso.demo import BACKGROUND
 from waveiso.formats import VolumeFile
 from waveiso.image import background_colour
-from waveiso.info import otsu_thresholds
+from waveiso.info import suggestions
 from waveiso.render import Camera, Renderer, Volume
 
 __all__ = ["DEFAULT_HOST", "Viewer", "suggested_isovalues"]
@@ -61,12 +61,8 @@ def suggested_isovalues(samples: np.ndarray) -> tuple[float, list[float]]:
     if values.size == 0:
         raise ValueError("volume: no finite samples")
     lo, hi = float(values.min()), float(values.max())
-    if lo == hi:
-        return lo, []
-    counts, edges = np.histogram(values, bins=256, range=(lo, hi))
-    two = otsu_thresholds(counts, edges, 2)
-    every = sorted({float(np.float32(v)) for v in two + otsu_thresholds(counts, edges, 3) if lo < v < hi})
-    return (float(np.float32(two[0])) if two else (lo + hi) / 2), every
+    two, every = suggestions(values)
+    return (two[0] if two else lo if lo == hi else (lo + hi) / 2), every
 
 
 def _finite(name: str, value: Any) -> float:
