@@ -67,7 +67,7 @@ from waveiso.render import (
     METHODS,
     Camera,
     Frame,
-    IsoOutsideRangeWarning,
+    IsoValueWarning,
     Renderer,
     Volume,
     render_defaults,
@@ -555,7 +555,7 @@ def _run_render(args: argparse.Namespace) -> int:
         return _run_orbit(args, animation, renderer, orbit_cameras(camera, args.orbit), outputs, progress,
                           _render_report(args, file, volume, camera, load_ms, outputs))
     with progress.step("rendering"), warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", IsoOutsideRangeWarning)
+        warnings.simplefilter("always", IsoValueWarning)
         frame = _render(renderer, camera, args)
     for message in [*(str(w.message) for w in caught), *_ineffective_options(args, None)]:
         print(f"waveiso: warning: {message}", file=sys.stderr)
@@ -678,7 +678,7 @@ def _run_orbit(args: argparse.Namespace, animation: AnimationWriter, renderer: R
                outputs: dict[str, Path], progress: Progress, report: dict) -> int:
     stats, depths = [], []
     with warnings.catch_warnings(record=True) as caught, animation as out:
-        warnings.simplefilter("always", IsoOutsideRangeWarning)
+        warnings.simplefilter("always", IsoValueWarning)
         for camera in progress.items(cameras, "rendering the orbit", total=len(cameras), unit="frame"):
             frame = _render(renderer, camera, args)
             out.append(frame.image)

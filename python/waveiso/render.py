@@ -46,7 +46,9 @@ __all__ = [
     "BackendUnavailableError",
     "Camera",
     "Frame",
+    "IsoAtRangeEndWarning",
     "IsoOutsideRangeWarning",
+    "IsoValueWarning",
     "Renderer",
     "Volume",
     "backends",
@@ -80,8 +82,18 @@ class BackendUnavailableError(RuntimeError, ValueError):
     """A known backend that this build or machine cannot run (e.g. "cuda" without CUDA)."""
 
 
-class IsoOutsideRangeWarning(UserWarning):
+class IsoValueWarning(UserWarning):
+    """The isovalue makes a degenerate surface (the subclasses say how); the frame is rendered."""
+
+
+class IsoOutsideRangeWarning(IsoValueWarning):
     """The isovalue lies outside the volume's value range: the surface, and the image, are empty."""
+
+
+class IsoAtRangeEndWarning(IsoValueWarning):
+    """The isovalue is the volume's smallest or largest value: wherever the samples all equal it
+    (a background of zeros, a saturated region), every point is on the surface, so such regions
+    are drawn as solids."""
 
 
 def backends() -> tuple[str, ...]:
@@ -418,7 +430,8 @@ class Renderer:
             camera: a waveiso.Camera.
             iso: the isovalue, rounded to float32 like the samples (stats["iso"] is the value
                 used). Outside the volume's value range the surface is empty: the frame is empty
-                and an IsoOutsideRangeWarning is issued.
+                and an IsoOutsideRangeWarning is issued; at its smallest or largest value, an
+                IsoAtRangeEndWarning (regions of that value are drawn as solids).
             rootfinder: "lr81" (default), "mr07", "rf" or "sturm" (paper Table 2).
             composition: "sb2" (default), "sb1", "sb0", "pf" or "naive" (paper Table 1).
             method: "exact" (compose + first root, the paper's method) or "sampling" (the
@@ -476,6 +489,10 @@ class Renderer:
         if not lo <= used <= hi:
             warnings.warn(f"iso {iso:g} is outside the volume's value range [{lo:g}, {hi:g}]: the surface is empty",
                           IsoOutsideRangeWarning, stacklevel=2)
+        elif used in (lo, hi):
+            warnings.warn(f"iso {iso:g} is the volume's {'smallest' if used == lo else 'largest'} value: regions "
+                          f"where the samples all equal it are drawn as solids; choose a value between "
+                          f"{lo:g} and {hi:g} (waveiso info suggests some)", IsoAtRangeEndWarning, stacklevel=2)
         depth, normal, image, level, stats = self._impl.render(
             camera.eye, camera.target, camera.up, camera.fov_y, camera.width, camera.height, iso,
             _name("rootfinder", rootfinder, "lr81"), _name("composition", composition, "sb2"),

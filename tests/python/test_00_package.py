@@ -15,7 +15,7 @@ PUBLIC_FUNCTIONS = ["evaluate", "compose", "first_root", "solve_cells", "build_i
 
 
 RENDERER_NAMES = {"Volume", "Camera", "Renderer", "Frame", "backends", "render_defaults", "BackendUnavailableError",
-                  "IsoOutsideRangeWarning", "MAX_IMAGE_SIDE", "METHODS"}
+                  "IsoValueWarning", "IsoOutsideRangeWarning", "IsoAtRangeEndWarning", "MAX_IMAGE_SIDE", "METHODS"}
 FORMAT_NAMES = {"load", "read_file", "VolumeFile", "FormatWarning"}
 SURFACE_NAMES = {"AlgebraicSurface", "SURFACE_METHODS", "SURFACE_COMPOSITIONS"}
 POLYNOMIAL_NAMES = {"PolynomialSyntaxError", "parse_polynomial"}

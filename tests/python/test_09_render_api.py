@@ -272,9 +272,10 @@ def test14_float32_arithmetic_is_told() -> None:
         waveiso.Renderer(base * 1e-300)
     flat = waveiso.Renderer(np.full((3, 3, 3), 0.1))
     camera = waveiso.Camera.framing(flat.volume, width=8, height=6)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         frame = flat.render(camera, iso=0.1)  # 0.1 rounds to the samples' float32 value: inside the range
+    assert [w.category for w in caught] == [waveiso.IsoAtRangeEndWarning]  # (both of its ends)
     assert frame.stats["iso"] == float(np.float32(0.1))
 
 

@@ -180,9 +180,10 @@ def check_constant_volume(value: float, degree: int, eye: tuple[float, float, fl
     camera = waveiso.Camera(eye=eye, target=(lo + hi) / 2 + 0.1, fov_y=60, width=48, height=36)
     e, dirs = camera_rays(camera)
     expected = box_entry(e, dirs, lo, hi)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # the value is inside the range [value, value]: no warning
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")  # inside the range [value, value], at both of its ends
         frame = waveiso.Renderer(volume, degree).render(camera, iso=value)
+    assert [w.category for w in caught] == [waveiso.IsoAtRangeEndWarning], [str(w.message) for w in caught]
     label = f"value {value:g}, degree {degree}, eye {eye}"
     assert np.array_equal(frame.mask, np.isfinite(expected)), f"{label}: {np.sum(frame.mask != np.isfinite(expected))}"
     err = np.abs(frame.depth[frame.mask] - expected[frame.mask]).max()
@@ -190,6 +191,24 @@ def check_constant_volume(value: float, degree: int, eye: tuple[float, float, fl
     np.testing.assert_allclose(frame.normal[frame.mask], -dirs[frame.mask], atol=1e-5, err_msg=label)
     with pytest.warns(waveiso.IsoOutsideRangeWarning):
         assert waveiso.Renderer(volume, degree).render(camera, iso=value + 0.5).stats["hits"] == 0
+
+
+def test04b_isovalue_at_an_end_of_the_range() -> None:
+    """A zero background at iso 0, or a block's top value: the regions of that value are drawn
+    as solids, with a warning that says so (one of the range's ends, strictly inside: none)."""
+    samples = np.zeros((8, 9, 10), np.float32)
+    samples[2:6, 3:7, 3:8] = 4.0
+    renderer = waveiso.Renderer(waveiso.Volume(samples))
+    camera = waveiso.Camera(eye=(30.0, -20.0, 15.0), target=(4.5, 4.0, 3.5), fov_y=40, width=24, height=18)
+    for iso, end in ((0.0, "smallest"), (4.0, "largest")):
+        with pytest.warns(waveiso.IsoAtRangeEndWarning, match=rf"^iso {iso:g} is the volume's {end} value: regions "
+                                                              r"where the samples all equal it are drawn as solids"):
+            renderer.render(camera, iso=iso)
+    assert issubclass(waveiso.IsoAtRangeEndWarning, waveiso.IsoValueWarning)
+    assert issubclass(waveiso.IsoOutsideRangeWarning, waveiso.IsoValueWarning)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert renderer.render(camera, iso=2.0).stats["hits"] > 0
 
 
 @pytest.mark.parametrize(("value", "degree", "eye"), constant_cases((0.0, 7.0, 200.0)))

@@ -46,7 +46,7 @@ import numpy as np
 from aiohttp import WSCloseCode, WSMsgType, web
 
 from waveiso import __version__
-from waveiso.render import MAX_IMAGE_SIDE, Camera, IsoOutsideRangeWarning, Renderer
+from waveiso.render import MAX_IMAGE_SIDE, Camera, IsoValueWarning, Renderer
 from waveiso.viewer.controls import VIEW_CONTROLS, controls
 from waveiso.viewer.frames import PREVIEW_QUALITY, QUALITY, encode, json_safe, pack
 from waveiso.viewer.latest import LatestOnly
@@ -96,7 +96,7 @@ class ViewerApp:
         camera = replace(request.camera, width=width, height=height)
         params = {k: v for k, v in request.params.items() if k not in VIEW_CONTROLS}
         with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", IsoOutsideRangeWarning)
+            warnings.simplefilter("always", IsoValueWarning)
             frame = self.renderer.render(camera, request.iso, **params)
         return frame, [str(w.message) for w in caught]
 
