@@ -56,7 +56,7 @@ from waveiso import COMPOSITIONS, MAX_THREADS, ROOT_FINDERS, __version__
 from waveiso.core_bench import CoreBenchConfig, format_report, run_core_bench
 from waveiso.formats import RAW_DTYPES, FormatWarning, read_file, source_files
 from waveiso.image import encode_png, write_files
-from waveiso.orbit import MAX_FPS, AnimationTarget, AnimationWriter, animation_target, check_frame_size, orbit_cameras
+from waveiso.orbit import MAX_FPS, MAX_ORBIT_FRAMES, AnimationTarget, AnimationWriter, animation_target, check_frame_size, orbit_cameras
 from waveiso.progress import Progress
 from waveiso.render import (
     DEFAULT_FOV_Y,
@@ -149,6 +149,10 @@ def _positive_int(text: str) -> int:
     return _int_within(text, 1, None, "a positive integer")
 
 
+def _orbit_frames(text: str) -> int:
+    return _int_within(text, 1, MAX_ORBIT_FRAMES, f"a frame count in 1..{MAX_ORBIT_FRAMES}")
+
+
 def _non_negative_int(text: str) -> int:
     return _int_within(text, 0, None, "an integer >= 0")
 
@@ -164,6 +168,13 @@ def _finite(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not np.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _spacing(text: str) -> float:
+    value = _finite(text)
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(f"expected a positive sample spacing, got {value:g}")
     return value
 
 
@@ -259,7 +270,7 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success, no progress bars")
     _add_script_options(p, json_help="print the statistics (as --stats writes them) as JSON on stdout")
     anim = p.add_argument_group("orbit animation")
-    anim.add_argument("--orbit", type=_positive_int, default=None, metavar="N",
+    anim.add_argument("--orbit", type=_orbit_frames, default=None, metavar="N",
                       help="render N frames orbiting the target about the up axis (360/N degrees apart) to "
                            "-o OUT.gif, OUT.mp4 or a PNG pattern such as frames_%%03d.png; --depth then holds an "
                            "(N, H, W) array and --stats every frame's statistics")
@@ -305,7 +316,7 @@ def _add_volume_options(p: argparse.ArgumentParser) -> None:
     raw.add_argument("--dataset", metavar="NAME",
                      help="the array of a Zarr store or HDF5 file to read, a path inside it like images/raw "
                           "(default: its only 3-D array, or its OME-Zarr image's full resolution)")
-    raw.add_argument("--spacing", type=_finite, nargs=3, default=None, metavar=("SX", "SY", "SZ"),
+    raw.add_argument("--spacing", type=_spacing, nargs=3, default=None, metavar=("SX", "SY", "SZ"),
                      help="world distance between samples (default: from the file's header, else 1 1 1)")
     raw.add_argument("--origin", type=_finite, nargs=3, default=None, metavar=("OX", "OY", "OZ"),
                      help="world position of sample (0, 0, 0) (default: from the file's header, else 0 0 0)")
@@ -471,12 +482,17 @@ def _same_file(a: Path, b: Path) -> bool:
         return False
 
 
+# The files the side outputs write, by their options (-o: the command's to check).
+_OUTPUT_SUFFIXES = {"--depth": ".npy", "--stats": ".json", "--level-image": ".png"}
+
+
 def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
                    frames: Sequence[Path] = ()) -> dict[str, Path]:
     """Refuse outputs that would replace a file the input (if any) is read from (itself, a detached
     header's data file, a slice of a TIFF folder: formats.source_files) or land in a folder read
     as a whole (a Zarr store), each other, folders, or files in missing folders. `frames`, the
-    files of an -o animation, are checked in place of -o."""
+    files of an -o animation, are checked in place of -o. Then side outputs named for another
+    file type than theirs (_OUTPUT_SUFFIXES), a _UsageError."""
     given = {option: path for option, path in outputs.items() if path is not None}
     sources = [] if source is None else source_files(source)
     files = [(option, frame) for option, path in given.items()
@@ -498,6 +514,10 @@ def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
         if not path.parent.is_dir():
             raise ValueError(f"{option}: folder {path.parent} does not exist")
         seen.append((option, path))
+    for option, path in given.items():
+        suffix = _OUTPUT_SUFFIXES.get(option)
+        if suffix is not None and path.suffix.lower() != suffix:
+            raise _UsageError(f"{option}: expected a {suffix} file name, got {path}")
     return given
 
 
@@ -513,8 +533,9 @@ def _camera(args: argparse.Namespace, volume: Volume,
         up = tuple(args.up)
     else:  # z up, unless that is the view direction
         forward = target - eye
-        norm = np.linalg.norm(forward)
-        parallel = norm > 0 and np.linalg.norm(np.cross(forward / norm, DEFAULT_UP)) < 1e-3
+        with np.errstate(over="ignore", invalid="ignore"):  # a distance beyond double: Camera says so
+            norm = np.linalg.norm(forward)
+            parallel = 0 < norm < np.inf and np.linalg.norm(np.cross(forward / norm, DEFAULT_UP)) < 1e-3
         up = (0.0, 1.0, 0.0) if parallel else DEFAULT_UP
     return Camera(eye=tuple(eye), target=tuple(target), up=up, fov_y=args.fov, width=width, height=height)
 
@@ -531,8 +552,6 @@ def _run_render(args: argparse.Namespace) -> int:
     outputs = _check_outputs(source, {"-o": args.output, "--depth": args.depth, "--stats": args.stats,
                                       "--level-image": args.level_image},
                              frames=() if target is None else target.paths(args.orbit))
-    if "--level-image" in outputs and outputs["--level-image"].suffix.lower() != ".png":
-        raise _UsageError(f"--level-image: expected a .png file name, got {args.level_image}")
     if args.level_image is not None and args.orbit is not None:
         raise _UsageError("--level-image: not available with --orbit (render the level image of a still)")
     if target is None and args.output.suffix.lower() != ".png":
@@ -776,7 +795,15 @@ def main(argv: list[str] | None = None) -> int:
     with warnings.catch_warnings():
         warnings.showwarning = _show_warning  # one line, not Python's two with the source line
         try:
-            return args.run(args)
+            code = args.run(args)
+            sys.stdout.flush()  # here, where a closed pipe is caught, not at the interpreter's exit
+            return code
+        except BrokenPipeError:  # the reader of stdout went away (| head): stop quietly, as SIGPIPE would
+            try:
+                os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # nothing left to flush at exit
+            except (OSError, ValueError):  # stdout is no file (an in-process caller's)
+                pass
+            return 141
         except _UsageError as e:
             print(f"waveiso: error: {e}", file=sys.stderr)
             return 2

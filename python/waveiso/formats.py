@@ -226,9 +226,9 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
     notes = [*notes, *conversion_notes]
     stored = np.dtype(getattr(result[0], "dtype", array.dtype)).name
     final_spacing = _vec3(path.name, "spacing", spacing if spacing is not None else header_spacing,
-                          positive=True, source="given" if spacing is not None else "in the header")
+                          positive=True, from_header=spacing is None)
     final_origin = _vec3(path.name, "origin", origin if origin is not None else header_origin,
-                         positive=False, source="given" if origin is not None else "in the header")
+                         positive=False, from_header=origin is None)
     for note in notes:
         warnings.warn(f"{path.name}: {note}", FormatWarning, stacklevel=2)
     return VolumeFile(path=path, format=kind, array=array, spacing=final_spacing, origin=final_origin,
@@ -344,7 +344,7 @@ def _rounded_integers(array: np.ndarray, converted: np.ndarray) -> list[str]:
             f"they are converted to (exact only up to 2^53)"]
 
 
-def _vec3(name: str, what: str, value: Any, *, positive: bool, source: str) -> tuple[float, float, float]:
+def _vec3(name: str, what: str, value: Any, *, positive: bool, from_header: bool) -> tuple[float, float, float]:
     try:
         vec = tuple(float(v) for v in np.asarray(value, dtype=np.float64).reshape(-1))
     except (TypeError, ValueError):
@@ -354,8 +354,8 @@ def _vec3(name: str, what: str, value: Any, *, positive: bool, source: str) -> t
     if not all(math.isfinite(v) for v in vec) or (positive and not all(v > 0 for v in vec)):
         need = "positive finite" if positive else "finite"
         found = " ".join(f"{v:g}" for v in vec)
-        hint = f" (pass {what}= or --{what} to replace it)" if source == "in the header" else ""
-        raise ValueError(f"{name}: expected a {need} {what}, got {found} {source}{hint}")
+        where = f" in the header (pass {what}= or --{what} to replace it)" if from_header else ""
+        raise ValueError(f"{name}: expected a {need} {what}, got {found}{where}")
     return vec  # type: ignore[return-value]
 
 

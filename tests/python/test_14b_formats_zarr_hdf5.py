@@ -554,24 +554,23 @@ def test17_hdf5_source_files_are_the_files_its_data_comes_from(capsys: pytest.Ca
     beside, elsewhere = tmp_path / "data", tmp_path / "cwd"
     beside.mkdir(), elsewhere.mkdir()
     monkeypatch.chdir(elsewhere)
-    a.tofile(elsewhere / "ext.raw")  # external storage, named relative to the working directory
+    a.tofile(elsewhere / "ext.npy")  # external raw storage (a name --depth may take), relative to the working directory
     write_h5(h5py, beside / "deep.h5", {"d": a})
     with h5py.File(beside / "src.h5", "w") as f:  # a virtual source that links on to deep.h5
         f["s"] = a
         f["to_deep"] = h5py.ExternalLink("deep.h5", "/d")
     with h5py.File(beside / "main.h5", "w") as f:
-        f.create_dataset("e", shape=SHAPE, dtype="f4", external=[("ext.raw", 0, a.nbytes)])
+        f.create_dataset("e", shape=SHAPE, dtype="f4", external=[("ext.npy", 0, a.nbytes)])
         layout = h5py.VirtualLayout(shape=SHAPE, dtype="f4")
         layout[:] = h5py.VirtualSource("src.h5", "s", shape=SHAPE)
         f.create_virtual_dataset("vds", layout)
         f["linked"] = h5py.ExternalLink(str(beside / "src.h5"), "/s")  # absolute, listed once
         f["gone"] = h5py.ExternalLink("missing.h5", "/v")
     main = beside / "main.h5"
-    assert source_files(main) == [main, beside / "src.h5", Path("ext.raw"), beside / "deep.h5"]
+    assert source_files(main) == [main, beside / "src.h5", Path("ext.npy"), beside / "deep.h5"]
     check(read_file(main, dataset="e"), a, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
-    before = (elsewhere / "ext.raw").read_bytes()
-    for target in (elsewhere / "ext.raw", beside / "deep.h5"):
-        code, _, err = cli(capsys, "render", main, "--dataset", "e", "--iso", 0.5, "--size", "16x12",
-                           "-o", tmp_path / "o.png", "--depth", target)
-        assert code == 1 and "--depth: refusing to overwrite the input file " in err, err
-    assert (elsewhere / "ext.raw").read_bytes() == before and not (tmp_path / "o.png").exists()
+    before = (elsewhere / "ext.npy").read_bytes()
+    code, _, err = cli(capsys, "render", main, "--dataset", "e", "--iso", 0.5, "--size", "16x12",
+                       "-o", tmp_path / "o.png", "--depth", elsewhere / "ext.npy")
+    assert code == 1 and "--depth: refusing to overwrite the input file ext.npy (read for " in err, err
+    assert (elsewhere / "ext.npy").read_bytes() == before and not (tmp_path / "o.png").exists()

@@ -170,8 +170,8 @@ ERRORS = {
     "raw without a size": ({"a.bin": b"\0" * 64}, ["a.bin"], 1, "pass --dims X Y Z and --dtype T"),
     "bad --byte-order": ({}, ["block.nrrd", "--byte-order", "middle"], 2, "--byte-order"),
     "bad --dtype": ({}, ["block.nrrd", "--dtype", "complex64"], 2, "--dtype"),
-    "zero spacing": ({}, ["block.nrrd", "--spacing", "0", "1", "1"], 1,
-                     "expected a positive finite spacing, got 0 1 1"),
+    "zero spacing": ({}, ["block.nrrd", "--spacing", "0", "1", "1"], 2,  # a bad argument value (guide §8)
+                     "argument --spacing: expected a positive sample spacing, got 0"),
 }
 
 
@@ -198,6 +198,11 @@ def test08_console_entry_point(tmp_path: Path, nrrd_file: Path) -> None:
     bad = subprocess.run([*cli, tmp_path / "t.nii"], capture_output=True, text=True, timeout=60)
     assert bad.returncode == 1 and bad.stderr.startswith("waveiso: error: t.nii: "), bad.stderr
     assert "Traceback" not in bad.stderr and bad.stderr.count("\n") == 1
+    # a reader that goes away (| head): a quiet stop with SIGPIPE's status, no error
+    with subprocess.Popen([*cli, nrrd_file], stdout=subprocess.PIPE, stderr=subprocess.PIPE) as closed:
+        closed.stdout.close()  # before the command writes a line: its first write fails
+        err = closed.stderr.read()
+    assert closed.returncode == 141 and err == b"", err
 
 
 def test09_extreme_float_data(tmp_path: Path) -> None:
