@@ -594,10 +594,14 @@ def _run_render(args: argparse.Namespace) -> int:
         s = frame.stats
         lod = "" if s["lod"] is None else (f", lod {s['lod']:g}: {100 * s['active_fraction']:.0f}% of chunks active, "
                                            f"reconstructed in {s['reconstruct_ms']:.1f} ms")
-        where = s["device"] if s["backend"] == "cuda" else f"{s['threads']} threads"
+        where = s["device"] if s["backend"] == "cuda" else _threads_text(s['threads'])
         print(f"rendered {s['width']}x{s['height']} in {s['render_ms']:.1f} ms ({s['hits']} hits, "
               f"degree {s['degree']}, {s['method']}, {where}{lod}) -> {args.output}")
     return 0
+
+
+def _threads_text(threads: int) -> str:
+    return f"{threads} thread" if threads == 1 else f"{threads} threads"
 
 
 def _ineffective_options(args: argparse.Namespace, target: AnimationTarget | None) -> list[str]:
@@ -719,7 +723,7 @@ def _run_orbit(args: argparse.Namespace, animation: AnimationWriter, renderer: R
         print(json.dumps(report, indent=2))
     elif not args.quiet:
         s = stats[0]
-        where = s["device"] if s["backend"] == "cuda" else f"{s['threads']} threads"
+        where = s["device"] if s["backend"] == "cuda" else _threads_text(s['threads'])
         print(f"rendered {len(stats)} frames of {s['width']}x{s['height']} in {report['render_ms']:.1f} ms "
               f"(degree {s['degree']}, {s['method']}, {where}) -> {args.output}")
     return 0

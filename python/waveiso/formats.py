@@ -76,6 +76,8 @@ from __future__ import annotations
 
 import logging
 import math
+import operator
+import os
 import re
 import shlex
 import warnings
@@ -194,6 +196,8 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
               origin: Sequence[float] | None = None, dataset: str | None = None) -> VolumeFile:
     """Like ``load`` but returns the samples, spacing and origin as a VolumeFile (no Volume is
     built, so non-finite samples are kept; ``waveiso info`` reads files this way)."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path: expected a file name (str or pathlib.Path), got {type(path).__name__}")
     path = Path(path)
     if not path.exists():
         raise ValueError(f"{path}: no such file")
@@ -429,9 +433,13 @@ def _read_raw(path: Path, dims: Any, dtype: Any, byte_order: Any) -> _Result:
         raise ValueError(f"{path.name}: dtype {np_kind.name} is not supported (expected {', '.join(RAW_DTYPES)})")
     shape = None
     if dims is not None:
-        dims = tuple(int(n) for n in dims)
+        given = dims
+        try:
+            dims = () if isinstance(dims, (str, bytes)) else tuple(operator.index(n) for n in dims)
+        except TypeError:
+            dims = ()
         if len(dims) != 3:
-            raise ValueError(f"{path.name}: expected dims of 3 sizes (nx, ny, nz), got {dims}")
+            raise ValueError(f"{path.name}: expected dims of 3 integers (nx, ny, nz), got {given!r}")
         shape = dims[::-1]
     return read_raw(path, shape, kind, byte_order or "little"), _UNIT, _ZERO, []
 

@@ -30,6 +30,7 @@ from waveiso.cli import (
     _npy_bytes,
     _option_error,
     _threads,
+    _threads_text,
     _UsageError,
 )
 from waveiso.image import write_files
@@ -127,10 +128,13 @@ def _run_surface(args: argparse.Namespace) -> int:
         report["outputs"] = {names[option]: str(path) for option, path in outputs.items()}
         contents[outputs["--stats"]] = (json.dumps(report, indent=2) + "\n").encode()
     write_files(contents)
+    if args.method == "frustum" and args.composition != "auto":
+        print("waveiso: warning: --composition has no effect with --method frustum (the frustum form [RS08] "
+              "composes no polynomial of ours)", file=sys.stderr)
     if not args.quiet:
         s = frame.stats
         how = s["method"] if s["composition"] is None else f"{s['method']} {s['composition']}"
-        where = s["device"] if s["backend"] == "cuda" else f"{s['threads']} threads"
+        where = s["device"] if s["backend"] == "cuda" else _threads_text(s['threads'])
         print(f"rendered {s['width']}x{s['height']} in {s['render_ms']:.1f} ms ({s['hits']} hits, degree "
               f"{s['degree']}, {how}, {s['rootfinder']}, {where}) -> {args.output}", file=sys.stdout)
     return 0

@@ -374,6 +374,17 @@ def test18_float64_samples_float32_cannot_hold_are_refused(tmp_path: Path) -> No
             waveiso.load(tmp_path / name)
 
 
+def test18b_path_and_dims_of_the_wrong_kind(tmp_path: Path) -> None:
+    with pytest.raises(TypeError, match=r"^path: expected a file name \(str or pathlib\.Path\), got int$"):
+        waveiso.load(123)
+    raw = tmp_path / "v_4x4x4_uint8.raw"
+    raw.write_bytes(bytes(64))
+    for dims in ("4 4 4", (4, 4), (4.0, 4, 4), (4.7, 4, 4)):  # no silent int(4.7)
+        with pytest.raises(ValueError, match=r"^v_4x4x4_uint8\.raw: expected dims of 3 integers \(nx, ny, nz\), got "):
+            waveiso.load(raw, dims=dims)
+    assert waveiso.load(raw, dims=np.array([4, 4, 4])).shape == (4, 4, 4)
+
+
 def test19_source_files(tmp_path: Path) -> None:
     """Every file a volume is read from: detached NRRD data, MetaImage data files (one, LIST,
     pattern, LOCAL), the slices of a TIFF folder."""

@@ -73,6 +73,12 @@ def test04_camera_box_and_method_options(tmp_path: Path) -> None:
     assert (stats["rootfinder"], stats["composition"], stats["degree"], stats["threads"]) == ("sturm", "tensor", 3, 1)
     assert stats["camera"]["eye"] == [5.0, -4.0, 3.0] and stats["camera"]["fov_y"] == 35.0
     assert stats["box"] == [[-2.0, -1.0, -1.0], [2.0, 1.0, 1.0]] and stats["tolerance"] == pytest.approx(1e-6)
+    assert run.stderr == "" and ", 1 thread) -> " in run.stdout, run.stdout
+    # the frustum form composes nothing of ours: --composition is accepted, and said to do nothing
+    run = waveiso_cli("x*y - z", "--method", "frustum", "--composition", "tensor", "--size", "16x12",
+                      "-o", tmp_path / "f.png")
+    assert run.returncode == 0 and run.stderr == ("waveiso: warning: --composition has no effect with --method "
+                                                  "frustum (the frustum form [RS08] composes no polynomial of ours)\n")
 
 
 @pytest.mark.parametrize("args, fragments, code", [
