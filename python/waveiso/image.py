@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["background_colour", "composite", "encode_png", "write_files"]
+__all__ = ["StagedFiles", "background_colour", "composite", "encode_png", "write_files"]
 
 
 def _check_image(rgba: np.ndarray) -> np.ndarray:
@@ -78,29 +78,55 @@ def encode_png(rgba: np.ndarray) -> bytes:
     return buffer.getvalue()
 
 
-def write_files(contents: dict[Path, bytes]) -> None:
-    """Write every file, each whole or not at all: all go to temporary files in their target
-    folders first and are renamed into place only once every one of them is written."""
-    temporary: list[tuple[str, Path]] = []
-    umask = os.umask(0)  # mkstemp creates 0600 files; give them the usual permissions instead
-    os.umask(umask)
-    try:
-        for path, data in contents.items():
-            path = Path(path)
-            try:
-                fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
-                temporary.append((name, path))
-                with os.fdopen(fd, "wb") as f:
-                    f.write(data)
-                os.chmod(name, 0o666 & ~umask)
-            except OSError as e:  # name the file asked for, not its temporary one
-                raise OSError(e.errno, e.strerror, str(path)) from None
-        for name, path in temporary:
+class StagedFiles:
+    """Files written whole or not at all, several together: add() writes each at once to a
+    temporary name in its target folder (so that its bytes need not stay in memory), commit()
+    renames them all into place, and leaving the ``with`` block removes whatever was not
+    committed (all of it after an error)."""
+
+    def __init__(self) -> None:
+        self._staged: list[tuple[str, Path]] = []
+        self._umask = os.umask(0)  # mkstemp creates 0600 files; give them the usual permissions instead
+        os.umask(self._umask)
+
+    def __enter__(self) -> StagedFiles:
+        return self
+
+    def add(self, path: Path, data: bytes) -> None:
+        path = Path(path)
+        try:
+            fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
+            self._staged.append((name, path))
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+            os.chmod(name, 0o666 & ~self._umask)
+        except OSError as e:  # name the file asked for, not its temporary one
+            raise OSError(e.errno, e.strerror, str(path)) from None
+
+    def commit(self) -> None:
+        while self._staged:
+            name, path = self._staged[0]
             try:
                 os.replace(name, path)
             except OSError as e:
                 raise OSError(e.errno, e.strerror, str(path)) from None
-    finally:
-        for name, _ in temporary:
+            self._staged.pop(0)
+
+    def discard(self) -> None:
+        """Remove the files added and not committed."""
+        for name, _path in self._staged:
             if os.path.exists(name):
                 os.unlink(name)
+        self._staged = []
+
+    def __exit__(self, *_: Any) -> None:
+        self.discard()
+
+
+def write_files(contents: dict[Path, bytes]) -> None:
+    """Write every file, each whole or not at all: all go to temporary files in their target
+    folders first and are renamed into place only once every one of them is written."""
+    with StagedFiles() as staged:
+        for path, data in contents.items():
+            staged.add(path, data)
+        staged.commit()

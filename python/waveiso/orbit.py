@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from waveiso.demo import BACKGROUND
-from waveiso.image import composite, encode_png, write_files
+from waveiso.image import StagedFiles, composite, encode_png
 from waveiso.render import Camera
 
 __all__ = ["MAX_FPS", "MAX_ORBIT_FRAMES", "AnimationTarget", "AnimationWriter", "animation_target",
@@ -127,7 +127,7 @@ class AnimationWriter:
         self.target, self.frames, self.fps = target, frames, float(fps)
         self.background = background if background is not None or target.kind == "png" else BACKGROUND
         self._images: list[np.ndarray] = []  # GIF: composited frames
-        self._pngs: dict[Path, bytes] = {}  # PNG frames: encoded
+        self._pngs = StagedFiles()  # PNG frames: encoded, each written (under a temporary name) as it comes
         self._temporary: str | None = None
         self._writer: Any = None
         self._count = 0
@@ -149,7 +149,7 @@ class AnimationWriter:
                              f"{self._size[0]}x{self._size[1]}")
         image = rgba if self.background is None else composite(rgba, self.background)
         if self.target.kind == "png":
-            self._pngs[self.target.paths(self.frames)[self._count]] = encode_png(image)
+            self._pngs.add(self.target.paths(self.frames)[self._count], encode_png(image))
         elif self.target.kind == "gif":
             self._images.append(np.ascontiguousarray(image))
         else:
@@ -174,7 +174,7 @@ class AnimationWriter:
         if self._count != self.frames:
             raise ValueError(f"animation: expected {self.frames} frames, got {self._count}")
         if self.target.kind == "png":
-            write_files(self._pngs)
+            self._pngs.commit()
             return
         if self.target.kind == "gif":
             self._imageio.v3.imwrite(self._temporary_name(), np.stack(self._images), extension=".gif",
@@ -200,3 +200,4 @@ class AnimationWriter:
                     pass
             if self._temporary is not None and os.path.exists(self._temporary):
                 os.unlink(self._temporary)
+            self._pngs.discard()  # the PNG frames not committed

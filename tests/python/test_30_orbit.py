@@ -73,8 +73,11 @@ def frames_rgba(n: int = 4, size: tuple[int, int] = (48, 32)) -> list[np.ndarray
 def test04_png_frames_exact_and_transparent(tmp_path: Path) -> None:
     images = frames_rgba()
     with AnimationWriter(animation_target(tmp_path / "f_%02d.png"), len(images)) as out:
-        for rgba in images:
+        for k, rgba in enumerate(images):
             out.append(rgba)
+            # each frame goes to disk as it comes (not held in memory), under a temporary name
+            staged = sorted(p.name for p in tmp_path.iterdir())
+            assert len(staged) == k + 1 and all(n.startswith(".f_") and n.endswith(".part") for n in staged), staged
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f_00.png", "f_01.png", "f_02.png", "f_03.png"]
     for k, rgba in enumerate(images):
         np.testing.assert_array_equal(np.asarray(Image.open(tmp_path / f"f_{k:02d}.png")), rgba)
