@@ -56,7 +56,15 @@ from waveiso import COMPOSITIONS, MAX_THREADS, ROOT_FINDERS, __version__
 from waveiso.core_bench import CoreBenchConfig, format_report, run_core_bench
 from waveiso.formats import RAW_DTYPES, FormatWarning, read_file, source_files
 from waveiso.image import encode_png, write_files
-from waveiso.orbit import MAX_FPS, MAX_ORBIT_FRAMES, AnimationTarget, AnimationWriter, animation_target, check_frame_size, orbit_cameras
+from waveiso.orbit import (
+    MAX_FPS,
+    MAX_ORBIT_FRAMES,
+    AnimationTarget,
+    AnimationWriter,
+    animation_target,
+    check_frame_size,
+    orbit_cameras,
+)
 from waveiso.progress import Progress
 from waveiso.render import (
     DEFAULT_FOV_Y,

@@ -53,7 +53,8 @@ class DemoResult:
         s = self.stats
         return (f"{self.scene.name}: {self.scene.title}, iso {self.scene.iso:g}, degree {s['degree']}: "
                 f"rendered {s['width']}x{s['height']} in {s['render_ms']:.1f} ms ({s['hits']} hits, "
-                f"{s['threads']} thread{'' if s['threads'] == 1 else 's'}; octree {s['octree_build_ms']:.1f} ms) -> {self.path}")
+                f"{s['threads']} thread{'' if s['threads'] == 1 else 's'}; octree {s['octree_build_ms']:.1f} ms) "
+                f"-> {self.path}")
 
 
 def run_demo(out_dir: Path, width: int, height: int, degree: int = 3, threads: int = 0,
