@@ -25,6 +25,8 @@ if(WAVEISO_BUILD_CPP_TESTS)
     cpp/test_ray_packet.cpp
     cpp/test_gamma.cpp
     cpp/test_traverse.cpp
+    cpp/test_octree.cpp
+    cpp/test_thread_pool.cpp
     cpp/test_scene_blob.cpp
     cpp/test_hierarchy_blob.cpp
     cpp/test_wavelet.cpp

@@ -38,11 +38,6 @@ struct LodFrame {
   const char* name;
 };
 
-// The nodes of an octree view, every level's (the last level is the finest).
-inline std::int64_t octree_nodes(const OctreeView& t) {
-  return t.level_offset[t.levels - 1] + (std::int64_t(1) << (3 * (t.levels - 1)));
-}
-
 // Two reconstructions of one hierarchy agree: the same chunks valid, every coefficient within
 // `rel_tol` of its level's largest magnitude (0: equal), the same octree stop flags.
 inline void expect_same_reconstruction(const LodReconstruction& a, const LodReconstruction& b, float rel_tol) {
@@ -59,7 +54,7 @@ inline void expect_same_reconstruction(const LodReconstruction& a, const LodReco
   }
   const OctreeView& ta = a.view().level[0].tree;
   const OctreeView& tb = b.view().level[0].tree;
-  for (std::int64_t i = 0; i < octree_nodes(ta); ++i) ASSERT_EQ(ta.stop[i], tb.stop[i]) << "octree node " << i;
+  for (std::int64_t i = 0; i < ta.node_count(); ++i) ASSERT_EQ(ta.stop[i], tb.stop[i]) << "octree node " << i;
 }
 
 } // namespace waveiso::test

@@ -2,22 +2,16 @@
 
 #include <cstdint>
 #include <cstring>
-#include <initializer_list>
+
+#include "blob_bounds.h"
 
 namespace waveiso {
 
 namespace {
 
-std::uint64_t aligned(std::uint64_t offset) { return (offset + kBlobAlign - 1) / kBlobAlign * kBlobAlign; }
-
-// Products of a header's sizes, UINT64_MAX on overflow (a corrupt header), which no real size
-// equals.
-std::uint64_t product(std::initializer_list<std::uint64_t> factors) {
-  std::uint64_t p = 1;
-  for (const std::uint64_t f : factors)
-    if (__builtin_mul_overflow(p, f, &p)) return UINT64_MAX;
-  return p;
-}
+using blob::aligned;
+using blob::inside;
+using blob::product;
 
 std::uint64_t coarsest_bytes_of(const LevelLayout& lay) {
   return product(
@@ -28,11 +22,6 @@ std::uint64_t details_bytes_of(const LevelLayout& lay, int k) {
   const std::uint64_t cube = std::uint64_t(k) * k * k;
   return product({std::uint64_t(lay.chunks[0]), std::uint64_t(lay.chunks[1]), std::uint64_t(lay.chunks[2]), cube,
                   WaveletHierarchy::kDetailBands * sizeof(float)});
-}
-
-// [offset, offset + bytes) inside a blob of `total` bytes, without overflow.
-bool inside(std::uint64_t offset, std::uint64_t bytes, std::uint64_t total) {
-  return bytes <= total && offset <= total - bytes;
 }
 
 } // namespace
@@ -79,7 +68,7 @@ const char* hierarchy_blob_problem(const std::byte* bytes, std::size_t size) {
   if (h.bytes != size) return "hierarchy blob size differs from its header";
   if (h.degree < 1 || h.degree > 3) return "hierarchy blob degree outside 1..3";
   if (h.levels < 0 || h.levels > kMaxWaveletLevels) return "hierarchy blob level count out of range";
-  if (h.chunk < 2 || h.chunk > WaveletHierarchy::kMaxChunk || h.chunk % 2 != 0)
+  if (!WaveletHierarchy::chunk_size_ok(h.chunk))
     return "hierarchy blob chunk size out of range";
   for (int l = 0; l <= h.levels; ++l)
     for (int a = 0; a < 3; ++a) {

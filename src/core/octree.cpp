@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -11,81 +12,82 @@
 
 namespace waveiso {
 
-namespace {
-std::int64_t level_offset(int level) { // nodes before `level`: sum of 8^l, l < level
-  std::int64_t off = 0;
-  for (int l = 0; l < level; ++l) off += std::int64_t(1) << (3 * l);
-  return off;
-}
-} // namespace
-
 OctreeView Octree::view() const {
-  OctreeView v;
+  OctreeView v = layout_;
   v.nodes = nodes_.data();
-  v.levels = levels_;
-  v.leaf_cells = leaf_cells_;
-  for (int l = 0; l < levels_; ++l) v.level_offset[l] = level_offset(l);
   return v;
+}
+
+void Octree::check_fits(const int (&n)[3]) const {
+  int cells[3];
+  for (int a = 0; a < 3; ++a) cells[a] = cell_count(degree_, n[a]);
+  OctreeView want;
+  lay_out_octree(want, cells, layout_.leaf_cells, octree_levels_for(cells, layout_.leaf_cells));
+  const int* have = layout_.leaves;
+  if (want.levels != layout_.levels || want.leaves[0] != have[0] || want.leaves[1] != have[1] || want.leaves[2] != have[2])
+    throw std::invalid_argument("octree of " + std::to_string(have[0]) + "x" + std::to_string(have[1]) + "x" +
+                                std::to_string(have[2]) + " leaves, the volume needs " + std::to_string(want.leaves[0]) +
+                                "x" + std::to_string(want.leaves[1]) + "x" + std::to_string(want.leaves[2]) +
+                                " (octree built for another volume?)");
 }
 
 template <int D>
 Octree Octree::build_for(const CoefficientGrid& g, int b) {
   Octree t;
   t.degree_ = D;
-  t.leaf_cells_ = b;
-  int cells[3], leaves[3], side = 1;
-  for (int a = 0; a < 3; ++a) {
-    cells[a] = cell_count<D>(g.n[a]);
-    leaves[a] = (cells[a] + b - 1) / b;
-    while (side < leaves[a]) side *= 2;
-  }
-  t.levels_ = 1;
-  while ((1 << (t.levels_ - 1)) < side) ++t.levels_;
-  if (t.levels_ > kMaxOctreeLevels) throw std::invalid_argument("volume too large for the octree");
-  t.nodes_.assign(static_cast<std::size_t>(level_offset(t.levels_)), MinMax{INFINITY, -INFINITY});
+  int cells[3];
+  for (int a = 0; a < 3; ++a) cells[a] = cell_count<D>(g.n[a]);
+  const int levels = octree_levels_for(cells, b);
+  if (levels > kMaxOctreeLevels) throw std::invalid_argument("volume too large for the octree");
+  OctreeView& v = t.layout_;
+  t.nodes_.assign(static_cast<std::size_t>(lay_out_octree(v, cells, b, levels)), MinMax{INFINITY, -INFINITY});
 
   // Leaves: the union of their cells' Bernstein coefficient ranges (bernstein_range.h); leaf
   // slabs are built in parallel, each by one thread.
-  const int leaf_level = t.levels_ - 1;
-  MinMax* leaf_nodes = t.nodes_.data() + level_offset(leaf_level);
+  const int leaf_level = levels - 1;
+  MinMax* leaf_nodes = t.nodes_.data() + v.level_offset[leaf_level];
   auto build_slab = [&](int lk) {
-    for (int lj = 0; lj < leaves[1]; ++lj)
-      for (int li = 0; li < leaves[0]; ++li) {
+    for (int lj = 0; lj < v.leaves[1]; ++lj)
+      for (int li = 0; li < v.leaves[0]; ++li) {
         const int leaf[3] = {li, lj, lk};
         int lo[3], hi[3];
         for (int a = 0; a < 3; ++a) {
           lo[a] = leaf[a] * b;
           hi[a] = std::min(lo[a] + b, cells[a]) - 1;
         }
-        const MinMax r = bernstein_range<D>(g, lo, hi);
-        leaf_nodes[(std::int64_t(lk) * side + lj) * side + li] = r;
+        leaf_nodes[v.node_index(leaf_level, li, lj, lk) - v.level_offset[leaf_level]] = bernstein_range<D>(g, lo, hi);
       }
   };
-  const int workers = std::clamp(int(std::thread::hardware_concurrency()), 1, leaves[2]);
+  const int workers = std::clamp(int(std::thread::hardware_concurrency()), 1, v.leaves[2]);
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers)); // rethrown once all have joined
+  auto slabs_of = [&](int w) {
+    try {
+      for (int lk = w; lk < v.leaves[2]; lk += workers) build_slab(lk);
+    } catch (...) {
+      errors[static_cast<std::size_t>(w)] = std::current_exception();
+    }
+  };
   std::vector<std::thread> threads;
-  for (int w = 1; w < workers; ++w)
-    threads.emplace_back([&, w] {
-      for (int lk = w; lk < leaves[2]; lk += workers) build_slab(lk);
-    });
-  for (int lk = 0; lk < leaves[2]; lk += workers) build_slab(lk);
+  for (int w = 1; w < workers; ++w) threads.emplace_back(slabs_of, w);
+  slabs_of(0);
   for (std::thread& th : threads) th.join();
-  // Inner levels: the union of the children's ranges.
-  for (int level = leaf_level - 1; level >= 0; --level) {
-    const std::int64_t s = std::int64_t(1) << level, cs = 2 * s;
-    MinMax* out = t.nodes_.data() + level_offset(level);
-    const MinMax* in = t.nodes_.data() + level_offset(level + 1);
-    for (std::int64_t k = 0; k < s; ++k)
-      for (std::int64_t j = 0; j < s; ++j)
-        for (std::int64_t i = 0; i < s; ++i) {
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  // Inner levels: the union of the children's ranges (those in the grid).
+  for (int level = leaf_level - 1; level >= 0; --level)
+    for (int k = 0; k < v.level_nodes(level, 2); ++k)
+      for (int j = 0; j < v.level_nodes(level, 1); ++j)
+        for (int i = 0; i < v.level_nodes(level, 0); ++i) {
           MinMax r{INFINITY, -INFINITY};
           for (int c = 0; c < 8; ++c) {
-            const MinMax& m = in[((2 * k + (c & 1)) * cs + 2 * j + ((c >> 1) & 1)) * cs + 2 * i + (c >> 2)];
+            const int ci = 2 * i + (c >> 2), cj = 2 * j + ((c >> 1) & 1), ck = 2 * k + (c & 1);
+            if (!v.in_grid(level + 1, ci, cj, ck)) continue;
+            const MinMax& m = t.nodes_[static_cast<std::size_t>(v.node_index(level + 1, ci, cj, ck))];
             r.lo = std::min(r.lo, m.lo);
             r.hi = std::max(r.hi, m.hi);
           }
-          out[(k * s + j) * s + i] = r;
+          t.nodes_[static_cast<std::size_t>(v.node_index(level, i, j, k))] = r;
         }
-  }
   return t;
 }
 

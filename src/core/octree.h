@@ -19,6 +19,11 @@ class Octree {
   // leaf_cells: b, the cells per leaf and axis (a power of two is not required).
   static Octree build(const CoefficientGrid& grid, int degree, int leaf_cells);
 
+  // Throws std::invalid_argument unless this is the layout of an octree over a volume of n
+  // samples per axis (a tree built for another volume would leave its cells unwalked, or walk
+  // cells it does not have).
+  void check_fits(const int (&n)[3]) const;
+
   OctreeView view() const;
   std::size_t memory_bytes() const { return nodes_.size() * sizeof(MinMax); }
   int degree() const { return degree_; }
@@ -27,7 +32,8 @@ class Octree {
   template <int D>
   static Octree build_for(const CoefficientGrid& grid, int leaf_cells);
   std::vector<MinMax> nodes_;
-  int levels_ = 0, leaf_cells_ = 0, degree_ = 0;
+  OctreeView layout_; // all but the nodes pointer
+  int degree_ = 0;
 };
 
 } // namespace waveiso

@@ -7,28 +7,22 @@
 
 namespace waveiso {
 
-namespace {
-std::uint64_t aligned(std::uint64_t offset) { return (offset + kBlobAlign - 1) / kBlobAlign * kBlobAlign; }
-} // namespace
+using blob::aligned;
 
 SceneBlobHeader scene_blob_layout(const Volume& volume, const Octree& tree) {
   SceneBlobHeader h;
   const CoefficientGrid g = volume.grid();
   const OctreeView t = tree.view();
+  tree.check_fits(g.n);
   h.degree = tree.degree();
   for (int a = 0; a < 3; ++a) {
     h.n[a] = g.n[a];
-    h.cells[a] = (h.degree % 2 == 1) ? g.n[a] - 1 : g.n[a];
-    if (t.domain_cells() < h.cells[a])
-      throw std::invalid_argument("octree covers " + std::to_string(t.domain_cells()) +
-                                  " cells per axis, the volume has " + std::to_string(h.cells[a]) +
-                                  " along " + "xyz"[a] + " (octree built for another volume?)");
+    h.cells[a] = cell_count(h.degree, g.n[a]);
   }
   h.levels = t.levels;
   h.leaf_cells = t.leaf_cells;
   h.stride_y = g.stride_y;
   h.stride_z = g.stride_z;
-  for (int l = 0; l < t.levels; ++l) h.level_offset[l] = t.level_offset[l];
   h.grid_offset = aligned(sizeof(SceneBlobHeader));
   h.grid_bytes = volume.memory_bytes();
   h.nodes_offset = aligned(h.grid_offset + h.grid_bytes);
@@ -57,28 +51,24 @@ const char* scene_blob_problem(const std::byte* bytes, std::size_t size) {
   if (h.version != kSceneBlobVersion) return "scene blob of another version";
   if (h.bytes != size) return "scene blob size differs from its header";
   if (h.degree < 1 || h.degree > 3) return "scene blob degree outside 1..3";
-  if (h.levels < 1 || h.levels > kMaxOctreeLevels || h.leaf_cells < 1)
+  if (h.levels < 1 || h.levels > kMaxOctreeLevels || h.leaf_cells < 1 || h.leaf_cells > 64)
     return "scene blob octree levels or leaf size out of range";
-  std::int64_t padded[3];
+  std::uint64_t padded[3];
   for (int a = 0; a < 3; ++a) {
-    if (h.n[a] < 2 || h.cells[a] != ((h.degree % 2 == 1) ? h.n[a] - 1 : h.n[a]))
+    if (h.n[a] < 2 || h.cells[a] != cell_count(h.degree, h.n[a]))
       return "scene blob sizes inconsistent with its degree";
-    padded[a] = h.n[a] + 2 * kGridPad;
+    padded[a] = std::uint64_t(h.n[a]) + 2 * kGridPad;
   }
-  if (h.stride_y != padded[0] || h.stride_z != padded[0] * padded[1] ||
-      h.grid_bytes != std::uint64_t(h.stride_z * padded[2]) * sizeof(float))
+  if (std::uint64_t(h.stride_y) != padded[0] || std::uint64_t(h.stride_z) != blob::product({padded[0], padded[1]}) ||
+      h.grid_bytes != blob::product({padded[0], padded[1], padded[2], sizeof(float)}))
     return "scene blob grid strides inconsistent with its sizes";
-  std::int64_t nodes = 0;
-  for (int l = 0; l < h.levels; ++l) {
-    if (h.level_offset[l] != nodes) return "scene blob octree level offsets inconsistent";
-    nodes += std::int64_t(1) << (3 * l);
-  }
-  if (h.nodes_bytes != std::uint64_t(nodes) * sizeof(MinMax)) return "scene blob node count inconsistent";
-  if (std::int64_t(h.leaf_cells) << (h.levels - 1) < std::max({h.cells[0], h.cells[1], h.cells[2]}))
-    return "scene blob octree does not cover its cells";
+  if (h.levels < octree_levels_for(h.cells, h.leaf_cells)) return "scene blob octree does not cover its cells";
+  OctreeView tree;
+  if (h.nodes_bytes != std::uint64_t(lay_out_octree(tree, h.cells, h.leaf_cells, h.levels)) * sizeof(MinMax))
+    return "scene blob node count inconsistent";
   if (h.grid_offset % kBlobAlign || h.nodes_offset % kBlobAlign) return "scene blob section not aligned";
-  if (h.grid_offset < sizeof h || h.nodes_offset < h.grid_offset + h.grid_bytes ||
-      h.bytes < h.nodes_offset + h.nodes_bytes)
+  if (h.grid_offset < sizeof h || !blob::inside(h.grid_offset, h.grid_bytes, h.bytes) ||
+      h.nodes_offset < h.grid_offset + h.grid_bytes || !blob::inside(h.nodes_offset, h.nodes_bytes, h.bytes))
     return "scene blob sections overlap or overrun it";
   return nullptr;
 }
@@ -93,10 +83,8 @@ SceneView scene_view_at(const SceneBlobHeader& h, const void* base) {
   }
   s.grid.stride_y = h.stride_y;
   s.grid.stride_z = h.stride_z;
+  lay_out_octree(s.tree, h.cells, h.leaf_cells, h.levels);
   s.tree.nodes = reinterpret_cast<const MinMax*>(b + h.nodes_offset);
-  s.tree.levels = h.levels;
-  s.tree.leaf_cells = h.leaf_cells;
-  for (int l = 0; l < kMaxOctreeLevels; ++l) s.tree.level_offset[l] = h.level_offset[l];
   return s;
 }
 

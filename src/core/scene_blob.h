@@ -7,10 +7,9 @@
 //   | header     | coefficient grid: float, padded,        | octree nodes: MinMax,    |
 //   |            | x fastest (scene/grid.h)                | level by level           |
 //
-// A copy of the blob anywhere (host or device memory) is read through view_at(base): the same
-// SceneView the CPU renderer builds from Volume and Octree, with its two pointers rebased onto
-// that copy. Sections added later (the wavelet hierarchy's levels) go after the nodes, with their
-// offsets in the header.
+// A copy of the blob anywhere (host or device memory) is read through scene_view_at(layout,
+// base): the same SceneView the CPU renderer builds from Volume and Octree, with its two pointers
+// rebased onto that copy. (The wavelet hierarchy is a blob of its own: hierarchy_blob.h.)
 #pragma once
 
 #include <cstddef>
@@ -18,15 +17,15 @@
 #include <type_traits>
 #include <vector>
 
+#include "blob_bounds.h"
 #include "octree.h"
 #include "volume.h"
 #include "waveiso/render/trace.h"
 
 namespace waveiso {
 
-inline constexpr std::size_t kBlobAlign = 256; // cudaMalloc's alignment; every section starts on it
 inline constexpr std::uint32_t kSceneBlobMagic = 0x4f534957; // "WISO", little-endian
-inline constexpr std::uint32_t kSceneBlobVersion = 1;
+inline constexpr std::uint32_t kSceneBlobVersion = 2; // 2: octree levels store only the nodes over the cells
 
 struct SceneBlobHeader {
   std::uint32_t magic = kSceneBlobMagic;
@@ -34,9 +33,8 @@ struct SceneBlobHeader {
   std::int32_t degree = 0;
   std::int32_t n[3] = {0, 0, 0};     // samples per axis, unpadded
   std::int32_t cells[3] = {0, 0, 0}; // cell_count<degree>(n) per axis
-  std::int32_t levels = 0, leaf_cells = 0;
+  std::int32_t levels = 0, leaf_cells = 0;                // the octree's layout: lay_out_octree of the cells
   std::int64_t stride_y = 0, stride_z = 0;                // of the padded grid, in floats
-  std::int64_t level_offset[kMaxOctreeLevels] = {};       // first node of each level
   std::uint64_t grid_offset = 0, grid_bytes = 0;          // coefficient section
   std::uint64_t nodes_offset = 0, nodes_bytes = 0;        // octree section
   std::uint64_t bytes = 0;                                // the whole blob
@@ -54,7 +52,7 @@ void pack_scene_blob(const Volume& volume, const Octree& tree, const SceneBlobHe
                      std::byte* dst);
 
 // Why `bytes` (size bytes) is not a well-formed scene blob, or nullptr: magic, version, section
-// alignment and bounds, and the octree's level offsets.
+// alignment and bounds, and the octree's node count.
 const char* scene_blob_problem(const std::byte* bytes, std::size_t size);
 
 // The scene read from a copy of the blob at `base` (host or device address).

@@ -49,7 +49,7 @@ AlgebraicSurface::AlgebraicSurface(const double* coefficients, const int (&shape
     if (shape[a] < 1 || shape[a] > kN)
       throw std::invalid_argument(std::string("degree in ") + axis[a] + " must be 0.." +
                                   std::to_string(kMaxAxisDegree) + ", got " + std::to_string(shape[a] - 1));
-    if (!(std::isfinite(lo[a]) && std::isfinite(hi[a]) && lo[a] < hi[a]))
+    if (!(std::isfinite(lo[a]) && std::isfinite(hi[a]) && lo[a] < hi[a] && std::isfinite(hi[a] - lo[a])))
       throw std::invalid_argument(std::string("box along ") + axis[a] + " must be finite with lo < hi, got [" +
                                   std::to_string(lo[a]) + ", " + std::to_string(hi[a]) + "]");
   }
@@ -71,12 +71,19 @@ AlgebraicSurface::AlgebraicSurface(const double* coefficients, const int (&shape
     v.centre[ax] = float(c);
     v.half[ax] = float(h);
     v.inv_half[ax] = float(1.0 / h);
+    if (!(std::isfinite(v.centre[ax]) && std::isnormal(v.half[ax]) && std::isnormal(v.inv_half[ax])))
+      throw std::invalid_argument(std::string("box along ") + axis[ax] + " is beyond float's range: [" +
+                                  std::to_string(lo[ax]) + ", " + std::to_string(hi[ax]) + "]");
   }
   double big = 0;
+  bool finite = true; // (std::max would drop a NaN)
   for (auto& plane : a)
     for (auto& row : plane)
-      for (double c : row) big = std::max(big, std::abs(c));
-  if (!std::isfinite(big)) throw std::invalid_argument("coefficients overflow in box coordinates");
+      for (double c : row) {
+        finite = finite && std::isfinite(c);
+        big = std::max(big, std::abs(c));
+      }
+  if (!finite || !std::isfinite(big)) throw std::invalid_argument("coefficients overflow in box coordinates");
   if (big == 0) throw std::invalid_argument("the polynomial is zero: it defines no surface");
   scale_ = 1.0 / big;
 

@@ -17,8 +17,9 @@ class AlgebraicSurface {
   // coefficients: dense c[i][j][k] (C order, k fastest) of extents shape[0..2] = (highest exponent
   // of x, y, z) + 1, each 1..kMaxAxisDegree+1; box [lo, hi]. Throws std::invalid_argument for a
   // bad extent, a NaN/Inf coefficient (naming its exponents), a box that is empty or not finite
-  // along an axis, or a polynomial that is constant (it has no surface), also after its
-  // normalised coefficients are rounded to float.
+  // along an axis or beyond float's range, coefficients that overflow in box coordinates, or a
+  // polynomial that is constant (it has no surface), also after its normalised coefficients
+  // are rounded to float.
   AlgebraicSurface(const double* coefficients, const int (&shape)[3], Vec3<double> lo, Vec3<double> hi);
 
   const SurfaceView& view() const { return *view_; }

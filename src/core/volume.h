@@ -15,8 +15,9 @@ namespace waveiso {
 class Volume {
  public:
   // samples: nx·ny·nz values in (nz, ny, nx) C order, x fastest. Throws std::invalid_argument
-  // for an axis with fewer than 2 samples, a non-positive or non-finite spacing, a non-finite
-  // origin, or a NaN/Inf sample (naming its index).
+  // for an axis with fewer than 2 samples, more than 2^34 samples, a non-positive or non-finite
+  // spacing, a non-finite origin or extent, a NaN/Inf sample (naming its index), samples beyond
+  // 2^96 in magnitude, or float64 samples that all round to one float32 value.
   template <class Sample>
   static Volume from_samples(const Sample* samples, int nx, int ny, int nz, Vec3<double> spacing,
                              Vec3<double> origin);

@@ -69,9 +69,9 @@ int WaveletHierarchy::default_levels(const int (&n)[3], int chunk) {
 WaveletHierarchy WaveletHierarchy::build(const Volume& volume, int degree, int levels, int chunk) {
   if (degree < 1 || degree > 3)
     throw std::invalid_argument("degree must be 1, 2 or 3, found " + std::to_string(degree));
-  if (chunk < 2 || chunk > kMaxChunk || chunk % 2 != 0)
-    throw std::invalid_argument("chunk size must be even and in 2.." + std::to_string(kMaxChunk) + ", found " +
-                                std::to_string(chunk));
+  if (!chunk_size_ok(chunk))
+    throw std::invalid_argument("chunk size must be even and in " + std::to_string(kMinChunk) + ".." +
+                                std::to_string(kMaxChunk) + ", found " + std::to_string(chunk));
   const int n[3] = {volume.size(0), volume.size(1), volume.size(2)};
   const int most = max_levels(n);
   if (levels < 0 || levels > most)
@@ -89,7 +89,7 @@ WaveletHierarchy WaveletHierarchy::build(const Volume& volume, int degree, int l
     for (int a = 0; a < 3; ++a) {
       lay.hi[a] = l == 0 ? n[a] - 1 + kWaveletMargin : coarse_hi(h.layout_[l - 1].hi[a]);
       lay.chunks[a] = h.chunk_of(lay.hi[a]) + 1;
-      const int cells0 = (degree % 2 == 1) ? n[a] - 1 : n[a];
+      const int cells0 = cell_count(degree, n[a]);
       lay.cells[a] = (cells0 + (1 << l) - 1) >> l;
     }
   }

@@ -32,8 +32,6 @@ namespace waveiso {
 
 inline constexpr int kMaxWaveletLevels = 10;
 
-using wavelet::floor_div;
-
 struct LevelLayout {
   int hi[3];     // last stored node per axis (the first is -kWaveletMargin)
   int chunks[3]; // chunks per axis
@@ -49,7 +47,13 @@ struct LevelLayout {
 class WaveletHierarchy {
  public:
   static constexpr int kDefaultChunk = 8;
+  // Even, so that a chunk's nodes map onto whole nodes of one parent chunk; more than the
+  // margin, so that chunk 0 holds the nodes -kWaveletMargin..-1 stored below node 0. (Chunks of
+  // exactly the margin, 4, reconstruct a field that differs from the masked synthesis near the
+  // low faces, tests/cpp/test_wavelet.cpp; not understood, so refused. 6, 8, 10 and 16 are verified.)
+  static constexpr int kMinChunk = kWaveletMargin + 2;
   static constexpr int kMaxChunk = 32;
+  static constexpr bool chunk_size_ok(int chunk) { return chunk >= kMinChunk && chunk <= kMaxChunk && chunk % 2 == 0; }
   static constexpr int kDetailBands = wavelet::kDetailBands;
 
   // The most levels a volume of these sizes allows: the coarsest level keeps at least two real
@@ -59,7 +63,7 @@ class WaveletHierarchy {
   static int default_levels(const int (&n)[3], int chunk);
 
   // Throws std::invalid_argument for a degree outside 1..3, levels outside 0..max_levels, or a
-  // chunk size outside 2..kMaxChunk or odd.
+  // chunk size that is not chunk_size_ok.
   static WaveletHierarchy build(const Volume& volume, int degree, int levels,
                                 int chunk = kDefaultChunk);
 

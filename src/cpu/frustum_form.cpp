@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
 
 #include "waveiso/core/binomial.h"
 
@@ -112,8 +114,22 @@ FrustumForm::FrustumForm(const SurfaceView& s, const CameraFrame& cam, const Scr
   v.row0 = bounds.row0;
   v.cols = bounds.cols;
   v.rows = bounds.rows;
-  v.z_near = float(std::max(bounds.z_min, 0.0));
+  // The depth range in float, rounded outward so that it holds the box. The rays' parameters
+  // are floats too: a box whose depth range spans few of their steps at its distance has no
+  // frustum they resolve (its z_far may even equal z_near, and 1 / 0 per ray): an error rather
+  // than an empty image.
+  const double z_min = std::max(bounds.z_min, 0.0);
+  v.z_near = float(z_min);
   v.z_far = float(bounds.z_max);
+  if (double(v.z_near) > z_min) v.z_near = std::nextafter(v.z_near, 0.0f);
+  if (double(v.z_far) < bounds.z_max) v.z_far = std::nextafter(v.z_far, INFINITY);
+  const double step = double(std::nextafter(v.z_far, INFINITY)) - double(v.z_far); // float's, at the far end
+  if (!(double(v.z_far) - double(v.z_near) >= 64.0 * step)) {
+    char text[240];
+    std::snprintf(text, sizeof text, "frustum: the box spans %g of depth at distance %g, below float's resolution "
+                  "there (64 steps of %g): render it with method exact", bounds.z_max - z_min, bounds.z_max, step);
+    throw std::invalid_argument(text);
+  }
 
   // Frustum corners (u, v, w in {0, 1}) in box coordinates.
   double corner[2][2][2][3];

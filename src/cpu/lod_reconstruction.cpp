@@ -25,12 +25,6 @@ wavelet::SynthesisTaps<float> taps_for(int degree) {
   }
 }
 
-std::int64_t nodes_before(int depth) { // octree nodes above `depth`
-  std::int64_t n = 0;
-  for (int d = 0; d < depth; ++d) n += std::int64_t(1) << (3 * d);
-  return n;
-}
-
 } // namespace
 
 LodReconstruction::LodReconstruction(const WaveletHierarchy& hierarchy, const Volume& volume,
@@ -55,13 +49,9 @@ LodReconstruction::LodReconstruction(const WaveletHierarchy& hierarchy, const Vo
 
   // The traversal octree: deep enough for b-cell leaves over level 0, and for every level to
   // have a depth of its own (depth levels-1-l holds nodes of b level-l cells).
-  int longest = 0;
-  for (int a = 0; a < 3; ++a) longest = std::max(longest, h_->layout(0).cells[a]);
-  tree_levels_ = 1;
-  while ((b_ << (tree_levels_ - 1)) < longest || tree_levels_ - 1 < levels_) ++tree_levels_;
-  if (tree_levels_ > kMaxOctreeLevels) throw std::invalid_argument("volume too large for the octree");
-  for (int d = 0; d <= tree_levels_; ++d) tree_offset_.push_back(nodes_before(d));
-  const std::size_t nodes = static_cast<std::size_t>(tree_offset_.back());
+  const int tree_levels = std::max(octree_levels_for(h_->layout(0).cells, b_), levels_ + 1);
+  if (tree_levels > kMaxOctreeLevels) throw std::invalid_argument("volume too large for the octree");
+  const std::size_t nodes = static_cast<std::size_t>(lay_out_octree(tree_, h_->layout(0).cells, b_, tree_levels));
   nodes_.assign(nodes, MinMax{INFINITY, -INFINITY});
   own_.assign(nodes, MinMax{INFINITY, -INFINITY});
   stop_.assign(nodes, 0);
@@ -71,12 +61,12 @@ LodReconstruction::LodReconstruction(const WaveletHierarchy& hierarchy, const Vo
   // The deepest depth at which level l's nodes still have whole level-l cells or lie inside
   // one (b a power of two: the leaf depth for every level).
   for (int l = 0; l <= levels_; ++l) {
-    int d = tree_levels_ - 1 - l;
+    int d = tree_levels - 1 - l;
     auto aligned = [&](int depth) {
-      const int node = b_ << (tree_levels_ - 1 - depth), cell = 1 << l;
+      const int node = b_ << (tree_levels - 1 - depth), cell = 1 << l;
       return node % cell == 0 || cell % node == 0;
     };
-    while (d + 1 < tree_levels_ && aligned(d + 1)) ++d;
+    while (d + 1 < tree_levels && aligned(d + 1)) ++d;
     deepest_.push_back(d);
   }
 }
@@ -274,7 +264,7 @@ void LodReconstruction::reconstruct_chunk(int l, const int (&chunk)[3]) {
 }
 
 void LodReconstruction::update_tree(float iso, ThreadPool& pool) {
-  const int T = tree_levels_;
+  const int T = tree_.levels;
   const int half = degree_ / 2;
   // The level-lc cells [c0, c1] under node q at `depth` (one cell when the node is a part of a
   // level-lc cell), or false when the node lies outside the volume's cells.
@@ -318,16 +308,16 @@ void LodReconstruction::update_tree(float iso, ThreadPool& pool) {
   // 3 = descend at level level_ - 1.
   std::vector<std::int64_t> pending;
   for (int depth = 0; depth < T; ++depth) {
-    const int natural = T - 1 - depth, side = 1 << depth;
+    const int natural = T - 1 - depth;
+    const int nx = tree_.level_nodes(depth, 0), ny = tree_.level_nodes(depth, 1), nz = tree_.level_nodes(depth, 2);
     pending.clear();
-    for (int k = 0; k < side; ++k)
-      for (int j = 0; j < side; ++j)
-        for (int i = 0; i < side; ++i) {
-          const std::size_t id = static_cast<std::size_t>(tree_offset_[depth] + (std::int64_t(k) * side + j) * side + i);
-          const std::uint8_t ps = depth == 0 ? 2
-              : state_[static_cast<std::size_t>(tree_offset_[depth - 1] + (std::int64_t(k / 2) * (side / 2) + j / 2) * (side / 2) + i / 2)];
-          const std::uint8_t plevel = depth == 0 ? 0
-              : level_[static_cast<std::size_t>(tree_offset_[depth - 1] + (std::int64_t(k / 2) * (side / 2) + j / 2) * (side / 2) + i / 2)];
+    for (int k = 0; k < nz; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          const std::size_t id = static_cast<std::size_t>(tree_.node_index(depth, i, j, k));
+          const std::size_t parent = depth == 0 ? 0 : static_cast<std::size_t>(tree_.node_index(depth - 1, i / 2, j / 2, k / 2));
+          const std::uint8_t ps = depth == 0 ? 2 : state_[parent];
+          const std::uint8_t plevel = depth == 0 ? 0 : level_[parent];
           const int q[3] = {i, j, k};
           int lev = -1;
           std::uint8_t st = 0;
@@ -365,8 +355,8 @@ void LodReconstruction::update_tree(float iso, ThreadPool& pool) {
         const std::size_t id = static_cast<std::size_t>(pending[n]);
         const int lev = level_[id] - 1;
         if (cached_[id] == 0) {
-          const std::int64_t local = std::int64_t(id) - tree_offset_[depth];
-          const int q[3] = {int(local % side), int((local / side) % side), int(local / (std::int64_t(side) * side))};
+          const std::int64_t local = std::int64_t(id) - tree_.level_offset[depth];
+          const int q[3] = {int(local % nx), int((local / nx) % ny), int(local / (std::int64_t(nx) * ny))};
           int c0[3], c1[3];
           cells_of(depth, q, lev, c0, c1);
           const CoefficientGrid& g = grids.level[lev].grid;
@@ -393,25 +383,23 @@ void LodReconstruction::update_tree(float iso, ThreadPool& pool) {
     });
   }
   // Bottom-up: inner nodes bound their children; the rest are empty.
-  for (int depth = T - 1; depth >= 0; --depth) {
-    const int side = 1 << depth;
-    for (int k = 0; k < side; ++k)
-      for (int j = 0; j < side; ++j)
-        for (int i = 0; i < side; ++i) {
-          const std::size_t id = static_cast<std::size_t>(tree_offset_[depth] + (std::int64_t(k) * side + j) * side + i);
+  for (int depth = T - 1; depth >= 0; --depth)
+    for (int k = 0; k < tree_.level_nodes(depth, 2); ++k)
+      for (int j = 0; j < tree_.level_nodes(depth, 1); ++j)
+        for (int i = 0; i < tree_.level_nodes(depth, 0); ++i) {
+          const std::size_t id = static_cast<std::size_t>(tree_.node_index(depth, i, j, k));
           if (state_[id] == 1) continue;
           MinMax r{INFINITY, -INFINITY};
           if (state_[id] >= 2 && depth + 1 < T) {
-            const int cs = 2 * side;
             for (int c = 0; c < 8; ++c) {
-              const MinMax& m = nodes_[static_cast<std::size_t>(
-                  tree_offset_[depth + 1] + (std::int64_t(2 * k + (c >> 2)) * cs + 2 * j + ((c >> 1) & 1)) * cs + 2 * i + (c & 1))];
+              const int ci = 2 * i + (c & 1), cj = 2 * j + ((c >> 1) & 1), ck = 2 * k + (c >> 2);
+              if (!tree_.in_grid(depth + 1, ci, cj, ck)) continue;
+              const MinMax& m = nodes_[static_cast<std::size_t>(tree_.node_index(depth + 1, ci, cj, ck))];
               r = {std::min(r.lo, m.lo), std::max(r.hi, m.hi)};
             }
           }
           nodes_[id] = r;
         }
-  }
 }
 
 LodStats LodReconstruction::update(Vec3<double> eye, float iso, float epsilon, ThreadPool& pool,
@@ -496,10 +484,8 @@ LodSceneView LodReconstruction::view() const {
     s.tree.leaf_cells = b_;
   }
   OctreeView& t = v.level[0].tree;
+  t = tree_;
   t.nodes = nodes_.data();
-  t.levels = tree_levels_;
-  t.leaf_cells = b_;
-  for (int d = 0; d < tree_levels_; ++d) t.level_offset[d] = tree_offset_[static_cast<std::size_t>(d)];
   t.stop = stop_.data();
   return v;
 }

@@ -122,8 +122,8 @@ class LodReconstruction {
   bool first_ = true;
   const ChunkReconstructor* last_device_ = nullptr; // of the previous frame
   // traversal octree
-  int tree_levels_ = 0;
-  std::vector<std::int64_t> tree_offset_;
+  OctreeView tree_;                 // its layout (accel/octree.h); the nodes and flags below
+
   std::vector<MinMax> nodes_, own_; // what the walk reads; a level's range over the node itself
   std::vector<int> deepest_;          // [level]: the deepest depth its nodes may be split to
   Flags stop_, state_, level_, cached_; // cached_: level + 1 whose range own_ holds, or 0

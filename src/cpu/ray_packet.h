@@ -249,7 +249,7 @@ inline int finest_level(const LodSceneView& s, const LeafList& list) {
 // computed with the operations of the rays alone there: the origin and each lane's direction,
 // and their MirroredRay's origin and 1 / d, whose planes give the cells' segments.
 struct LevelRays {
-  float o[3], om[3]; // one origin for all lanes, and one mirror mask
+  float o[3], om[3]; // one origin for all lanes, and that origin in the mirrored frame
   Lanes d[3], rd[3];
 };
 

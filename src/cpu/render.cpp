@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -47,13 +48,40 @@ float sampling_step_t(const RenderSettings& settings, Vec3<double> spacing) {
   return float(settings.sampling_step * smallest);
 }
 
+void check_sampling_grid(const RenderSettings& settings, const Camera& camera, Vec3<double> origin,
+                         Vec3<double> spacing, const int (&n)[3]) {
+  if (settings.method != Method::kSampling) return;
+  const float h = sampling_step_t(settings, spacing);
+  char text[200];
+  if (!std::isnormal(h)) {
+    std::snprintf(text, sizeof text, "sampling step of %g voxels is %g in world units, not a normal float: rescale "
+                  "the spacing", double(settings.sampling_step), double(h));
+    throw std::invalid_argument(text);
+  }
+  double farthest = 0.0; // the box corner farthest from the eye
+  for (int corner = 0; corner < 8; ++corner) {
+    double d2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double p = origin[a] + ((corner >> a) & 1 ? (n[a] - 1) * spacing[a] : 0.0) - camera.eye[a];
+      d2 += p * p;
+    }
+    farthest = std::max(farthest, std::sqrt(d2));
+  }
+  if (!(farthest / h < 0x1p62)) {
+    std::snprintf(text, sizeof text, "sampling: the volume reaches %g steps from the eye, beyond the 2^62 its sample "
+                  "counter indexes: move the eye closer", farthest / h);
+    throw std::invalid_argument(text);
+  }
+}
+
 Frame CpuRenderer::render(const Volume& volume, const Octree& tree, const Camera& camera, float iso,
                           const RenderSettings& settings) {
+  tree.check_fits(volume.grid().n);
   SceneView scene;
   scene.grid = volume.grid();
   scene.tree = tree.view();
   const int degree = tree.degree();
-  for (int a = 0; a < 3; ++a) scene.cells[a] = (degree % 2 == 1) ? volume.size(a) - 1 : volume.size(a);
+  for (int a = 0; a < 3; ++a) scene.cells[a] = cell_count(degree, volume.size(a));
   return render_scene(&scene, nullptr, volume, degree, camera, iso, settings);
 }
 
@@ -67,6 +95,7 @@ Frame CpuRenderer::render_scene(const SceneView* scene, const LodSceneView* lod,
                                 const Volume& volume, int degree, const Camera& camera, float iso,
                                 const RenderSettings& settings) {
   check_render_inputs(camera, iso, settings, degree);
+  check_sampling_grid(settings, camera, volume.origin(), volume.spacing(), volume.grid().n);
   const bool multi = lod != nullptr;
   const cpu::CpuIsa isa = settings.avx2 ? cpu::best_cpu_isa() : cpu::CpuIsa::kBaseline;
   const RenderSettings& s = settings;

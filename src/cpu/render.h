@@ -75,14 +75,22 @@ inline constexpr int kMaxImageSide = 16384; // pixels per image side, on every b
 Frame make_frame(int width, int height);
 
 // The checks every backend makes before rendering: std::invalid_argument for a degenerate camera,
-// an image too large, a non-finite isovalue, a bad sampling step or an octree degree outside 1..3.
+// an image too large, a non-finite isovalue, a bad sampling step, a cull block that does not
+// divide the tile, or an octree degree outside 1..3.
 void check_render_inputs(const Camera& camera, float iso, const RenderSettings& settings, int degree);
 
 // The sampling method's step along t: settings.sampling_step voxels of the smallest spacing.
 float sampling_step_t(const RenderSettings& settings, Vec3<double> spacing);
 
+// The sampling method's samples lie at k·h along each ray (h = sampling_step_t), counted from the
+// eye in 64 bits: std::invalid_argument where h is no normal float (a spacing beyond float's
+// range), or the box of n samples at origin reaches 2^62 steps from the eye. Other methods: none.
+void check_sampling_grid(const RenderSettings& settings, const Camera& camera, Vec3<double> origin,
+                         Vec3<double> spacing, const int (&n)[3]);
+
 // Renders `volume` with the octree `tree` (built for the degree wanted). Throws
-// std::invalid_argument for bad inputs (check_render_inputs).
+// std::invalid_argument for bad inputs (check_render_inputs, check_sampling_grid) and an octree
+// built for another volume (Octree::check_fits).
 class CpuRenderer {
  public:
   static constexpr int kMaxImageSide = waveiso::kMaxImageSide;

@@ -1,7 +1,7 @@
 // The per-tile work of the surface renderer, templated on everything chosen at run time (method,
 // composition, degree, root finder) so that the hot loop has no branch on them. The selection
-// tables are instantiated in surface_{homogeneous,tensor,frustum}.cpp (one translation unit
-// each keeps builds parallel).
+// tables are instantiated in surface_{homogeneous,homogeneous_dynamic,tensor,frustum}.cpp (one
+// translation unit each keeps builds parallel).
 #pragma once
 
 #include <algorithm>

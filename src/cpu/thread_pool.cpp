@@ -1,5 +1,7 @@
 #include "thread_pool.h"
 
+#include <utility>
+
 namespace waveiso {
 
 ThreadPool::ThreadPool(int threads) {
@@ -27,10 +29,25 @@ void ThreadPool::parallel_for(int n, const std::function<void(int)>& task) {
     ++job_;
   }
   wake_.notify_all();
-  for (int i; (i = next_.fetch_add(1)) < n;) task(i);
-  std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, [this] { return busy_ == 0; });
-  task_ = nullptr;
+  run(task, n);
+  std::exception_ptr error;
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return busy_ == 0; });
+    task_ = nullptr;
+    error = std::exchange(error_, nullptr);
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+void ThreadPool::run(const std::function<void(int)>& task, int n) {
+  try {
+    for (int i; (i = next_.fetch_add(1)) < n;) task(i);
+  } catch (...) {
+    next_.store(n); // hand out no more indices
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!error_) error_ = std::current_exception();
+  }
 }
 
 void ThreadPool::work() {
@@ -44,7 +61,7 @@ void ThreadPool::work() {
     const std::function<void(int)>* task = task_;
     const int n = n_;
     lock.unlock();
-    for (int i; (i = next_.fetch_add(1)) < n;) (*task)(i);
+    run(*task, n);
     lock.lock();
     if (--busy_ == 0) done_.notify_all();
   }

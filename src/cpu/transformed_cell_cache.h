@@ -6,10 +6,9 @@
 // keeps that outcome per cell for the rays of one tile: whether the cell is rejected, or its
 // transformed coefficients. A hit then costs only the ray's composition and root finding.
 //
-// Why this is not per-cell polynomial storage (issue 3 forbids that in the scene): the scene stays
-// the coefficient grid and the octree's value ranges; the cache is a fixed-size scratch array on the
-// rendering thread's stack (kEntries entries, sizeof(TransformedCellCache) bytes whatever the
-// volume), filled by the same on-the-fly transform and dropped after the tile. One cache serves
+// Why this is not per-cell polynomial storage in the scene: the scene stays the coefficient grid
+// and the octree's value ranges; the cache is a fixed-size scratch array on the rendering
+// thread's stack (kEntries entries, sizeof(TransformedCellCache) bytes whatever the volume), filled by the same on-the-fly transform and dropped after the tile. One cache serves
 // one tile of one frame, i.e. one isovalue; its key is the cell index and the coefficient grid
 // the cell is read from, so that a multiresolution frame's levels (render/trace_lod.h, one grid
 // per wavelet level) share it without mixing their cells.

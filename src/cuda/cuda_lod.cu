@@ -164,8 +164,7 @@ const LodSceneView* CudaChunkReconstructor::upload_view(const LodReconstruction&
     v.level[l].grid.data = m.level(l) + (v.level[l].grid.data - host);
   }
   OctreeView& t = v.level[0].tree;
-  const std::size_t nodes =
-      std::size_t(t.level_offset[t.levels - 1]) + (std::size_t(1) << (3 * (t.levels - 1)));
+  const std::size_t nodes = std::size_t(t.node_count());
   upload(m.tree_nodes, t.nodes, nodes, "cudaMemcpy (octree)");
   upload(m.tree_stop, t.stop, nodes, "cudaMemcpy (octree stop flags)");
   t.nodes = m.tree_nodes.get<MinMax>();

@@ -145,6 +145,7 @@ Frame CudaRenderer::render(const CudaScene& scene, const Camera& camera, float i
                            const RenderSettings& settings, CudaTimings* timings) {
   const CudaScene::Impl& s = scene.impl();
   check_render_inputs(camera, iso, settings, s.layout.degree);
+  check_sampling_grid(settings, camera, s.origin, s.spacing, s.layout.n);
   require_device();
   const cuda::LaunchFn launch = pick<SceneView>(
       s.layout.degree, settings,
@@ -165,6 +166,7 @@ Frame CudaRenderer::render(const LodReconstruction& lod, CudaChunkReconstructor&
                            float iso, const RenderSettings& settings, CudaTimings* timings) {
   const int degree = lod.hierarchy().degree();
   check_render_inputs(camera, iso, settings, degree);
+  check_sampling_grid(settings, camera, lod.volume().origin(), lod.volume().spacing(), lod.volume().grid().n);
   require_device();
   if (lod.device() != &device)
     throw std::invalid_argument("CUDA multiresolution frame: the reconstruction's last update did not run on "

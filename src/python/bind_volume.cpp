@@ -64,11 +64,13 @@ Volume volume_from(const InputArray& a, const Vec3<double>& spacing, const Vec3<
 
 void init_volume(VolumeObject* self, nb::handle array, nb::handle spacing_arg,
                  nb::handle origin_arg) {
-  const Vec3<double> spacing = parse_vec3(spacing_arg, "spacing", "(sx, sy, sz)");
+  const Vec3<double> spacing =
+      spacing_arg.is_none() ? Vec3<double>{1.0, 1.0, 1.0} : parse_vec3(spacing_arg, "spacing", "(sx, sy, sz)");
   if (!(spacing.x > 0 && spacing.y > 0 && spacing.z > 0))
     throw_value_error("spacing: expected 3 finite numbers > 0 (sx, sy, sz), got ",
                       vec3_string(spacing));
-  const Vec3<double> origin = parse_vec3(origin_arg, "origin", "(ox, oy, oz)");
+  const Vec3<double> origin =
+      origin_arg.is_none() ? Vec3<double>{0.0, 0.0, 0.0} : parse_vec3(origin_arg, "origin", "(ox, oy, oz)");
   InputArray a = as_sample_array(array);
   nb::object contiguous; // keeps a C-ordered copy of a strided view alive while converting
   if (!is_c_contiguous(a)) {
@@ -122,17 +124,20 @@ Args:
         float32 or float64, at least 2 samples along every axis, every sample finite. The
         samples are the coefficients of the B-spline (DESIGN §1); they are converted once to
         float32 (the array is not referenced afterwards; strided views are fine).
-    spacing: (sx, sy, sz), world distance between neighbouring samples along x, y, z (> 0).
-    origin: (ox, oy, oz), world position of sample (0, 0, 0).
+    spacing: (sx, sy, sz), world distance between neighbouring samples along x, y, z (> 0);
+        None: (1, 1, 1).
+    origin: (ox, oy, oz), world position of sample (0, 0, 0); None: (0, 0, 0).
 
 Sample (i, j, k) sits at world point origin + (i*sx, j*sy, k*sz). TypeError for an
 unsupported dtype, ValueError for a bad shape, spacing or origin or a NaN/infinite sample
 (the message names its index).)doc")
-      .def("__init__", &init_volume, nb::arg("array"), nb::arg("spacing") = nb::make_tuple(1.0, 1.0, 1.0),
-           nb::arg("origin") = nb::make_tuple(0.0, 0.0, 0.0),
+      // .none(): nanobind would refuse None with its list of signatures, before our one-line errors
+      .def("__init__", &init_volume, nb::arg("array").none(),
+           nb::arg("spacing").none() = nb::make_tuple(1.0, 1.0, 1.0),
+           nb::arg("origin").none() = nb::make_tuple(0.0, 0.0, 0.0),
            nb::sig("def __init__(self, array: numpy.typing.NDArray[typing.Any], "
-                   "spacing: tuple[float, float, float] = (1.0, 1.0, 1.0), "
-                   "origin: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None"))
+                   "spacing: tuple[float, float, float] | None = (1.0, 1.0, 1.0), "
+                   "origin: tuple[float, float, float] | None = (0.0, 0.0, 0.0)) -> None"))
       .def_prop_ro("shape", [](const VolumeObject& s) {
         return nb::make_tuple(s.volume->size(2), s.volume->size(1), s.volume->size(0));
       }, nb::sig("def shape(self) -> tuple[int, int, int]"), "(nz, ny, nx), as the array had it.")

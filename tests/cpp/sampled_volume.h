@@ -12,12 +12,16 @@
 namespace waveiso::test {
 
 template <class F>
+Volume sampled(const int (&n)[3], Vec3<double> spacing, F f) {
+  std::vector<float> v(static_cast<std::size_t>(n[0]) * n[1] * n[2]);
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i) v[(std::size_t(k) * n[1] + j) * n[0] + i] = float(f(i, j, k));
+  return Volume::from_samples(v.data(), n[0], n[1], n[2], spacing, {-2.0, 1.0, 0.5});
+}
+template <class F>
 Volume sampled(int n, Vec3<double> spacing, F f) {
-  std::vector<float> v(std::size_t(n) * n * n);
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) v[(std::size_t(k) * n + j) * n + i] = float(f(i, j, k));
-  return Volume::from_samples(v.data(), n, n, n, spacing, {-2.0, 1.0, 0.5});
+  return sampled({n, n, n}, spacing, f);
 }
 
 // The distance to (23.6, 24.2, 23.1) on 48³ samples: smooth, so that view-dependent wavelet

@@ -127,6 +127,10 @@ TEST(AlgebraicSurface, BadInputIsAnError) {
   EXPECT_THROW(AlgebraicSurface(nan, shape, lo, hi), std::invalid_argument);
   EXPECT_THROW(AlgebraicSurface(c, shape, {-1, 1, -1}, {1, 1, 1}), std::invalid_argument);
   EXPECT_THROW(AlgebraicSurface(c, shape, {-1, -1, -1}, {1, INFINITY, 1}), std::invalid_argument);
+  // a box whose extent overflows double, or whose centre and half size do not fit a float
+  EXPECT_THROW(AlgebraicSurface(c, shape, {-1e308, -1, -1}, {1e308, 1, 1}), std::invalid_argument);
+  EXPECT_THROW(AlgebraicSurface(c, shape, {-1, -1, 1e39}, {1, 1, 2e39}), std::invalid_argument);
+  EXPECT_THROW(AlgebraicSurface(c, shape, {-1, -1, 0}, {1, 1, 1e-300}), std::invalid_argument);
   const double constant[8] = {5, 0, 0, 0, 0, 0, 0, 0}, zero[8] = {};
   EXPECT_THROW(AlgebraicSurface(constant, shape, lo, hi), std::invalid_argument);
   EXPECT_THROW(AlgebraicSurface(zero, shape, lo, hi), std::invalid_argument);
@@ -563,6 +567,24 @@ TEST(SurfaceRender, ExactAndFrustumAgree) {
   // Grazing rays near the spikes' silhouettes (tangential contacts) may go either way.
   EXPECT_LE(differ, both / 200);
   EXPECT_LE(far, both / 200);
+}
+
+// A box far thinner than float's resolution at its distance: its nearest and farthest depths
+// round to one float, and the frustum was divided by its zero depth (every ray missed,
+// silently). The frustum method now says it cannot resolve the box.
+TEST(SurfaceRender, FrustumOfABoxThinnerThanFloatAtItsDistance) {
+  const AlgebraicSurface plane = make_surface({{1, 0, 0, 1}}, {-1, -1, -1e-7}, {1, 1, 1e-7}); // z = 0
+  const Camera camera{{0, 0, 100}, {0, 0, 0}, {0, 1, 0}, 1.0, 16, 12};
+  CpuSurfaceRenderer renderer(1);
+  SurfaceSettings frustum;
+  frustum.method = SurfaceMethod::kFrustum;
+  try {
+    renderer.render(plane, camera, frustum);
+    FAIL() << "rendered";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("frustum: the box spans 2e-07 of depth at distance 100, below float's "
+                                          "resolution there", 0), 0u) << e.what();
+  }
 }
 
 TEST(SurfaceRender, ThreadCountDoesNotChangeTheImage) {

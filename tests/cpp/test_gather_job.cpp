@@ -105,7 +105,7 @@ void expect_same_levels(const LodReconstruction& a, const LodReconstruction& b) 
   ASSERT_NO_FATAL_FAILURE(test::expect_same_reconstruction(a, b, 0.0f));
   const OctreeView& ta = a.view().level[0].tree;
   const OctreeView& tb = b.view().level[0].tree;
-  for (std::int64_t i = 0; i < test::octree_nodes(ta); ++i) {
+  for (std::int64_t i = 0; i < ta.node_count(); ++i) {
     ASSERT_EQ(ta.nodes[i].lo, tb.nodes[i].lo) << "octree node " << i;
     ASSERT_EQ(ta.nodes[i].hi, tb.nodes[i].hi) << "octree node " << i;
   }

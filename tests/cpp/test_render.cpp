@@ -95,5 +95,26 @@ TEST(Render, DegenerateCamerasAreErrors) {
   EXPECT_THROW(r.render(v, tree, Camera{{0, 0, -9}, {0, 0, 1}, {0, 1, 0}, 40, 0, 8}, 5.0f, {}), std::invalid_argument);
 }
 
+// The sampling method counts its steps from the eye in 64 bits, in float steps: an eye 2^62
+// steps away, or a step below float's normal range, would be undefined (or never end).
+TEST(Render, SamplingGridsBeyondTheCounterAreErrors) {
+  RenderSettings sampling;
+  sampling.method = Method::kSampling;
+  const auto message = [&](const Volume& v, Vec3<double> eye) {
+    const Octree tree = Octree::build(v.grid(), 3, 4);
+    try {
+      CpuRenderer(1).render(v, tree, Camera{eye, v.origin(), {0, 0, 1}, 40, 8, 8}, 5.0f, sampling);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(none)");
+  };
+  const Volume v = test::r2_volume(8, {4, 4, 4}, {1, 1, 1}, {0, 0, 0});
+  EXPECT_EQ(message(v, {-40, 3, 2}), "(none)");
+  EXPECT_EQ(message(v, {-4e18, 3, 2}).rfind("sampling: the volume reaches ", 0), 0u);
+  const Volume tiny = test::r2_volume(8, {4, 4, 4}, {1e-39, 1e-39, 1e-39}, {0, 0, 0});
+  EXPECT_EQ(message(tiny, {-4e-38, 3e-39, 2e-39}).rfind("sampling step of 0.5 voxels is ", 0), 0u);
+}
+
 } // namespace
 } // namespace waveiso

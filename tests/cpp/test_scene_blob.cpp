@@ -110,11 +110,22 @@ TEST(SceneBlob, DamageIsDetected) {
   EXPECT_EQ(damaged([](SceneBlobHeader& h) { h.version = 99; }), "scene blob of another version");
   EXPECT_EQ(damaged([](SceneBlobHeader& h) { h.cells[1] += 1; }), "scene blob sizes inconsistent with its degree");
   EXPECT_EQ(damaged([](SceneBlobHeader& h) { h.stride_y += 1; }), "scene blob grid strides inconsistent with its sizes");
-  EXPECT_EQ(damaged([](SceneBlobHeader& h) { h.level_offset[1] = 2; }), "scene blob octree level offsets inconsistent");
+  EXPECT_EQ(damaged([](SceneBlobHeader& h) { h.levels += 1; }), "scene blob node count inconsistent");
+  EXPECT_EQ(damaged([](SceneBlobHeader& h) { h.leaf_cells = 1000; }), "scene blob octree levels or leaf size out of range");
   EXPECT_EQ(damaged([](SceneBlobHeader& h) { h.leaf_cells = 1; }), "scene blob octree does not cover its cells");
   EXPECT_EQ(damaged([](SceneBlobHeader& h) { h.nodes_offset += 4; }), "scene blob section not aligned");
   EXPECT_EQ(damaged([](SceneBlobHeader& h) { h.nodes_offset = h.grid_offset; }),
             "scene blob sections overlap or overrun it");
+  // numbers whose sums or products overflow are caught, not wrapped around into range
+  EXPECT_EQ(damaged([](SceneBlobHeader& h) { h.nodes_offset = UINT64_MAX - kBlobAlign + 1; }),
+            "scene blob sections overlap or overrun it");
+  EXPECT_EQ(damaged([](SceneBlobHeader& h) {
+              for (int a = 0; a < 3; ++a) h.n[a] = INT32_MAX, h.cells[a] = cell_count(h.degree, INT32_MAX);
+              h.stride_y = std::int64_t(INT32_MAX) + 2 * kGridPad;
+              h.stride_z = h.stride_y * h.stride_y; // the padded grid's bytes overflow 64 bits
+              h.grid_bytes = std::uint64_t(h.stride_z) * std::uint64_t(h.stride_y) * sizeof(float);
+            }),
+            "scene blob grid strides inconsistent with its sizes");
 }
 
 TEST(SceneBlob, AnOctreeOfAnotherVolumeIsRejected) {
@@ -126,7 +137,7 @@ TEST(SceneBlob, AnOctreeOfAnotherVolumeIsRejected) {
     scene_blob_layout(v, tree);
     FAIL() << "accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "octree covers 4 cells per axis, the volume has 22 along x (octree built for another volume?)");
+    EXPECT_STREQ(e.what(), "octree of 3x3x3 leaves, the volume needs 22x16x11 (octree built for another volume?)");
   }
 }
 

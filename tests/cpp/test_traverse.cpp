@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -71,7 +72,7 @@ std::vector<LeafCrossing> brute_force(const OctreeView& tree, Vec3<float> o, Vec
   for (int k = 0; k < side; ++k)
     for (int j = 0; j < side; ++j)
       for (int i = 0; i < side; ++i) {
-        if (!tree.node(level, i, j, k).contains(iso)) continue;
+        if (!tree.holds(level, i, j, k, iso)) continue;
         const int idx[3] = {i, j, k};
         double enter = t_min, exit = t_max;
         for (int a = 0; a < 3; ++a) {
@@ -91,10 +92,18 @@ std::vector<LeafCrossing> brute_force(const OctreeView& tree, Vec3<float> o, Vec
   return out;
 }
 
-TEST(Traverse, WalkerYieldsTheLeavesTheRayCrossesInOrder) {
-  // a shell of a ball: leaves with the isovalue on all sides of the volume, empty ones between
-  const Volume v = test::sampled(37, {1.0, 1.0, 1.0}, [](int i, int j, int k) {
-    return (i - 17.3) * (i - 17.3) + (j - 18.9) * (j - 18.9) + (k - 16.2) * (k - 16.2);
+// Volumes of samples per axis: a cube, and a long thin one whose octree stores only a sliver
+// of its cubic domain (accel/octree.h).
+class WalkerShape : public ::testing::TestWithParam<std::array<int, 3>> {};
+
+TEST_P(WalkerShape, YieldsTheLeavesTheRayCrossesInOrder) {
+  // a shell of an ellipsoid: leaves with the isovalue on all sides of the volume, empty ones between
+  const int n[3] = {GetParam()[0], GetParam()[1], GetParam()[2]};
+  // (in 37³: centred at (17.3, 18.9, 16.2), radius 12.2)
+  const double c[3] = {17.3 / 36 * (n[0] - 1), 18.9 / 36 * (n[1] - 1), 16.2 / 36 * (n[2] - 1)};
+  const Volume v = test::sampled(n, {1.0, 1.0, 1.0}, [&](int i, int j, int k) {
+    const double x = (i - c[0]) * 37 / n[0], y = (j - c[1]) * 37 / n[1], z = (k - c[2]) * 37 / n[2];
+    return x * x + y * y + z * z;
   });
   const float iso = 150.0f;
   const Octree tree = Octree::build(v.grid(), 3, 4);
@@ -104,11 +113,14 @@ TEST(Traverse, WalkerYieldsTheLeavesTheRayCrossesInOrder) {
   // Pieces this short are grazing contacts: float and double slab tests may disagree on them.
   const float kMinLength = 1e-3f;
   std::mt19937 rng(11);
-  std::uniform_real_distribution<float> place(-0.5f * size, 1.5f * size), inside(0.0f, 37.0f);
+  std::uniform_real_distribution<float> place(-0.5f * size, 1.5f * size);
+  std::uniform_real_distribution<float> inside[3] = {std::uniform_real_distribution<float>(0.0f, float(n[0])),
+                                                     std::uniform_real_distribution<float>(0.0f, float(n[1])),
+                                                     std::uniform_real_distribution<float>(0.0f, float(n[2]))};
   int rays_with_leaves = 0, clipped_with_leaves = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     const Vec3<float> o{place(rng), place(rng), place(rng)};
-    const Vec3<float> target{inside(rng), inside(rng), inside(rng)}; // rays towards the volume
+    const Vec3<float> target{inside[0](rng), inside[1](rng), inside[2](rng)}; // rays towards the volume
     Vec3<float> d = target - o;
     if (trial % 5 == 0) d[trial % 3] = 0.0f; // parallel to one axis's planes
     if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f) continue;
@@ -131,11 +143,11 @@ TEST(Traverse, WalkerYieldsTheLeavesTheRayCrossesInOrder) {
       if (exit - enter > kMinLength) walked.push_back({{leaf[0], leaf[1], leaf[2]}, enter, exit});
     }
     ASSERT_EQ(walked.size(), expected.size()) << "ray " << trial;
-    for (std::size_t n = 0; n < walked.size(); ++n) {
-      for (int a = 0; a < 3; ++a) ASSERT_EQ(walked[n].leaf[a], expected[n].leaf[a]) << "ray " << trial << " leaf " << n;
-      const float tol = 1e-4f * std::max(1.0f, std::fabs(expected[n].exit));
-      EXPECT_NEAR(walked[n].enter, expected[n].enter, tol) << "ray " << trial << " leaf " << n;
-      EXPECT_NEAR(walked[n].exit, expected[n].exit, tol) << "ray " << trial << " leaf " << n;
+    for (std::size_t e = 0; e < walked.size(); ++e) {
+      for (int a = 0; a < 3; ++a) ASSERT_EQ(walked[e].leaf[a], expected[e].leaf[a]) << "ray " << trial << " leaf " << e;
+      const float tol = 1e-4f * std::max(1.0f, std::fabs(expected[e].exit));
+      EXPECT_NEAR(walked[e].enter, expected[e].enter, tol) << "ray " << trial << " leaf " << e;
+      EXPECT_NEAR(walked[e].exit, expected[e].exit, tol) << "ray " << trial << " leaf " << e;
     }
     rays_with_leaves += expected.empty() ? 0 : 1;
     clipped_with_leaves += (!expected.empty() && trial % 3 == 1) ? 1 : 0;
@@ -143,6 +155,9 @@ TEST(Traverse, WalkerYieldsTheLeavesTheRayCrossesInOrder) {
   EXPECT_GT(rays_with_leaves, 1200); // most rays meet the shell,
   EXPECT_GT(clipped_with_leaves, 200); // clipped ones too
 }
+
+INSTANTIATE_TEST_SUITE_P(Traverse, WalkerShape,
+                         ::testing::Values(std::array<int, 3>{37, 37, 37}, std::array<int, 3>{13, 37, 90}));
 
 } // namespace
 } // namespace waveiso

@@ -192,6 +192,8 @@ TEST(WaveletHierarchy, LevelsAndErrors) {
   EXPECT_THROW(WaveletHierarchy::build(v, 3, 4, 8), std::invalid_argument); // 2^4 > 8
   EXPECT_THROW(WaveletHierarchy::build(v, 4, 1, 8), std::invalid_argument);
   EXPECT_THROW(WaveletHierarchy::build(v, 3, 1, 7), std::invalid_argument);
+  EXPECT_THROW(WaveletHierarchy::build(v, 3, 1, 2), std::invalid_argument); // chunk 0 must hold the margin
+  EXPECT_THROW(WaveletHierarchy::build(v, 3, 1, 4), std::invalid_argument); // (see kMinChunk)
   EXPECT_NO_THROW(WaveletHierarchy::build(v, 3, 3, 8));
 }
 
@@ -259,13 +261,13 @@ NodeGrid masked_synthesis(const WaveletHierarchy& h, const LodReconstruction& lo
 
 class LodDegree : public ::testing::TestWithParam<int> {};
 
-TEST_P(LodDegree, MixedFieldIsTheMaskedSynthesisEverywhere) {
-  // Crack-freeness: the rendered mixed-level field is one spline — the synthesis with the
-  // inactive details zeroed — at random points and on both sides of every node boundary.
-  const int D = GetParam();
+// Crack-freeness: the rendered mixed-level field is one spline — the synthesis with the
+// inactive details zeroed — at random points and on both sides of every node boundary; with
+// `levels_used`, the scene's nodes use level 0 and a coarser one.
+void expect_mixed_field_is_the_masked_synthesis(int D, int chunk, bool levels_used = true) {
   const int n = 48;
   const Volume v = ball_volume(n, {20.3, 24.1, 22.7});
-  const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, 8);
+  const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, chunk);
   LodReconstruction lod(h, v, 4);
   ThreadPool pool(2);
   const LodStats st = lod.update({-30, 10, 25}, 12.0f, 0.6f, pool);
@@ -286,13 +288,21 @@ TEST_P(LodDegree, MixedFieldIsTheMaskedSynthesisEverywhere) {
   }
   // every level is in use somewhere along the volume
   const LodSceneView s = lod.view();
-  for (int depth = 0; depth < s.level[0].tree.levels; ++depth) {
-    const int side = 1 << depth;
-    for (int q = 0; q < side * side * side; ++q)
-      if (const int stop = s.level[0].tree.stop[s.level[0].tree.level_offset[depth] + q]) ++levels_seen[stop - 1];
+  const OctreeView& t = s.level[0].tree;
+  for (std::int64_t q = 0; q < t.node_count(); ++q)
+    if (const int stop = t.stop[q]) ++levels_seen[stop - 1];
+  if (levels_used) {
+    EXPECT_GT(levels_seen[0], 0);
+    EXPECT_GT(levels_seen[1] + levels_seen[2] + levels_seen[3], 0);
   }
-  EXPECT_GT(levels_seen[0], 0);
-  EXPECT_GT(levels_seen[1] + levels_seen[2] + levels_seen[3], 0);
+}
+
+TEST_P(LodDegree, MixedFieldIsTheMaskedSynthesisEverywhere) { expect_mixed_field_is_the_masked_synthesis(GetParam(), 8); }
+
+// Chunks of 6 nodes, the smallest allowed (WaveletHierarchy::kMinChunk): the field (the levels
+// that this scene then uses are its own: none is left at level 0).
+TEST_P(LodDegree, MixedFieldIsTheMaskedSynthesisWithTheSmallestChunks) {
+  expect_mixed_field_is_the_masked_synthesis(GetParam(), WaveletHierarchy::kMinChunk, false);
 }
 
 TEST_P(LodDegree, FullResolutionEqualsThePlainRenderer) {
@@ -380,10 +390,10 @@ TEST_P(LodDegree, NodeRangesBoundTheRenderedField) {
     int coarse_split = 0, part_of_cell = 0;
     double worst = 0;
     for (int depth = 0; depth < t.levels; ++depth) {
-      const int side = 1 << depth, node = b << (t.levels - 1 - depth); // node side in level-0 cells
-      for (int k = 0; k < side; ++k)
-        for (int j = 0; j < side; ++j)
-          for (int i = 0; i < side; ++i) {
+      const int node = b << (t.levels - 1 - depth); // node side in level-0 cells
+      for (int k = 0; k < t.level_nodes(depth, 2); ++k)
+        for (int j = 0; j < t.level_nodes(depth, 1); ++j)
+          for (int i = 0; i < t.level_nodes(depth, 0); ++i) {
             const int l = int(t.stop[t.node_index(depth, i, j, k)]) - 1;
             if (l < 0) continue;
             const MinMax r = t.node(depth, i, j, k);
@@ -473,8 +483,7 @@ TEST_P(LodDegree, IncrementalEqualsFromScratch) {
   }
   const LodSceneView x = moving.view(), y = fresh.view();
   const OctreeView& tx = x.level[0].tree;
-  const std::int64_t nodes = tx.level_offset[tx.levels - 1] + (std::int64_t(1) << (3 * (tx.levels - 1)));
-  for (std::int64_t i = 0; i < nodes; ++i) {
+  for (std::int64_t i = 0; i < tx.node_count(); ++i) {
     ASSERT_EQ(tx.stop[i], y.level[0].tree.stop[i]) << i;
     ASSERT_EQ(tx.nodes[i].lo, y.level[0].tree.nodes[i].lo) << i;
     ASSERT_EQ(tx.nodes[i].hi, y.level[0].tree.nodes[i].hi) << i;

@@ -128,7 +128,7 @@ TEST(CudaInputs, BadInputIsAnErrorBeforeAnyDeviceWork) {
   const test::Scene small = test::marschner_lobb_scene(9, 8, 8);
   const Octree other = Octree::build(small.volume.grid(), 3, 2);
   EXPECT_EQ(message(good, scene.iso, {}, other),
-            "octree covers 8 cells per axis, the volume has 31 along x (octree built for another volume?)");
+            "octree of 4x4x4 leaves, the volume needs 16x16x16 (octree built for another volume?)");
 
   EXPECT_THROW(r.set_block(0, 32), std::invalid_argument);
   EXPECT_THROW(r.set_block(5, 5), std::invalid_argument);  // not whole warps

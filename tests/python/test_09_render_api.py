@@ -94,6 +94,12 @@ def test04_volume_dtypes_and_placement() -> None:
     ro = np.frombuffer(np.zeros(27, np.int16).tobytes(), np.int16).reshape(3, 3, 3)
     assert waveiso.Volume(ro).shape == (3, 3, 3)
     assert "Volume(shape=(3, 4, 5)" in repr(waveiso.Volume(base.astype(np.uint8)))
+    # None: the defaults for spacing and origin; a one-line TypeError for the array
+    v = waveiso.Volume(base.astype(np.uint8), spacing=None, origin=None)
+    assert v.spacing == (1.0, 1.0, 1.0) and v.origin == (0.0, 0.0, 0.0)
+    with pytest.raises(TypeError, match=r"^array: expected a numpy array of shape \(nz, ny, nx\) and dtype .*, "
+                                        r"got NoneType$"):
+        waveiso.Volume(None)
 
 
 def test05_camera_value_type() -> None:
@@ -127,6 +133,22 @@ def test06_framing_sees_the_whole_volume() -> None:
     # Looking straight down z, the default up (z) is replaced.
     cam = waveiso.Camera.framing(volume, direction=(0, 0, 1))
     assert cam.up != (0.0, 0.0, 1.0)
+
+
+def test06b_a_long_thin_volume_costs_memory_for_its_cells_only() -> None:
+    """A rod of 3 x 3 x 2000 samples: its octree's cubic domain has 1024^3 leaves (8.6 GB
+    stored densely); stored over the rod's cells, it is a few thousand nodes, and the surface
+    (a plane across the rod) is where it should be."""
+    k = np.arange(2000, dtype=np.float32)[:, None, None]
+    rod = waveiso.Volume(np.broadcast_to(k, (2000, 3, 3)).copy())
+    renderer = waveiso.Renderer(rod, degree=1)
+    camera = waveiso.Camera(eye=(1.0, 1.0, 1500.7), target=(1.0, 1.0, 0.0), up=(0, 1, 0), fov_y=0.5, width=8,
+                            height=6)
+    frame = renderer.render(camera, iso=1234.5)  # f = z, so the plane z = 1234.5 (degree 1)
+    assert frame.stats["octree_bytes"] < 20_000, frame.stats["octree_bytes"]
+    hit = np.isfinite(frame.depth)
+    assert hit.any()
+    np.testing.assert_allclose(frame.depth[hit] * np.abs(camera.directions()[hit][:, 2]), 1500.7 - 1234.5, rtol=1e-5)
 
 
 def test07_stats_and_octree_cache(sphere: waveiso.Volume) -> None:

@@ -117,7 +117,7 @@ WAVEISO_HD inline ConeSpan walk_cone_leaves(const OctreeView& tree, const RayCon
   double near2 = 0.0, far2 = 0.0;
   while (sp > 0) {
     const Item n = stack[--sp];
-    if (!tree.node(n.level, n.i, n.j, n.k).contains(iso)) continue;
+    if (!tree.holds(n.level, n.i, n.j, n.k, iso)) continue;
     const double side = double(tree.domain_cells() >> n.level);
     const int idx[3] = {n.i, n.j, n.k};
     double lo[3], hi[3];

@@ -156,7 +156,7 @@ class OctreeWalker {
       }
       const float en = max_value(detail::max3(c0), t_min_), ex = min_value(detail::min3(c1), t_max_);
       if (en > ex) continue;
-      if (!tree_->node(level, real[0], real[1], real[2]).contains(iso_)) continue;
+      if (!tree_->holds(level, real[0], real[1], real[2], iso_)) continue;
       if (tree_->is_leaf(level, real[0], real[1], real[2])) {
         for (int a = 0; a < 3; ++a) leaf[a] = real[a];
         depth = level;

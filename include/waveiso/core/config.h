@@ -11,12 +11,6 @@
 #define WAVEISO_HD
 #endif
 
-#if defined(__CUDA_ARCH__)
-#define WAVEISO_DEVICE_CODE 1 // true only in nvcc's device pass
-#else
-#define WAVEISO_DEVICE_CODE 0
-#endif
-
 // Full unrolling of loops whose trip count depends only on template parameters. Every loop of
 // the composition and root-finding kernels is of this kind; unrolled, their arrays live in
 // registers. This replaces the paper's source-to-source "flattening" step (§3.6).

@@ -73,19 +73,6 @@ WAVEISO_HD constexpr Power<N + M, T> convolve(const Power<N, T>& a, const Power<
   return r;
 }
 
-// r += s * p, coefficient-wise (same degree).
-template <int N, template <int, class> class Poly, class T>
-WAVEISO_HD constexpr void add_scaled(Poly<N, T>& r, const T& s, const Poly<N, T>& p) {
-  WAVEISO_UNROLL
-  for (int i = 0; i <= N; ++i) r[i] = r[i] + s * p[i];
-}
-
-template <int N, template <int, class> class Poly, class T>
-WAVEISO_HD constexpr void add_to(Poly<N, T>& r, const Poly<N, T>& p) {
-  WAVEISO_UNROLL
-  for (int i = 0; i <= N; ++i) r[i] = r[i] + p[i];
-}
-
 // ---- basis changes ----------------------------------------------------------------------------
 
 template <int N, class T>

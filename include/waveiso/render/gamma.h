@@ -72,7 +72,7 @@ class GammaTable {
   std::uint8_t bucket_[kBuckets];
 };
 
-// Built once, at start-up (about 3 KB): no static initializer of another file may shade a
+// Built once, at start-up (about 4 KB): no static initializer of another file may shade a
 // pixel before it (none does).
 inline const GammaTable kGammaTable;
 #endif

@@ -2,17 +2,17 @@
 //
 // The Sturm sequence S_0 = p, S_1 = p', S_{k+1} = -(S_{k-1} mod S_k) is computed once; the number
 // of distinct roots in (a, b] is V(a) - V(b), V(x) the sign changes of (S_k(x)). Bisection keeps
-// the half holding the first root. Memory is the whole sequence, (N+1)(N+2)/2 coefficients, and
-// power form loses accuracy as N grows: both as the paper reports. Unlike the sign-change
-// finders it also finds roots of even multiplicity. One iteration = one bisection step; the error
-// estimate is the bracket width.
+// the half holding the first root. Memory is the whole sequence, (N+1)^2 coefficients (of which
+// (N+1)(N+2)/2 are used), and power form loses accuracy as N grows: both as the paper reports.
+// Unlike the sign-change finders it also finds roots of even multiplicity. One iteration = one
+// bisection step; the error estimate is the bracket width.
 //
 // Precision: the sequence is computed in Acc, by default double for float input. In float the
 // power-form sequence of a degree-9 cell polynomial loses the first root outright (seen as holes
 // in rendered spheres); Acc = float reproduces the paper's all-float variant for Table 2.
 //
-// Degrees are tracked at run time: a leading coefficient below kRelativeZero times the largest
-// one of its polynomial counts as zero (exact zero for exact arithmetic, whose epsilon is 0).
+// Degrees are tracked at run time: a leading coefficient below 64 epsilons of the largest one of
+// its polynomial counts as zero (exact zero for exact arithmetic, whose epsilon is 0).
 #pragma once
 
 #include <limits>

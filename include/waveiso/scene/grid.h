@@ -31,10 +31,12 @@ struct CoefficientGrid {
   }
 };
 
-// Number of cells along an axis of n samples, in cell space.
+// Number of cells along an axis of n samples, in cell space: odd degrees have cells between
+// samples, even ones centred on them.
+WAVEISO_HD constexpr int cell_count(int degree, int n) { return (degree % 2 == 1) ? n - 1 : n; }
 template <int D>
 WAVEISO_HD constexpr int cell_count(int n) {
-  return (D % 2 == 1) ? n - 1 : n;
+  return cell_count(D, n);
 }
 
 // The (D+1)^3 B-spline coefficients of cell (ci, cj, ck) (cell-space indices, each in

@@ -1,5 +1,5 @@
 // One chunk's reconstruction by gathering (paper §3.5), as the CPU (src/cpu/lod_reconstruction.cpp)
-// and the CUDA kernels (src/cuda/wavelet_kernels.cu) both run it, plus the activation rule.
+// and the CUDA kernels (src/cuda/wavelet_kernels.cuh) both run it, plus the activation rule.
 //
 // The fine nodes f0 + [0, nf) of a chunk, per axis, are a separable synthesis of the coarse nodes
 // m0 + [0, nm) that their taps reach (lifting.h's gather form):

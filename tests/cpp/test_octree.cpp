@@ -1,0 +1,116 @@
+// The min/max octree (src/core/octree.h, accel/octree.h): it stores the nodes over the volume's
+// cells only, level by level, and every stored node's range bounds the field over its region
+// (the B-spline's values at random points of each leaf's cells, evaluated in double; each inner
+// node the union of its stored children).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <random>
+#include <tuple>
+
+#include "../../src/core/octree.h"
+#include "sampled_volume.h"
+#include "waveiso/spline/cell.h"
+
+namespace waveiso {
+namespace {
+
+template <int D>
+void expect_ranges_bound_the_field(const Volume& v, int b) {
+  const Octree tree = Octree::build(v.grid(), D, b);
+  const OctreeView t = tree.view();
+  const CoefficientGrid g = v.grid();
+  int cells[3];
+  for (int a = 0; a < 3; ++a) cells[a] = cell_count<D>(v.size(a));
+  ASSERT_EQ(t.levels, octree_levels_for(cells, b));
+  std::int64_t count = 0;
+  for (int l = 0; l < t.levels; ++l) {
+    const int node_cells = b << (t.levels - 1 - l);
+    for (int a = 0; a < 3; ++a) EXPECT_EQ(t.level_nodes(l, a), (cells[a] + node_cells - 1) / node_cells) << "level " << l;
+    EXPECT_EQ(t.level_offset[l], count);
+    count += t.level_size(l);
+  }
+  EXPECT_EQ(t.node_count(), count);
+  EXPECT_EQ(tree.memory_bytes(), std::size_t(count) * sizeof(MinMax));
+
+  for (int l = 0; l + 1 < t.levels; ++l)
+    for (int k = 0; k < t.level_nodes(l, 2); ++k)
+      for (int j = 0; j < t.level_nodes(l, 1); ++j)
+        for (int i = 0; i < t.level_nodes(l, 0); ++i) {
+          MinMax want{INFINITY, -INFINITY};
+          for (int c = 0; c < 8; ++c) {
+            const int q[3] = {2 * i + (c & 1), 2 * j + (c >> 1 & 1), 2 * k + (c >> 2)};
+            if (!t.in_grid(l + 1, q[0], q[1], q[2])) continue;
+            want.lo = std::min(want.lo, t.node(l + 1, q[0], q[1], q[2]).lo);
+            want.hi = std::max(want.hi, t.node(l + 1, q[0], q[1], q[2]).hi);
+          }
+          ASSERT_EQ(t.node(l, i, j, k).lo, want.lo) << "level " << l << " node " << i << "," << j << "," << k;
+          ASSERT_EQ(t.node(l, i, j, k).hi, want.hi) << "level " << l << " node " << i << "," << j << "," << k;
+        }
+  // Beyond the stored grid, a node of the cubic domain holds nothing.
+  const int leaf = t.leaf_level();
+  EXPECT_FALSE(t.holds(leaf, t.leaves[0], 0, 0, t.node(leaf, 0, 0, 0).lo));
+
+  std::mt19937 rng(20261224);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < cells[2]; ++k)
+    for (int j = 0; j < cells[1]; ++j)
+      for (int i = 0; i < cells[0]; ++i) {
+        const MinMax r = t.node(leaf, i / b, j / b, k / b);
+        const BSplineCell<D, double> cell = gather_cell<D, double>(g, i, j, k);
+        for (int s = 0; s < 4; ++s) {
+          const double f = evaluate(cell, u(rng), u(rng), u(rng));
+          ASSERT_TRUE(r.lo <= f && f <= r.hi) << "cell " << i << "," << j << "," << k << ": " << f << " outside ["
+                                              << r.lo << ", " << r.hi << "]";
+        }
+      }
+}
+
+// Shapes in samples per axis: a cube whose leaves fill a power of two, one that does not, and
+// long thin volumes along each axis.
+class OctreeShape : public ::testing::TestWithParam<std::tuple<std::array<int, 3>, int>> {};
+
+TEST_P(OctreeShape, StoresTheNodesOverTheCellsAndTheirRanges) {
+  const auto& [shape, b] = GetParam();
+  const int n[3] = {shape[0], shape[1], shape[2]};
+  const Volume v = test::sampled(n, {1.0, 1.0, 1.0}, [](int i, int j, int k) {
+    return std::sin(0.7 * i) * std::cos(0.45 * j) + 0.3 * std::sin(0.9 * k + 0.2 * i);
+  });
+  expect_ranges_bound_the_field<1>(v, b);
+  expect_ranges_bound_the_field<2>(v, b);
+  expect_ranges_bound_the_field<3>(v, b);
+}
+
+INSTANTIATE_TEST_SUITE_P(Octree, OctreeShape,
+                         ::testing::Values(std::tuple{std::array<int, 3>{17, 17, 17}, 2},
+                                           std::tuple{std::array<int, 3>{23, 19, 30}, 2},
+                                           std::tuple{std::array<int, 3>{5, 4, 200}, 2},
+                                           std::tuple{std::array<int, 3>{150, 6, 3}, 3},
+                                           std::tuple{std::array<int, 3>{4, 90, 7}, 1}));
+
+// A rod of 3 x 3 x 4096 samples: its cubic domain has 2048³ leaves of 2³ cells, which a dense
+// octree would store in 78 GB; stored over its cells, the octree is a few thousand nodes.
+TEST(Octree, ALongThinVolumeCostsMemoryInProportionToItsCells) {
+  const int n[3] = {3, 3, 4096};
+  const Volume v = test::sampled(n, {1.0, 1.0, 1.0}, [](int, int, int k) { return double(k % 97); });
+  const Octree tree = Octree::build(v.grid(), 3, 2);
+  EXPECT_EQ(tree.view().levels, 12);
+  EXPECT_LT(tree.memory_bytes(), 2 * 2048 * sizeof(MinMax) + 12 * sizeof(MinMax));
+}
+
+TEST(Octree, ATreeOfAnotherVolumeDoesNotFit) {
+  const Volume v = test::sampled(20, {1.0, 1.0, 1.0}, [](int i, int, int) { return double(i); });
+  const Volume w = test::sampled({20, 20, 24}, {1.0, 1.0, 1.0}, [](int i, int, int) { return double(i); });
+  const Octree tree = Octree::build(v.grid(), 3, 2);
+  EXPECT_NO_THROW(tree.check_fits(v.grid().n));
+  try {
+    tree.check_fits(w.grid().n);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "octree of 10x10x10 leaves, the volume needs 10x10x12 (octree built for another volume?)");
+  }
+}
+
+} // namespace
+} // namespace waveiso
