@@ -489,6 +489,9 @@ class Renderer:
         if not lo <= used <= hi:
             warnings.warn(f"iso {iso:g} is outside the volume's value range [{lo:g}, {hi:g}]: the surface is empty",
                           IsoOutsideRangeWarning, stacklevel=2)
+        elif lo == hi:
+            warnings.warn(f"iso {iso:g} is the value of every sample: the whole box is on the surface and is drawn "
+                          f"as a solid", IsoAtRangeEndWarning, stacklevel=2)
         elif used in (lo, hi):
             warnings.warn(f"iso {iso:g} is the volume's {'smallest' if used == lo else 'largest'} value: regions "
                           f"where the samples all equal it are drawn as solids; choose a value between "

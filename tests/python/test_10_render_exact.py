@@ -183,7 +183,9 @@ def check_constant_volume(value: float, degree: int, eye: tuple[float, float, fl
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")  # inside the range [value, value], at both of its ends
         frame = waveiso.Renderer(volume, degree).render(camera, iso=value)
-    assert [w.category for w in caught] == [waveiso.IsoAtRangeEndWarning], [str(w.message) for w in caught]
+    assert [(w.category, str(w.message)) for w in caught] == [
+        (waveiso.IsoAtRangeEndWarning, f"iso {value:g} is the value of every sample: the whole box is on the surface "
+                                       "and is drawn as a solid")]
     label = f"value {value:g}, degree {degree}, eye {eye}"
     assert np.array_equal(frame.mask, np.isfinite(expected)), f"{label}: {np.sum(frame.mask != np.isfinite(expected))}"
     err = np.abs(frame.depth[frame.mask] - expected[frame.mask]).max()
