@@ -45,7 +45,6 @@ Octree Octree::build_for(const CoefficientGrid& g, int b) {
   // Leaves: the union of their cells' Bernstein coefficient ranges (bernstein_range.h); leaf
   // slabs are built in parallel, each by one thread.
   const int leaf_level = levels - 1;
-  MinMax* leaf_nodes = t.nodes_.data() + v.level_offset[leaf_level];
   auto build_slab = [&](int lk) {
     for (int lj = 0; lj < v.leaves[1]; ++lj)
       for (int li = 0; li < v.leaves[0]; ++li) {
@@ -55,7 +54,7 @@ Octree Octree::build_for(const CoefficientGrid& g, int b) {
           lo[a] = leaf[a] * b;
           hi[a] = std::min(lo[a] + b, cells[a]) - 1;
         }
-        leaf_nodes[v.node_index(leaf_level, li, lj, lk) - v.level_offset[leaf_level]] = bernstein_range<D>(g, lo, hi);
+        t.nodes_[static_cast<std::size_t>(v.node_index(leaf_level, li, lj, lk))] = bernstein_range<D>(g, lo, hi);
       }
   };
   const int workers = std::clamp(int(std::thread::hardware_concurrency()), 1, v.leaves[2]);
