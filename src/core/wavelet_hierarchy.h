@@ -47,11 +47,9 @@ struct LevelLayout {
 class WaveletHierarchy {
  public:
   static constexpr int kDefaultChunk = 8;
-  // Even, so that a chunk's nodes map onto whole nodes of one parent chunk; more than the
-  // margin, so that chunk 0 holds the nodes -kWaveletMargin..-1 stored below node 0. (Chunks of
-  // exactly the margin, 4, reconstruct a field that differs from the masked synthesis near the
-  // low faces, tests/cpp/test_wavelet.cpp; not understood, so refused. 6, 8, 10 and 16 are verified.)
-  static constexpr int kMinChunk = kWaveletMargin + 2;
+  // Even, so that a chunk's nodes map onto whole nodes of one parent chunk; at least the
+  // margin, so that chunk 0 holds the nodes -kWaveletMargin..-1 stored below node 0.
+  static constexpr int kMinChunk = kWaveletMargin;
   static constexpr int kMaxChunk = 32;
   static constexpr bool chunk_size_ok(int chunk) { return chunk >= kMinChunk && chunk <= kMaxChunk && chunk % 2 == 0; }
   static constexpr int kDetailBands = wavelet::kDetailBands;

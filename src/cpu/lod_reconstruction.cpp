@@ -142,7 +142,12 @@ void LodReconstruction::mark_needed() {
     std::swap(valid_[l], was_valid_[l]);
     std::fill(valid_[l].begin(), valid_[l].end(), 0);
   }
-  // Chunks that active details reach, one chunk wider.
+  // Level l's nodes in the traversal octree (depth T-1-l) each cover 2b level-(l-1) cells,
+  // q·2b + [0, 2b), whose coefficients are the nodes q·2b - half + [0, 2b + degree). Every such
+  // support that an active chunk's details reach is needed whole: update_tree renders a node at
+  // level l exactly when its level-(l-1) support is not all reconstructed, and that must mean
+  // that no active detail of level l changes it.
+  const int half = degree_ / 2, span = 2 * b_;
   for (int l = 1; l <= levels_; ++l) {
     const LevelLayout& lay = h_->layout(l);
     for (int cz = 0; cz < lay.chunks[2]; ++cz)
@@ -152,8 +157,12 @@ void LodReconstruction::mark_needed() {
           const int c[3] = {cx, cy, cz};
           Box b;
           for (int a = 0; a < 3; ++a) {
-            b.lo[a] = h_->chunk_of(2 * (c[a] - 1) * k_ + taps_.lo) - 1;
-            b.hi[a] = h_->chunk_of(2 * (c[a] * k_ - 1) + taps_.hi) + 1;
+            // the level-(l-1) nodes [r0, r1] that this chunk's details reach, and the
+            // supports q0..q1 that overlap them
+            const int r0 = 2 * (c[a] - 1) * k_ + taps_.lo, r1 = 2 * (c[a] * k_ - 1) + taps_.hi;
+            const int q0 = wavelet::floor_div(r0 + half - degree_, span), q1 = wavelet::floor_div(r1 + half, span);
+            b.lo[a] = h_->chunk_of(std::max(q0 * span - half, -kWaveletMargin));
+            b.hi[a] = h_->chunk_of(q1 * span + span - 1 - half + degree_);
           }
           mark(valid_[l - 1], l - 1, b);
         }

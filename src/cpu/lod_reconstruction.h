@@ -5,18 +5,18 @@
 //     when its parent chunk is (or l is the coarsest level), its activation range holds the
 //     isovalue, and s / dist > ε (s: the chunk's diameter, dist: eye to its centre). ε = 0
 //     means full resolution: every chunk is active, and the frame equals the plain renderer's.
-//  2. What must be reconstructed. A level-(l-1) chunk is needed when an active chunk's details
-//     reach it, widened by one chunk so that every cell whose coefficients an active wavelet
-//     changes has all of its coefficients reconstructed. Then upwards, a reconstructed chunk
-//     needs the coarser chunks its gather reads.
+//  2. What must be reconstructed. A level-(l-1) chunk is needed when it holds coefficients of a
+//     traversal node of level l (step 4: b level-l cells, 2b level-(l-1) ones) that an active
+//     chunk's details reach: every such node then has all of its finer coefficients. Then
+//     upwards, a reconstructed chunk needs the coarser chunks its gather reads.
 //  3. Reconstruction, coarse to fine: each needed chunk gathers, separably along x, y and z,
 //     the coarser level's coefficients and the details of active chunks (zero elsewhere): the
 //     mixed field is one spline, continuous across every chunk and level boundary. A chunk is
 //     redone only when it was not valid before or its inputs changed (incremental).
 //  4. The traversal octree: a node of b level-l cells is rendered at level l when all of its
-//     cells' coefficients are reconstructed at level l but not at level l-1. Where no finer
-//     level is reconstructed no active wavelet reaches, so the level-l spline is the mixed
-//     field there (DESIGN §6). Such a node is split, at level l, while its range holds the
+//     cells' coefficients are reconstructed at level l but not at level l-1. By step 2 no active
+//     wavelet of level l reaches a node whose level l-1 is incomplete, nor (their parents being
+//     active) any finer one, so the level-l spline is the mixed field there (DESIGN §6). Such a node is split, at level l, while its range holds the
 //     isovalue, down to the tree's leaf depth (a part of one level-l cell at coarse levels):
 //     with only the node's b level-l cells to skip by, a coarse frame steps through a shell of
 //     cells many voxels thick around the surface. Min/max come from the reconstructed

@@ -193,7 +193,7 @@ TEST(WaveletHierarchy, LevelsAndErrors) {
   EXPECT_THROW(WaveletHierarchy::build(v, 4, 1, 8), std::invalid_argument);
   EXPECT_THROW(WaveletHierarchy::build(v, 3, 1, 7), std::invalid_argument);
   EXPECT_THROW(WaveletHierarchy::build(v, 3, 1, 2), std::invalid_argument); // chunk 0 must hold the margin
-  EXPECT_THROW(WaveletHierarchy::build(v, 3, 1, 4), std::invalid_argument); // (see kMinChunk)
+  EXPECT_NO_THROW(WaveletHierarchy::build(v, 3, 1, 4)); // the smallest, kMinChunk
   EXPECT_NO_THROW(WaveletHierarchy::build(v, 3, 3, 8));
 }
 
@@ -264,11 +264,11 @@ class LodDegree : public ::testing::TestWithParam<int> {};
 // Crack-freeness: the rendered mixed-level field is one spline — the synthesis with the
 // inactive details zeroed — at random points and on both sides of every node boundary; with
 // `levels_used`, the scene's nodes use level 0 and a coarser one.
-void expect_mixed_field_is_the_masked_synthesis(int D, int chunk, bool levels_used = true) {
+void expect_mixed_field_is_the_masked_synthesis(int D, int chunk, bool levels_used = true, int leaf = 4) {
   const int n = 48;
   const Volume v = ball_volume(n, {20.3, 24.1, 22.7});
   const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, chunk);
-  LodReconstruction lod(h, v, 4);
+  LodReconstruction lod(h, v, leaf);
   ThreadPool pool(2);
   const LodStats st = lod.update({-30, 10, 25}, 12.0f, 0.6f, pool);
   ASSERT_GT(st.chunks_active, 0);
@@ -277,11 +277,12 @@ void expect_mixed_field_is_the_masked_synthesis(int D, int chunk, bool levels_us
   const double shift = (D % 2 == 0) ? 0.5 : 0.0;
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(0.0, n - 1.0);
-  std::uniform_int_distribution<int> boundary(1, (n - 1) / 4);
+  const int face = 2 * leaf < n ? leaf : 4; // leaf faces (or chunk faces, 4 dividing every k)
+  std::uniform_int_distribution<int> boundary(1, (n - 1) / face);
   int levels_seen[8] = {};
   for (int t = 0; t < 3000; ++t) {
     double y[3] = {u(rng) + shift, u(rng) + shift, u(rng) + shift};
-    if (t % 2 == 1) y[t % 3] = 4.0 * boundary(rng) + ((t / 2) % 2 ? 1e-4 : -1e-4); // at a leaf face
+    if (t % 2 == 1) y[t % 3] = double(face) * boundary(rng) + ((t / 2) % 2 ? 1e-4 : -1e-4);
     const double want = spline_at(D, [&](int i, int j, int k) { return node_grid_value(ref, i, j, k); }, y);
     const double got = mixed_field(lod, D, y);
     ASSERT_NEAR(got, want, 2e-5 * n) << "D=" << D << " at " << y[0] << "," << y[1] << "," << y[2];
@@ -299,10 +300,17 @@ void expect_mixed_field_is_the_masked_synthesis(int D, int chunk, bool levels_us
 
 TEST_P(LodDegree, MixedFieldIsTheMaskedSynthesisEverywhere) { expect_mixed_field_is_the_masked_synthesis(GetParam(), 8); }
 
-// Chunks of 6 nodes, the smallest allowed (WaveletHierarchy::kMinChunk): the field (the levels
-// that this scene then uses are its own: none is left at level 0).
-TEST_P(LodDegree, MixedFieldIsTheMaskedSynthesisWithTheSmallestChunks) {
-  expect_mixed_field_is_the_masked_synthesis(GetParam(), WaveletHierarchy::kMinChunk, false);
+// Other chunk sizes k (down to WaveletHierarchy::kMinChunk) and leaf sizes b: a traversal node's
+// support then spans several chunks (2b + degree coefficients against k; b = 8 and k = 8 once
+// rendered coarse levels where active details reached, a crack). The levels these scenes use
+// are their own: some leave none at level 0.
+TEST_P(LodDegree, MixedFieldIsTheMaskedSynthesisForOtherChunkAndLeafSizes) {
+  const int chunk_leaf[][2] = {{WaveletHierarchy::kMinChunk, 1}, {4, 4}, {4, 8}, {6, 4}, {6, 8},
+                               {8, 2}, {8, 8}, {8, 16}, {16, 3}, {8, 64}};
+  for (const auto& [chunk, leaf] : chunk_leaf) {
+    SCOPED_TRACE("chunk " + std::to_string(chunk) + ", leaf " + std::to_string(leaf));
+    expect_mixed_field_is_the_masked_synthesis(GetParam(), chunk, false, leaf);
+  }
 }
 
 TEST_P(LodDegree, FullResolutionEqualsThePlainRenderer) {
