@@ -612,6 +612,10 @@ def _threads_text(threads: int) -> str:
     return f"{threads} thread" if threads == 1 else f"{threads} threads"
 
 
+_ITERATIONS_UNUSED = ("--iterations has no effect unless --tolerance is 0 (a tolerance > 0, as by default, iterates "
+                      "until the root finder's error estimate is below it)")
+
+
 def _ineffective_options(args: argparse.Namespace, target: AnimationTarget | None) -> list[str]:
     """Warnings for the options given that have no effect with the others (accepted, as ever; told
     once the frames are rendered, so that an error stays the only line)."""
@@ -623,6 +627,13 @@ def _ineffective_options(args: argparse.Namespace, target: AnimationTarget | Non
         for option, value in (("--step", args.step), ("--bisections", args.bisections)):
             if value is not None:
                 messages.append(f"{option} has no effect without --method sampling")
+    if args.method == "sampling":
+        for option, value in (("--iterations", args.iterations), ("--tolerance", args.tolerance)):
+            if value is not None:
+                messages.append(f"{option} has no effect with --method sampling (it finds no polynomial roots: "
+                                "see --step, --bisections)")
+    elif args.iterations is not None and args.tolerance != 0:
+        messages.append(_ITERATIONS_UNUSED)
     if args.lod is None and args.levels is not None:
         messages.append("--levels has no effect without --lod (it sets the depth of the wavelet hierarchy)")
     if args.lod is None and args.level_image is not None:

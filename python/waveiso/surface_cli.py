@@ -21,6 +21,7 @@ from pathlib import Path
 
 from waveiso import ROOT_FINDERS
 from waveiso.cli import (
+    _ITERATIONS_UNUSED,
     _RENDER_OPTIONS,
     _add_camera_options,
     _camera,
@@ -128,6 +129,8 @@ def _run_surface(args: argparse.Namespace) -> int:
         report["outputs"] = {names[option]: str(path) for option, path in outputs.items()}
         contents[outputs["--stats"]] = (json.dumps(report, indent=2) + "\n").encode()
     write_files(contents)
+    if args.iterations is not None and args.tolerance != 0:
+        print(f"waveiso: warning: {_ITERATIONS_UNUSED}", file=sys.stderr)
     if args.method == "frustum" and args.composition != "auto":
         print("waveiso: warning: --composition has no effect with --method frustum (the frustum form [RS08] "
               "composes no polynomial of ours)", file=sys.stderr)

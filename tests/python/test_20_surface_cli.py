@@ -79,6 +79,17 @@ def test04_camera_box_and_method_options(tmp_path: Path) -> None:
                       "-o", tmp_path / "f.png")
     assert run.returncode == 0 and run.stderr == ("waveiso: warning: --composition has no effect with --method "
                                                   "frustum (the frustum form [RS08] composes no polynomial of ours)\n")
+    # --iterations counts only with --tolerance 0: said so, and the frame is the default one
+    fixed = waveiso_cli("x*y - z", "--iterations", "1", "--size", "16x12", "-o", tmp_path / "i.png",
+                        "--depth", tmp_path / "i.npy")
+    assert fixed.returncode == 0 and fixed.stderr == ("waveiso: warning: --iterations has no effect unless "
+                                                      "--tolerance is 0 (a tolerance > 0, as by default, iterates "
+                                                      "until the root finder's error estimate is below it)\n")
+    plain = waveiso_cli("x*y - z", "--size", "16x12", "-o", tmp_path / "p.png", "--depth", tmp_path / "p.npy")
+    assert plain.returncode == 0 and plain.stderr == ""
+    np.testing.assert_array_equal(np.load(tmp_path / "i.npy"), np.load(tmp_path / "p.npy"))
+    used = waveiso_cli("x*y - z", "--iterations", "1", "--tolerance", "0", "--size", "16x12", "-o", tmp_path / "u.png")
+    assert used.returncode == 0 and used.stderr == "", used.stderr
 
 
 @pytest.mark.parametrize("args, fragments, code", [
