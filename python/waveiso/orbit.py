@@ -12,7 +12,7 @@ counter-clockwise seen from above (right-handed about up), by 360/N degrees per 
 the given camera, and the last frame stops one step short of it so the animation loops. Target,
 up, field of view and image size stay as they are.
 
-Outputs: GIF (imageio's Pillow writer, looping), MP4 (H.264, yuv420p, through imageio's ffmpeg
+Outputs: GIF (Pillow, looping), MP4 (H.264, yuv420p, through imageio's ffmpeg
 writer and the ffmpeg binary of imageio-ffmpeg; yuv420p needs an even width and height), or one
 PNG per frame from a printf-style pattern (frames_%03d.png: frames_000.png, frames_001.png, ...;
 needs neither imageio nor ffmpeg). GIF and MP4 have no alpha, so frames are composited over the
@@ -99,14 +99,20 @@ def check_frame_size(target: AnimationTarget, width: int, height: int) -> None:
         raise ValueError(f"--size: MP4 (yuv420p) needs an even width and height, got {width}x{height}")
 
 
-def _imageio() -> Any:
+def _writer_module(kind: str) -> Any:
+    """The library that writes `kind` ("gif": PIL.Image, "mp4": imageio), or a ValueError naming the extra."""
     try:
+        if kind == "gif":
+            from PIL import Image
+
+            return Image
         import imageio.v2
-        import imageio.v3
+
+        return imageio.v2
     except ImportError:
-        raise ValueError("GIF and MP4 output need imageio (pip install 'waveiso[animation]'); PNG frames "
-                         "(-o frames_%03d.png) do not") from None
-    return imageio
+        needs = "GIF output needs Pillow" if kind == "gif" else "MP4 output needs imageio"
+        raise ValueError(f"{needs} (pip install 'waveiso[animation]'); PNG frames (-o frames_%03d.png) "
+                         "do not") from None
 
 
 class AnimationWriter:
@@ -126,14 +132,14 @@ class AnimationWriter:
             check_frame_size(target, *size)
         self.target, self.frames, self.fps = target, frames, float(fps)
         self.background = background if background is not None or target.kind == "png" else BACKGROUND
-        self._images: list[np.ndarray] = []  # GIF: composited frames
+        self._gif: list[Any] = []  # GIF: the frames in 256 colours (PIL images)
         self._pngs = StagedFiles()  # PNG frames: encoded, each written (under a temporary name) as it comes
         self._temporary: str | None = None
         self._writer: Any = None
         self._count = 0
         self._size: tuple[int, int] | None = None
         if target.kind != "png":
-            self._imageio = _imageio()
+            self._library = _writer_module(target.kind)
 
     def __enter__(self) -> AnimationWriter:
         return self
@@ -151,10 +157,13 @@ class AnimationWriter:
         if self.target.kind == "png":
             self._pngs.add(self.target.paths(self.frames)[self._count], encode_png(image))
         elif self.target.kind == "gif":
-            self._images.append(np.ascontiguousarray(image))
+            # Pillow writes a GIF in one call, so the frames wait; reduced to 256 colours now, as
+            # its writer would reduce them then (the file is the same), they hold one byte a pixel
+            pil = self._library  # PIL.Image
+            self._gif.append(pil.fromarray(image).convert("P", palette=pil.Palette.ADAPTIVE))
         else:
             if self._writer is None:
-                self._writer = self._imageio.v2.get_writer(
+                self._writer = self._library.get_writer(
                     self._temporary_name(), format="FFMPEG", mode="I", fps=self.fps, codec="libx264",
                     pixelformat="yuv420p", macro_block_size=1, ffmpeg_log_level="error")
             self._writer.append_data(image)
@@ -177,8 +186,9 @@ class AnimationWriter:
             self._pngs.commit()
             return
         if self.target.kind == "gif":
-            self._imageio.v3.imwrite(self._temporary_name(), np.stack(self._images), extension=".gif",
-                                     plugin="pillow", duration=1000.0 / self.fps, loop=0)
+            first, *rest = self._gif
+            first.save(self._temporary_name(), format="GIF", save_all=True, append_images=rest,
+                       duration=1000.0 / self.fps, loop=0)
         else:
             self._writer.close()
             self._writer = None

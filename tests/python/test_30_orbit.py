@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 import math
+import re
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -103,6 +105,20 @@ def test05_gif_and_mp4_read_back(tmp_path: Path, kind: str) -> None:
     for k, rgba in enumerate(images):
         error = np.abs(read[k].astype(int) - composite(rgba, background)).mean()
         assert error < (4 if kind == "gif" else 8), (kind, k, error)
+
+
+def test05b_a_missing_writer_names_the_extra(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """GIF needs Pillow, MP4 imageio: without it, one ValueError naming the extra, before any
+    frame is rendered; PNG frames need neither."""
+    for module, name, needs in (("PIL", "spin.gif", "GIF output needs Pillow"),
+                                ("imageio", "spin.mp4", "MP4 output needs imageio")):
+        with monkeypatch.context() as patch:
+            patch.setitem(sys.modules, module, None)  # `import module` raises ImportError
+            with pytest.raises(ValueError, match=re.escape(f"{needs} (pip install 'waveiso[animation]')")):
+                AnimationWriter(animation_target(tmp_path / name), 2)
+            with AnimationWriter(animation_target(tmp_path / "f_%d.png"), 1) as out:
+                out.append(frames_rgba(1)[0])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f_0.png"]
 
 
 def test06_failures_leave_nothing(tmp_path: Path) -> None:
