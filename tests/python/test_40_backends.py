@@ -21,6 +21,9 @@ from waveiso import _core
 
 STATUS = _core.cuda_status()
 REASONS = ("not compiled in", "no CUDA driver", "no CUDA device", "CUDA driver too old", "no usable CUDA device")
+if os.environ.get("WAVEISO_REQUIRE_GPU") == "1" and not STATUS["available"]:
+    # on a GPU machine a missing backend is an error, not a skip (as .ci/run does for shared data)
+    raise RuntimeError(f"WAVEISO_REQUIRE_GPU=1, but the CUDA backend is not available: {STATUS['reason']}")
 needs_gpu = pytest.mark.skipif(not STATUS["available"], reason=f"CUDA backend not available: {STATUS['reason']}")
 needs_no_gpu = pytest.mark.skipif(STATUS["available"], reason="a usable GPU is present")
 
@@ -35,6 +38,17 @@ def sphere_renderer() -> waveiso.Renderer:
 
 def camera(width: int = 64, height: int = 48) -> waveiso.Camera:
     return waveiso.Camera(eye=(45, -30, 35), target=(13.5, 10.4, 11.4), width=width, height=height)
+
+
+def assert_frames_agree(cpu: waveiso.Frame, gpu: waveiso.Frame, what: str, min_hits: int) -> None:
+    """The same hits but for a few silhouette pixels, depths within 1e-3 but for a few (float32
+    arithmetic in another order: the C++ suite in tests/cuda bounds each configuration)."""
+    differ = int(np.count_nonzero(cpu.mask != gpu.mask))
+    assert differ <= 4, f"{what}: {differ} pixels differ in hit or miss"
+    both = cpu.mask & gpu.mask
+    assert both.sum() > min_hits, f"{what}: {both.sum()} hits"
+    error = np.abs(cpu.depth[both] - gpu.depth[both])
+    assert np.count_nonzero(error > 1e-3) <= 4, f"{what}: depth differs by up to {error.max()}"
 
 
 def test01_the_status_is_consistent() -> None:
@@ -109,15 +123,13 @@ def test06_a_cuda_frame_agrees_with_the_cpu_frame() -> None:
         assert gpu.stats["backend"] == "cuda" and gpu.stats["device"] == STATUS["device"]
         assert gpu.stats["kernel_ms"] > 0 and gpu.stats["render_ms"] >= gpu.stats["kernel_ms"]
         assert gpu.depth.shape == cpu.depth.shape and gpu.image.dtype == np.uint8
-        differ = int(np.count_nonzero(cpu.mask != gpu.mask))
-        assert differ <= 4, f"{method}: {differ} pixels differ in hit or miss"
-        both = cpu.mask & gpu.mask
-        assert both.sum() > 2000
-        close = np.abs(cpu.depth[both] - gpu.depth[both]) <= 1e-3
-        assert np.count_nonzero(~close) <= 4, f"{method}: depth differs by up to {np.abs(cpu.depth[both] - gpu.depth[both]).max()}"
+        assert_frames_agree(cpu, gpu, method, 2000)
     for composition in waveiso.COMPOSITIONS:
         if composition in STATUS["compositions"]:
-            assert renderer.render(cam, ISO, composition=composition, backend="cuda").stats["hits"] > 2000
+            for rootfinder in waveiso.ROOT_FINDERS:
+                assert_frames_agree(renderer.render(cam, ISO, rootfinder, composition),
+                                    renderer.render(cam, ISO, rootfinder, composition, backend="cuda"),
+                                    f"{composition} + {rootfinder}", 2000)
         else:
             with pytest.raises(waveiso.BackendUnavailableError, match="has kernels for sb2 only"):
                 renderer.render(cam, ISO, composition=composition, backend="cuda")
@@ -194,18 +206,13 @@ def test10_a_cuda_surface_frame_agrees_with_the_cpu_frame(tmp_path: Path) -> Non
             assert gpu.stats["kernel_ms"] > 0 and gpu.stats["render_ms"] >= gpu.stats["kernel_ms"]
             assert gpu.stats["threads"] == 0 and gpu.stats["degree"] == cpu.stats["degree"]
             assert gpu.stats["composition"] == cpu.stats["composition"]
-            differ = int(np.count_nonzero(cpu.mask != gpu.mask))
-            assert differ <= 4, f"{name} {method}: {differ} pixels differ in hit or miss"
-            both = cpu.mask & gpu.mask
-            assert both.sum() > 1000
-            far = np.abs(cpu.depth[both] - gpu.depth[both]) > 1e-3
-            assert np.count_nonzero(far) <= 4, f"{name} {method}: depth differs by up to " \
-                                               f"{np.abs(cpu.depth[both] - gpu.depth[both]).max()}"
+            assert_frames_agree(cpu, gpu, f"{name} {method}", 1000)
     surface = waveiso.AlgebraicSurface.example("fig4a")
-    cam = waveiso.Camera.framing(surface, width=32, height=24)
+    cam = waveiso.Camera.framing(surface, width=64, height=48)
     for rootfinder in waveiso.ROOT_FINDERS:
         if rootfinder in STATUS["surface_rootfinders"]:
-            assert surface.render(cam, rootfinder=rootfinder, backend="cuda").stats["hits"] > 0
+            assert_frames_agree(surface.render(cam, rootfinder=rootfinder),
+                                surface.render(cam, rootfinder=rootfinder, backend="cuda"), f"fig4a {rootfinder}", 300)
         else:
             with pytest.raises(waveiso.BackendUnavailableError, match="surface kernels for lr81 only"):
                 surface.render(cam, rootfinder=rootfinder, backend="cuda")
