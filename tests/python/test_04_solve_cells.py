@@ -7,6 +7,7 @@ import time
 
 import numpy as np
 import pytest
+from reference import bernstein_eval
 
 import waveiso
 
@@ -46,20 +47,46 @@ def test01_equals_first_root_of_compose(degree: int, composition: str, rootfinde
                 np.testing.assert_allclose(s[hit], want_s[hit], rtol=0, atol=1e-9, err_msg=f"seed={seed} {options}")
 
 
+# Allowed |s - s*| of a finder run in `dtype` with a tolerance, against the float64 reference
+# (RF, tolerance 1e-12: its own error ~1e-12, negligible here). 2 x tolerance: the finder's stop
+# rule (LR81's estimate change, quadratically convergent, so the true error is far below it).
+# Noise: SB2 composes each coefficient to within 4 eps (max|c| + |iso|) (the bound test_02 asserts),
+# hence g everywhere on [0, 1] (the Bernstein basis sums to 1), and the finder's N-step de
+# Casteljau adds <= N eps of that scale; a simple root moves by the perturbation over |g'(s*)|.
+# Observed: |ds| <= 0.036 of the bound (2 fixed LR81 iterations: up to 1800 times it).
+SB2_COMPOSE_EPS = 4.0
+EPS = {np.float32: float(np.finfo(np.float32).eps), np.float64: float(np.finfo(np.float64).eps)}
+
+
+def root_error_bound(cells: np.ndarray, iso: float, g: np.ndarray, root: np.ndarray, tolerance: float,
+                     dtype: type) -> np.ndarray:
+    """2 tol + (4 + N) eps (max|c| + |iso|) / |g'(s*)|, g the composed Bernstein rows (n, N+1)."""
+    n_deg = g.shape[1] - 1
+    slope = np.abs(bernstein_eval(n_deg * np.diff(g, axis=1), root))
+    scale = np.abs(cells.astype(np.float64)).reshape(len(cells), -1).max(axis=1) + abs(iso)
+    return 2 * tolerance + (SB2_COMPOSE_EPS + n_deg) * EPS[dtype] * scale / slope
+
+
 @pytest.mark.parametrize("degree", DEGREES)
 def test02_float32_agrees_with_float64(degree: int) -> None:
     """The float32 loop, fed the same (rounded) inputs, finds the float64 roots up to float32
-    accuracy on well-conditioned cells."""
+    accuracy: every common hit within the conditioning-aware bound above."""
     seed = 3100 + degree
     cells, u0, u1 = (a.astype(np.float32) for a in random_inputs(seed, degree, 2000))
     ref_status, ref_s, _ = waveiso.solve_cells(cells, u0, u1, 0.0, degree, "sb2", "rf", tolerance=1e-12)
-    status, s, _ = waveiso.solve_cells(cells, u0, u1, 0.0, degree, "sb2", "lr81", tolerance=1e-6, dtype=np.float32)
+    tolerance = 1e-6
+    status, s, _ = waveiso.solve_cells(cells, u0, u1, 0.0, degree, "sb2", "lr81", tolerance=tolerance, dtype=np.float32)
     assert s.dtype == np.float32
     changed = np.sum(status != ref_status)
     assert changed <= 2, f"seed={seed}: {changed} cells changed between hit and miss"
     both = (status == waveiso.HIT) & (ref_status == waveiso.HIT)
-    err = np.abs(s[both] - ref_s[both])
-    assert np.median(err) <= 1e-5, f"seed={seed}: median |ds| {np.median(err):.3g}"
+    assert both.sum() >= 400, f"seed={seed}: only {both.sum()} common hits"  # 735, 470, 517 for degrees 1-3
+    err = np.abs(s[both].astype(np.float64) - ref_s[both])
+    g = waveiso.compose(cells[both], u0[both], u1[both], 0.0, degree)
+    bound = root_error_bound(cells[both], 0.0, g, ref_s[both], tolerance, np.float32)
+    worst = int(np.argmax(err / bound))
+    assert np.all(err <= bound), (f"seed={seed} degree={degree}: |ds| = {err[worst]:.3g} > bound {bound[worst]:.3g} "
+                                  f"(max |ds| {err.max():.3g})")
 
 
 def test03_empty_input() -> None:

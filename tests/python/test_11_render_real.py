@@ -4,7 +4,8 @@
   against an independent dense-sampling reference: scipy map_coordinates every 0.02 world units
   along a few hundred pixel rays, the first sign change bisected 40 times.
 * Every composition x root finder against a float64-tolerance reference on the Marschner-Lobb
-  signal, which is badly undersampled on purpose: many thin, curved features.
+  signal, which is badly undersampled on purpose: many thin, curved features; that reference,
+  and every setting on a subset of its pixels, against the same dense sampling.
 
 The dense reference can only miss a crossing (one thinner than its step), never invent one, so
 the renderer's hit must never lie beyond the reference's, and each renderer hit must lie on the
@@ -93,6 +94,27 @@ def test02_all_compositions_and_root_finders_agree(marschner_lobb_scene, degree:
     reference = renderer.render(camera, iso=MARSCHNER_LOBB_ISO, degree=degree, composition="sb2", rootfinder="rf",
                                 tolerance=1e-7)
     assert reference.stats["hits"] > 3000
+    # The reference frame itself, and through it every setting, against the independent dense
+    # sampling on 150 pixels it says hit and 50 it says miss: DEPTH_TOL and ALLOWED_MISMATCH as
+    # for Bucky (observed: 0 differences in hit/miss, reference within 1.9e-5 of the dense hits).
+    seed = 6200 + degree
+    rng = np.random.default_rng(seed)
+    pixels = np.concatenate([rng.choice(np.flatnonzero(reference.mask), 150, replace=False),
+                             rng.choice(np.flatnonzero(~reference.mask), 50, replace=False)])
+    eye, dirs = camera_rays(camera)
+    samples = marschner_lobb(41)  # the scene's volume: spacing 1, origin 0
+    dense = dense_first_hit(samples, to_index(eye, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0)), dirs.reshape(-1, 3)[pixels],
+                            MARSCHNER_LOBB_ISO, degree, step=0.02)
+
+    def against_dense(frame: waveiso.Frame, worst: float, label: str) -> None:
+        got = frame.depth.reshape(-1)[pixels].astype(np.float64)
+        mismatch = np.isfinite(dense) != np.isfinite(got)
+        assert mismatch.sum() <= ALLOWED_MISMATCH, f"seed={seed} {label}: {mismatch.sum()} of 200 rays differ (dense)"
+        both = np.isfinite(dense) & np.isfinite(got)
+        err = np.abs(got[both] - dense[both])
+        assert err.max() <= worst + DEPTH_TOL, f"seed={seed} {label}: depth differs from dense by up to {err.max():.3g}"
+
+    against_dense(reference, 0.0, f"degree {degree}, reference")
     for composition in waveiso.COMPOSITIONS:
         for rootfinder in waveiso.ROOT_FINDERS:
             frame = renderer.render(camera, iso=MARSCHNER_LOBB_ISO, degree=degree, composition=composition,
@@ -106,20 +128,26 @@ def test02_all_compositions_and_root_finders_agree(marschner_lobb_scene, degree:
             worst, p99 = AGREE[rootfinder]
             assert err.max() <= worst and np.quantile(err, 0.99) <= p99, (
                 f"{label}: depth differs by up to {err.max():.3g} (99th percentile {np.quantile(err, 0.99):.3g})")
+            against_dense(frame, worst, label)  # its agreement with the reference, plus the reference's
 
 
 def test03_root_finder_accuracy_knobs(marschner_lobb_scene) -> None:
-    """Fixed-iteration mode (tolerance 0) is selectable and reported; a tighter tolerance moves
-    the hits towards the reference."""
+    """Fixed-iteration mode (tolerance 0) is selectable and reported; more iterations, and a
+    tighter tolerance, move the hits towards the reference."""
     renderer, camera = marschner_lobb_scene
     reference = renderer.render(camera, iso=MARSCHNER_LOBB_ISO, rootfinder="rf", tolerance=1e-7)
     errors = {}
-    for iterations, tolerance in ((2, 0.0), (5, 0.0), (5, 1e-3), (5, 1e-6)):
+    for iterations, tolerance in ((2, 0.0), (5, 0.0), (5, 1e-1), (5, 1e-3), (5, 1e-6)):
         frame = renderer.render(camera, iso=MARSCHNER_LOBB_ISO, iterations=iterations, tolerance=tolerance)
         assert frame.stats["iterations"] == iterations and frame.stats["tolerance"] == pytest.approx(tolerance)
         both = frame.mask & reference.mask
         errors[(iterations, tolerance)] = np.abs(frame.depth[both] - reference.depth[both]).max()
     assert errors[(5, 1e-6)] <= errors[(5, 1e-3)] and errors[(5, 1e-6)] <= 2e-4, errors
+    # Strictly, by a factor 100: a tolerance of 0.1 in s (cells of one voxel) leaves errors of
+    # that order (observed 0.25) where 1e-6 reaches float32 accuracy (7.6e-6); LR81 converges
+    # quadratically, so 2 iterations stop far short of 5 (observed 0.14 against 1.5e-5).
+    assert 100 * errors[(5, 1e-6)] < errors[(5, 1e-1)], errors
+    assert 100 * errors[(5, 0.0)] < errors[(2, 0.0)], errors
 
 
 def test04_bucky_thread_count_invariance(bucky_samples: np.ndarray) -> None:

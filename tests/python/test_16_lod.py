@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 import pytest
+from render_reference import camera_rays, field
+from scipy.ndimage import correlate1d
 
 import waveiso
 
@@ -72,7 +74,22 @@ def test04_full_resolution_equals_plain(volume: waveiso.Volume, degree: int) -> 
     assert (plain.mask != full.mask).sum() <= 2  # float rounding of the reconstruction at silhouettes
     both = plain.mask & full.mask
     assert both.sum() > 1000
-    np.testing.assert_allclose(full.depth[both], plain.depth[both], atol=1e-3)
+    # Per pixel: each frame's root within the cell tolerance (in s, over a segment <= sqrt(3)
+    # voxels) of its own polynomial's; the reconstructed float32 coefficients differ from the
+    # samples by rounding, ~eps32 max|F| per pass (levels x 3 separable passes, eps/2 each), which
+    # moves the surface by that over |grad F| = 1 (a distance) and the depth by that over cos(θ),
+    # θ between the ray and the sphere's normal; plus one float32 ulp of each depth. Observed:
+    # <= 0.18 of it, 6.9e-5 at most (bounds 5.5e-5 .. 6.1e-4 per pixel, median 6e-5).
+    eye, dirs = camera_rays(camera())
+    tol = waveiso.render_defaults()["tolerance"]
+    hit = eye + plain.depth[both, None].astype(np.float64) * dirs[both]
+    normal = (hit - CENTRE) / np.linalg.norm(hit - CENTRE, axis=1, keepdims=True)
+    cos = np.abs(np.einsum("ij,ij->i", normal, dirs[both]))
+    eta = 1.5 * r.levels * np.finfo(np.float32).eps * float(ball().max())
+    bound = 2 * math.sqrt(3) * tol + eta / cos + 2 * np.spacing(plain.depth[both])
+    err = np.abs(full.depth[both].astype(np.float64) - plain.depth[both])
+    worst = int(np.argmax(err / bound))
+    assert np.all(err <= bound), f"degree {degree}: |depth difference| {err[worst]:.3g} > {bound[worst]:.3g}"
     assert np.all(full.level[full.mask] == 0) and np.all(full.level[~full.mask] == waveiso.NO_LEVEL)
     assert plain.stats["lod"] is None and np.all(plain.level[plain.mask] == 0)
 
@@ -82,7 +99,8 @@ def test05_mixed_levels_stats_and_level_image() -> None:
     # its near half renders at level 0, its far half coarser.
     n, c, radius = 64, np.array([31.5, 32.2, 30.8]), 24.0
     z, y, x = np.mgrid[0:n, 0:n, 0:n].astype(np.float64)
-    vol = waveiso.Volume(np.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2 + (z - c[2]) ** 2).astype(np.float32))
+    samples = np.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2 + (z - c[2]) ** 2).astype(np.float32)
+    vol = waveiso.Volume(samples)
     cam = waveiso.Camera(eye=(-25.0, 20.0, 45.0), target=tuple(c), up=(0, 0, 1), fov_y=50.0, width=96, height=72)
     r = waveiso.Renderer(vol, degree=3)
     f = r.render(cam, iso=radius, lod=0.8)
@@ -106,6 +124,75 @@ def test05_mixed_levels_stats_and_level_image() -> None:
     plain = r.render(cam, iso=radius)
     both = plain.mask & f.mask
     assert np.median(np.abs(f.depth[both] - plain.depth[both])) < 0.5
+    # max over the coarse pixels only (the median above is mostly level-0 pixels, equal by construction)
+    check_coarse_hits(samples, r, cam, radius, 0.8, f, plain)
+
+
+# DESIGN §6 analysis low-pass of degree 3, CDF(4,2) (coarse node m on fine node 2m): an
+# independent numpy version of the hierarchy's coarse levels, to bound what coarse levels may
+# move the surface by.
+ANALYSIS_LOW_PASS_3 = np.array([3.0, -12.0, 5.0, 40.0, 5.0, -12.0, 3.0]) / 32.0
+
+
+def coarse_fields(samples: np.ndarray, levels: int, pad: int = 32) -> list:
+    """Level l's coefficients (l = 0..levels) of the clamped volume, padded by `pad` nodes."""
+    out = [np.pad(samples.astype(np.float64), pad, mode="edge")]  # the clamp of DESIGN §1
+    for _ in range(levels):
+        a = out[-1]
+        for axis in range(3):
+            a = correlate1d(a, ANALYSIS_LOW_PASS_3, axis=axis, mode="nearest")
+            a = np.take(a, np.arange(0, a.shape[axis], 2), axis=axis)
+        out.append(a)
+    return out
+
+
+def coarse_field(levels: list, level: int, points: np.ndarray, pad: int = 32) -> np.ndarray:
+    """The level's cubic B-spline at fine index-space points (x, y, z)."""
+    return field(levels[level], (points + pad) / 2.0**level, 3)
+
+
+def check_coarse_hits(vol_samples: np.ndarray, r: waveiso.Renderer, cam: waveiso.Camera, iso: float, eps: float,
+                      frame: waveiso.Frame, plain: waveiso.Frame) -> None:
+    """Pixels rendered at coarse levels lie on the multiresolution surface, which may differ from
+    the full-resolution one by the details it masks. Every chunk of the coarsest level is active
+    here (its diameter over ε exceeds every distance from the eye to the volume), so at most the
+    details of levels 1 .. L-1 are masked: the rendered field is F_0 less part of them, within
+    Δ = sup|F_1 - F_0| + ... + sup|F_{L-1} - F_0| of F_0 on the surface (sup over the plain
+    frame's hits; F_l the independent numpy levels above, checked against the coarsest frame; an
+    envelope rather than a proof, since a partial mask could overshoot a full one).
+    So along each coarse pixel's ray, F_0 stays within Δ + η of iso between the plain depth and
+    the lod depth (for this distance field |grad F| = 1: the depth error over the normal is at
+    most Δ + η). η: the root tolerance over a level-(L-1) cell's segment, 2^(L-1) sqrt(3) tol,
+    times |grad F|, plus float32 rounding of the levels (~ L eps max|F|). Observed here: F_0
+    within 8.8e-4 of iso (depth errors up to 0.018 on grazing rays), Δ + η = 0.082."""
+    eye, dirs = camera_rays(cam)
+    levels = coarse_fields(vol_samples, r.levels)
+    tol = waveiso.render_defaults()["tolerance"]
+    chunk_diameter = frame.stats["chunk"] * 2**r.levels * math.sqrt(3.0)
+    corners = np.array(np.meshgrid(*[[0.0, n - 1.0] for n in vol_samples.shape[::-1]])).reshape(3, -1).T
+    assert chunk_diameter / eps > np.linalg.norm(corners - eye, axis=1).max()
+    # The numpy coarsest level is the renderer's: its hits lie on F_L = iso, up to the root
+    # tolerance over a level-L segment (times |grad F| = 1), doubled for float32 rounding.
+    # Observed 6.2e-6 of the 2.8e-4 (a level off by half a fine node would give ~0.5).
+    coarsest = r.render(cam, iso=iso, lod=1e6)
+    assert coarsest.mask.sum() > 1000 and np.all(coarsest.level[coarsest.mask] == r.levels)
+    at = eye + coarsest.depth[coarsest.mask, None] * dirs[coarsest.mask]
+    off = np.abs(coarse_field(levels, r.levels, at) - iso).max()
+    assert off <= 2 * 2**r.levels * math.sqrt(3) * tol, f"numpy level {r.levels} is not the renderer's: {off:.3g}"
+
+    surface = eye + plain.depth[plain.mask, None] * dirs[plain.mask]
+    f0 = coarse_field(levels, 0, surface)
+    delta = sum(np.abs(coarse_field(levels, level, surface) - f0).max() for level in range(1, r.levels))
+    eta = 2 ** (r.levels - 1) * math.sqrt(3) * tol + r.levels * np.finfo(np.float32).eps * float(vol_samples.max())
+    coarse = frame.mask & plain.mask & (frame.level > 0)
+    assert coarse.sum() > 300, f"only {coarse.sum()} coarse pixels"
+    t = np.linspace(plain.depth[coarse], frame.depth[coarse], 9, axis=1).astype(np.float64)  # (pixels, 9)
+    along = eye + t[..., None] * dirs[coarse][:, None, :]
+    off = np.abs(coarse_field(levels, 0, along.reshape(-1, 3)) - iso).reshape(t.shape).max(axis=1)
+    worst = int(np.argmax(off))
+    depth_error = np.abs(frame.depth[coarse] - plain.depth[coarse])
+    assert off[worst] <= delta + eta, (f"a coarse pixel's hit lies {off[worst]:.3g} off the surface in F "
+                                       f"(bound {delta + eta:.3g}), depth error {depth_error[worst]:.3g}")
 
 
 def test06_incremental_frames_and_threads(volume: waveiso.Volume) -> None:
