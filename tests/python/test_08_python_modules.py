@@ -117,3 +117,66 @@ def test08_write_errors_name_the_file_asked_for(tmp_path: Path) -> None:
         write_files({tmp_path / "ok.png": b"1", missing: b"2"})
     assert error.value.filename == str(missing) and ".part" not in str(error.value)
     assert list(tmp_path.iterdir()) == []  # nothing written, no temporary file left
+
+
+def test09_cells_containing_is_every_cell_a_brute_force_loop_finds() -> None:
+    """cells_containing finds exactly the cells, no more and no fewer, that a plain loop over every
+    cell of the docstring's range finds (odd d: i = 0..n-2; even d: i = 1..n-2 per axis), each
+    cell's coefficients read sample by sample (indices i - d//2 .. i - d//2 + d, clamped). The
+    isovalues include a sample value itself (the range test is inclusive at both ends) and values
+    outside the volume's range (no cell)."""
+    seed = 5300
+    volume = random_volume(seed, (4, 5, 6))
+    nz, ny, nx = volume.shape
+    for degree in DEGREES:
+        low = 0 if degree % 2 == 1 else 1
+        for iso in (0.3, -0.55, float(volume[2, 3, 1]), float(volume.max()), -1.5, 1.5):
+            expected = []
+            for i, j, k in itertools.product(range(low, nx - 1), range(low, ny - 1), range(low, nz - 1)):
+                values = [volume[min(max(k - degree // 2 + c, 0), nz - 1), min(max(j - degree // 2 + b, 0), ny - 1),
+                                 min(max(i - degree // 2 + a, 0), nx - 1)]
+                          for a, b, c in itertools.product(range(degree + 1), repeat=3)]
+                if min(values) <= iso <= max(values):
+                    expected.append((i, j, k))
+            found = cells_containing(volume, degree, iso)
+            assert found.shape == (len(found), 3), f"seed={seed} degree={degree} iso={iso}"
+            found_set = {tuple(int(v) for v in row) for row in found}
+            assert len(found_set) == len(found), f"seed={seed} degree={degree} iso={iso}: a cell twice"
+            assert found_set == set(expected), (f"seed={seed} degree={degree} iso={iso}: missing "
+                                                f"{sorted(set(expected) - found_set)}, extra "
+                                                f"{sorted(found_set - set(expected))}")
+            if abs(iso) > 1:
+                assert not expected, f"seed={seed}: iso {iso} is outside the samples' range [-1, 1]"
+            elif iso == float(volume[2, 3, 1]) or iso == float(volume.max()):
+                assert expected, f"seed={seed}: a sample's own value is in the range of the cells that read it"
+
+
+def test10_read_volume_axis_order(tmp_path: Path) -> None:
+    """read_volume returns (nz, ny, nx) with sample (x, y, z) at [z, y, x], for raw files stored x
+    fastest (the name says X x Y x Z) and for .npy files (C and Fortran order alike). Every
+    extent differs and every sample is distinct, so any permutation of the axes shows."""
+    from waveiso.files import read_volume
+
+    nx, ny, nz = 7, 5, 3
+    a = np.arange(nx * ny * nz, dtype="<u2").reshape(nz, ny, nx) * 3 + 1
+    # the raw bytes written sample by sample, x fastest, then y, then z: independent of numpy's order
+    stream = np.array([a[z, y, x] for z in range(nz) for y in range(ny) for x in range(nx)], dtype="<u2")
+    named = tmp_path / f"v_{nx}x{ny}x{nz}_uint16.raw"
+    named.write_bytes(stream.tobytes())
+    anonymous = tmp_path / "v.bin"
+    anonymous.write_bytes(stream.tobytes())
+    np.save(tmp_path / "c.npy", a)
+    np.save(tmp_path / "f.npy", np.asfortranarray(a))
+    for label, got in (("raw by name", read_volume(named)),
+                       ("raw with shape", read_volume(anonymous, shape=(nz, ny, nx), dtype="uint16")),
+                       ("npy", read_volume(tmp_path / "c.npy")), ("Fortran npy", read_volume(tmp_path / "f.npy"))):
+        assert got.shape == (nz, ny, nx) and got.dtype == np.uint16, (label, got.shape, got.dtype)
+        np.testing.assert_array_equal(got, a, err_msg=label)
+        for x, y, z in ((6, 0, 0), (0, 4, 0), (0, 0, 2), (5, 3, 1)):
+            assert got[z, y, x] == stream[x + nx * (y + ny * z)], (label, x, y, z)
+            # and the renderer's field at index point (x, y, z) is that sample (tri-linear, on the grid)
+            values, _ = waveiso.evaluate(got.astype(np.float64), np.array([[x, y, z]], dtype=np.float64), 1)
+            assert values[0] == stream[x + nx * (y + ny * z)], (label, x, y, z)
+    # the shape is (nz, ny, nx): given the other way round, the same bytes read as another array
+    swapped = read_volume(anonymous, shape=(nx, ny, nz), dtype="uint16")
+    assert swapped.shape == (nx, ny, nz) and not np.array_equal(swapped.transpose(2, 1, 0), a)
