@@ -6,8 +6,10 @@ failure messages, so that a failure can be replayed exactly.
 
 from __future__ import annotations
 
+import importlib
 import itertools
 import os
+from types import ModuleType
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +41,31 @@ def shared_data() -> Path:
             pytest.fail(message)
         pytest.skip(message)
     return path
+
+
+def required_in_ci() -> bool:
+    """True under CI: .ci/run sets WAVEISO_REQUIRE_SHARED_DATA=1 (the switch of shared_data), and
+    CI services set CI=true (the browser test's rule too). There a missing library of
+    requirements-dev.txt is a failure, never a skip."""
+    return os.environ.get("WAVEISO_REQUIRE_SHARED_DATA") == "1" or os.environ.get("CI") == "true"
+
+
+def require_module(name: str, package: str | None = None) -> ModuleType:
+    """The module `name` (e.g. "nrrd", "PIL.Image"), imported. Where it cannot be imported, the
+    calling test skips on a user's machine but fails under CI (required_in_ci), which installs
+    every library of requirements-dev.txt: a broken install must not skip tests silently there.
+    `package`: what pip installs it as, for the message (default: `name`'s top-level part).
+    Call it in the tests (or fixtures) that need the module, not at module level, so that the
+    tests of a file that do not need it still run."""
+    try:
+        return importlib.import_module(name)
+    except ImportError as e:
+        package = package or name.split(".")[0]
+        message = (f"optional library {name!r} cannot be imported ({e}); pip install {package} "
+                   f"(pinned in requirements-dev.txt)")
+        if required_in_ci():
+            pytest.fail(message + " — required under CI (WAVEISO_REQUIRE_SHARED_DATA=1 or CI=true)")
+        pytest.skip(message)
 
 
 # The command-line tests' volume (test_13_cli_render, test_30_orbit): r² around BALL_CENTRE

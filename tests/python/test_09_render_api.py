@@ -4,6 +4,7 @@ the octree cache and the GIL."""
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import threading
 import time
@@ -11,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import require_module
 from render_reference import pixel_rays, r2_field, r2_iso
 
 import waveiso
@@ -107,8 +109,10 @@ def test05_camera_value_type() -> None:
                          height=24)
     assert cam.eye == (1.0, 2.0, 3.0) and cam.target == (0.0, 0.0, 0.0) and isinstance(cam.width, int)
     np.testing.assert_allclose(cam.directions(), pixel_rays(cam.eye, cam.target, cam.up, 45, 32, 24), atol=1e-15)
-    with pytest.raises(Exception):
+    assert dataclasses.is_dataclass(cam)
+    with pytest.raises(dataclasses.FrozenInstanceError):
         cam.eye = (0, 0, 0)  # frozen
+    assert cam.eye == (1.0, 2.0, 3.0)
 
 
 def test06_framing_sees_the_whole_volume() -> None:
@@ -174,7 +178,7 @@ def test08_frame_png(tmp_path: Path, sphere: waveiso.Volume) -> None:
     path = frame.save(tmp_path / "frame.png")
     assert path == tmp_path / "frame.png" and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert [p.name for p in tmp_path.iterdir()] == ["frame.png"]  # no temporary left behind
-    pil = pytest.importorskip("PIL.Image")
+    pil = require_module("PIL.Image", "pillow")  # required under CI
     with pil.open(path) as im:
         assert im.size == (40, 30) and im.mode == "RGBA"
         np.testing.assert_array_equal(np.asarray(im), frame.image)
@@ -190,7 +194,7 @@ def test08_frame_png(tmp_path: Path, sphere: waveiso.Volume) -> None:
 
 def test09_builtin_png_encoder_matches_pillow(monkeypatch: pytest.MonkeyPatch) -> None:
     """Without Pillow, images are still written (stdlib zlib encoder), pixel for pixel the same."""
-    pil = pytest.importorskip("PIL.Image")
+    pil = require_module("PIL.Image", "pillow")  # required under CI
     import io
 
     from waveiso import image

@@ -13,9 +13,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import BALL_CENTRE, BALL_SHAPE, ball
+from conftest import BALL_CENTRE, BALL_SHAPE, ball, require_module
 
 import waveiso
+from waveiso.image import composite
 
 ISO = 40.0  # a sphere of radius ~6.3 (conftest.ball)
 
@@ -48,7 +49,7 @@ def test01_outputs_and_their_contents(tmp_path: Path, raw_file: Path) -> None:
     assert stats["outputs"] == {"image": str(out / "ball.png"), "depth": str(out / "depth.npy"),
                                 "stats": str(out / "stats.json")}
     assert (out / "ball.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    pil = pytest.importorskip("PIL.Image")
+    pil = require_module("PIL.Image", "pillow")  # required under CI
     with pil.open(out / "ball.png") as im:
         assert im.size == (64, 48) and im.mode == "RGBA"
         np.testing.assert_array_equal(np.asarray(im)[..., 3] > 0, hit)
@@ -285,9 +286,9 @@ def test09_existing_outputs_are_replaced_whole(tmp_path: Path, raw_file: Path) -
 def test10_never_overwrites_a_file_the_input_is_read_from(tmp_path: Path) -> None:
     """The data file of a detached NRRD or MetaImage header and the slices of a TIFF folder are
     input files too: no output may replace one of them."""
-    nrrd = pytest.importorskip("nrrd")
-    metaimageio = pytest.importorskip("metaimageio")
-    tifffile = pytest.importorskip("tifffile")
+    nrrd = require_module("nrrd", "pynrrd")  # each required under CI
+    metaimageio = require_module("metaimageio")
+    tifffile = require_module("tifffile")
     samples = ball()
     nrrd.write(str(tmp_path / "vol.nhdr"), samples.T.copy(), {"encoding": "raw"}, detached_header=True)
     metaimageio.write(str(tmp_path / "meta.mhd"), samples)
@@ -343,7 +344,11 @@ def test14_options_without_effect_are_warnings(tmp_path: Path, raw_file: Path) -
              (["--bisections", "4"], "--bisections has no effect without --method sampling"),
              (["--levels", "2"], "--levels has no effect without --lod"),
              (["--level-image", tmp_path / "l.png"], "--level-image without --lod: every pixel is at level 0"),
-             (["--orbit", "2", "-o", tmp_path / "f_%d.png", "--fps", "10"], "--fps has no effect on PNG frames")]
+             (["--orbit", "2", "-o", tmp_path / "f_%d.png", "--fps", "10"], "--fps has no effect on PNG frames"),
+             (["--iterations", "3"], "--iterations has no effect unless --tolerance is 0"),
+             (["--iterations", "3", "--tolerance", "1e-4"], "--iterations has no effect unless --tolerance is 0"),
+             (["--method", "sampling", "--tolerance", "0"], "--tolerance has no effect with --method sampling"),
+             (["--method", "sampling", "--iterations", "3"], "--iterations has no effect with --method sampling")]
     for extra, warning in cases:
         output = [] if "-o" in extra else ["-o", tmp_path / "o.png"]
         run = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "16x12", *output, *extra)
@@ -352,6 +357,9 @@ def test14_options_without_effect_are_warnings(tmp_path: Path, raw_file: Path) -
     quiet = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "16x12", "--method", "sampling", "--step", "0.25",
                         "--bisections", "4", "-o", tmp_path / "o.png")
     assert quiet.returncode == 0 and quiet.stderr == "", quiet.stderr
+    fixed = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "16x12", "--iterations", "3", "--tolerance", "0",
+                        "-o", tmp_path / "o.png")
+    assert fixed.returncode == 0 and fixed.stderr == "", fixed.stderr
 
 
 def test15_float64_precision_loss_is_a_warning(tmp_path: Path) -> None:
@@ -390,3 +398,118 @@ def test17_converted_types_in_raw_and_npy_files(tmp_path: Path, raw_file: Path) 
         assert run.returncode == 0 and run.stderr == "", run.stderr
         report = json.loads((tmp_path / "s.json").read_text())
         assert report["volume"]["dtype"] == ("int16" if source.suffix == ".raw" else "float32") and report["hits"] > 0
+
+
+# ---- the method, geometry and background options take effect ------------------------------------
+# Each is checked in what the command writes (depth, image), against the Python API given the same
+# setting, and the setting against the default where it changes the frame: echoing an option in
+# --stats alone would not show that it reached the renderer.
+
+SMALL = ("--size", "64x48")
+
+
+def render_outputs(tmp_path: Path, source: Path, name: str, *options: str | Path) -> tuple[np.ndarray, dict]:
+    """``waveiso render SOURCE --iso ISO 64x48 OPTIONS``: its depth map and its --stats report (no
+    warning, no error)."""
+    depth, stats = tmp_path / f"{name}.npy", tmp_path / f"{name}.json"
+    run = waveiso_cli("render", source, "--iso", ISO, *SMALL, *options, "-o", tmp_path / f"{name}.png", "--depth",
+                      depth, "--stats", stats, "-q")
+    assert run.returncode == 0 and run.stdout == "" and run.stderr == "", (options, run.stderr)
+    return np.load(depth), json.loads(stats.read_text())
+
+
+def api_depth(volume: waveiso.Volume, camera: waveiso.Camera | None = None, *, leaf_cells: int | None = None,
+              **render_options) -> np.ndarray:
+    camera = camera or waveiso.Camera.framing(volume, width=64, height=48)
+    return waveiso.Renderer(volume, leaf_cells=leaf_cells).render(camera, iso=ISO, **render_options).depth
+
+
+def test18_tolerance_takes_effect(tmp_path: Path, raw_file: Path) -> None:
+    volume = waveiso.Volume(ball())
+    default, default_stats = render_outputs(tmp_path, raw_file, "default")
+    assert default_stats["tolerance"] == waveiso.render_defaults()["tolerance"] > 0
+    coarse, stats = render_outputs(tmp_path, raw_file, "coarse", "--tolerance", "0.3")
+    assert stats["tolerance"] == float(np.float32(0.3))  # the value used, in float32 like every setting
+    assert np.array_equal(coarse, api_depth(volume, tolerance=0.3))
+    assert np.array_equal(np.isfinite(coarse), np.isfinite(default))  # the same surface, hit ...
+    assert not np.array_equal(coarse, default)  # ... to a looser tolerance
+
+
+def test19_iterations_take_effect_with_tolerance_0(tmp_path: Path, raw_file: Path) -> None:
+    """--iterations sets the root finder's fixed step count, which it runs where --tolerance is 0
+    (a tolerance > 0, the default, iterates to it instead)."""
+    volume = waveiso.Volume(ball())
+    fixed, stats = render_outputs(tmp_path, raw_file, "fixed", "--tolerance", "0")
+    assert (stats["tolerance"], stats["iterations"]) == (0.0, waveiso.render_defaults()["iterations"])
+    assert np.array_equal(fixed, api_depth(volume, tolerance=0))
+    one, stats = render_outputs(tmp_path, raw_file, "one", "--tolerance", "0", "--iterations", "1")
+    assert (stats["tolerance"], stats["iterations"]) == (0.0, 1)
+    assert np.array_equal(one, api_depth(volume, tolerance=0, iterations=1))
+    assert np.array_equal(np.isfinite(one), np.isfinite(fixed)) and not np.array_equal(one, fixed)
+
+
+def test20_leaf_cells_takes_effect(tmp_path: Path, raw_file: Path) -> None:
+    """--leaf-cells sets the octree's leaf size: another octree (its size shows it), the same image."""
+    volume = waveiso.Volume(ball())
+    default, default_stats = render_outputs(tmp_path, raw_file, "default")
+    assert default_stats["leaf_cells"] == waveiso.render_defaults()["leaf_cells"] != 8
+    coarse, stats = render_outputs(tmp_path, raw_file, "leaf8", "--leaf-cells", "8")
+    built = waveiso.Renderer(volume, leaf_cells=8).build()
+    assert stats["leaf_cells"] == 8 and stats["octree_bytes"] == built["octree_bytes"]
+    assert stats["octree_bytes"] < default_stats["octree_bytes"]  # 64x fewer leaves than at 2 cells
+    assert np.array_equal(coarse, default) and np.array_equal(coarse, api_depth(volume, leaf_cells=8))
+
+
+def test21_background_fills_the_misses(tmp_path: Path, raw_file: Path) -> None:
+    """--background: an opaque RGB image, the colour where rays miss, the surface composited over
+    it (as Frame.png(background)); for the PNG frames of --orbit too."""
+    pil = require_module("PIL.Image", "pillow")  # required under CI
+    background = (0.2, 0.4, 0.6)
+    colour = (51, 102, 153)  # round(255 x background)
+    volume = waveiso.Volume(ball())
+    frame = waveiso.Renderer(volume).render(waveiso.Camera.framing(volume, width=64, height=48), iso=ISO)
+    run = waveiso_cli("render", raw_file, "--iso", ISO, *SMALL, "--background", *map(str, background), "-o",
+                      tmp_path / "bg.png", "-q")
+    assert run.returncode == 0 and run.stderr == "", run.stderr
+    with pil.open(tmp_path / "bg.png") as im:
+        assert im.mode == "RGB" and im.size == (64, 48)
+        rgb = np.asarray(im)
+    assert frame.mask.any() and (~frame.mask).any()
+    assert np.all(rgb[~frame.mask] == colour)
+    np.testing.assert_array_equal(rgb, composite(frame.image, background))
+
+    run = waveiso_cli("render", raw_file, "--iso", ISO, *SMALL, "--background", *map(str, background), "--orbit", "2",
+                      "-o", tmp_path / "f_%d.png", "--depth", tmp_path / "orbit.npy", "-q")
+    assert run.returncode == 0 and run.stderr == "", run.stderr
+    depths = np.load(tmp_path / "orbit.npy")
+    for k in range(2):
+        with pil.open(tmp_path / f"f_{k}.png") as im:
+            assert im.mode == "RGB", k
+            rgb = np.asarray(im)
+        miss = ~np.isfinite(depths[k])
+        assert miss.any() and np.all(rgb[miss] == colour), k
+
+
+def test22_spacing_and_origin_render_the_api_geometry(tmp_path: Path, raw_file: Path) -> None:
+    """--spacing and --origin place the samples in the world: the depth map is the API's render of
+    the Volume with that geometry, from a camera given in world coordinates (where a wrong spacing
+    or origin moves the surface) and from the default camera (which frames the placed box)."""
+    spacing, origin = (0.5, 1.25, 2.0), (3.0, -4.0, 5.0)
+    placed = waveiso.Volume(ball(), spacing=spacing, origin=origin)
+    geometry = ["--spacing", *map(str, spacing), "--origin", *map(str, origin)]
+    target = np.array(origin) + np.array(spacing) * np.array(BALL_CENTRE)  # the ball's centre in the world
+    eye = target + np.array([40.0, -30.0, 25.0])
+    camera = waveiso.Camera(eye=tuple(eye), target=tuple(target), up=(0, 0, 1), fov_y=30, width=64, height=48)
+    view = ["--eye", *(repr(float(v)) for v in eye), "--target", *(repr(float(v)) for v in target)]
+    depth, stats = render_outputs(tmp_path, raw_file, "placed", *geometry, *view)
+    assert stats["volume"]["spacing"] == list(spacing) and stats["volume"]["origin"] == list(origin)
+    assert np.isfinite(depth).sum() > 100
+    assert np.array_equal(depth, api_depth(placed, camera))
+    # Either setting alone would give another image from that camera.
+    for other in (waveiso.Volume(ball(), spacing=spacing), waveiso.Volume(ball(), origin=origin)):
+        assert not np.array_equal(depth, api_depth(other, camera))
+
+    framed, stats = render_outputs(tmp_path, raw_file, "framed", *geometry)
+    lo, hi = (np.array(corner) for corner in placed.bounds)
+    assert stats["camera"]["target"] == pytest.approx(list((lo + hi) / 2))
+    assert np.array_equal(framed, api_depth(placed))

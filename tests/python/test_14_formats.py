@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import require_module
 
 import waveiso
 from waveiso.formats import FormatWarning, read_file
@@ -22,10 +23,34 @@ SHAPE = (5, 7, 9)  # (nz, ny, nx), all different
 SPACING = (0.5, 0.75, 2.0)  # (x, y, z)
 ORIGIN = (1.0, -2.0, 3.5)
 
-nrrd = pytest.importorskip("nrrd")
-nib = pytest.importorskip("nibabel")
-tifffile = pytest.importorskip("tifffile")
-metaimageio = pytest.importorskip("metaimageio")
+# The libraries that write the test files, per test (not at module level: the raw, .npy and .npz
+# tests need none of them). Missing, they skip a test on a user's machine and fail it under CI,
+# which installs them all (requirements-dev.txt; conftest.require_module).
+LIBRARIES = {"nrrd": "pynrrd", "nibabel": "nibabel", "tifffile": "tifffile", "metaimageio": "metaimageio"}
+
+
+def library(name: str):
+    return require_module(name, LIBRARIES[name])
+
+
+@pytest.fixture
+def nrrd():
+    return library("nrrd")
+
+
+@pytest.fixture
+def nib():
+    return library("nibabel")
+
+
+@pytest.fixture
+def tifffile():
+    return library("tifffile")
+
+
+@pytest.fixture
+def metaimageio():
+    return library("metaimageio")
 
 
 def samples(dtype: str = "uint16", seed: int = 14) -> np.ndarray:
@@ -66,7 +91,7 @@ def test01_raw_named_gzipped_explicit_and_big_endian(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("variant", ["attached", "gzip", "detached"])
-def test02_nrrd(tmp_path: Path, variant: str) -> None:
+def test02_nrrd(tmp_path: Path, variant: str, nrrd) -> None:
     a = samples("int16")
     header = {"space": "left-posterior-superior", "space directions": np.diag(SPACING), "space origin": list(ORIGIN)}
     name = "v.nhdr" if variant == "detached" else "v.nrrd"
@@ -78,7 +103,7 @@ def test02_nrrd(tmp_path: Path, variant: str) -> None:
     check(f, a)
 
 
-def test03_nrrd_flipped_axis_and_spacings_only(tmp_path: Path) -> None:
+def test03_nrrd_flipped_axis_and_spacings_only(tmp_path: Path, nrrd) -> None:
     a = samples("float32")
     directions = np.diag([SPACING[0], -SPACING[1], SPACING[2]])  # y runs backwards in world space
     nrrd.write(str(tmp_path / "f.nrrd"), a, {"space": "right-anterior-superior", "space directions": directions,
@@ -91,7 +116,7 @@ def test03_nrrd_flipped_axis_and_spacings_only(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("name", ["v.nii", "v.nii.gz"])
-def test04_nifti(tmp_path: Path, name: str) -> None:
+def test04_nifti(tmp_path: Path, name: str, nib) -> None:
     a = samples("uint16")
     # NIfTI data arrays are indexed [i, j, k] with i = x: the transpose of waveiso's (nz, ny, nx).
     nib.save(nib.Nifti1Image(a.transpose(2, 1, 0), nifti_affine()), str(tmp_path / name))
@@ -101,7 +126,7 @@ def test04_nifti(tmp_path: Path, name: str) -> None:
     assert waveiso.load(tmp_path / name).spacing == SPACING
 
 
-def test05_nifti_flipped_and_rotated(tmp_path: Path) -> None:
+def test05_nifti_flipped_and_rotated(tmp_path: Path, nib) -> None:
     a = samples("float32")
     affine = nifti_affine()
     affine[0, 0] = -SPACING[0]  # a radiological x axis
@@ -119,7 +144,7 @@ def test05_nifti_flipped_and_rotated(tmp_path: Path) -> None:
     assert f.notes and "ignores the rotation" in f.notes[0]
 
 
-def test06_nifti_int32_is_converted_and_no_transform_is_method_1(tmp_path: Path) -> None:
+def test06_nifti_int32_is_converted_and_no_transform_is_method_1(tmp_path: Path, nib) -> None:
     a = samples("int32")
     nib.save(nib.Nifti1Image(a.transpose(2, 1, 0), nifti_affine()), str(tmp_path / "i.nii"))
     f = read_file(tmp_path / "i.nii")
@@ -132,7 +157,7 @@ def test06_nifti_int32_is_converted_and_no_transform_is_method_1(tmp_path: Path)
     check(read_file(tmp_path / "m1.nii"), a.astype(np.int16), SPACING, (0, 0, 0))
 
 
-def test07_tiff_multipage_and_folder(tmp_path: Path) -> None:
+def test07_tiff_multipage_and_folder(tmp_path: Path, tifffile) -> None:
     a = samples("uint16")
     tifffile.imwrite(tmp_path / "stack.tif", a, imagej=True, resolution=(1 / SPACING[0], 1 / SPACING[1]),
                      metadata={"spacing": SPACING[2], "unit": "um"})
@@ -165,7 +190,7 @@ def test08_npy_and_npz(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("name", ["v.mha", "v.mhd"])
-def test09_metaimage(tmp_path: Path, name: str) -> None:
+def test09_metaimage(tmp_path: Path, name: str, metaimageio) -> None:
     a = samples("int16")
     metaimageio.write(str(tmp_path / name), a, ElementSpacing=list(SPACING), Offset=list(ORIGIN))
     if name.endswith(".mhd"):
@@ -176,7 +201,9 @@ def test09_metaimage(tmp_path: Path, name: str) -> None:
 
 
 def test10_vti(tmp_path: Path) -> None:
-    pytest.importorskip("vtkmodules")
+    # Not CI-required: vtk (the large pyproject extra "vti") is not in requirements-dev.txt.
+    pytest.importorskip("vtkmodules", reason="vtk is not installed (pip install 'waveiso[vti]'): reading .vti files "
+                                             "is UNTESTED in this run")
     from vtkmodules.util.numpy_support import numpy_to_vtk
     from vtkmodules.vtkCommonDataModel import vtkImageData
     from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
@@ -196,7 +223,7 @@ def test10_vti(tmp_path: Path) -> None:
     check(f, a)
 
 
-def test11_overrides_and_volume(tmp_path: Path) -> None:
+def test11_overrides_and_volume(tmp_path: Path, nrrd) -> None:
     a = samples("uint16")
     nrrd.write(str(tmp_path / "v.nrrd"), a, {"space directions": np.diag(SPACING), "space origin": list(ORIGIN),
                                              "space": "left-posterior-superior"}, index_order="C")
@@ -216,12 +243,15 @@ def test12_import_waveiso_needs_no_format_library() -> None:
 # ---- bad files --------------------------------------------------------------------------------------
 
 def _nrrd_bytes(tmp_path: Path) -> bytes:
+    nrrd = library("nrrd")
     nrrd.write(str(tmp_path / "ok.nrrd"), samples("uint16"), {"encoding": "raw"}, index_order="C")
     return (tmp_path / "ok.nrrd").read_bytes()
 
 
 def _make_bad(tmp_path: Path, case: str) -> Path:
     a = samples("uint16")
+    nib, metaimageio, nrrd, tifffile = (library(n) if n in BAD_LIBRARIES.get(case, ()) else None
+                                        for n in ("nibabel", "metaimageio", "nrrd", "tifffile"))
     if case == "unknown extension":
         (tmp_path / "v.xyz").write_bytes(b"\0" * 64)
         return tmp_path / "v.xyz"
@@ -298,6 +328,15 @@ BAD = {
 }
 
 
+# The libraries each bad file needs, to be written and read (the others need none).
+BAD_LIBRARIES = {
+    "truncated nrrd": ("nrrd",), "lying nrrd": ("nrrd",), "not an nrrd": ("nrrd",),
+    "zero spacing in the header": ("nrrd",), "truncated nifti": ("nibabel",), "not a nifti": ("nibabel",),
+    "truncated mha": ("metaimageio",), "lying mhd": ("metaimageio",), "truncated tiff": ("tifffile",),
+    "single 2-D tiff": ("tifffile",), "mismatched slices": ("tifffile",),
+}
+
+
 @pytest.mark.parametrize("case", list(BAD))
 def test13_bad_files_are_one_line_errors(tmp_path: Path, case: str) -> None:
     path = _make_bad(tmp_path, case)
@@ -309,7 +348,7 @@ def test13_bad_files_are_one_line_errors(tmp_path: Path, case: str) -> None:
         assert fragment in message, (case, message)
 
 
-def test14_header_formats_refuse_raw_options_and_strict_types(tmp_path: Path) -> None:
+def test14_header_formats_refuse_raw_options_and_strict_types(tmp_path: Path, nrrd) -> None:
     nrrd.write(str(tmp_path / "v.nrrd"), samples("uint16"), index_order="C")
     with pytest.raises(ValueError, match="--dims is for raw files; a NRRD file knows its shape and dtype"):
         read_file(tmp_path / "v.nrrd", dims=(9, 7, 5))
@@ -321,7 +360,7 @@ def test14_header_formats_refuse_raw_options_and_strict_types(tmp_path: Path) ->
         read_file(tmp_path / "x.dat", dims=(2, 2, 2), dtype="uint8", byte_order="middle")
 
 
-def test15_missing_library_names_the_package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test15_missing_library_names_the_package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, nrrd) -> None:
     nrrd.write(str(tmp_path / "v.nrrd"), samples("uint16"), index_order="C")
     monkeypatch.setitem(sys.modules, "nrrd", None)  # import nrrd now raises ImportError
     with pytest.raises(ValueError, match=r"needs the Python package 'pynrrd' \(pip install pynrrd"):
@@ -351,7 +390,7 @@ def test16_npy_npz_and_raw_convert_like_the_header_formats(tmp_path: Path, store
         f.volume()
 
 
-def test17_64_bit_integers_beyond_2_53_are_a_warning(tmp_path: Path) -> None:
+def test17_64_bit_integers_beyond_2_53_are_a_warning(tmp_path: Path, nrrd) -> None:
     exact = samples("int64") * 2**20 + 2**53  # beyond 2^53 but multiples of 2^20: exact in float64
     np.save(tmp_path / "exact.npy", exact)
     with warnings.catch_warnings():
@@ -385,7 +424,7 @@ def test18b_path_and_dims_of_the_wrong_kind(tmp_path: Path) -> None:
     assert waveiso.load(raw, dims=np.array([4, 4, 4])).shape == (4, 4, 4)
 
 
-def test19_source_files(tmp_path: Path) -> None:
+def test19_source_files(tmp_path: Path, nrrd, metaimageio, tifffile) -> None:
     """Every file a volume is read from: detached NRRD data, MetaImage data files (one, LIST,
     pattern, LOCAL), the slices of a TIFF folder."""
     from waveiso.formats import source_files

@@ -12,12 +12,23 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import cli
+from conftest import cli, require_module
 
 from waveiso.info import otsu_thresholds
 
-nrrd = pytest.importorskip("nrrd")
-nib = pytest.importorskip("nibabel")
+
+# The libraries that write (and read) the NRRD and NIfTI files, per test, not at module level: the
+# tests of raw and .npy files need neither. Missing, they skip a test on a user's machine and fail
+# it under CI, which installs both (requirements-dev.txt; conftest.require_module).
+@pytest.fixture
+def nrrd():
+    return require_module("nrrd", "pynrrd")
+
+
+@pytest.fixture
+def nib():
+    return require_module("nibabel")
+
 
 SHAPE = (6, 10, 14)  # (nz, ny, nx)
 SPACING = (0.5, 0.75, 2.0)
@@ -33,7 +44,7 @@ def two_populations() -> np.ndarray:
 
 
 @pytest.fixture
-def nrrd_file(tmp_path: Path) -> Path:
+def nrrd_file(tmp_path: Path, nrrd) -> Path:
     path = tmp_path / "block.nrrd"
     nrrd.write(str(path), two_populations(), {"space": "left-posterior-superior", "space directions": np.diag(SPACING),
                                               "space origin": list(ORIGIN)}, index_order="C")
@@ -135,7 +146,8 @@ def test04_overrides_raw_options_and_nonfinite(capsys: pytest.CaptureFixture, tm
     assert report["value_range"] == [7.0, 7.0] and report["suggested_isovalues"] == []
 
 
-def test05_render_takes_the_header_geometry(capsys: pytest.CaptureFixture, tmp_path: Path, nrrd_file: Path) -> None:
+def test05_render_takes_the_header_geometry(capsys: pytest.CaptureFixture, tmp_path: Path, nrrd_file: Path,
+                                            nib) -> None:
     image = nib.Nifti1Image(two_populations().transpose(2, 1, 0), np.diag([*SPACING, 1.0]))
     nib.save(image, str(tmp_path / "block.nii.gz"))
     for source in (nrrd_file, tmp_path / "block.nii.gz"):
@@ -150,7 +162,7 @@ def test05_render_takes_the_header_geometry(capsys: pytest.CaptureFixture, tmp_p
     assert code == 0 and json.loads((tmp_path / "s.json").read_text())["volume"]["spacing"] == [1, 1, 1]
 
 
-def test06_rotated_grid_is_a_warning_line(capsys: pytest.CaptureFixture, tmp_path: Path) -> None:
+def test06_rotated_grid_is_a_warning_line(capsys: pytest.CaptureFixture, tmp_path: Path, nib) -> None:
     c, s = np.cos(0.4), np.sin(0.4)
     affine = np.eye(4)
     affine[:3, :3] = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
@@ -176,8 +188,13 @@ ERRORS = {
 
 
 @pytest.mark.parametrize("name", list(ERRORS))
-def test07_errors_are_one_line(capsys: pytest.CaptureFixture, tmp_path: Path, nrrd_file: Path, name: str) -> None:
+def test07_errors_are_one_line(capsys: pytest.CaptureFixture, tmp_path: Path, request: pytest.FixtureRequest,
+                               name: str) -> None:
     files, args, code, fragment = ERRORS[name]
+    if args[0].endswith(".nrrd"):  # block.nrrd, or a truncated copy of it
+        nrrd_file = request.getfixturevalue("nrrd_file")
+    if name == "garbage nifti":
+        require_module("nibabel")  # else the error would be the missing library, not the bad file
     for file_name, content in files.items():
         if content == "truncate":
             content = nrrd_file.read_bytes()[:-100]
@@ -189,7 +206,7 @@ def test07_errors_are_one_line(capsys: pytest.CaptureFixture, tmp_path: Path, nr
     assert fragment in err, (name, err)
 
 
-def test08_console_entry_point(tmp_path: Path, nrrd_file: Path) -> None:
+def test08_console_entry_point(tmp_path: Path, nrrd_file: Path, nib) -> None:
     """The real command: exit codes, one-line errors and no traceback, as a user sees them."""
     cli = [sys.executable, "-m", "waveiso", "info"]
     ok = subprocess.run([*cli, nrrd_file, "--json"], capture_output=True, text=True, timeout=60)

@@ -10,12 +10,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import require_module
 
 import waveiso.progress as progress_module
 from waveiso.cli import main
 from waveiso.progress import Progress
 
-pytest.importorskip("tqdm")
+
+@pytest.fixture
+def tqdm():
+    """Every test but test02 (which replaces tqdm) draws bars: skipped without tqdm on a user's
+    machine, failed under CI, which installs it (requirements-dev.txt; conftest.require_module)."""
+    return require_module("tqdm")
 
 
 class Terminal(io.StringIO):
@@ -23,7 +29,7 @@ class Terminal(io.StringIO):
         return True
 
 
-def test01_when_bars_show() -> None:
+def test01_when_bars_show(tqdm) -> None:
     assert Progress.choose(stream=Terminal()).enabled
     assert not Progress.choose(stream=io.StringIO()).enabled  # redirected: never, unless forced
     assert Progress.choose(force=True, stream=io.StringIO()).enabled
@@ -38,7 +44,7 @@ def test02_without_tqdm(monkeypatch: pytest.MonkeyPatch) -> None:
         Progress.choose(force=True, stream=io.StringIO())
 
 
-def test03_steps_show_only_after_the_delay(monkeypatch: pytest.MonkeyPatch) -> None:
+def test03_steps_show_only_after_the_delay(monkeypatch: pytest.MonkeyPatch, tqdm) -> None:
     monkeypatch.setattr(progress_module, "DELAY_S", 0.2)
     stream = Terminal()
     progress = Progress(True, stream)
@@ -52,7 +58,7 @@ def test03_steps_show_only_after_the_delay(monkeypatch: pytest.MonkeyPatch) -> N
     assert stream.getvalue().endswith("\n")  # the finished step leaves its line
 
 
-def test04_failed_step_leaves_no_done_line(monkeypatch: pytest.MonkeyPatch) -> None:
+def test04_failed_step_leaves_no_done_line(monkeypatch: pytest.MonkeyPatch, tqdm) -> None:
     monkeypatch.setattr(progress_module, "DELAY_S", 0.0)
     stream = Terminal()
     with pytest.raises(RuntimeError), Progress(True, stream).step("doomed"):
@@ -61,7 +67,7 @@ def test04_failed_step_leaves_no_done_line(monkeypatch: pytest.MonkeyPatch) -> N
     assert not stream.getvalue().endswith("\n")  # cleared; the error message follows on the line
 
 
-def test05_items_count(monkeypatch: pytest.MonkeyPatch) -> None:
+def test05_items_count(monkeypatch: pytest.MonkeyPatch, tqdm) -> None:
     monkeypatch.setattr(progress_module, "DELAY_S", 0.0)
     stream = Terminal()
     assert list(Progress(True, stream).items(range(3), "frames", total=3, unit="frame")) == [0, 1, 2]
@@ -70,7 +76,7 @@ def test05_items_count(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def test06_cli_render_progress_on_stderr_only(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                                              capsys: pytest.CaptureFixture) -> None:
+                                              capsys: pytest.CaptureFixture, tqdm) -> None:
     monkeypatch.setattr(progress_module, "DELAY_S", 0.0)  # every step shows, however quick
     raw = tmp_path / "ramp_12x10x8_uint8.raw"
     raw.write_bytes(np.arange(12 * 10 * 8, dtype=np.uint64).astype(np.uint8).tobytes())
