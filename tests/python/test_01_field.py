@@ -156,5 +156,25 @@ def test08_empty_point_set() -> None:
     assert values.shape == (0,) and gradients.shape == (0, 3)
 
 
-def test09_anisotropic_shape_is_really_anisotropic() -> None:
-    assert len(set(ANISOTROPIC_SHAPE)) == 3
+@pytest.mark.parametrize("degree", DEGREES)
+def test09_axis_order_without_scipy(degree: int) -> None:
+    """The axis convention itself, independent of scipy_field (whose (z, y, x) reordering the
+    other tests share with evaluate, so a mistake made in both would pass them): point (x, y, z)
+    reads sample [z, y, x]. Samples of a linear function a x + b y + c z with a, b, c all
+    different, on the anisotropic shape: uniform B-splines of every degree reproduce linear
+    functions exactly away from the clamped faces (one cell in), so the value must be that
+    function and the gradient (a, b, c); any axis swap or wrong extent shows."""
+    assert len(set(ANISOTROPIC_SHAPE)) == 3  # precondition: a swap of two axes changes the shape
+    nz, ny, nx = ANISOTROPIC_SHAPE
+    a, b, c = 1.0, -7.0, 50.0
+    z, y, x = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
+    volume = a * x + b * y + c * z
+    rng = np.random.default_rng(900 + degree)
+    hi = extents(ANISOTROPIC_SHAPE)
+    points = np.concatenate([1.0 + rng.uniform(size=(500, 3)) * (hi - 2.0),
+                             [[1.0, 1.0, 1.0], [hi[0] - 1.0, hi[1] - 1.0, hi[2] - 1.0], [hi[0] - 1.0, 1.0, 1.0]]])
+    values, gradients = waveiso.evaluate(volume, points, degree)
+    np.testing.assert_allclose(values, points @ np.array([a, b, c]), rtol=0, atol=1e-11,
+                               err_msg=f"seed={900 + degree} degree={degree}")
+    np.testing.assert_allclose(gradients, np.broadcast_to([a, b, c], gradients.shape), rtol=0, atol=1e-11,
+                               err_msg=f"seed={900 + degree} degree={degree}")

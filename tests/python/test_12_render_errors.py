@@ -3,6 +3,8 @@ the argument, the rule and the value found (STYLE B6). Each row: call, exception
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -136,6 +138,7 @@ RENDERER_CASES = {
     "huge integer iso": (lambda: render(iso=10**400), ValueError, ["iso", "finite", "1e+400"]),
     "colour name as background": (lambda: render().png(background="white"),
                                   ValueError, ["background", "3 numbers in [0, 1]", "'white'"]),
+    # A relative name: test01 runs in its tmp_path, so a save that went through would land there.
     "object as background": (lambda: render().save("never.png", background=object()),
                              ValueError, ["background", "3 numbers in [0, 1]", "object"]),
     "41 bisections": (lambda: render(bisections=41), ValueError, ["bisections", "0..40", "got 41"]),
@@ -147,8 +150,10 @@ CASES = {**VOLUME_CASES, **CAMERA_CASES, **RENDERER_CASES}
 
 
 @pytest.mark.parametrize("name", list(CASES))
-def test01_bad_input_is_named(name: str) -> None:
+def test01_bad_input_is_named(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)  # the cases that name a file name it relative to here
     check_named_error(name, CASES[name], one_line=True)
+    assert list(tmp_path.iterdir()) == [], f"{name}: a refused call wrote files"
 
 
 def test02_errors_leave_the_renderer_usable() -> None:

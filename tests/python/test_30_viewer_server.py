@@ -16,23 +16,32 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import require_module
 
 import waveiso
+from waveiso.demo import BACKGROUND
+from waveiso.image import composite
+from waveiso.viewer import Viewer, suggested_isovalues
+from waveiso.viewer.controls import controls
+from waveiso.viewer.frames import unpack
+from waveiso.viewer.latest import LatestOnly
+from waveiso.viewer.preview import FIRST_SCALE, MIN_SCALE, PreviewSizer
+from waveiso.viewer.requests import parse_request
 from waveiso.volumes import BUCKYBALL_ISO, buckyball
 
-aiohttp = pytest.importorskip("aiohttp")
-from PIL import Image  # noqa: E402  (after the skip: the viewer needs both)
-
-from waveiso.demo import BACKGROUND  # noqa: E402
-from waveiso.image import composite  # noqa: E402
-from waveiso.viewer import Viewer, suggested_isovalues  # noqa: E402
-from waveiso.viewer.controls import controls  # noqa: E402
-from waveiso.viewer.frames import unpack  # noqa: E402
-from waveiso.viewer.latest import LatestOnly  # noqa: E402
-from waveiso.viewer.preview import FIRST_SCALE, MIN_SCALE, PreviewSizer  # noqa: E402
-from waveiso.viewer.requests import parse_request  # noqa: E402
-
 SIZE = (96, 72)
+
+aiohttp = Image = None  # the viewer's libraries, imported by the viewer_libraries fixture
+
+
+@pytest.fixture(scope="module")
+def viewer_libraries() -> None:
+    """aiohttp and Pillow, for every test that serves a viewer (all but test10): skipped without
+    them on a user's machine, failed under CI, which installs both (requirements-dev.txt;
+    conftest.require_module)."""
+    global aiohttp, Image
+    aiohttp = require_module("aiohttp")
+    Image = require_module("PIL.Image", "pillow")
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +50,7 @@ def volume() -> np.ndarray:
 
 
 @pytest.fixture(scope="module")
-def viewer(volume: np.ndarray):
+def viewer(viewer_libraries: None, volume: np.ndarray):
     with Viewer(volume, iso=BUCKYBALL_ISO, name="bucky.npy") as v:
         yield v
 
@@ -95,6 +104,7 @@ def test01_config(viewer: Viewer, volume: np.ndarray) -> None:
     assert b"new WebSocket" in get(viewer.url + "static/viewer.js")
 
 
+@pytest.mark.usefixtures("viewer_libraries")
 def test02_controls_follow_the_renderer(volume: np.ndarray, monkeypatch: pytest.MonkeyPatch) -> None:
     import waveiso.viewer.controls as controls_module
 
@@ -127,6 +137,7 @@ def test02_controls_follow_the_renderer(volume: np.ndarray, monkeypatch: pytest.
         assert "params.lod: expected a number in [0, 0.5], got 5" in error["message"]
 
 
+@pytest.mark.usefixtures("viewer_libraries")
 def test02b_level_colours(volume: np.ndarray) -> None:
     # colour="levels" streams Frame.level_image(): at a coarse ε the hits are tinted, the misses not
     with Viewer(volume, iso=BUCKYBALL_ISO) as v:
@@ -161,7 +172,8 @@ def test04_previews_are_smaller(viewer: Viewer) -> None:
 
 
 def test05_stale_requests_are_dropped(viewer: Viewer) -> None:
-    """Ten requests at once: the last is rendered, and every one is either rendered or counted as dropped."""
+    """Ten requests at once: the last is rendered, and every one is either rendered or counted as dropped
+    (how many are dropped depends on the machine's speed: none where the renderer keeps up)."""
     n = 10
     requests = [frame_request(viewer, seq, iso=BUCKYBALL_ISO + 0.01 * seq) for seq in range(1, n + 1)]
 
@@ -177,7 +189,7 @@ def test05_stale_requests_are_dropped(viewer: Viewer) -> None:
 
     frames = asyncio.run(run())
     seqs = [h["seq"] for h, _ in frames]
-    assert seqs == sorted(seqs) and seqs[-1] == n and len(seqs) < n  # the renderer could not keep up
+    assert seqs == sorted(set(seqs)) and seqs[-1] == n  # in order, each rendered at most once, the last one
     assert len(seqs) + sum(h["dropped"] for h, _ in frames) == n
     assert frames[-1][0]["iso"] == pytest.approx(BUCKYBALL_ISO + 0.01 * n)
 
@@ -279,6 +291,7 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.usefixtures("viewer_libraries")
 def test12_cli_view(tmp_path: Path, volume: np.ndarray) -> None:
     path = tmp_path / "bucky.npy"
     np.save(path, volume)
@@ -306,6 +319,7 @@ def test12_cli_view(tmp_path: Path, volume: np.ndarray) -> None:
             server.wait()
 
 
+@pytest.mark.usefixtures("viewer_libraries")
 def test13_cli_view_errors(tmp_path: Path) -> None:
     missing = subprocess.run([sys.executable, "-m", "waveiso", "view", str(tmp_path / "none.npy"), "--port",
                               str(free_port()), "--no-browser"], capture_output=True, text=True, timeout=60)
@@ -316,6 +330,7 @@ def test13_cli_view_errors(tmp_path: Path) -> None:
     assert bad_port.returncode == 2 and "expected a port number 0..65535, got 'http'" in bad_port.stderr
 
 
+@pytest.mark.usefixtures("viewer_libraries")
 def test14_failed_renders_are_reported_and_the_session_goes_on(volume: np.ndarray,
                                                                capfd: pytest.CaptureFixture) -> None:
     class Failing(waveiso.Renderer):
@@ -391,6 +406,7 @@ def test16_lod_starts_off_and_is_offered_only_with_wavelet_levels(viewer: Viewer
     ({"host": 5}, TypeError, "host: expected a host name or address"),
     ({"degree": 4}, ValueError, "degree"),
 ])
+@pytest.mark.usefixtures("viewer_libraries")
 def test17_constructor_checks_its_arguments(volume: np.ndarray, arguments: dict, error: type, fragment: str) -> None:
     # In the constructor, in one line: not on every later request (a 500 or a 400 per frame).
     with pytest.raises(error) as info:
