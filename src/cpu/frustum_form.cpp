@@ -136,10 +136,9 @@ FrustumForm::FrustumForm(const SurfaceView& s, const CameraFrame& cam, const Scr
   for (int a = 0; a < 2; ++a)
     for (int b = 0; b < 2; ++b)
       for (int c = 0; c < 2; ++c) {
-        const double ndc_x = ((v.col0 + a * v.cols) / double(cam.width) * 2.0 - 1.0) * cam.scale_x;
-        const double ndc_y = (1.0 - (v.row0 + b * v.rows) / double(cam.height) * 2.0) * cam.scale_y;
         const double z = c ? double(v.z_far) : double(v.z_near);
-        const Vec3<double> p = cam.eye + z * (cam.forward + ndc_x * cam.right + ndc_y * cam.up);
+        const Vec3<double> ray = cam.through(cam.edge_x(v.col0 + a * v.cols), cam.edge_y(v.row0 + b * v.rows));
+        const Vec3<double> p = cam.eye + z * ray;
         for (int ax = 0; ax < 3; ++ax) corner[a][b][c][ax] = (p[ax] - double(s.centre[ax])) / double(s.half[ax]);
       }
 

@@ -275,18 +275,8 @@ void LodReconstruction::reconstruct_chunk(int l, const int (&chunk)[3]) {
 void LodReconstruction::update_tree(float iso, ThreadPool& pool) {
   const int T = tree_.levels;
   const int half = degree_ / 2;
-  // The level-lc cells [c0, c1] under node q at `depth` (one cell when the node is a part of a
-  // level-lc cell), or false when the node lies outside the volume's cells.
   auto cells_of = [&](int depth, const int (&q)[3], int lc, int (&c0)[3], int (&c1)[3]) {
-    const LevelLayout& lay = h_->layout(lc);
-    const int side = b_ << (T - 1 - depth); // level-0 cells per node side
-    bool inside = true;
-    for (int a = 0; a < 3; ++a) {
-      c0[a] = (q[a] * side) >> lc;
-      c1[a] = std::min(((q[a] + 1) * side - 1) >> lc, lay.cells[a] - 1);
-      inside = inside && c0[a] <= c1[a];
-    }
-    return inside;
+    return detail::lod_node_cells(tree_, depth, q, lc, h_->layout(lc).cells, c0, c1);
   };
   // The chunks holding the coefficients of level-lc cells [c0, c1].
   auto support = [&](int lc, const int (&c0)[3], const int (&c1)[3]) {

@@ -25,12 +25,16 @@ Frame make_frame(int width, int height) {
   return frame;
 }
 
-void check_render_inputs(const Camera& camera, float iso, const RenderSettings& settings, int degree) {
+void check_camera(const Camera& camera) {
   if (const char* problem = camera_problem(camera)) throw std::invalid_argument(problem);
   if (camera.width > kMaxImageSide || camera.height > kMaxImageSide)
     throw std::invalid_argument("image size " + std::to_string(camera.width) + "x" +
                                 std::to_string(camera.height) + " exceeds " +
                                 std::to_string(kMaxImageSide) + " pixels per side");
+}
+
+void check_render_inputs(const Camera& camera, float iso, const RenderSettings& settings, int degree) {
+  check_camera(camera);
   if (!std::isfinite(iso)) throw std::invalid_argument("isovalue is not finite");
   if (!(settings.sampling_step > 0.0f) || !std::isfinite(settings.sampling_step))
     throw std::invalid_argument("sampling step must be finite and > 0");

@@ -74,6 +74,10 @@ inline constexpr int kMaxImageSide = 16384; // pixels per image side, on every b
 // A frame of width × height pixels with its buffers allocated (every renderer's first step).
 Frame make_frame(int width, int height);
 
+// std::invalid_argument for a degenerate camera (camera_problem) or an image larger than
+// kMaxImageSide per side: the camera checks of every renderer, volumes' and surfaces'.
+void check_camera(const Camera& camera);
+
 // The checks every backend makes before rendering: std::invalid_argument for a degenerate camera,
 // an image too large, a non-finite isovalue, a bad sampling step, a cull block that does not
 // divide the tile, or an octree degree outside 1..3.

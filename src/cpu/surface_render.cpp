@@ -15,11 +15,7 @@ namespace waveiso {
 CpuSurfaceRenderer::CpuSurfaceRenderer(int threads) : pool_(std::make_unique<ThreadPool>(threads)) {}
 
 void check_surface_inputs(const Camera& camera, const SurfaceSettings& settings) {
-  if (const char* problem = camera_problem(camera)) throw std::invalid_argument(problem);
-  if (camera.width > kMaxImageSide || camera.height > kMaxImageSide)
-    throw std::invalid_argument("image size " + std::to_string(camera.width) + "x" +
-                                std::to_string(camera.height) + " exceeds " + std::to_string(kMaxImageSide) +
-                                " pixels per side");
+  check_camera(camera);
   if (!(std::isfinite(settings.tolerance) && settings.tolerance >= 0.0f))
     throw std::invalid_argument("tolerance must be finite and >= 0");
 }

@@ -62,9 +62,7 @@ struct ConeSpan {
 WAVEISO_HD inline RayCone make_tile_cone(const CameraFrame& cam, Vec3<float> eye, Vec3<double> inv_spacing,
                                          int r0, int r1, int c0, int c1) {
   auto corner = [&](int r, int c) { // unnormalised, cell space
-    const double ndc_x = (double(c) / cam.width * 2.0 - 1.0) * cam.scale_x;
-    const double ndc_y = (1.0 - double(r) / cam.height * 2.0) * cam.scale_y;
-    const Vec3<double> w = cam.forward + ndc_x * cam.right + ndc_y * cam.up;
+    const Vec3<double> w = cam.through(cam.edge_x(c), cam.edge_y(r));
     return Vec3<double>{w.x * inv_spacing.x, w.y * inv_spacing.y, w.z * inv_spacing.z};
   };
   const Vec3<double> u[4] = {corner(r0, c0), corner(r0, c1), corner(r1, c1), corner(r1, c0)};

@@ -26,8 +26,12 @@ struct CameraFrame {
   // direction()'s parts, for callers that share them: the image-plane coordinates of column c
   // and row r (a tile computes each once, not per pixel: two divisions), and the unnormalised
   // ray through image-plane point (x, y), whose length is the world distance per unit of depth.
-  WAVEISO_HD double ndc_x(int c) const { return ((c + 0.5) / width * 2.0 - 1.0) * scale_x; }
-  WAVEISO_HD double ndc_y(int r) const { return (1.0 - (r + 0.5) / height * 2.0) * scale_y; }
+  WAVEISO_HD double ndc_x(int c) const { return edge_x(c + 0.5); }
+  WAVEISO_HD double ndc_y(int r) const { return edge_y(r + 0.5); }
+  // The image-plane coordinates of any point of the image, in pixels: x from the left edge
+  // (0..width), y from the top (0..height); pixel edges for cones and frusta of pixel blocks.
+  WAVEISO_HD double edge_x(double x) const { return (x / width * 2.0 - 1.0) * scale_x; }
+  WAVEISO_HD double edge_y(double y) const { return (1.0 - y / height * 2.0) * scale_y; }
   WAVEISO_HD Vec3<double> through(double x, double y) const { return forward + x * right + y * up; }
 };
 

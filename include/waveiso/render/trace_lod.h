@@ -32,18 +32,28 @@ WAVEISO_HD inline const OctreeView& octree_of(const LodSceneView& s) { return s.
 
 namespace detail {
 
+// The level-l cells [lo, hi] under node q at `depth` of the multiresolution octree (of level
+// cell counts `cells`): node boundaries fall on level-l cell boundaries or inside cells, so a
+// node smaller than a cell gives that one cell. False where the node lies beyond the cells.
+WAVEISO_HD inline bool lod_node_cells(const OctreeView& tree, int depth, const int (&q)[3], int l,
+                                      const int (&cells)[3], int (&lo)[3], int (&hi)[3]) {
+  const int side = tree.leaf_cells << (tree.levels - 1 - depth); // level-0 cells per node side
+  bool inside = true;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = (q[a] * side) >> l;
+    hi[a] = ((q[a] + 1) * side - 1) >> l;
+    if (hi[a] > cells[a] - 1) hi[a] = cells[a] - 1;
+    inside = inside && lo[a] <= hi[a];
+  }
+  return inside;
+}
+
 // The level a leaf of the multiresolution octree renders (its stop node) and the leaf's cells
-// [lo, hi] of that level: node boundaries fall on level-l cell boundaries or inside cells, so a
-// leaf smaller than a cell is that one cell.
+// [lo, hi] of that level (lod_node_cells).
 WAVEISO_HD inline int lod_leaf_cells(const LodSceneView& s, const int (&leaf)[3], int depth, int (&lo)[3], int (&hi)[3]) {
   const OctreeView& tree = s.level[0].tree;
   const int l = int(tree.stop[tree.node_index(depth, leaf[0], leaf[1], leaf[2])]) - 1;
-  const int side = tree.leaf_cells << (tree.levels - 1 - depth); // level-0 cells per node side
-  for (int a = 0; a < 3; ++a) {
-    lo[a] = (leaf[a] * side) >> l;
-    hi[a] = ((leaf[a] + 1) * side - 1) >> l;
-    if (hi[a] > s.level[l].cells[a] - 1) hi[a] = s.level[l].cells[a] - 1;
-  }
+  lod_node_cells(tree, depth, leaf, l, s.level[l].cells, lo, hi);
   return l;
 }
 

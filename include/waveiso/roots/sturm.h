@@ -48,7 +48,7 @@ namespace detail {
 // Divide by the largest magnitude (a positive factor: signs, hence counts, are unchanged) and
 // drop negligible leading coefficients. Returns the degree, -1 for the zero polynomial.
 template <int N, class T>
-WAVEISO_HD constexpr int normalize(T (&a)[N + 1], int deg) {
+WAVEISO_HD constexpr int rescale_and_trim(T (&a)[N + 1], int deg) {
   T big = T(0);
   for (int i = 0; i <= deg; ++i) if (abs_value(a[i]) > big) big = abs_value(a[i]);
   if (!(big > T(0))) return -1;
@@ -63,12 +63,12 @@ template <int N, class T>
 WAVEISO_HD constexpr SturmSequence<N, T> make_sturm_sequence(const Power<N, T>& p) {
   SturmSequence<N, T> q{};
   for (int i = 0; i <= N; ++i) q.s[0][i] = p[i];
-  q.deg[0] = detail::normalize<N>(q.s[0], N);
+  q.deg[0] = detail::rescale_and_trim<N>(q.s[0], N);
   if (q.deg[0] < 0) return q; // zero polynomial: empty sequence
   q.count = 1;
   if (q.deg[0] == 0) return q;
   for (int i = 1; i <= q.deg[0]; ++i) q.s[1][i - 1] = T(i) * q.s[0][i];
-  q.deg[1] = detail::normalize<N>(q.s[1], q.deg[0] - 1);
+  q.deg[1] = detail::rescale_and_trim<N>(q.s[1], q.deg[0] - 1);
   q.count = 2;
   while (q.count <= N && q.deg[q.count - 1] > 0) {
     const int k = q.count;
@@ -83,7 +83,7 @@ WAVEISO_HD constexpr SturmSequence<N, T> make_sturm_sequence(const Power<N, T>& 
     }
     dr = db - 1;
     for (int i = 0; i <= dr; ++i) q.s[k][i] = -r[i];
-    const int d = detail::normalize<N>(q.s[k], dr);
+    const int d = detail::rescale_and_trim<N>(q.s[k], dr);
     if (d < 0) break; // zero remainder: S_{k-1} is gcd(p, p') (multiple roots); sequence ends
     q.deg[k] = d;
     q.count = k + 1;
