@@ -56,21 +56,25 @@ void check_sphere(int degree, Composition comp, RootFinder finder, Vec3<double> 
   EXPECT_LE(a.worst, depth_tol) << "degree " << degree << " composition " << int(comp) << " finder " << int(finder);
 }
 
-// float32 arithmetic on coordinates ~ 30 and depths ~ 40: 1e-3 world units is a few hundred ulps
-// of the depth, far below a pixel's footprint; silhouette pixels whose ray grazes the sphere
-// within float rounding may flip (at most a handful).
-TEST(Render, SphereQuadratic) { check_sphere(2, Composition::kSB2, RootFinder::kLR81, {-40, 5, 30}, 2e-3, 3); }
-TEST(Render, SphereCubic) { check_sphere(3, Composition::kSB2, RootFinder::kLR81, {-40, 5, 30}, 2e-3, 3); }
+// The root tolerance, 1e-5 of a cell's segment (at most √3 voxels), plus float32 arithmetic on
+// coordinates ~ 30 and depths ~ 40 (an ulp of 40 is 3.8e-6): 1e-4 world units is about 25 ulps
+// of the depth (measured: 2.1e-5 at most); silhouette pixels whose ray grazes the sphere within
+// float rounding may flip (at most a handful).
+constexpr double kDepthTol = 1e-4;
+TEST(Render, SphereQuadratic) { check_sphere(2, Composition::kSB2, RootFinder::kLR81, {-40, 5, 30}, kDepthTol, 3); }
+TEST(Render, SphereCubic) { check_sphere(3, Composition::kSB2, RootFinder::kLR81, {-40, 5, 30}, kDepthTol, 3); }
 TEST(Render, SphereCubicEveryMethod) {
   for (Composition c : {Composition::kNaive, Composition::kPF, Composition::kSB0, Composition::kSB1})
-    check_sphere(3, c, RootFinder::kLR81, {50, -30, 20}, 2e-3, 3);
+    check_sphere(3, c, RootFinder::kLR81, {50, -30, 20}, kDepthTol, 3);
   for (RootFinder f : {RootFinder::kRegulaFalsi, RootFinder::kSturm})
-    check_sphere(3, Composition::kSB2, f, {50, -30, 20}, 2e-3, 3);
+    check_sphere(3, Composition::kSB2, f, {50, -30, 20}, kDepthTol, 3);
   // MR07 converges linearly, and slowest at the near-double roots of grazing rays: in float it
   // stalls within about 1 % of a voxel there (roots/mr07.h).
   check_sphere(3, Composition::kSB2, RootFinder::kMR07, {50, -30, 20}, 1e-2, 3);
 }
-TEST(Render, EyeInsideTheSphere) { check_sphere(3, Composition::kSB2, RootFinder::kLR81, {10.5, 21.0, 12.0}, 2e-3, 0); }
+TEST(Render, EyeInsideTheSphere) {
+  check_sphere(3, Composition::kSB2, RootFinder::kLR81, {10.5, 21.0, 12.0}, kDepthTol, 0);
+}
 
 TEST(Render, ThreadCountDoesNotChangeTheImage) {
   const Volume v = test::r2_volume(24, {11.3, 12.1, 10.7}, {1, 1, 1}, {0, 0, 0});

@@ -10,7 +10,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include "exact.h"
 #include "waveiso/poly/compose.h"
@@ -191,16 +193,26 @@ void composed_cells(std::uint64_t seed, int cases) {
     if (ref.count(*r1 - eps, *r1 + eps) != 1) continue; // keep simple, separated first roots
     ++checked;
     check_mr07_tolerance(g, r1->get_d());
+    // g is exact in T (the reference is its own root), so only the finder's arithmetic moves the
+    // root: de Casteljau evaluates g within about 2·9·eps·Σ|g_i| (degree 9), which moves a simple
+    // root by that over the slope |g'(s*)|; plus the tolerance on the finder's error estimate
+    // (one iteration's step, so twice it for the error itself).
+    std::vector<Q> derivative(a.size() - 1, Q(0));
+    for (std::size_t i = 1; i < a.size(); ++i) derivative[i - 1] = a[i] * long(i);
+    const double slope = std::abs(test::power_value(derivative, *r1).get_d());
+    double sum = 0;
+    for (int i = 0; i <= 9; ++i) sum += std::abs(double(g[i]));
+    const double tol = std::is_same_v<T, float> ? 1e-5 : 1e-12;
+    const double allowed = 2 * tol + 2 * 9 * double(std::numeric_limits<T>::epsilon()) * sum / slope;
     for (RootFinder f : {RootFinder::kLR81, RootFinder::kRegulaFalsi, RootFinder::kSturm}) {
       RootOptions<T> o;
-      o.tolerance = T(std::is_same_v<T, float> ? 1e-5 : 1e-12);
+      o.tolerance = T(tol);
       const auto r = solve<9>(f, g, o);
       ASSERT_TRUE(r.hit()) << name(f) << " seed=" << seed << " case=" << c;
-      const double allowed = std::is_same_v<T, float> ? 2e-3 : 1e-8;
       EXPECT_NEAR(double(r.s), r1->get_d(), allowed) << name(f) << " seed=" << seed << " case=" << c;
     }
   }
-  EXPECT_GT(checked, cases / 20);
+  EXPECT_GT(checked, cases / 20); // measured: errors at most 0.24 (float) and 0.19 (double) of `allowed`
 }
 
 TEST(Roots, ComposedCellsDouble) { composed_cells<double>(4000, 1500); }

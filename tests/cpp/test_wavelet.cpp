@@ -285,7 +285,10 @@ void expect_mixed_field_is_the_masked_synthesis(int D, int chunk, bool levels_us
     if (t % 2 == 1) y[t % 3] = double(face) * boundary(rng) + ((t / 2) % 2 ? 1e-4 : -1e-4);
     const double want = spline_at(D, [&](int i, int j, int k) { return node_grid_value(ref, i, j, k); }, y);
     const double got = mixed_field(lod, D, y);
-    ASSERT_NEAR(got, want, 2e-5 * n) << "D=" << D << " at " << y[0] << "," << y[1] << "," << y[2];
+    // float32 reconstruction (3 levels × 3 separable passes over values up to ~40, 5e-6 an ulp
+    // each) against the double reference: measured <= 1.1e-5 over every chunk and leaf size
+    // below; a crack, a node rendered at a level that active details change, was 9e-3 .. 0.54.
+    ASSERT_NEAR(got, want, 1e-4) << "D=" << D << " at " << y[0] << "," << y[1] << "," << y[2];
   }
   // every level is in use somewhere along the volume
   const LodSceneView s = lod.view();
