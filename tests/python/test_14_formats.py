@@ -201,9 +201,7 @@ def test09_metaimage(tmp_path: Path, name: str, metaimageio) -> None:
 
 
 def test10_vti(tmp_path: Path) -> None:
-    # Not CI-required: vtk (the large pyproject extra "vti") is not in requirements-dev.txt.
-    pytest.importorskip("vtkmodules", reason="vtk is not installed (pip install 'waveiso[vti]'): reading .vti files "
-                                             "is UNTESTED in this run")
+    require_module("vtkmodules", "vtk")  # the pyproject extra "vti"; in requirements-dev.txt
     from vtkmodules.util.numpy_support import numpy_to_vtk
     from vtkmodules.vtkCommonDataModel import vtkImageData
     from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
@@ -221,6 +219,18 @@ def test10_vti(tmp_path: Path) -> None:
     f = read_file(tmp_path / "v.vti")
     assert f.format == "vti"
     check(f, a)
+    # bad files: one-line errors naming the file
+    good = (tmp_path / "v.vti").read_bytes()
+    (tmp_path / "cut.vti").write_bytes(good[: len(good) // 2])
+    (tmp_path / "junk.vti").write_bytes(b"<VTKFile/>")
+    for name in ("cut.vti", "junk.vti"):
+        with pytest.raises(ValueError, match=rf"^{name}: not a readable VTK image data \(\.vti\) file"):
+            read_file(tmp_path / name)
+    image.GetPointData().SetScalars(numpy_to_vtk(np.repeat(a.reshape(-1, 1), 3, axis=1)))
+    writer.SetFileName(str(tmp_path / "rgb.vti"))
+    assert writer.Write() == 1
+    with pytest.raises(ValueError, match="rgb.vti: expected one component per sample, got 3"):
+        read_file(tmp_path / "rgb.vti")
 
 
 def test11_overrides_and_volume(tmp_path: Path, nrrd) -> None:
