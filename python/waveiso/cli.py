@@ -15,7 +15,8 @@ Subcommands:
 waveiso.formats (the loader of ``waveiso.load``): NAME_XxYxZ_DTYPE.raw[.gz] files (size and type
 from the name, or --dims X Y Z --dtype T [--byte-order big] for any raw file), NRRD, NIfTI, TIFF
 stacks (a multi-page file or a folder of slices), .npy/.npz, MetaImage, VTK .vti, Zarr stores
-(OME-Zarr too) and HDF5 files (--dataset NAME picks one of their arrays); spacing and origin
+(OME-Zarr too), HDF5 files (--dataset NAME picks one of their arrays) and DICOM series (a
+folder of slices, --dataset picking a series; or a multi-frame .dcm file); spacing and origin
 come from the file's header unless --spacing/--origin are given. Without
 --eye/--target/--up the camera frames the whole volume (see waveiso.render: it looks at the
 centre of the volume's box from the front, right and above with z up, and fits the box's
@@ -25,11 +26,11 @@ only.
 Errors are reported as one line on stderr with a non-zero exit status: 2 for bad arguments
 (an unknown option, a value of the wrong form or outside its range, an output format the command
 cannot write, more wavelet levels than the volume allows), 1 for failures while running (bad
-files, bad volumes, degenerate cameras, outputs that would replace the input or each other, the
-CUDA backend unavailable or failing, ...). No output file is ever left half-written, and none may
-be a file the volume is read from (a detached header's data file, a slice of a TIFF folder). An
-isovalue outside the volume's value range is a warning (the image is empty), not an error, and
-so are options that have no effect in the given combination.
+files, bad volumes, degenerate cameras, outputs that would replace the input or each other, the CUDA
+backend unavailable or failing, ...). No output file is ever left half-written, and none may be a
+file the volume is read from (a detached header's data file, a slice of a TIFF or DICOM folder). An
+isovalue outside the volume's value range is a warning (the image is empty), not an error, and so
+are options that have no effect in the given combination.
 
 Progress bars (waveiso.progress) go to stderr, only when it is a terminal, unless --progress
 forces them or --quiet silences them. ``render --orbit N`` writes an orbit animation
@@ -314,7 +315,8 @@ _VOLUME_HELP = ("volume file: NAME_XxYxZ_DTYPE.raw[.gz] (or any raw file with --
 
 
 def _add_volume_options(p: argparse.ArgumentParser) -> None:
-    raw = p.add_argument_group("volume file (raw: size and type; Zarr, HDF5: which array; any file: geometry)")
+    raw = p.add_argument_group("volume file (raw: size and type; Zarr, HDF5: which array; DICOM: which series; "
+                               "any file: geometry)")
     raw.add_argument("--dims", type=_positive_int, nargs=3, metavar=("X", "Y", "Z"),
                      help="samples along x, y, z of a raw file (default: from the file name)")
     raw.add_argument("--dtype", type=_lower, choices=RAW_DTYPES,
@@ -323,7 +325,8 @@ def _add_volume_options(p: argparse.ArgumentParser) -> None:
                      help="byte order of a raw file's samples (default little)")
     raw.add_argument("--dataset", metavar="NAME",
                      help="the array of a Zarr store or HDF5 file to read, a path inside it like images/raw "
-                          "(default: its only 3-D array, or its OME-Zarr image's full resolution)")
+                          "(default: its only 3-D array, or its OME-Zarr image's full resolution); the series "
+                          "of a DICOM folder, by SeriesNumber or SeriesInstanceUID (default: its only series)")
     raw.add_argument("--spacing", type=_spacing, nargs=3, default=None, metavar=("SX", "SY", "SZ"),
                      help="world distance between samples (default: from the file's header, else 1 1 1)")
     raw.add_argument("--origin", type=_finite, nargs=3, default=None, metavar=("OX", "OY", "OZ"),
@@ -497,7 +500,7 @@ _OUTPUT_SUFFIXES = {"--depth": ".npy", "--stats": ".json", "--level-image": ".pn
 def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
                    frames: Sequence[Path] = ()) -> dict[str, Path]:
     """Refuse outputs that would replace a file the input (if any) is read from (itself, a detached
-    header's data file, a slice of a TIFF folder: formats.source_files) or land in a folder read
+    header's data file, a slice of a TIFF or DICOM folder: formats.source_files) or land in a folder read
     as a whole (a Zarr store), each other, folders, or files in missing folders. `frames`, the
     files of an -o animation, are checked in place of -o. Then side outputs named for another
     file type than theirs (_OUTPUT_SUFFIXES), a _UsageError."""

@@ -26,11 +26,16 @@ The loader is chosen by the file's extension (case-insensitive):
                     translation of its metadata), or a group with one 3-D array
     .h5, .hdf5,     HDF5: the only 3-D dataset; its attributes "spacing" and "origin" (x, y, z),
     .he5            or "element_size_um" (z, y, x), give its geometry (h5py)
+    a folder        a DICOM series (CT, MR, ...): the slices in it, ordered and placed by their
+                    headers, in modality units (Hounsfield for CT) (pydicom)
+    .dcm, .dicom    one multi-frame DICOM image (enhanced CT/MR) (pydicom)
 
 A folder is a Zarr store where its name ends in .zarr or it holds zarr.json, .zgroup or
-.zarray. Zarr and HDF5 files may hold many arrays: ``dataset=`` (``--dataset``) names the one to
-read, as a path inside the file ("images/raw"; a group so named: its only 3-D array, or its
-OME-Zarr image); waveiso.zarr_hdf5 has the rules. Units are not converted: an OME-Zarr
+.zarray; else a TIFF stack where it holds .tif/.tiff files; else a DICOM series where it holds
+DICOM files. Zarr and HDF5 files may hold many arrays: ``dataset=`` (``--dataset``) names the one
+to read, as a path inside the file ("images/raw"; a group so named: its only 3-D array, or its
+OME-Zarr image); waveiso.zarr_hdf5 has the rules. A DICOM folder may hold several series:
+``dataset=`` names one by its SeriesNumber or SeriesInstanceUID; waveiso.dicom has the rules. Units are not converted: an OME-Zarr
 spacing is in the file's units, element_size_um's in micrometres.
 
 Library choices. pynrrd, nibabel and tifffile are the reference Python readers of their formats.
@@ -42,7 +47,8 @@ and the light alternatives are young or pull in h5py and more; rather than hand-
 format, .vti files are read through ``vtk`` when it is installed (extra ``vti``), and otherwise
 the error says to install it. Zarr stores are read by zarr, the reference implementation
 (version 3 reads both store formats; an older zarr is refused), and
-HDF5 files by h5py, the NumPy binding of the HDF5 library. Every library is imported only when
+HDF5 files by h5py, the NumPy binding of the HDF5 library, and DICOM by pydicom, the reference
+Python implementation of the standard. Every library is imported only when
 a file of its kind is read.
 
 Conventions (DESIGN §1): arrays are (nz, ny, nx), x fastest; ``dims``, ``spacing`` and
@@ -57,7 +63,7 @@ reversed along it and the origin moved to what was the last sample), so every sa
 world position exactly. Otherwise (a rotated, sheared or axis-permuted grid) the spacing is the
 length of each axis's direction vector (for NIfTI: the header's pixdim zooms), the origin the
 translation, and the rotation is dropped, with a FormatWarning saying so. The same applies to a
-MetaImage TransformMatrix and a .vti Direction.
+MetaImage TransformMatrix, a .vti Direction and DICOM's slice orientation and positions.
 
 Sample types. waveiso.Volume takes uint8, uint16, int16, float32 and float64. Files of every
 format may hold other numeric types; these are converted exactly where possible: int8 to int16,
@@ -87,6 +93,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from waveiso.dicom import dicom_files, is_dicom_file, read_dicom
 from waveiso.zarr_hdf5 import hdf5_files, read_hdf5, read_zarr
 from waveiso.raw import parse_raw_name, read_raw
 
@@ -113,20 +120,22 @@ _FORMATS = (
     (".vti", "vti"),
     (".zarr", "zarr"),
     (".hdf5", "hdf5"), (".h5", "hdf5"), (".he5", "hdf5"),
+    (".dcm", "dicom"), (".dicom", "dicom"),
 )
 EXTENSIONS: tuple[str, ...] = tuple(ext for ext, _ in _FORMATS)
 _SUPPORTED = (".raw[.gz], .nrrd/.nhdr, .nii[.gz], .tif/.tiff or a folder of them, .npy, .npz, .mha/.mhd, .vti, "
-              ".zarr, .h5/.hdf5/.he5")
+              ".zarr, .h5/.hdf5/.he5, a folder of DICOM slices, .dcm/.dicom (multi-frame)")
 _LABELS = {"raw": "raw", "nrrd": "NRRD", "nifti": "NIfTI", "tiff": "TIFF", "tiff-folder": "TIFF folder",
            "npy": ".npy", "npz": ".npz", "metaimage": "MetaImage", "vti": "VTK image data", "zarr": "Zarr",
-           "hdf5": "HDF5"}
-# The formats whose files hold several arrays, one of which dataset= names.
-_DATASET_FORMATS = ("zarr", "hdf5")
+           "hdf5": "HDF5", "dicom": "DICOM", "dicom-folder": "DICOM folder"}
+# The formats whose files hold several arrays (or series), one of which dataset= names.
+_DATASET_FORMATS = ("zarr", "hdf5", "dicom-folder")
 # The files that mark a folder as a Zarr store (format 3; format 2 group and array).
 _ZARR_METADATA = ("zarr.json", ".zgroup", ".zarray")
 # The package that provides each library; the extra that installs it (pyproject.toml).
 _PACKAGES = {"nrrd": "pynrrd", "nibabel": "nibabel", "tifffile": "tifffile", "metaimageio": "metaimageio",
-             "vtkmodules": "vtk", "zarr": "zarr", "h5py": "h5py"}
+             "vtkmodules": "vtk", "zarr": "zarr", "h5py": "h5py",
+             "pydicom": "pydicom"}
 _EXTRAS = {"vtkmodules": "vti"}
 # Deflate never expands more than 1032:1; a compressed header promising more is lying.
 _DEFLATE_MAX_RATIO = 1032
@@ -210,13 +219,13 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
                          f"{path.name}: {given} is for raw files; a {_LABELS[kind]} file knows its shape and dtype")
     if dataset is not None:
         if kind not in _DATASET_FORMATS:
-            raise ValueError(f"{path.name}: dataset= (--dataset) is for Zarr stores and HDF5 files, which hold "
-                             f"several arrays; a {_LABELS[kind]} file is read as one volume")
+            raise ValueError(f"{path.name}: dataset= (--dataset) is for Zarr stores, HDF5 files and DICOM folders, "
+                             f"which hold several arrays or series; a {_LABELS[kind]} file is read as one volume")
         if not isinstance(dataset, str):
             raise ValueError(f"{path.name}: expected the dataset as a path inside the file like 'images/raw', got "
                              f"{dataset!r}")
         dataset = dataset.strip("/") or None  # "/": the root, as in HDF5
-    if kind not in ("tiff-folder", "zarr") and not path.is_file():
+    if kind not in ("tiff-folder", "zarr", "dicom-folder") and not path.is_file():
         raise ValueError(f"{path}: not a regular file")
     reader = _READERS[kind]
     if kind == "raw":
@@ -240,14 +249,15 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
 
 
 def source_files(path: str | Path) -> list[Path]:
-    """The files whose bytes read_file(path) reads: the file itself, the data file(s) of a
-    detached NRRD or MetaImage header, every slice of a TIFF folder, a Zarr store's folder as a
-    whole, the files an HDF5 file's links and datasets point to (so that no output replaces one
-    of them, or lands in the store). Headers that cannot be parsed give [path] (read_file
-    reports what is wrong)."""
+    """The files whose bytes read_file(path) reads: the file itself, the data file(s) of a detached
+    NRRD or MetaImage header, every slice of a TIFF folder and every DICOM file of a DICOM folder, a
+    Zarr store's folder as a whole, the files an HDF5 file's links and datasets point to (so that no
+    output replaces one of them, or lands in the store). Headers that cannot be parsed give [path]
+    (read_file reports what is wrong)."""
     path = Path(path)
     if path.is_dir():
-        return [path] if _is_zarr(path) else _tiff_slices(path)
+        kind = _folder_format(path)
+        return [path] if kind == "zarr" else _tiff_slices(path) if kind == "tiff-folder" else dicom_files(path)
     name = path.name.lower()
     try:
         if name.endswith(".nhdr") or name.endswith(".nrrd"):
@@ -270,16 +280,28 @@ def source_files(path: str | Path) -> list[Path]:
 
 def _format_of(path: Path, dims: Any, dtype: Any) -> str:
     if path.is_dir():
-        return "zarr" if _is_zarr(path) else "tiff-folder"
+        return _folder_format(path)
     name = path.name.lower()
     for ext, kind in _FORMATS:
         if name.endswith(ext):
             return kind
     if dims is not None or dtype is not None or parse_raw_name(path.name) is not None:
         return "raw"  # an anonymous raw file (.bin, .dat, ...) described by --dims/--dtype
+    if is_dicom_file(path):
+        return "dicom"  # a DICOM file without an extension (IM0001, 1.2.840...)
     suffix = "".join(path.suffixes[-2:]) if path.suffixes else "(none)"
     raise ValueError(f"{path.name}: unknown volume format {suffix!r} (supported: {_SUPPORTED}); to read it as "
                      f"raw samples, x fastest, pass --dims X Y Z and --dtype T")
+
+
+def _folder_format(folder: Path) -> str:
+    """zarr, tiff-folder or dicom-folder (the rule of the module docstring); a folder of none of
+    these reads as a TIFF folder, whose reader says what it expected."""
+    if _is_zarr(folder):
+        return "zarr"
+    if not _tiff_slices(folder) and dicom_files(folder):
+        return "dicom-folder"
+    return "tiff-folder"
 
 
 def _is_zarr(folder: Path) -> bool:
@@ -690,7 +712,7 @@ def _tiff_slices(path: Path) -> list[Path]:
 def _read_tiff_folder(path: Path) -> _Result:
     files = _tiff_slices(path)
     if not files:
-        raise ValueError(f"{path}: expected a folder of .tif/.tiff slices, found none")
+        raise ValueError(f"{path}: expected a folder of .tif/.tiff slices or of DICOM files, found neither")
     tifffile = _require("tifffile", path, "TIFF")
     slices = []
     spacing = _UNIT
@@ -905,6 +927,20 @@ def _read_tree(path: Path, what: str, read: Any) -> _Result:
     return data, spacing, origin, []
 
 
+def _read_dicom(path: Path, series: str | None = None) -> _Result:
+    pydicom = _require("pydicom", path, "DICOM")
+    try:
+        data, matrix, translation, notes = read_dicom(pydicom, path, series)
+    except MemoryError:
+        raise
+    except Exception as e:  # what pydicom raises of a damaged file that parsed
+        if isinstance(e, ValueError) and str(e).startswith((f"{path.name}", f"{path}")):
+            raise
+        raise _library_error(path, "DICOM", e) from None
+    data, spacing, origin, geometry_notes = _axis_aligned(path.name, data, matrix, translation)
+    return data, spacing, origin, notes + geometry_notes
+
+
 _READERS = {"raw": _read_raw, "npy": _read_npy, "npz": _read_npz, "nrrd": _read_nrrd, "nifti": _read_nifti,
             "tiff": _read_tiff, "tiff-folder": _read_tiff_folder, "metaimage": _read_metaimage, "vti": _read_vti,
-            "zarr": _read_zarr, "hdf5": _read_hdf5}
+            "zarr": _read_zarr, "hdf5": _read_hdf5, "dicom": _read_dicom, "dicom-folder": _read_dicom}

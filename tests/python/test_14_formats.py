@@ -331,7 +331,7 @@ BAD = {
                   "the data file holds 100 bytes"),
     "truncated tiff": ("t.tif", "TIFF"),
     "single 2-D tiff": ("expected a stack of z slices, found a single 9x7 image",),
-    "empty folder": ("expected a folder of .tif/.tiff slices, found none",),
+    "empty folder": ("expected a folder of .tif/.tiff slices or of DICOM files, found neither",),
     "mismatched slices": ("mixed/s2.tif: expected a 9x7 uint16 slice like s1.tif, got 9x3 uint16",),
     "npz with many arrays": ("expected an array named 'volume' or a single array, found a, b",),
     "zero spacing in the header": ("expected a positive finite spacing, got 0 1 1 in the header",),

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ball, cli
+from conftest import ball, cli, require_module
 
 import waveiso
 from waveiso.formats import FormatWarning, read_file, source_files
@@ -34,12 +34,15 @@ ISO = 40.0  # conftest.ball: a sphere
 
 @pytest.fixture
 def zarr():
-    return pytest.importorskip("zarr", minversion="3")
+    zarr = require_module("zarr")
+    if int(zarr.__version__.split(".")[0]) < 3:
+        pytest.skip(f"zarr {zarr.__version__}: these tests need zarr 3 (pinned in requirements-dev.txt)")
+    return zarr
 
 
 @pytest.fixture
 def h5py():
-    return pytest.importorskip("h5py")
+    return require_module("h5py")
 
 
 def samples(dtype: str = "uint16", seed: int = 14) -> np.ndarray:
@@ -431,9 +434,10 @@ BAD = {
     "h5: not an HDF5 file": ("not a readable HDF5 file (",),
     "h5: truncated": ("not a readable HDF5 file (",),
     "dataset= not a path": ("expected the dataset as a path inside the file like 'images/raw', got 0",),
-    "dataset= on a raw file": ("dataset= (--dataset) is for Zarr stores and HDF5 files, which hold several arrays; "
-                               "a raw file is read as one volume",),
-    "dataset= on .npy": ("(--dataset) is for Zarr stores and HDF5 files", "a .npy file is read as one volume"),
+    "dataset= on a raw file": ("dataset= (--dataset) is for Zarr stores, HDF5 files and DICOM folders, which hold "
+                               "several arrays or series; a raw file is read as one volume",),
+    "dataset= on .npy": ("(--dataset) is for Zarr stores, HDF5 files and DICOM folders",
+                         "a .npy file is read as one volume"),
 }
 
 
@@ -526,8 +530,9 @@ def test14_cli_render(capsys: pytest.CaptureFixture, request: pytest.FixtureRequ
 
 def test15_cli_dataset_on_a_raw_file(capsys: pytest.CaptureFixture, tmp_path: Path, raw_file: Path) -> None:
     code, out, err = cli(capsys, "render", raw_file, "--dataset", "x", "--iso", ISO, "-o", tmp_path / "o.png")
-    assert code == 1 and err == (f"waveiso: error: {raw_file.name}: dataset= (--dataset) is for Zarr stores and "
-                                 "HDF5 files, which hold several arrays; a raw file is read as one volume\n"), err
+    assert code == 1 and err == (f"waveiso: error: {raw_file.name}: dataset= (--dataset) is for Zarr stores, HDF5 "
+                                 "files and DICOM folders, which hold several arrays or series; a raw file is read "
+                                 "as one volume\n"), err
     assert not (tmp_path / "o.png").exists()
 
 
