@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import require_module
 
 import waveiso
 from waveiso.cli import main
@@ -111,7 +112,7 @@ def test06_demo_images_show_their_objects(tmp_path: Path) -> None:
     for result in run_demo(tmp_path, 96, 72):
         s = result.stats
         assert 0.15 < s["hits"] / s["rays"] < 0.9, (result.scene.name, s["hits"])
-    pil = pytest.importorskip("PIL.Image")
+    pil = require_module("PIL.Image", "pillow")
     from waveiso.demo import BACKGROUND
 
     for name in ("bucky", "marschner-lobb"):

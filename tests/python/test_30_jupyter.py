@@ -9,6 +9,7 @@ import re
 
 import numpy as np
 import pytest
+from conftest import require_module
 from PIL import Image
 
 import waveiso
@@ -38,7 +39,7 @@ def test02_html(frame: waveiso.Frame) -> None:
 
 
 def test03_viewer_iframe() -> None:
-    pytest.importorskip("aiohttp")
+    require_module("aiohttp")
     from waveiso.viewer import Viewer
 
     with Viewer(buckyball(16).astype(np.float32)) as viewer:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ball
+from conftest import ball, require_module
 from PIL import Image
 from scipy.spatial.transform import Rotation
 
@@ -87,9 +87,9 @@ def test04_png_frames_exact_and_transparent(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("kind", ["gif", "mp4"])
 def test05_gif_and_mp4_read_back(tmp_path: Path, kind: str) -> None:
-    iio = pytest.importorskip("imageio.v3")
+    iio = require_module("imageio.v3", "imageio")
     if kind == "mp4":
-        pytest.importorskip("imageio_ffmpeg")
+        require_module("imageio_ffmpeg", "imageio-ffmpeg")
     images = frames_rgba(6, (64, 48))
     background = (0.2, 0.4, 0.6)
     path = tmp_path / f"spin.{kind}"
