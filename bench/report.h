@@ -185,6 +185,7 @@ struct Table {
     std::vector<std::string> rule(header.size(), "---");
     print_row(rule);
     for (const auto& r : rows) print_row(r);
+    std::cout << std::flush; // a run stopped later keeps the tables it printed
   }
 
 private:

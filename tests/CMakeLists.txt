@@ -1,7 +1,19 @@
 # C++ tests: GoogleTest, with GMP's exact rationals as the independent reference (tests/cpp), and
 # the CUDA backend's tests (tests/cuda, with CUDA only). WAVEISO_BUILD_CPP_TESTS=OFF builds the
 # CUDA tests alone (scripts/gpu-check: GMP need not be installed on a GPU machine).
-find_package(GTest 1.10 REQUIRED)
+# GoogleTest installed, or built from the source tree WAVEISO_GTEST_SOURCE names (a GPU machine
+# without it: scripts/gpu-check --prepare copies /usr/src/googletest into the checkout).
+set(WAVEISO_GTEST_SOURCE "" CACHE PATH "GoogleTest sources to build instead of find_package(GTest)")
+if(WAVEISO_GTEST_SOURCE)
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+  add_subdirectory(${WAVEISO_GTEST_SOURCE} ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+  if(NOT TARGET GTest::gtest_main)
+    add_library(GTest::gtest_main ALIAS gtest_main)
+  endif()
+else()
+  find_package(GTest 1.10 REQUIRED)
+endif()
 include(GoogleTest)
 option(WAVEISO_BUILD_CPP_TESTS "Build the tests of the core and the CPU backend (need GMP)" ON)
 

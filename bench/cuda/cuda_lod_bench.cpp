@@ -4,8 +4,10 @@
 // a frame's reconstruction from scratch and after a 2° orbit, split into the gather kernels, the
 // transfers (flags and work lists up, redone chunks down) and the host's part (activation, plan,
 // the octree's min/max), then the render kernel's time. Before timing, every ε's coefficients are
-// compared with the CPU's (max |Δ| over the largest coefficient; above 1e-5 the run stops, exit
-// 1), and its GPU frame with the CPU frame (frame_agreement.h; a disagreement stops the run).
+// compared with the CPU's (max |Δ| over the largest coefficient, at most 1e-5), and its GPU frame
+// with the CPU frame (frame_agreement.h): a disagreement is printed and saved in the JSON
+// (disagreements.h), the run goes on, and it exits 1; so does a run that finds neither volume.
+// The JSON is rewritten after each volume.
 // The eye is bench/table3.h's framing camera (lod_bench aims at the surface instead, so the
 // activation percentages differ from Table 4's).
 //
@@ -21,6 +23,8 @@
 #include "../cli.h"
 #include "../report.h"
 #include "dataset_files.h"
+#include "disagreements.h"
+#include "gpu_bench_start.h"
 
 namespace waveiso::bench {
 namespace {
@@ -63,6 +67,13 @@ int run(int argc, char** argv) {
             << "\nhost: " << cpu_model() << ", " << pool.size() << " threads\nload average: " << load_average()
             << "\nbest of " << reps << "\n";
   Json results = Json::array();
+  Disagreements disagreements("cuda_lod_bench");
+  int measured = 0; // volumes
+  const auto save = [&](bool complete) {
+    write_json(opt.json_path, Json::object().set("device", status.device).set("host", machine_json())
+                                  .set("threads", pool.size()).set("complete", complete)
+                                  .set("disagreements", disagreements.json()).set("datasets", results));
+  };
   const Dataset* sets[] = {&kDatasets[1], &kDatasets[2]};
   for (const Dataset* ds : sets) {
     std::optional<waveiso::Volume> loaded = load(*ds, opt.data_dir);
@@ -117,11 +128,9 @@ int run(int argc, char** argv) {
         }
         diff = std::max(diff, max_difference(cpu, gpu));
       }
-      if (diff > 1e-5) {
-        std::cerr << "cuda_lod_bench: " << ds->label << ", ε " << e << ": GPU coefficients differ from the CPU's by "
-                  << diff << " of the largest (limit 1e-5)\n";
-        return 1;
-      }
+      if (diff > 1e-5)
+        disagreements.check("coefficients differ by " + fmt(diff, 3) + " of the largest (limit 1e-5)",
+                            ds->label + ", ε " + fmt(e));
       // The frame of the last reconstruction (the orbit's eye), on both backends.
       Camera moved_cam = cam;
       moved_cam.eye = orbit_eye(cam, 2.0);
@@ -135,13 +144,7 @@ int run(int argc, char** argv) {
         CudaTimings tm;
         const Frame got = gpu_renderer.render(lod, on_device, moved_cam, ds->iso, RenderSettings{}, &tm);
         if (r == 0) {
-          const FrameAgreementLimits limits;
-          const std::string problem = compare_frames(ref, got, limits).problem(limits);
-          if (!problem.empty()) {
-            std::cerr << "cuda_lod_bench: " << ds->label << ", ε " << e << ": GPU frame differs from the CPU's: "
-                      << problem << '\n';
-            return 1;
-          }
+          disagreements.check(ref, got, FrameAgreementLimits{}, ds->label + ", ε " + fmt(e) + " frame");
         } else {
           render_kernel = std::min(render_kernel, tm.kernel_ms);
         }
@@ -164,13 +167,18 @@ int run(int argc, char** argv) {
     t.print();
     results.push(Json::object().set("dataset", ds->label).set("levels", levels).set("plain_render_kernel_ms", plain_kernel)
                      .set("device_bytes", double(device_bytes)).set("rows", rows));
+    ++measured;
+    save(false);
   }
-  write_json(opt.json_path, Json::object().set("device", status.device).set("host", machine_json())
-                                .set("threads", pool.size()).set("datasets", results));
-  return 0;
+  save(true);
+  if (measured == 0) {
+    std::cerr << "cuda_lod_bench: neither volume found in " << opt.data_dir << ": nothing measured\n";
+    return 1;
+  }
+  return disagreements.exit_status();
 }
 
 } // namespace
 } // namespace waveiso::bench
 
-int main(int argc, char** argv) { return waveiso::bench::run(argc, argv); }
+int main(int argc, char** argv) { return waveiso::bench::guarded_main("cuda_lod_bench", waveiso::bench::run, argc, argv); }

@@ -2,8 +2,10 @@
 // tri-linear, tri-quadratic, tri-cubic and the sampling baseline, with the kernel's time apart
 // from the transfers (scene upload once, frame download every frame); then the thread-block
 // shape, every composition × root finder, and the octree leaf size. Every timed configuration's
-// frame is first checked against the CPU renderer's (frame_agreement.h); a disagreement is an
-// error (exit 1), never a number in the table.
+// frame is checked against the CPU renderer's (frame_agreement.h); a disagreement is printed
+// where it happened and saved in the JSON (disagreements.h), the run goes on, and it exits 1.
+// The JSON is rewritten after each dataset ("complete": false until the end), so a run stopped
+// part-way keeps what it measured.
 //
 //   cuda_render_bench [--quick] [--smoke] [--status] [--data DIR] [--json PATH]
 //
@@ -23,6 +25,7 @@
 #include "../../src/cuda/cuda_backend.h"
 #include "../../src/cuda/frame_agreement.h"
 #include "../cli.h"
+#include "disagreements.h"
 #include "gpu_bench_start.h"
 #include "../report.h"
 #include "../table3.h"
@@ -77,14 +80,12 @@ FrameAgreementLimits limits_for(const RenderSettings& s, double voxel) {
   return l;
 }
 
-// The CPU frame agrees with the GPU frame, or the run stops.
-void require_agreement(const Frame& cpu, const Frame& gpu, const RenderSettings& s, double voxel,
-                       const std::string& what) {
-  const FrameAgreementLimits l = limits_for(s, voxel);
-  const std::string problem = compare_frames(cpu, gpu, l).problem(l);
-  if (problem.empty()) return;
-  std::cerr << "cuda_render_bench: CUDA frame differs from the CPU frame (" << what << "): " << problem << '\n';
-  std::exit(1);
+Disagreements disagreements("cuda_render_bench");
+
+// The CPU frame of `cpu` (rendered here) against the GPU frame, recorded where they differ.
+void check_agreement(CpuRenderer& cpu, const waveiso::Volume& v, const Octree& tree, const Camera& cam, float iso,
+                     const RenderSettings& s, const Frame& gpu, const std::string& what) {
+  disagreements.check(cpu.render(v, tree, cam, iso, s), gpu, limits_for(s, 1.0), what);
 }
 
 struct GpuTimes {
@@ -135,15 +136,16 @@ int smoke(const BenchOptions& opt) {
         s.composition = Composition(m / 4 % 5);
         s.root_finder = RootFinder(m % 4);
         if (m == 20) s.method = Method::kSampling;
-        const Frame g = gpu.render(scene, cam, bv.iso, s), c = cpu.render(v, tree, cam, bv.iso, s);
-        require_agreement(c, g, s, 1.0, bv.label + ", degree " + std::to_string(d) + ", configuration " + std::to_string(m));
+        check_agreement(cpu, v, tree, cam, bv.iso, s, gpu.render(scene, cam, bv.iso, s),
+                        bv.label + ", degree " + std::to_string(d) + ", configuration " + std::to_string(m));
         ++configurations;
       }
     }
   }
-  std::cout << "smoke: " << configurations << " configurations rendered on " << cuda_status().device
-            << ", each agreeing with the CPU\n";
-  return 0;
+  std::cout << "smoke: " << configurations << " configurations rendered on " << cuda_status().device << ", "
+            << (disagreements.exit_status() == 0 ? "each agreeing with the CPU" : "NOT all agreeing with the CPU")
+            << '\n';
+  return disagreements.exit_status();
 }
 
 int run(int argc, char** argv) {
@@ -167,7 +169,21 @@ int run(int argc, char** argv) {
   Table transfer{"Where a tri-cubic frame's time goes: kernel vs transfers",
                  {"dataset", "scene MiB", "pack ms", "upload ms (GB/s)", "kernel ms", "download ms (GB/s)", "frame ms", "Mrays/s (kernel)"}, {}};
   Table leaves{"Octree leaf size b: tri-cubic kernel ms", {"dataset", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
-  Json results = Json::array();
+  Json results = Json::array(), jblocks = Json::array(), jmethods = Json::array();
+  const auto save = [&](bool complete) {
+    write_json(opt.json_path, Json::object()
+                                  .set("device", status.device)
+                                  .set("nvcc", WAVEISO_BENCH_CUDA_COMPILER)
+                                  .set("architectures", WAVEISO_BENCH_CUDA_ARCHITECTURES)
+                                  .set("host", machine_json())
+                                  .set("block", Json::object().set("x", CudaRenderer::kDefaultBlockX)
+                                                    .set("y", CudaRenderer::kDefaultBlockY))
+                                  .set("complete", complete)
+                                  .set("disagreements", disagreements.json())
+                                  .set("datasets", results)
+                                  .set("block_shapes", jblocks)
+                                  .set("methods", jmethods));
+  };
   std::vector<BenchVolume> volumes = bench_volumes(opt.data_dir, opt.quick ? 2 : 4, 1 << 30, {128, 256});
   for (const BenchVolume& bv : volumes) {
     const waveiso::Volume* v = &bv.volume;
@@ -182,11 +198,8 @@ int run(int argc, char** argv) {
       const CudaScene scene = gpu.upload(*v, tree);
       const GpuTimes t = time_gpu(gpu, scene, cam, bv.iso, s, reps);
       const Frame ref = cpu.render(*v, tree, cam, bv.iso, s);
-      require_agreement(ref, t.last, s, 1.0, bv.label + ", " + kMethodNames[m]);
-      if (t.last.hits == 0) {
-        std::cerr << "cuda_render_bench: no hits on " << bv.label << ": wrong data or camera\n";
-        return 1;
-      }
+      disagreements.check(ref, t.last, limits_for(s, 1.0), bv.label + ", " + kMethodNames[m]);
+      if (t.last.hits == 0) disagreements.check("no hits: wrong data or camera", bv.label + ", " + kMethodNames[m]);
       const double kernel_fps = 1000.0 / t.kernel_ms, paper = col >= 0 ? kPaperFps[m][col] : NAN;
       row.push_back(fmt(kernel_fps, 4) + (col >= 0 ? " (" + fmt(paper, 3) + ", " + fmt(kernel_fps / paper, 3) + "x)" : "") +
                     ", " + fmt(1000.0 / t.frame_ms, 3) + " to host");
@@ -199,7 +212,7 @@ int run(int argc, char** argv) {
                                   .set("cpu_ms", ref.render_ms).set("scene_bytes", double(scene.bytes()))
                                   .set("pack_ms", scene.pack_ms()).set("upload_ms", scene.upload_ms()));
       if (m == 2) {
-        const double mib = double(scene.bytes()) / double(1 << 20), frame_bytes = double(W) * H * 20.0;
+        const double mib = double(scene.bytes()) / double(1 << 20), frame_bytes = double(W) * H * 21.0; // depth, normal, RGBA, level
         transfer.rows.push_back({bv.label, fmt(mib, 3), fmt(scene.pack_ms(), 3),
                                  fmt(scene.upload_ms(), 3) + " (" + fmt(double(scene.bytes()) / (scene.upload_ms() * 1e6), 3) + ")",
                                  fmt(t.kernel_ms, 3), fmt(t.download_ms, 3) + " (" + fmt(frame_bytes / (t.download_ms * 1e6), 3) + ")",
@@ -213,6 +226,7 @@ int run(int argc, char** argv) {
         const Octree tree = Octree::build(v->grid(), 3, b);
         const CudaScene scene = gpu.upload(*v, tree);
         const GpuTimes t = time_gpu(gpu, scene, cam, bv.iso, {}, reps);
+        check_agreement(cpu, *v, tree, cam, bv.iso, {}, t.last, bv.label + ", leaves of " + std::to_string(b));
         leaf_row.push_back(fmt(t.kernel_ms, 3));
         jleaf.push(Json::object().set("b", b).set("kernel_ms", t.kernel_ms));
       }
@@ -221,6 +235,7 @@ int run(int argc, char** argv) {
     }
     results.push(jd);
     fps.rows.push_back(row);
+    save(false);
   }
   fps.print();
   transfer.print();
@@ -234,7 +249,6 @@ int run(int argc, char** argv) {
   Table blocks{"Thread-block shape (pixels per block): tri-cubic kernel ms, " + last.label +
                    " (culled per block, the default, and without culling)",
                {"block", "kernel ms", "without culling"}, {}};
-  Json jblocks = Json::array();
   const int shapes[][2] = {{8, 4}, {8, 8}, {16, 8}, {8, 16}, {16, 16}, {32, 2}, {32, 4}, {32, 8}};
   RenderSettings unculled;
   unculled.cull_block = 0;
@@ -242,17 +256,20 @@ int run(int argc, char** argv) {
     gpu.set_block(x, y);
     const GpuTimes t = time_gpu(gpu, scene, cam, last.iso, {}, reps);
     const GpuTimes u = time_gpu(gpu, scene, cam, last.iso, unculled, reps);
+    const std::string shape = std::to_string(x) + "x" + std::to_string(y);
+    check_agreement(cpu, last.volume, tree, cam, last.iso, {}, t.last, last.label + ", block " + shape);
+    check_agreement(cpu, last.volume, tree, cam, last.iso, unculled, u.last, last.label + ", block " + shape + " unculled");
     blocks.rows.push_back({std::to_string(x) + "x" + std::to_string(y), fmt(t.kernel_ms, 3), fmt(u.kernel_ms, 3)});
     jblocks.push(Json::object().set("x", x).set("y", y).set("kernel_ms", t.kernel_ms)
                      .set("kernel_ms_unculled", u.kernel_ms));
   }
   gpu.set_block(CudaRenderer::kDefaultBlockX, CudaRenderer::kDefaultBlockY);
   blocks.print();
+  save(false);
 
   const char* comp_names[] = {"naive", "PF", "SB0", "SB1", "SB2"};
   Table methods{"Composition × root finder: tri-cubic kernel ms, " + last.label,
                 {"composition", "LR81", "MR07", "RF", "Sturm"}, {}};
-  Json jmethods = Json::array();
   for (int c = 0; c < 5; ++c) {
     std::vector<std::string> r{comp_names[c]};
     for (int f = 0; f < 4; ++f) {
@@ -260,26 +277,19 @@ int run(int argc, char** argv) {
       s.composition = Composition(c);
       s.root_finder = RootFinder(f);
       const GpuTimes t = time_gpu(gpu, scene, cam, last.iso, s, opt.quick ? 1 : 3);
+      check_agreement(cpu, last.volume, tree, cam, last.iso, s, t.last,
+                      last.label + ", " + comp_names[c] + " × finder " + std::to_string(f));
       r.push_back(fmt(t.kernel_ms, 3));
       jmethods.push(Json::object().set("composition", comp_names[c]).set("finder", f).set("kernel_ms", t.kernel_ms));
     }
     methods.rows.push_back(r);
   }
   methods.print();
-
-  write_json(opt.json_path, Json::object()
-                                .set("device", status.device)
-                                .set("nvcc", WAVEISO_BENCH_CUDA_COMPILER)
-                                .set("architectures", WAVEISO_BENCH_CUDA_ARCHITECTURES)
-                                .set("host", machine_json())
-                                .set("block", Json::object().set("x", gpu.block_x()).set("y", gpu.block_y()))
-                                .set("datasets", results)
-                                .set("block_shapes", jblocks)
-                                .set("methods", jmethods));
-  return 0;
+  save(true);
+  return disagreements.exit_status();
 }
 
 } // namespace
 } // namespace waveiso::bench
 
-int main(int argc, char** argv) { return waveiso::bench::run(argc, argv); }
+int main(int argc, char** argv) { return waveiso::bench::guarded_main("cuda_render_bench", waveiso::bench::run, argc, argv); }

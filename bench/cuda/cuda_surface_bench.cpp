@@ -4,7 +4,8 @@
 // run; the kernel's time apart from the per-frame setup (screen bounds, the frustum form and the
 // upload of its tables) and the frame's download. Every timed configuration's frame is first
 // checked against the CPU surface renderer's (frame_agreement.h, the limits of
-// tests/cuda/test_cuda_surface.cpp); a disagreement is an error (exit 1), never a number.
+// tests/cuda/test_cuda_surface.cpp); a disagreement is printed and saved in the JSON
+// (disagreements.h), the run goes on, and it exits 1. The JSON is rewritten after each surface.
 //
 //   cuda_surface_bench [--quick] [--smoke] [--status] [--json PATH]
 //
@@ -20,6 +21,7 @@
 #include "../../src/cuda/cuda_surface.h"
 #include "../../src/cuda/frame_agreement.h"
 #include "../cli.h"
+#include "disagreements.h"
 #include "gpu_bench_start.h"
 #include "../figure4.h"
 #include "../report.h"
@@ -39,13 +41,10 @@ FrameAgreementLimits limits_for(const SurfaceSettings& s) {
   return l;
 }
 
-// The CPU frame agrees with the GPU frame, or the run stops.
-void require_agreement(const Frame& cpu, const Frame& gpu, const SurfaceSettings& s, const std::string& what) {
-  const FrameAgreementLimits l = limits_for(s);
-  const std::string problem = compare_frames(cpu, gpu, l).problem(l);
-  if (problem.empty()) return;
-  std::cerr << "cuda_surface_bench: CUDA frame differs from the CPU frame (" << what << "): " << problem << '\n';
-  std::exit(1);
+Disagreements disagreements("cuda_surface_bench");
+
+void check_agreement(const Frame& cpu, const Frame& gpu, const SurfaceSettings& s, const std::string& what) {
+  disagreements.check(cpu, gpu, limits_for(s), what);
 }
 
 struct GpuTimes {
@@ -90,13 +89,14 @@ int smoke() {
         else s.method = SurfaceMethod::kFrustum;
         s.root_finder = RootFinder(f);
         const SurfaceFrame g = gpu.render(surface, cam, s), c = cpu.render(surface, cam, s);
-        require_agreement(c.frame, g.frame, s, std::string(e.label) + ", configuration " + std::to_string(3 * f + m));
+        check_agreement(c.frame, g.frame, s, std::string(e.label) + ", configuration " + std::to_string(3 * f + m));
         ++configurations;
       }
   }
-  std::cout << "smoke: " << configurations << " surface configurations rendered on " << cuda_status().device
-            << ", each agreeing with the CPU\n";
-  return 0;
+  std::cout << "smoke: " << configurations << " surface configurations rendered on " << cuda_status().device << ", "
+            << (disagreements.exit_status() == 0 ? "each agreeing with the CPU" : "NOT all agreeing with the CPU")
+            << '\n';
+  return disagreements.exit_status();
 }
 
 int run(int argc, char** argv) {
@@ -123,6 +123,19 @@ int run(int argc, char** argv) {
               {"surface", "viewport", "ours setup", "ours kernel", "ours download", "ours frame", "FF setup",
                "FF kernel", "FF download", "FF frame"}, {}};
   Json results = Json::array();
+  const auto save = [&](bool complete) {
+    write_json(opt.json_path, Json::object()
+                                  .set("device", status.device)
+                                  .set("nvcc", WAVEISO_BENCH_CUDA_COMPILER)
+                                  .set("architectures", WAVEISO_BENCH_CUDA_ARCHITECTURES)
+                                  .set("host", machine_json())
+                                  .set("block", Json::object().set("x", CudaSurfaceRenderer::kBlockX)
+                                                    .set("y", CudaSurfaceRenderer::kBlockY))
+                                  .set("repetitions", reps)
+                                  .set("complete", complete)
+                                  .set("disagreements", disagreements.json())
+                                  .set("results", results));
+  };
   for (const Example& e : figure4()) {
     const AlgebraicSurface surface = e.surface();
     for (const int size : sizes) {
@@ -133,12 +146,9 @@ int run(int argc, char** argv) {
       const GpuTimes to = time_gpu(gpu, surface, cam, ours, reps), tf = time_gpu(gpu, surface, cam, ff, reps);
       const std::string what = std::string(e.label) + " " + std::to_string(size) + "²";
       const SurfaceFrame co = cpu.render(surface, cam, ours), cf = cpu.render(surface, cam, ff);
-      require_agreement(co.frame, to.last.frame, ours, what + " ours");
-      require_agreement(cf.frame, tf.last.frame, ff, what + " frustum form");
-      if (to.last.frame.hits == 0) {
-        std::cerr << "cuda_surface_bench: no hits on " << what << ": wrong surface or camera\n";
-        return 1;
-      }
+      check_agreement(co.frame, to.last.frame, ours, what + " ours");
+      check_agreement(cf.frame, tf.last.frame, ff, what + " frustum form");
+      if (to.last.frame.hits == 0) disagreements.check("no hits: wrong surface or camera", what);
       const int d = surface.degree();
       frames.rows.push_back({std::string(e.label) + " " + e.formula, fmt_int(d), std::to_string(size) + "²",
                              fmt(to.kernel_ms), fmt(tf.kernel_ms), fmt(tf.kernel_ms / to.kernel_ms, 3),
@@ -159,22 +169,15 @@ int run(int argc, char** argv) {
                        .set("frustum_over_ours_kernel", tf.kernel_ms / to.kernel_ms)
                        .set("cpu_ms", Json::object().set("ours", co.frame.render_ms).set("frustum", cf.frame.render_ms)));
     }
+    save(false);
   }
   frames.print();
   split.print();
-  write_json(opt.json_path, Json::object()
-                                .set("device", status.device)
-                                .set("nvcc", WAVEISO_BENCH_CUDA_COMPILER)
-                                .set("architectures", WAVEISO_BENCH_CUDA_ARCHITECTURES)
-                                .set("host", machine_json())
-                                .set("block", Json::object().set("x", CudaSurfaceRenderer::kBlockX)
-                                                  .set("y", CudaSurfaceRenderer::kBlockY))
-                                .set("repetitions", reps)
-                                .set("results", results));
-  return 0;
+  save(true);
+  return disagreements.exit_status();
 }
 
 } // namespace
 } // namespace waveiso::bench
 
-int main(int argc, char** argv) { return waveiso::bench::run(argc, argv); }
+int main(int argc, char** argv) { return waveiso::bench::guarded_main("cuda_surface_bench", waveiso::bench::run, argc, argv); }

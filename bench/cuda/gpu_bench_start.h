@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstring>
+#include <exception>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -39,6 +40,18 @@ inline GpuBenchStart start_gpu_bench(int argc, char** argv, const std::string& n
     s.exit = 0;
   }
   return s;
+}
+
+// main() of a GPU benchmark: run(argc, argv), with an exception (a CUDA error, say) reported
+// as one line and exit status 1 after what was printed so far is flushed.
+inline int guarded_main(const char* name, int (*run)(int, char**), int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cout << std::flush;
+    std::cerr << name << ": " << e.what() << '\n';
+    return 1;
+  }
 }
 
 } // namespace waveiso::bench

@@ -85,7 +85,8 @@ class CudaRenderer {
   CudaRenderer& operator=(const CudaRenderer&) = delete;
 
   // The threads per block as a tile of x × y pixels; std::invalid_argument unless both are >= 1,
-  // x·y is a multiple of 32 (whole warps) and at most 1024.
+  // x·y is a multiple of 32 (whole warps) and at most 1024. A frame whose kernel cannot run that
+  // many threads (its registers: 256 or fewer for degree 3) throws std::invalid_argument too.
   void set_block(int x, int y) {
     if (x < 1 || y < 1 || x * y > 1024 || (x * y) % 32 != 0)
       throw std::invalid_argument("thread block of " + std::to_string(x) + "x" + std::to_string(y) +

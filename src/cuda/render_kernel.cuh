@@ -6,6 +6,8 @@
 #pragma once
 
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 
 #include "render_launch.h"
 #include "waveiso/accel/ray_cone.h"
@@ -60,9 +62,24 @@ __global__ void render_pixels(FrameJobOf<Scene> job, CellMethod method) {
     atomicAdd(job.hits, static_cast<unsigned long long>(block_hits));
 }
 
+// A block of more threads than the kernel's registers allow (65536 per block: 1024 threads of
+// up to 64 registers, 256 of the degree-3 kernels' 168-255) fails to launch with "too many
+// resources requested"; say so in terms of the block the caller chose (CudaRenderer::set_block).
+inline void require_block_fits(const void* kernel, dim3 block) {
+  cudaFuncAttributes a{};
+  if (cudaFuncGetAttributes(&a, kernel) != cudaSuccess) return; // the launch reports the error
+  const int threads = int(block.x * block.y * block.z);
+  if (threads > a.maxThreadsPerBlock)
+    throw std::invalid_argument("thread block of " + std::to_string(block.x) + "x" + std::to_string(block.y) +
+                                " pixels (" + std::to_string(threads) + " threads): this frame's kernel runs at most " +
+                                std::to_string(a.maxThreadsPerBlock) + " threads per block (" +
+                                std::to_string(a.numRegs) + " registers each); choose a smaller block");
+}
+
 template <int D, Composition C, RootFinder F, class Scene>
 cudaError_t launch_exact(const FrameJobOf<Scene>& job, const RenderSettings& s, dim3 grid, dim3 block,
                          cudaStream_t stream) {
+  require_block_fits(reinterpret_cast<const void*>(&render_pixels<Scene, ExactMethod<D, C, F>>), block);
   render_pixels<<<grid, block, 0, stream>>>(job, ExactMethod<D, C, F>{s.roots});
   return cudaGetLastError();
 }
@@ -72,6 +89,7 @@ cudaError_t launch_sampling(const FrameJobOf<Scene>& job, const RenderSettings& 
                             cudaStream_t stream) {
   const Vec3<double> inv = job.rays.inv_spacing;
   const SamplingMethod<D> m{sampling_step_t(s, {1.0 / inv.x, 1.0 / inv.y, 1.0 / inv.z}), s.sampling_bisections};
+  require_block_fits(reinterpret_cast<const void*>(&render_pixels<Scene, SamplingMethod<D>>), block);
   render_pixels<<<grid, block, 0, stream>>>(job, m);
   return cudaGetLastError();
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -203,6 +204,7 @@ TEST_F(Cuda, TheEyeMayBeInsideTheVolume) {
 }
 
 // Every pixel is its own thread: the block shape and the order of frames sizes change nothing.
+// A block of more threads than the kernel's registers allow is refused by name.
 TEST_F(Cuda, BlockShapesAndBufferReuseGiveTheSameFrame) {
   const test::Scene scene = test::marschner_lobb_scene(41, 97, 61); // sizes no block divides
   const Octree tree = Octree::build(scene.volume.grid(), 3, 4);
@@ -216,11 +218,18 @@ TEST_F(Cuda, BlockShapesAndBufferReuseGiveTheSameFrame) {
   large.height = 150;
   const Frame bigger = gpu.render(on_device, large, scene.iso, {}); // grows the buffers
   EXPECT_EQ(bigger.width, 211);
-  const int shapes[][2] = {{8, 8}, {16, 8}, {32, 4}, {32, 32}, {1, 32}, {32, 1}};
+  const int shapes[][2] = {{8, 8}, {16, 8}, {32, 4}, {16, 16}, {1, 32}, {32, 1}, {32, 32}};
   for (const auto& [x, y] : shapes) {
     gpu.set_block(x, y);
     CudaTimings t;
-    const Frame f = gpu.render(on_device, scene.camera, scene.iso, {}, &t);
+    Frame f;
+    try {
+      f = gpu.render(on_device, scene.camera, scene.iso, {}, &t);
+    } catch (const std::invalid_argument& e) { // 1024 threads of the degree-3 kernel's 168+ registers
+      EXPECT_EQ(x * y, 1024) << e.what();
+      EXPECT_NE(std::string(e.what()).find("threads per block"), std::string::npos) << e.what();
+      continue;
+    }
     EXPECT_EQ(f.depth, first.depth) << x << "x" << y;
     EXPECT_EQ(f.normal, first.normal) << x << "x" << y;
     EXPECT_EQ(f.rgba, first.rgba) << x << "x" << y;
