@@ -2,7 +2,7 @@
 // composition method of Table 1 (D = 3, float), per basis transform, per root finder of Table 2
 // (degree 9, float), and the two variants of the §3.6 unrolling factor. Each loads its inputs from
 // global memory and stores its result, as a renderer's kernel would, so nothing is optimised away.
-// Compiled to a cubin only (no GPU needed); never launched.
+// machine_code.py reads them from a cubin (no GPU needed); cuda_table_bench launches and times them.
 #include "../dynamic_loops.h"
 #include "waveiso/poly/compose.h"
 #include "waveiso/roots/first_root.h"

@@ -98,51 +98,60 @@ void CudaChunkReconstructor::reconstruct(const LodReconstruction& lod, int l, co
   const int k = h.chunk();
   const std::int64_t k3 = std::int64_t(k) * k * k;
 
-  auto t0 = Clock::now();
-  const std::vector<std::uint8_t>& flags = lod.active_flags(l + 1);
-  upload(m.active[std::size_t(l) + 1], flags.data(), flags.size(), "cudaMemcpy (active flags)");
-  std::vector<int> list(work.size() * 3);
-  for (std::size_t w = 0; w < work.size(); ++w)
-    for (int a = 0; a < 3; ++a) list[3 * w + std::size_t(a)] = work[w][std::size_t(a)];
-  upload(m.chunks, list.data(), list.size(), "cudaMemcpy (work list)");
-  m.timings.transfer_ms += ms_since(t0);
+  // A frame cut short (a CUDA error, no memory) leaves the device levels part-updated: forget
+  // them, so that the next frame reconstructs from scratch (LodReconstruction::update asks
+  // holds()) rather than on top of them, and drop this frame's pending chunks.
+  try {
+    auto t0 = Clock::now();
+    const std::vector<std::uint8_t>& flags = lod.active_flags(l + 1);
+    upload(m.active[std::size_t(l) + 1], flags.data(), flags.size(), "cudaMemcpy (active flags)");
+    std::vector<int> list(work.size() * 3);
+    for (std::size_t w = 0; w < work.size(); ++w)
+      for (int a = 0; a < 3; ++a) list[3 * w + std::size_t(a)] = work[w][std::size_t(a)];
+    upload(m.chunks, list.data(), list.size(), "cudaMemcpy (work list)");
+    m.timings.transfer_ms += ms_since(t0);
 
-  wavelet::GatherJob job = lod.gather_job(l); // the geometry; the pointers are the device's
-  job.src.coeff = m.level(l + 1);
-  job.src.details = m.blob.details[l + 1];
-  job.src.active = m.active[std::size_t(l) + 1].get<std::uint8_t>();
-  job.fine = m.fine_level(l);
-  const std::size_t batch = std::min(work.size(), kMaxBatch);
-  if (m.scratch.bytes() < batch * std::size_t(job.scratch_per_chunk) * sizeof(float))
-    m.scratch = cuda::DeviceMemory(batch * std::size_t(job.scratch_per_chunk) * sizeof(float));
-  if (m.staging.bytes() < work.size() * std::size_t(k3) * sizeof(float))
-    m.staging = cuda::DeviceMemory(work.size() * std::size_t(k3) * sizeof(float));
-  job.scratch = m.scratch.get<float>();
+    wavelet::GatherJob job = lod.gather_job(l); // the geometry; the pointers are the device's
+    job.src.coeff = m.level(l + 1);
+    job.src.details = m.blob.details[l + 1];
+    job.src.active = m.active[std::size_t(l) + 1].get<std::uint8_t>();
+    job.fine = m.fine_level(l);
+    const std::size_t batch = std::min(work.size(), kMaxBatch);
+    if (m.scratch.bytes() < batch * std::size_t(job.scratch_per_chunk) * sizeof(float))
+      m.scratch = cuda::DeviceMemory(batch * std::size_t(job.scratch_per_chunk) * sizeof(float));
+    if (m.staging.bytes() < work.size() * std::size_t(k3) * sizeof(float))
+      m.staging = cuda::DeviceMemory(work.size() * std::size_t(k3) * sizeof(float));
+    job.scratch = m.scratch.get<float>();
 
-  const dim3 threads(static_cast<unsigned>(k), static_cast<unsigned>(k));
-  check(cudaEventRecord(m.start.get()), "cudaEventRecord");
-  for (std::size_t first = 0; first < work.size(); first += batch) {
-    const unsigned n = unsigned(std::min(batch, work.size() - first));
-    job.chunks = m.chunks.get<int>() + 3 * first;
-    job.staging = m.staging.get<float>() + first * std::size_t(k3);
-    cuda::gather_z<<<n, threads>>>(job);
-    cuda::gather_y<<<n, threads>>>(job);
-    cuda::gather_x<<<n, threads>>>(job);
-    m.timings.launches += 3;
+    const dim3 threads(static_cast<unsigned>(k), static_cast<unsigned>(k));
+    check(cudaEventRecord(m.start.get()), "cudaEventRecord");
+    for (std::size_t first = 0; first < work.size(); first += batch) {
+      const unsigned n = unsigned(std::min(batch, work.size() - first));
+      job.chunks = m.chunks.get<int>() + 3 * first;
+      job.staging = m.staging.get<float>() + first * std::size_t(k3);
+      cuda::gather_z<<<n, threads>>>(job);
+      cuda::gather_y<<<n, threads>>>(job);
+      cuda::gather_x<<<n, threads>>>(job);
+      m.timings.launches += 3;
+    }
+    check(cudaGetLastError(), "gather kernels (launch)");
+    check(cudaEventRecord(m.stop.get()), "cudaEventRecord");
+    check(cudaEventSynchronize(m.stop.get()), "gather kernels");
+    float kernel_ms = 0;
+    check(cudaEventElapsedTime(&kernel_ms, m.start.get(), m.stop.get()), "cudaEventElapsedTime");
+    m.timings.kernel_ms += kernel_ms;
+
+    t0 = Clock::now();
+    Impl::Pending p{l, std::move(list), std::vector<float>(work.size() * std::size_t(k3))};
+    check(cudaMemcpy(p.values.data(), m.staging.get(), p.values.size() * sizeof(float), cudaMemcpyDeviceToHost),
+          "cudaMemcpy (reconstructed chunks)");
+    m.timings.transfer_ms += ms_since(t0);
+    m.pending.push_back(std::move(p));
+  } catch (...) {
+    m.pending.clear();
+    m.owner = nullptr;
+    throw;
   }
-  check(cudaGetLastError(), "gather kernels (launch)");
-  check(cudaEventRecord(m.stop.get()), "cudaEventRecord");
-  check(cudaEventSynchronize(m.stop.get()), "gather kernels");
-  float kernel_ms = 0;
-  check(cudaEventElapsedTime(&kernel_ms, m.start.get(), m.stop.get()), "cudaEventElapsedTime");
-  m.timings.kernel_ms += kernel_ms;
-
-  t0 = Clock::now();
-  Impl::Pending p{l, std::move(list), std::vector<float>(work.size() * std::size_t(k3))};
-  check(cudaMemcpy(p.values.data(), m.staging.get(), p.values.size() * sizeof(float), cudaMemcpyDeviceToHost),
-        "cudaMemcpy (reconstructed chunks)");
-  m.timings.transfer_ms += ms_since(t0);
-  m.pending.push_back(std::move(p));
 }
 
 void CudaChunkReconstructor::finish(const LodReconstruction& lod, std::vector<std::vector<float>>& coefficients) {

@@ -34,9 +34,10 @@ CudaScene CudaRenderer::upload(const Volume& volume, const Octree& tree) {
   require_device();
   impl->origin = volume.origin();
   impl->spacing = volume.spacing();
-  // Packed into page-locked memory so that the copy runs at the bus's speed, in one transfer.
-  auto t0 = Clock::now();
+  // Packed into page-locked memory so that the copy runs at the bus's speed, in one transfer
+  // (pack_ms: the packing alone, not the allocation).
   cuda::PinnedMemory staging(impl->layout.bytes);
+  auto t0 = Clock::now();
   pack_scene_blob(volume, tree, impl->layout, staging.get<std::byte>());
   impl->pack_ms = ms_since(t0);
   impl->blob = cuda::DeviceMemory(impl->layout.bytes);

@@ -84,8 +84,8 @@ SurfaceFrame CudaSurfaceRenderer::render(const AlgebraicSurface& surface, const 
                                          const SurfaceSettings& settings, CudaTimings* timings) {
   const SurfaceView& s = surface.view();
   check_surface_inputs(camera, settings); // before anything is allocated
-  cuda::require_device();
   SurfaceFrame out = begin_surface_frame(s, camera, settings);
+  cuda::require_device(); // after every check of the inputs, as the header says
   const cuda::SurfaceLaunchFn launch = pick(s, out, settings);
   if (!impl_) impl_ = std::make_unique<Impl>();
   Impl& b = *impl_;
