@@ -4,15 +4,21 @@ and works out their geometry.
 
 Which files. In a folder, every file with the DICOM preamble ("DICM" at byte 128), and every
 .dcm/.dicom file, is read (scanners and PACS exports name slices IM0001, 1.2.840..., or anything
-else); objects without pixel data (a DICOMDIR, reports) are passed over. Sub-folders are not
-searched; a file without pixel data that may be a slice cut short is refused. The images of a folder
-are grouped by SeriesInstanceUID: one series is the volume; of several, ``series`` (``dataset=``,
-``--dataset``) names one by its SeriesInstanceUID or SeriesNumber, and without it the error lists
-them. A single file is read alone when it holds several frames (an enhanced CT/MR image); a file of
-one slice is refused with the folder to pass instead.
+else); hidden files (a name starting with ".", such as the "._IM0001" a Mac leaves beside each
+file) are not, nor are sub-folders. Headers are read first, without pixel data; only the chosen
+series' pixels are decoded, one slice at a time. Objects without image attributes are passed
+over where they cannot be a slice: a DICOMDIR, a report or presentation state of another series,
+a .dcm file that holds no DICOM at all (with a FormatWarning). Anything else without them is
+refused: pydicom reads a file cut short without complaint, as far as it goes. The images of a
+folder are grouped by SeriesInstanceUID: one series is the volume; of several, ``series``
+(``dataset=``, ``--dataset``) names one by its SeriesInstanceUID or else its SeriesNumber
+(compared as a number), and without it the error lists them. A single file is read alone when it
+holds several frames (an enhanced CT/MR image); a file of one slice is refused with the folder to
+pass instead. Files without a file meta header (older writers) are decoded in the encoding
+pydicom read their elements in.
 
 Order and geometry. Slices are ordered along the normal of their ImageOrientationPatient (the
-cross product of its row and column directions) by the projection of their
+cross product of its row and column directions, each normalised) by the projection of their
 ImagePositionPatient, as DICOM readers do, not by file name or InstanceNumber, which need not
 follow the anatomy. The index-to-world transform has columns PixelSpacing[1] times the row
 direction (x: along a row), PixelSpacing[0] times the column direction (y: down the columns)
@@ -20,14 +26,16 @@ and the step from one slice position to the next (z); its translation is the fir
 position. waveiso.formats then applies its header-geometry rule to it (an axis-aligned grid
 keeps every sample's world position; a coronal, sagittal, oblique or gantry-tilted one has its
 rotation dropped, with a FormatWarning). World coordinates are DICOM's patient coordinates (LPS,
-in mm), not NIfTI's RAS. Slices must share their size, orientation and pixel spacing, and no two
-may lie at the same position (several echoes or time points in one series); unevenly spaced
-slices (a missing one) are placed at their mean spacing, with a FormatWarning, since a volume
-is a regular grid. Multi-frame files take the same attributes per frame from their functional
-groups (per-frame, else shared), or, lacking those, from the top level with frames
-SpacingBetweenSlices (else SliceThickness) apart along the normal. Without ImagePositionPatient
-single-frame slices are ordered by InstanceNumber, the same way apart; missing geometry
-otherwise defaults to spacing 1 and the identity orientation, each with a FormatWarning.
+in mm), not NIfTI's RAS. Slices must share their size, orientation and pixel spacing; each of
+these and the position is given by every slice or by none (then it defaults, with a
+FormatWarning: the identity orientation, spacing 1, and, without positions, InstanceNumber order
+SpacingBetweenSlices (else SliceThickness, else 1) apart from the origin). No two slices may lie
+at the same position (several echoes or time points in one series); unevenly spaced slices (a
+missing one) are placed at their mean spacing, with a FormatWarning, since a volume is a regular
+grid. Multi-frame files take the same attributes per frame from their functional groups
+(per-frame, else shared, else the top level); frames without any position (a legacy multi-frame
+image) are stacked from the top-level ImagePositionPatient along the normal, the declared step
+apart. What pydicom warns of while reading (malformed values) becomes a FormatWarning too.
 
 Samples. The stored values go through each slice's RescaleSlope and RescaleIntercept (CT's
 Hounsfield units) as the modality LUT of the standard says. With slope 1 and whole-number
@@ -40,6 +48,7 @@ them the error names the file and its transfer syntax.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
@@ -53,9 +62,14 @@ _LISTED = 12  # series named in an error message, at most
 # Orientations closer than this (direction cosines) are the same; DICOM writes them as decimal
 # strings of at most 16 characters, so equal orientations may differ in the last digits.
 _ORIENTATION_TOL = 1e-4
-# Slice steps within this fraction of the mean are even (decimal round-off of the positions);
-# a missing slice is a whole step off.
+# A direction cosine vector this far from unit length is an error, not round-off.
+_UNIT_TOL = 1e-2
+# Slice positions within this fraction of the mean step of an even grid are even (decimal
+# round-off); a missing slice is a whole step off.
 _SPACING_TOL = 1e-2
+# Two slices closer than this fraction of their distance from the origin share a position: far
+# below what 16-character decimal positions resolve between distinct slices.
+_SAME_POSITION = 1e-9
 _IDENTITY = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0)
 _DICOMDIR = "1.2.840.10008.1.3.10"  # Media Storage Directory Storage
 # A volume: its samples (nz, ny, nx), the matrix and translation that map index (x, y, z) to
@@ -64,8 +78,8 @@ _Volume = tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]
 
 
 def is_dicom_file(path: Path) -> bool:
-    """A regular file with the DICOM preamble, or named .dcm/.dicom."""
-    if not path.is_file():
+    """A regular, not hidden, file with the DICOM preamble or named .dcm/.dicom."""
+    if path.name.startswith(".") or not path.is_file():
         return False
     if path.name.lower().endswith(_EXTENSIONS):
         return True
@@ -99,50 +113,57 @@ class _Image:
 
 def read_dicom(pydicom: Any, path: Path, series: str | None) -> _Volume:
     """The volume of the DICOM folder or multi-frame file ``path`` (see above)."""
+    notes: list[str] = []
     if path.is_dir():
-        images, notes = _folder_images(pydicom, path, series)
+        images = _folder_images(pydicom, path, series, notes)
     else:
-        images, notes = _file_images(pydicom, path)
-    array, matrix, translation, geometry_notes = _stack(path.name, images)
-    return array, matrix, translation, notes + geometry_notes
+        images = _file_images(pydicom, path, notes)
+    array, matrix, translation = _stack(path.name, images, notes)
+    return array, matrix, translation, list(dict.fromkeys(notes))  # pydicom repeats itself per file
 
 
-def _read(pydicom: Any, file: Path, label: str) -> Any:
-    try:  # force: a .dcm file without the preamble (older writers) is still DICOM
-        return pydicom.dcmread(str(file), force=True)
-    except Exception as e:
-        raise ValueError(f"{label}: not a readable DICOM file ({_text(e)})") from None
+def _read(pydicom: Any, file: Path, label: str, notes: list[str], *, pixels: bool) -> Any:
+    """The dataset of `file` (its header only, unless `pixels`), ready to decode: a file without a
+    file meta header gets the transfer syntax of the encoding pydicom read it in."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:  # force: a file without the preamble (older writers) is still DICOM
+            ds = pydicom.dcmread(str(file), force=True, stop_before_pixels=not pixels)
+        except Exception as e:
+            raise ValueError(f"{label}: not a readable DICOM file ({_text(e)})") from None
+    notes += [f"pydicom: {_text(w.message)}" for w in caught if issubclass(w.category, UserWarning)]
+    meta = getattr(ds, "file_meta", None)
+    if meta is not None and "TransferSyntaxUID" not in meta:
+        implicit, little = ds.original_encoding
+        uid = pydicom.uid
+        meta.TransferSyntaxUID = (uid.ImplicitVRLittleEndian if implicit else
+                                  uid.ExplicitVRLittleEndian if little else uid.ExplicitVRBigEndian)
+    return ds
 
 
-def _text(e: BaseException) -> str:
+def _text(e: Any) -> str:
     return str(e).strip().replace("\n", " ") or type(e).__name__
 
 
-def _folder_images(pydicom: Any, folder: Path, series: str | None) -> tuple[list[_Image], list[str]]:
+def _folder_images(pydicom: Any, folder: Path, series: str | None, notes: list[str]) -> list[_Image]:
     files = dicom_files(folder)
     if not files:
         raise ValueError(f"{folder}: expected a folder of DICOM files (or of .tif/.tiff slices), found none")
     groups: dict[str, list[tuple[Path, Any]]] = {}
     others = []
     for file in files:
-        ds = _read(pydicom, file, f"{folder.name}/{file.name}")
-        if "PixelData" in ds:
+        ds = _read(pydicom, file, f"{folder.name}/{file.name}", notes, pixels=False)
+        if "Rows" in ds and "Columns" in ds:
             groups.setdefault(str(ds.get("SeriesInstanceUID", "")), []).append((file, ds))
         else:
             others.append((file, ds))
     for file, ds in others:
-        _check_not_an_image(f"{folder.name}/{file.name}", ds, groups)
+        _pass_over(f"{folder.name}/{file.name}", ds, groups, notes)
     if not groups:
-        raise ValueError(f"{folder.name}: expected DICOM images, found {len(files)} DICOM files without pixel data "
+        raise ValueError(f"{folder.name}: expected DICOM images, found {len(files)} DICOM files without image data "
                          "(a DICOMDIR? pass the folder that holds a series' slices)")
     if series is not None:
-        chosen = [uid for uid, members in groups.items()
-                  if series in (uid, str(members[0][1].get("SeriesNumber", "")))]
-        if len(chosen) != 1:
-            found = "none" if not chosen else f"{len(chosen)} with that SeriesNumber"
-            raise ValueError(f"{folder.name}: expected one series with SeriesInstanceUID or SeriesNumber {series!r}, "
-                             f"found {found} ({_listing(groups)})")
-        members = groups[chosen[0]]
+        members = groups[_chosen(folder.name, groups, series)]
     elif len(groups) > 1:
         raise ValueError(f"{folder.name}: holds {len(groups)} series ({_listing(groups)}); pass dataset= "
                          "(--dataset) with the SeriesNumber or SeriesInstanceUID of the one to read")
@@ -150,27 +171,53 @@ def _folder_images(pydicom: Any, folder: Path, series: str | None) -> tuple[list
         members = next(iter(groups.values()))
     multi = [file for file, ds in members if _frames(ds) > 1]
     if multi and len(members) > 1:
-        raise ValueError(f"{folder.name}/{multi[0].name}: a series mixes multi-frame and other files "
-                         f"({len(members)} files); pass the multi-frame file itself")
+        raise ValueError(f"{folder.name}/{multi[0].name}: a series of {len(members)} files of which "
+                         f"{len(multi)} hold several frames; pass one multi-frame file itself")
     if multi:
-        return _frame_images(f"{folder.name}/{multi[0].name}", members[0][1])
-    return [_slice_image(f"{folder.name}/{file.name}", ds) for file, ds in members], []
+        return _frame_images(pydicom, multi[0], f"{folder.name}/{multi[0].name}", members[0][1], notes)
+    return [_slice_image(pydicom, file, f"{folder.name}/{file.name}", ds, notes) for file, ds in members]
 
 
-def _check_not_an_image(label: str, ds: Any, groups: dict[str, list[tuple[Path, Any]]]) -> None:
-    """Pass over a DICOMDIR or an object of another series without image attributes (a report,
-    a presentation state); refuse anything else without pixel data. pydicom reads a truncated
-    file without complaint, as far as it goes, so a slice cut short before its pixel data looks
-    like such an object: it still has its series's UID, or, cut before that, no series at all."""
+def _pass_over(label: str, ds: Any, groups: dict[str, list[tuple[Path, Any]]], notes: list[str]) -> None:
+    """Pass over a DICOMDIR, an object of another series without image attributes (a report, a
+    presentation state) or a .dcm file without any DICOM in it; refuse anything else without
+    image attributes. pydicom reads a file cut short without complaint, as far as it goes, so a
+    slice cut before its image attributes still has its series's UID, or, cut before that, its
+    preamble or SOP class."""
     meta = getattr(ds, "file_meta", None)
     if getattr(meta, "MediaStorageSOPClassUID", None) == _DICOMDIR or "DirectoryRecordSequence" in ds:
         return
     series = ds.get("SeriesInstanceUID")
-    if series is not None and str(series) not in groups and "Rows" not in ds:
+    if series is not None and str(series) not in groups:
         return
-    raise ValueError(f"{label}: a DICOM file without pixel data, "
+    if series is None and ds.preamble is None and "SOPClassUID" not in ds and "MediaStorageSOPClassUID" not in (
+            meta or {}):
+        notes.append(f"{label.split('/', 1)[-1]} is passed over: no DICOM elements in it")
+        return
+    raise ValueError(f"{label}: a DICOM file without image attributes (Rows, Columns), "
                      f"{'in the series of the images' if series is not None else 'without a series'} "
                      "(a truncated file?)")
+
+
+def _chosen(name: str, groups: dict[str, list[tuple[Path, Any]]], series: str) -> str:
+    """The SeriesInstanceUID that `series` names: a UID, else a SeriesNumber (as a number)."""
+    if series in groups:
+        return series
+    chosen = [uid for uid, members in groups.items() if _same_number(series, members[0][1].get("SeriesNumber"))]
+    if len(chosen) != 1:
+        found = "none" if not chosen else f"{len(chosen)} with that SeriesNumber"
+        raise ValueError(f"{name}: expected one series with SeriesInstanceUID or SeriesNumber {series!r}, found "
+                         f"{found} ({_listing(groups)})")
+    return chosen[0]
+
+
+def _same_number(given: str, number: Any) -> bool:
+    if number is None:
+        return False
+    try:
+        return int(given) == int(number)
+    except (TypeError, ValueError):
+        return given.strip() == str(number).strip()
 
 
 def _listing(groups: dict[str, list[tuple[Path, Any]]]) -> str:
@@ -193,15 +240,15 @@ def _frames(ds: Any) -> int:
         return 1
 
 
-def _file_images(pydicom: Any, file: Path) -> tuple[list[_Image], list[str]]:
-    ds = _read(pydicom, file, file.name)
-    if "PixelData" not in ds:
-        raise ValueError(f"{file.name}: expected a DICOM image, found no pixel data "
+def _file_images(pydicom: Any, file: Path, notes: list[str]) -> list[_Image]:
+    ds = _read(pydicom, file, file.name, notes, pixels=False)
+    if "Rows" not in ds or "Columns" not in ds:
+        raise ValueError(f"{file.name}: expected a DICOM image, found no image attributes (Rows, Columns) "
                          f"({str(ds.get('SOPClassUID', 'unknown SOP class'))})")
     if _frames(ds) == 1:
         raise ValueError(f"{file.name}: a single {ds.get('Columns')}x{ds.get('Rows')} DICOM slice, not a volume; "
                          f"pass its folder ({file.parent}) to read its series")
-    return _frame_images(file.name, ds)
+    return _frame_images(pydicom, file, file.name, ds, notes)
 
 
 def _numbers(value: Any, count: int) -> np.ndarray | None:
@@ -231,17 +278,17 @@ def _instance(ds: Any) -> int | None:
         return None
 
 
-def _pixels(ds: Any, label: str) -> Callable[[], np.ndarray]:
-    """Decodes the stored values once, then drops the encoded bytes and pydicom's cached array."""
+def _pixels(pydicom: Any, file: Path, label: str, notes: list[str]) -> Callable[[], np.ndarray]:
+    """Reads `file` again, whole, and decodes its stored values (for want of memory, the headers
+    of a folder were read without them)."""
     def decode() -> np.ndarray:
+        ds = _read(pydicom, file, label, notes, pixels=True)
         try:
-            data = ds.pixel_array
+            return ds.pixel_array
         except Exception as e:
             syntax = getattr(getattr(ds, "file_meta", None), "TransferSyntaxUID", None)
             name = getattr(syntax, "name", str(syntax)) if syntax is not None else "unknown transfer syntax"
             raise ValueError(f"{label}: cannot decode its pixel data ({name}: {_text(e)})") from None
-        del ds.PixelData
-        return data
 
     return decode
 
@@ -253,13 +300,14 @@ def _check_monochrome(ds: Any, label: str) -> None:
                          f"({ds.get('PhotometricInterpretation', 'colour')})")
 
 
-def _slice_image(label: str, ds: Any) -> _Image:
+def _slice_image(pydicom: Any, file: Path, label: str, ds: Any, notes: list[str]) -> _Image:
     _check_monochrome(ds, label)
     return _Image(label=label, position=_numbers(ds.get("ImagePositionPatient"), 3),
                   orientation=_numbers(ds.get("ImageOrientationPatient"), 6),
                   pixel_spacing=_numbers(ds.get("PixelSpacing"), 2),
                   slope=_scalar(ds.get("RescaleSlope"), 1.0), intercept=_scalar(ds.get("RescaleIntercept"), 0.0),
-                  instance=_instance(ds), declared_step=_declared_step(ds), pixels=_pixels(ds, label))
+                  instance=_instance(ds), declared_step=_declared_step(ds),
+                  pixels=_pixels(pydicom, file, label, notes))
 
 
 def _group_item(groups: Any, sequence: str) -> Any:
@@ -270,7 +318,7 @@ def _group_item(groups: Any, sequence: str) -> Any:
     return items[0] if items else None
 
 
-def _frame_images(label: str, ds: Any) -> tuple[list[_Image], list[str]]:
+def _frame_images(pydicom: Any, file: Path, label: str, ds: Any, notes: list[str]) -> list[_Image]:
     """The frames of a multi-frame file, with their functional groups' geometry."""
     _check_monochrome(ds, label)
     frames = _frames(ds)
@@ -280,11 +328,12 @@ def _frame_images(label: str, ds: Any) -> tuple[list[_Image], list[str]]:
         raise ValueError(f"{label}: NumberOfFrames is {frames} but PerFrameFunctionalGroupsSequence has "
                          f"{len(per_frame)} items")
     decoded: list[np.ndarray] = []
+    decode = _pixels(pydicom, file, label, notes)
 
     def frame_pixels(k: int) -> Callable[[], np.ndarray]:
         def get() -> np.ndarray:
             if not decoded:
-                data = _pixels(ds, label)()
+                data = decode()
                 if data.ndim != 3 or data.shape[0] != frames:
                     raise ValueError(f"{label}: expected {frames} frames of pixel data, got shape {data.shape}")
                 decoded.append(data)
@@ -292,43 +341,44 @@ def _frame_images(label: str, ds: Any) -> tuple[list[_Image], list[str]]:
 
         return get
 
-    def attribute(k: int, sequence: str, name: str) -> Any:
+    def attribute(k: int, sequence: str, name: str, top_level: bool = True) -> Any:
+        """`name` from frame k's functional groups, else the shared ones, else the top level."""
         for groups in ((per_frame[k] if per_frame else None), shared):
             item = _group_item(groups, sequence)
             if item is not None and name in item:
                 return item.get(name)
-        return None
+        return ds.get(name) if top_level else None
 
     images = []
     for k in range(frames):
-        slope = attribute(k, "PixelValueTransformationSequence", "RescaleSlope")
-        intercept = attribute(k, "PixelValueTransformationSequence", "RescaleIntercept")
+        step = [_scalar(attribute(k, "PixelMeasuresSequence", name), 0.0)
+                for name in ("SpacingBetweenSlices", "SliceThickness")]
         images.append(_Image(
             label=f"{label} frame {k + 1}",
-            position=_numbers(attribute(k, "PlanePositionSequence", "ImagePositionPatient"), 3),
-            orientation=_numbers(attribute(k, "PlaneOrientationSequence", "ImageOrientationPatient")
-                                 or ds.get("ImageOrientationPatient"), 6),
-            pixel_spacing=_numbers(attribute(k, "PixelMeasuresSequence", "PixelSpacing") or ds.get("PixelSpacing"), 2),
-            slope=_scalar(slope if slope is not None else ds.get("RescaleSlope"), 1.0),
-            intercept=_scalar(intercept if intercept is not None else ds.get("RescaleIntercept"), 0.0),
-            instance=k, declared_step=_declared_step(ds), pixels=frame_pixels(k)))
-    notes: list[str] = []
-    if all(image.position is None for image in images):
-        # a legacy multi-frame image: frames stacked from the first position, a fixed step apart
-        origin = _numbers(ds.get("ImagePositionPatient"), 3)
-        step = _declared_step(ds)
-        if step is None:
-            step = 1.0
-            notes.append("the file gives no frame positions, SpacingBetweenSlices or SliceThickness; frames are "
-                         "placed 1 apart")
-        orientation = images[0].orientation if images[0].orientation is not None else np.asarray(_IDENTITY)
-        normal = np.cross(orientation[:3], orientation[3:])
-        base = origin if origin is not None else np.zeros(3)
-        for k, image in enumerate(images):
-            image.position = base + k * step * normal
-        if origin is None:
-            notes.append("the file gives no ImagePositionPatient; the first frame is placed at the origin 0 0 0")
-    return images, notes
+            position=_numbers(attribute(k, "PlanePositionSequence", "ImagePositionPatient", top_level=False), 3),
+            orientation=_numbers(attribute(k, "PlaneOrientationSequence", "ImageOrientationPatient"), 6),
+            pixel_spacing=_numbers(attribute(k, "PixelMeasuresSequence", "PixelSpacing"), 2),
+            slope=_scalar(attribute(k, "PixelValueTransformationSequence", "RescaleSlope"), 1.0),
+            intercept=_scalar(attribute(k, "PixelValueTransformationSequence", "RescaleIntercept"), 0.0),
+            instance=k, declared_step=next((s for s in step if s > 0), None), pixels=frame_pixels(k)))
+    if any(image.position is not None for image in images):
+        return images  # placed by their functional groups (a frame without a position: _stack refuses)
+    # A legacy multi-frame image: one ImagePositionPatient for all, the frames a fixed step apart.
+    origin = _numbers(ds.get("ImagePositionPatient"), 3)
+    orientation = _unit_orientation(images[0].label, images[0].orientation) if images[0].orientation is not None \
+        else np.asarray(_IDENTITY)
+    step = images[0].declared_step
+    if step is None:
+        step = 1.0
+        notes.append("the file gives no frame positions, SpacingBetweenSlices or SliceThickness; frames are "
+                     "placed 1 apart")
+    if origin is None:
+        origin = np.zeros(3)
+        notes.append("the file gives no ImagePositionPatient; the first frame is placed at the origin 0 0 0")
+    normal = np.cross(orientation[:3], orientation[3:])
+    for k, image in enumerate(images):
+        image.position = origin + k * step * normal
+    return images
 
 
 def _declared_step(ds: Any) -> float | None:
@@ -340,62 +390,83 @@ def _declared_step(ds: Any) -> float | None:
     return None
 
 
-def _stack(name: str, images: list[_Image]) -> _Volume:
+def _stack(name: str, images: list[_Image], notes: list[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The images ordered into a volume, with its index-to-world transform."""
     if len(images) < 2:
         only = images[0].label if images else name
         raise ValueError(f"{only}: a single DICOM slice, not a volume (a volume needs 2 slices or more)")
-    orientation, pixel_spacing, notes = _common_plane(images)
+    orientation, pixel_spacing = _common_plane(images, notes)
     row, column = orientation[:3], orientation[3:]
     normal = np.cross(row, column)
-    images, positions, order_notes = _ordered(images, normal)
+    images, positions = _ordered(images, normal, notes)
     slice_step = (positions[-1] - positions[0]) / (len(images) - 1)
     matrix = np.column_stack([row * pixel_spacing[1], column * pixel_spacing[0], slice_step])
-    return _samples(images), matrix, positions[0], notes + order_notes
+    return _samples(images), matrix, positions[0]
 
 
-def _common_plane(images: list[_Image]) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """The orientation and pixel spacing that every image must share."""
-    notes: list[str] = []
-    first = images[0]
-    orientation = first.orientation
-    if orientation is None:
+def _given_by_all(images: list[_Image], attribute: str, what: str) -> _Image | None:
+    """The first image that gives `attribute`; None where none does; an error where some do not."""
+    having = [image for image in images if getattr(image, attribute) is not None]
+    if having and len(having) != len(images):
+        lacking = next(image for image in images if getattr(image, attribute) is None)
+        raise ValueError(f"{lacking.label}: no valid {what}, which {having[0].label} gives (a volume needs it of "
+                         "every slice or of none)")
+    return having[0] if having else None
+
+
+def _unit_orientation(label: str, orientation: np.ndarray) -> np.ndarray:
+    """ImageOrientationPatient with both directions normalised; an error where they are not
+    unit (beyond round-off) or not orthogonal."""
+    row, column = orientation[:3], orientation[3:]
+    lengths = np.linalg.norm(row), np.linalg.norm(column)
+    if (abs(lengths[0] - 1) > _UNIT_TOL or abs(lengths[1] - 1) > _UNIT_TOL
+            or abs(float(np.dot(row, column))) > _UNIT_TOL):
+        raise ValueError(f"{label}: ImageOrientationPatient {_text_of(orientation)} is not two orthogonal unit "
+                         "directions")
+    return np.concatenate([row / lengths[0], column / lengths[1]])
+
+
+def _common_plane(images: list[_Image], notes: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """The orientation (normalised) and pixel spacing that every image must share."""
+    first = _given_by_all(images, "orientation", "ImageOrientationPatient")
+    if first is None:
         orientation = np.asarray(_IDENTITY)
         notes.append("the slices give no ImageOrientationPatient; axial slices (rows along x, columns along y) "
                      "are assumed")
-    row, column = orientation[:3], orientation[3:]
-    if (not np.isclose(np.linalg.norm(np.cross(row, column)), 1.0, atol=1e-3)
-            or abs(float(np.dot(row, column))) > 1e-3):
-        raise ValueError(f"{first.label}: ImageOrientationPatient {_text_of(orientation)} is not two orthogonal "
-                         "unit directions")
-    for image in images[1:]:
-        if image.orientation is not None and np.max(np.abs(image.orientation - orientation)) > _ORIENTATION_TOL:
-            raise ValueError(f"{image.label}: expected the orientation {_text_of(orientation)} of {first.label}, got "
-                             f"{_text_of(image.orientation)} (a localizer among the slices? a volume needs "
-                             "parallel slices)")
-    pixel_spacing = first.pixel_spacing
-    if pixel_spacing is None or np.any(pixel_spacing <= 0):
-        pixel_spacing = np.ones(2)
-        notes.append("the slices give no valid PixelSpacing; the pixels are placed 1 apart")
-    for image in images[1:]:
-        if image.pixel_spacing is not None and not np.allclose(image.pixel_spacing, pixel_spacing, rtol=1e-6):
-            raise ValueError(f"{image.label}: expected the PixelSpacing {_text_of(pixel_spacing)} of {first.label}, "
-                             f"got {_text_of(image.pixel_spacing)}")
-    return orientation, pixel_spacing, notes
+    else:
+        orientation = first.orientation
+        for image in images:
+            if np.max(np.abs(image.orientation - orientation)) > _ORIENTATION_TOL:
+                raise ValueError(f"{image.label}: expected the orientation {_text_of(orientation)} of {first.label}, "
+                                 f"got {_text_of(image.orientation)} (a localizer among the slices? a volume needs "
+                                 "parallel slices)")
+        orientation = _unit_orientation(first.label, orientation)
+    first = _given_by_all(images, "pixel_spacing", "PixelSpacing")
+    if first is None:
+        notes.append("the slices give no PixelSpacing; the pixels are placed 1 apart")
+        return orientation, np.ones(2)
+    given = first.pixel_spacing
+    for image in images:
+        if not np.allclose(image.pixel_spacing, given, rtol=1e-6):
+            raise ValueError(f"{image.label}: expected the PixelSpacing {_text_of(given)} of {first.label}, got "
+                             f"{_text_of(image.pixel_spacing)}")
+    if np.any(given == 0):
+        raise ValueError(f"{first.label}: PixelSpacing {_text_of(given)}: expected positive spacings")
+    if np.any(given < 0):
+        notes.append(f"PixelSpacing {_text_of(given)} is negative; its magnitude is used")
+    return orientation, np.abs(given)
 
 
-def _ordered(images: list[_Image], normal: np.ndarray) -> tuple[list[_Image], np.ndarray, list[str]]:
+def _ordered(images: list[_Image], normal: np.ndarray, notes: list[str]) -> tuple[list[_Image], np.ndarray]:
     """The images in ascending order along the normal, and their positions (n, 3)."""
-    notes: list[str] = []
-    if all(image.position is not None for image in images):
+    if _given_by_all(images, "position", "ImagePositionPatient") is not None:
         images = sorted(images, key=lambda image: float(np.dot(image.position, normal)))
         positions = np.stack([image.position for image in images])
     else:
         instances = [image.instance for image in images]
         if None in instances or len(set(instances)) != len(images):
-            missing = next(image for image in images if image.position is None)
-            raise ValueError(f"{missing.label}: no ImagePositionPatient, and the slices' InstanceNumbers do not order "
-                             "them (missing or repeated)")
+            raise ValueError(f"{images[0].label}: no ImagePositionPatient, and the slices' InstanceNumbers do not "
+                             "order them (missing or repeated)")
         images = sorted(images, key=lambda image: image.instance)
         step = images[0].declared_step
         source = "SpacingBetweenSlices or SliceThickness" if step is not None else "for want of a declared step"
@@ -405,23 +476,23 @@ def _ordered(images: list[_Image], normal: np.ndarray) -> tuple[list[_Image], np
         positions = np.arange(len(images))[:, None] * step * normal
     along = positions @ normal
     steps = np.diff(along)
+    scale = max(1.0, float(np.max(np.abs(along))))
     for k, gap in enumerate(steps):
-        if gap <= 1e-6 * max(1.0, float(np.max(np.abs(along)))):
+        if gap <= _SAME_POSITION * scale:
             raise ValueError(f"{images[k + 1].label}: lies at the position of {images[k].label} "
                              f"({_text_of(positions[k])}): several echoes, phases or time points in one series? "
                              "a volume needs one slice per position")
     slice_step = (positions[-1] - positions[0]) / (len(images) - 1)
-    mean = float(np.linalg.norm(slice_step))
     even = positions[0] + np.arange(len(images))[:, None] * slice_step
-    if np.max(np.linalg.norm(positions - even, axis=1)) > _SPACING_TOL * mean:
+    if np.max(np.linalg.norm(positions - even, axis=1)) > _SPACING_TOL * float(np.linalg.norm(slice_step)):
+        mean = (along[-1] - along[0]) / (len(images) - 1)
         notes.append(f"the slices are unevenly spaced ({float(steps.min()):g} to {float(steps.max()):g} apart along "
                      f"the normal: a missing slice?); they are placed at their mean spacing {mean:g}")
-    return images, positions, notes
+    return images, positions
 
 
 def _samples(images: list[_Image]) -> np.ndarray:
-    """The images' modality values, (nz, ny, nx): decoded one by one into one array, each file's
-    encoded pixels released once decoded (a series is read with about one copy of it held)."""
+    """The images' modality values, (nz, ny, nx), decoded one by one into one array."""
     stored = None
     for k, image in enumerate(images):
         plane = image.pixels()
@@ -443,23 +514,22 @@ def _text_of(values: np.ndarray) -> str:
 def _modality(stored: np.ndarray, slopes: np.ndarray, intercepts: np.ndarray) -> np.ndarray:
     """The modality LUT: stored * slope + intercept per slice, integer where that is exact."""
     integral = stored.dtype.kind in "iu" and np.all(slopes == 1) and np.all(intercepts == np.round(intercepts))
-    if not integral:
-        return stored.astype(np.float64) * slopes[:, None, None] + intercepts[:, None, None]
-    if np.all(intercepts == 0):
+    if integral and np.all(intercepts == 0):
         return stored
-    shift = [int(v) for v in intercepts]
-    per_slice_min = stored.reshape(len(stored), -1).min(axis=1)
-    per_slice_max = stored.reshape(len(stored), -1).max(axis=1)
-    lo = min(int(m) + c for m, c in zip(per_slice_min, shift))
-    hi = max(int(m) + c for m, c in zip(per_slice_max, shift))
-    for dtype in (np.uint8, np.int16, np.uint16, np.int32, np.int64):
-        info = np.iinfo(dtype)
-        if info.min <= lo and hi <= info.max:
-            break
-    # Integer addition wraps modulo 2^bits, so the sum is exact in `dtype` wherever the true sum
-    # fits it, even where a stored value or an intercept alone does not (uint16 40000 - 30000
-    # in int16): no wider temporary array is needed.
-    values = stored.astype(dtype)
-    with np.errstate(over="ignore"):
-        values += np.asarray(shift, dtype=np.int64).astype(dtype)[:, None, None]
-    return values
+    if integral:
+        shift = [int(v) for v in intercepts]  # Python integers: no overflow, however large
+        flat = stored.reshape(len(stored), -1)
+        lo = min(int(m) + c for m, c in zip(flat.min(axis=1), shift))
+        hi = max(int(m) + c for m, c in zip(flat.max(axis=1), shift))
+        for dtype in (np.uint8, np.int16, np.uint16, np.int32):
+            info = np.iinfo(dtype)
+            if info.min <= lo and hi <= info.max:
+                # Integer addition wraps modulo 2^bits, so the sum is exact in `dtype` wherever the
+                # true sum fits it, even where a stored value or an intercept alone does not
+                # (uint16 40000 - 30000 in int16): no wider temporary array is needed.
+                values = stored.astype(dtype)
+                wrapped = np.asarray([c % 2**info.bits for c in shift], dtype=np.uint64)
+                with np.errstate(over="ignore"):
+                    values += wrapped.astype(dtype)[:, None, None]
+                return values
+    return stored.astype(np.float64) * slopes[:, None, None] + intercepts[:, None, None]

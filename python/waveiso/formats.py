@@ -207,7 +207,7 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
     built, so non-finite samples are kept; ``waveiso info`` reads files this way)."""
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path: expected a file name (str or pathlib.Path), got {type(path).__name__}")
-    path = Path(path)
+    path = _named(Path(path))
     if not path.exists():
         raise ValueError(f"{path}: no such file")
     kind = _format_of(path, dims, dtype)
@@ -254,7 +254,7 @@ def source_files(path: str | Path) -> list[Path]:
     Zarr store's folder as a whole, the files an HDF5 file's links and datasets point to (so that no
     output replaces one of them, or lands in the store). Headers that cannot be parsed give [path]
     (read_file reports what is wrong)."""
-    path = Path(path)
+    path = _named(Path(path))
     if path.is_dir():
         kind = _folder_format(path)
         return [path] if kind == "zarr" else _tiff_slices(path) if kind == "tiff-folder" else dicom_files(path)
@@ -277,6 +277,12 @@ def source_files(path: str | Path) -> list[Path]:
 
 
 # ---- dispatch and checks ------------------------------------------------------------------------
+
+def _named(path: Path) -> Path:
+    """`path`, made absolute where it has no name of its own (".", ".."), so that every message
+    can start with one."""
+    return path.resolve() if path.name in ("", ".", "..") else path
+
 
 def _format_of(path: Path, dims: Any, dtype: Any) -> str:
     if path.is_dir():

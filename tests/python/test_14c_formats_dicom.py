@@ -370,17 +370,34 @@ def refusal(tmp_path: Path, pydicom, case: str) -> tuple[Path, str]:
         # pydicom reads what there is without complaint: each cut must still be refused
         write_series(pydicom, folder, world)
         data = (folder / "IM0002").read_bytes()
-        cut = {"in its pixels": len(data) - 10, "before its pixels": 600, "before its series": 200}[case[18:]]
+        cut = {"in its pixels": len(data) - 10, "before its pixels": data.find(b"\xe0\x7f\x10\x00"),
+               "in its header": 600, "before its series": 200}[case[18:]]
         (folder / "IM0002").write_bytes(data[:cut])
         return folder, {"in its pixels": "bad/IM0002: cannot decode its pixel data (Explicit VR Little Endian: ",
-                        "before its pixels": "bad/IM0002: a DICOM file without pixel data, in the series of the "
-                                             "images (a truncated file?)",
-                        "before its series": "bad/IM0002: a DICOM file without pixel data, without a series (a "
-                                             "truncated file?)"}[case[18:]]
+                        "before its pixels": "bad/IM0002: cannot decode its pixel data (Explicit VR Little Endian: "
+                                             "The dataset has no 'Pixel Data'",
+                        "in its header": "bad/IM0002: a DICOM file without image attributes (Rows, Columns), in the "
+                                         "series of the images (a truncated file?)",
+                        "before its series": "bad/IM0002: a DICOM file without image attributes (Rows, Columns), "
+                                             "without a series (a truncated file?)"}[case[18:]]
     if case == "no images":
         folder.mkdir()
         write(non_image(pydicom, DICOMDIR), folder / "DICOMDIR")
-        return folder, "bad: expected DICOM images, found 1 DICOM files without pixel data (a DICOMDIR?"
+        return folder, "bad: expected DICOM images, found 1 DICOM files without image data (a DICOMDIR?"
+    if case == "a slice without a position":
+        write_series(pydicom, folder, world)
+        ds = dataset(pydicom, np.zeros((NY, NX), np.uint16))
+        write(ds, folder / "IM9")
+        return folder, "bad/IM9: no valid ImagePositionPatient, which bad/IM0000 gives (a volume needs it of every " \
+                       "slice or of none)"
+    if case == "the first slice without an orientation":
+        write_series(pydicom, folder, world[1:])
+        write(dataset(pydicom, np.zeros((NY, NX), np.uint16), position=world[0, 0, 0], orientation=None),
+              folder / "A0")
+        return folder, "bad/A0: no valid ImageOrientationPatient, which bad/IM0000 gives"
+    if case == "directions not unit":
+        write_series(pydicom, folder, world, orientation=(2.0, 0.0, 0.0, 0.0, 0.5, 0.0))
+        return folder, "bad/IM0000: ImageOrientationPatient 2 0 0 0 0.5 0 is not two orthogonal unit directions"
     if case == "dataset on a multi-frame file":
         path = enhanced(pydicom, tmp_path / "mf.dcm", world, order=range(NZ))
         return path, "mf.dcm: dataset= (--dataset) is for Zarr stores, HDF5 files and DICOM folders"
@@ -389,7 +406,9 @@ def refusal(tmp_path: Path, pydicom, case: str) -> tuple[Path, str]:
 
 CASES = ["one slice file", "one slice folder", "two slices at one position", "a localizer", "slices of two sizes",
          "colour", "compressed without a decoder", "a slice cut short in its pixels",
-         "a slice cut short before its pixels", "a slice cut short before its series", "no images", "dataset on a multi-frame file"]
+         "a slice cut short before its pixels", "a slice cut short in its header",
+         "a slice cut short before its series", "no images", "a slice without a position",
+         "the first slice without an orientation", "directions not unit", "dataset on a multi-frame file"]
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -451,3 +470,107 @@ def test15_cli_info_render_and_a_slice_as_output(capsys: pytest.CaptureFixture, 
                          "--depth", folder / "03")
     assert code == 1 and "03" in err and not (tmp_path / "o.png").exists(), err
     assert (folder / "03").read_bytes() == before
+
+
+# ---- what scanners and archives write: passed over, normalised, made sense of --------------------
+
+
+def test16_files_without_file_meta_or_preamble(tmp_path: Path, pydicom) -> None:
+    """Older writers: no preamble, no file meta header, implicit VR. pydicom reads the elements;
+    the transfer syntax for the pixels is the encoding they were read in."""
+    folder = tmp_path / "old"
+    folder.mkdir()
+    world = grid()
+    stored = value(world).astype(np.uint16)
+    for k in range(NZ):
+        ds = dataset(pydicom, stored[k], position=world[k, 0, 0])
+        del ds.file_meta
+        ds.save_as(str(folder / f"IM{k}.dcm"), implicit_vr=True, little_endian=True, enforce_file_format=False)
+    assert (folder / "IM0.dcm").read_bytes()[128:132] != b"DICM"
+    check_world(read_quietly(folder))
+
+
+def test17_junk_beside_a_series(tmp_path: Path, pydicom) -> None:
+    """A Mac's ._ files and hidden files are not read; a .dcm file without any DICOM in it is
+    passed over with a warning."""
+    folder = tmp_path / "cd"
+    write_series(pydicom, folder, grid())
+    (folder / "._IM0000").write_bytes(b"\x00\x05\x16\x07 AppleDouble")
+    write(dataset(pydicom, np.zeros((NY, NX), np.uint16), position=FIRST + [0, 0, 100]), folder / ".hidden.dcm")
+    (folder / "thumb.dcm").write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(range(256)) * 4)
+    with pytest.warns(FormatWarning, match=r"^cd: thumb\.dcm is passed over: no DICOM elements in it$"):
+        file = read_file(folder)
+    check_world(file)
+    assert "thumb.dcm" in [p.name for p in source_files(folder)] and ".hidden.dcm" not in \
+        [p.name for p in source_files(folder)]
+
+
+def test18_geometry_as_scanners_write_it(tmp_path: Path, pydicom) -> None:
+    """Direction cosines a little off unit length are normalised (the spacings stay exact);
+    negative pixel spacings are taken by magnitude, with a warning; 1 µm slices 1 m from the
+    origin are distinct positions."""
+    orientation = (1.0009, 0.0, 0.0, 0.0, 0.9995, 0.0)
+    write_series(pydicom, tmp_path / "a", grid(), orientation=orientation)
+    file = read_quietly(tmp_path / "a")
+    assert file.spacing == (PIXEL_SPACING[1], PIXEL_SPACING[0], STEP)
+
+    folder = tmp_path / "neg"
+    folder.mkdir()
+    world = grid()
+    for k in range(NZ):
+        ds = dataset(pydicom, value(world[k]).astype(np.uint16), position=world[k, 0, 0])
+        ds.PixelSpacing = [-PIXEL_SPACING[0], -PIXEL_SPACING[1]]
+        write(ds, folder / f"{k}")
+    with pytest.warns(FormatWarning, match=r"^neg: PixelSpacing -0\.5 -0\.25 is negative; its magnitude is used$"):
+        file = read_file(folder)
+    assert file.spacing == (PIXEL_SPACING[1], PIXEL_SPACING[0], STEP)
+
+    thin = grid(first=np.array([0.0, 0.0, 1000.0]), step=1e-3)
+    write_series(pydicom, tmp_path / "thin", thin)
+    assert read_quietly(tmp_path / "thin").array.shape == (NZ, NY, NX)
+
+
+def test19_series_numbers_and_uids(tmp_path: Path, pydicom) -> None:
+    """A SeriesNumber written "02" is series 2; a UID that equals another series' number names its
+    own series."""
+    folder = tmp_path / "study"
+    write_series(pydicom, folder, grid(), names=[f"a{k}" for k in range(NZ)], series="7", number="02")
+    shifted = grid(first=FIRST + 100)
+    write_series(pydicom, folder, shifted, names=[f"b{k}" for k in range(NZ)], series="1.2.9", number=7)
+    assert read_quietly(folder, dataset="2").origin == tuple(FIRST)
+    assert read_quietly(folder, dataset="7").origin == tuple(FIRST)  # the UID "7", not SeriesNumber 7
+    assert read_quietly(folder, dataset="1.2.9").origin == tuple(FIRST + 100)
+
+
+def test20_rescale_beyond_every_integer_type(tmp_path: Path, pydicom) -> None:
+    folder = tmp_path / "big"
+    write_series(pydicom, folder, grid(), rescale=(1, 0))
+    for path in folder.iterdir():
+        ds = pydicom.dcmread(path)
+        ds.RescaleIntercept = "1e19"
+        write(ds, path)
+    file = read_quietly(folder)
+    assert file.array.dtype == np.float64
+    check_world(file, lambda w: value(w) + 1e19)
+
+
+def test21_legacy_multi_frame_step_from_the_shared_groups(tmp_path: Path, pydicom) -> None:
+    from pydicom.dataset import Dataset
+    from pydicom.sequence import Sequence
+
+    world = grid()
+    ds = dataset(pydicom, value(world).astype(np.uint16), frames=NZ)
+    ds.ImageOrientationPatient, ds.ImagePositionPatient = list(AXIAL), [float(v) for v in FIRST]
+    measures, shared = Dataset(), Dataset()
+    measures.PixelSpacing, measures.SliceThickness = list(PIXEL_SPACING), STEP
+    shared.PixelMeasuresSequence = Sequence([measures])
+    ds.SharedFunctionalGroupsSequence = Sequence([shared])
+    check_world(read_quietly(write(ds, tmp_path / "mf.dcm")))
+
+
+def test22_a_folder_named_dot(tmp_path: Path, pydicom, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Messages start with the folder's own name, also where it was given as "."."""
+    write_series(pydicom, tmp_path / "here", grid()[[0, 1, 1]])
+    monkeypatch.chdir(tmp_path / "here")
+    with pytest.raises(ValueError, match=r"^here/IM0002: lies at the position of here/IM0001"):
+        read_file(".")
