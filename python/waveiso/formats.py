@@ -183,7 +183,7 @@ def load(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str | No
     """Read a volume file (see the module docstring for the formats) as a waveiso.Volume.
 
     Args:
-        path: the file (or a folder of TIFF slices, or a Zarr store).
+        path: the file (or a folder of TIFF slices or of DICOM files, or a Zarr store).
         dims: (nx, ny, nz) samples along x, y, z, for raw files whose name does not say them.
         dtype: sample type of a raw file (one of RAW_DTYPES: uint8, uint16, int16, float32,
             float64, or int8, float16, int32, uint32, int64, uint64, which are converted).
@@ -191,7 +191,9 @@ def load(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str | No
         spacing: (sx, sy, sz), replaces the header's spacing.
         origin: (ox, oy, oz), replaces the header's origin.
         dataset: the array to read from a Zarr store or HDF5 file, a path inside it such as
-            "images/raw" (default: its only 3-D array, or its OME-Zarr image's full resolution).
+            "images/raw" (default: its only 3-D array, or its OME-Zarr image's full resolution);
+            the series of a DICOM folder, its SeriesInstanceUID or SeriesNumber (default: its
+            only series).
 
     ValueError (one line, starting with the file name) for unreadable, truncated or
     inconsistent files and unknown extensions.
