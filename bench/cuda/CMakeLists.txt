@@ -38,4 +38,6 @@ target_link_libraries(cuda_lod_bench PRIVATE waveiso_cuda waveiso_warnings)
 target_compile_definitions(cuda_lod_bench PRIVATE
   WAVEISO_BENCH_CXX_FLAGS="${_waveiso_cxx_flags}"
   WAVEISO_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
-  WAVEISO_BENCH_RESULTS_DIR="${PROJECT_SOURCE_DIR}/bench/results")
+  WAVEISO_BENCH_RESULTS_DIR="${PROJECT_SOURCE_DIR}/bench/results"
+  WAVEISO_BENCH_CUDA_COMPILER="nvcc ${CMAKE_CUDA_COMPILER_VERSION}"
+  WAVEISO_BENCH_CUDA_ARCHITECTURES="${_waveiso_archs}")

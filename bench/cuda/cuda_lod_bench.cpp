@@ -70,9 +70,10 @@ int run(int argc, char** argv) {
   Disagreements disagreements("cuda_lod_bench");
   int measured = 0; // volumes
   const auto save = [&](bool complete) {
-    write_json(opt.json_path, Json::object().set("device", status.device).set("host", machine_json())
-                                  .set("threads", pool.size()).set("complete", complete)
-                                  .set("disagreements", disagreements.json()).set("datasets", results));
+    write_json(opt.json_path,
+               gpu_run_json(CudaRenderer::kDefaultBlockX, CudaRenderer::kDefaultBlockY, complete, disagreements)
+                   .set("threads", pool.size())
+                   .set("datasets", results));
   };
   const Dataset* sets[] = {&kDatasets[1], &kDatasets[2]};
   for (const Dataset* ds : sets) {

@@ -171,15 +171,8 @@ int run(int argc, char** argv) {
   Table leaves{"Octree leaf size b: tri-cubic kernel ms", {"dataset", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
   Json results = Json::array(), jblocks = Json::array(), jmethods = Json::array();
   const auto save = [&](bool complete) {
-    write_json(opt.json_path, Json::object()
-                                  .set("device", status.device)
-                                  .set("nvcc", WAVEISO_BENCH_CUDA_COMPILER)
-                                  .set("architectures", WAVEISO_BENCH_CUDA_ARCHITECTURES)
-                                  .set("host", machine_json())
-                                  .set("block", Json::object().set("x", CudaRenderer::kDefaultBlockX)
-                                                    .set("y", CudaRenderer::kDefaultBlockY))
-                                  .set("complete", complete)
-                                  .set("disagreements", disagreements.json())
+    write_json(opt.json_path, gpu_run_json(CudaRenderer::kDefaultBlockX, CudaRenderer::kDefaultBlockY, complete,
+                                           disagreements)
                                   .set("datasets", results)
                                   .set("block_shapes", jblocks)
                                   .set("methods", jmethods));

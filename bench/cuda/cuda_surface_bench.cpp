@@ -124,17 +124,10 @@ int run(int argc, char** argv) {
                "FF kernel", "FF download", "FF frame"}, {}};
   Json results = Json::array();
   const auto save = [&](bool complete) {
-    write_json(opt.json_path, Json::object()
-                                  .set("device", status.device)
-                                  .set("nvcc", WAVEISO_BENCH_CUDA_COMPILER)
-                                  .set("architectures", WAVEISO_BENCH_CUDA_ARCHITECTURES)
-                                  .set("host", machine_json())
-                                  .set("block", Json::object().set("x", CudaSurfaceRenderer::kBlockX)
-                                                    .set("y", CudaSurfaceRenderer::kBlockY))
-                                  .set("repetitions", reps)
-                                  .set("complete", complete)
-                                  .set("disagreements", disagreements.json())
-                                  .set("results", results));
+    write_json(opt.json_path,
+               gpu_run_json(CudaSurfaceRenderer::kBlockX, CudaSurfaceRenderer::kBlockY, complete, disagreements)
+                   .set("repetitions", reps)
+                   .set("results", results));
   };
   for (const Example& e : figure4()) {
     const AlgebraicSurface surface = e.surface();

@@ -12,6 +12,8 @@
 
 #include "../../src/cuda/cuda_backend.h"
 #include "../cli.h"
+#include "../report.h"
+#include "disagreements.h"
 
 namespace waveiso::bench {
 
@@ -40,6 +42,19 @@ inline GpuBenchStart start_gpu_bench(int argc, char** argv, const std::string& n
     s.exit = 0;
   }
   return s;
+}
+
+// The fields a GPU benchmark's JSON opens with: the device, the compiler, the host, the render
+// kernel's thread block, whether the run got to its end, and what disagreed with the CPU.
+inline Json gpu_run_json(int block_x, int block_y, bool complete, const Disagreements& disagreements) {
+  return Json::object()
+      .set("device", cuda_status().device)
+      .set("nvcc", WAVEISO_BENCH_CUDA_COMPILER)
+      .set("architectures", WAVEISO_BENCH_CUDA_ARCHITECTURES)
+      .set("host", machine_json())
+      .set("block", Json::object().set("x", block_x).set("y", block_y))
+      .set("complete", complete)
+      .set("disagreements", disagreements.json());
 }
 
 // main() of a GPU benchmark: run(argc, argv), with an exception (a CUDA error, say) reported
