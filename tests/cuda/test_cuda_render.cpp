@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -69,7 +71,64 @@ void expect_agreement(CudaRenderer& gpu, CpuRenderer& cpu, const test::Scene& sc
   EXPECT_EQ(got.rays, a.pixels);
 }
 
+// Every composition of `compositions` times every root finder, then the sampling method.
+std::vector<RenderSettings> configurations(const std::vector<Composition>& compositions) {
+  std::vector<RenderSettings> out;
+  for (Composition c : compositions)
+    for (RootFinder f : kFinders) {
+      RenderSettings s;
+      s.composition = c;
+      s.root_finder = f;
+      out.push_back(s);
+    }
+  RenderSettings s;
+  s.method = Method::kSampling;
+  out.push_back(s);
+  return out;
+}
+
+// The scenes of CullingLeavesFramesBitwiseUnchanged; the last has the eye inside the sphere.
+std::vector<test::Scene> culling_scenes() {
+  test::Scene inside = test::sphere_scene(3, 64, 48);
+  inside.camera.eye = {8.0, 22.0, 9.0};
+  std::vector<test::Scene> out;
+  out.push_back(test::marschner_lobb_scene(41, 97, 61));
+  out.push_back(test::sphere_scene(2, 80, 60));
+  out.push_back(std::move(inside));
+  return out;
+}
+
 // ---- on every machine -----------------------------------------------------------------------
+
+// The device tests' premises about the CPU's frames, checked where there is no device too: each
+// of their scenes shows its surface (expect_agreement wants a twentieth of the pixels hit, the
+// culling test any hit), so that a first GPU run can fail only on the device's frames.
+TEST(CudaScenes, TheCpuFramesShowTheSurface) {
+  CpuRenderer cpu(0);
+  const auto hits = [&](const test::Scene& scene, int degree, int leaf_cells, const RenderSettings& s) {
+    const Octree tree = Octree::build(scene.volume.grid(), degree, leaf_cells);
+    return cpu.render(scene.volume, tree, scene.camera, scene.iso, s).hits;
+  };
+  const std::optional<test::Scene> bucky = test::bucky_scene(320, 240);
+  if (!bucky && std::getenv("WAVEISO_REQUIRE_SHARED_DATA")) ADD_FAILURE() << "no Bucky in " << test::shared_data_dir();
+  const std::vector<Composition> all = {Composition::kNaive, Composition::kPF, Composition::kSB0, Composition::kSB1,
+                                        Composition::kSB2};
+  const test::Scene ml = test::marschner_lobb_scene(41, 96, 72);
+  for (int d = 1; d <= 3; ++d) {
+    for (const RenderSettings& s : configurations(all))
+      for (const test::Scene& scene : {test::sphere_scene(d, 64, 48), ml})
+        EXPECT_GT(hits(scene, d, Octree::kDefaultLeafCells, s), 64 * 48 / 20) << scene.name << ", " << config_name(d, s);
+    RenderSettings sampling;
+    sampling.method = Method::kSampling;
+    if (bucky) {
+      for (const RenderSettings& s : {RenderSettings{}, sampling})
+        EXPECT_GT(hits(*bucky, d, Octree::kDefaultLeafCells, s), 320 * 240 / 20) << config_name(d, s);
+    }
+    for (const test::Scene& scene : culling_scenes())
+      for (const RenderSettings& s : {RenderSettings{}, sampling})
+        EXPECT_GT(hits(scene, d, 4, s), 0) << scene.name << ", " << config_name(d, s);
+  }
+}
 
 TEST(CudaStatus, SaysWhyItIsUnavailable) {
   const CudaStatus& s = cuda_status();
@@ -144,16 +203,7 @@ TEST(CudaInputs, BadInputIsAnErrorBeforeAnyDeviceWork) {
 // Every composition with kernels times every root finder, and the sampling method, at one degree.
 void expect_every_configuration_agrees(CudaRenderer& gpu, CpuRenderer& cpu, const test::Scene& scene,
                                        int degree) {
-  for (Composition c : compositions())
-    for (RootFinder f : kFinders) {
-      RenderSettings s;
-      s.composition = c;
-      s.root_finder = f;
-      expect_agreement(gpu, cpu, scene, degree, s);
-    }
-  RenderSettings s;
-  s.method = Method::kSampling;
-  expect_agreement(gpu, cpu, scene, degree, s);
+  for (const RenderSettings& s : configurations(compositions())) expect_agreement(gpu, cpu, scene, degree, s);
 }
 
 TEST_F(Cuda, EveryConfigurationMatchesTheCpuOnASphere) {
@@ -244,10 +294,7 @@ TEST_F(Cuda, BlockShapesAndBufferReuseGiveTheSameFrame) {
 // with the eye outside the volume or inside it.
 TEST_F(Cuda, CullingLeavesFramesBitwiseUnchanged) {
   CudaRenderer gpu;
-  test::Scene inside = test::sphere_scene(3, 64, 48);
-  inside.camera.eye = {8.0, 22.0, 9.0};
-  const test::Scene scenes[] = {test::marschner_lobb_scene(41, 97, 61), test::sphere_scene(2, 80, 60), inside};
-  for (const test::Scene& scene : scenes)
+  for (const test::Scene& scene : culling_scenes())
     for (int d = 1; d <= 3; ++d) {
       const Octree tree = Octree::build(scene.volume.grid(), d, 4);
       const CudaScene on_device = gpu.upload(scene.volume, tree);

@@ -51,6 +51,35 @@ std::vector<Case> cases(int size) {
   return out;
 }
 
+// The settings of EveryMethodAndFinderMatchesTheCpu for one finder and tolerance: our method
+// with its automatic composition, each composition forced, and the frustum form.
+std::vector<SurfaceSettings> method_settings(RootFinder f, float tolerance) {
+  std::vector<SurfaceSettings> settings(4);
+  settings[1].composition = SurfaceComposition::kHomogeneous;
+  settings[2].composition = SurfaceComposition::kTensor;
+  settings[3].method = SurfaceMethod::kFrustum;
+  for (SurfaceSettings& s : settings) {
+    s.root_finder = f;
+    s.tolerance = tolerance;
+  }
+  return settings;
+}
+
+// The frames of ImageSizesOffTheTileGridAndRepeatedFrames: surface (c) at sizes no tile divides
+// (1x4 to 300x303), then (a), in that order.
+std::vector<Case> off_grid_cases() {
+  std::vector<Case> out;
+  const bench::Example e = bench::figure4()[2];
+  for (const int size : {1, 7, 65, 300}) {
+    Camera cam = bench::framing(e.half, size);
+    cam.height = size + 3;
+    out.push_back({e.label, e.surface(), cam});
+  }
+  const bench::Example a = bench::figure4()[0];
+  out.push_back({a.label, a.surface(), bench::framing(a.half, 64)});
+  return out;
+}
+
 std::string config_name(const Case& c, const SurfaceSettings& s) {
   std::string n = c.name + (s.method == SurfaceMethod::kFrustum ? " frustum" : " exact");
   if (s.composition) n += *s.composition == SurfaceComposition::kTensor ? " tensor" : " homogeneous";
@@ -128,6 +157,22 @@ TEST(CudaSurfaceInputs, BadInputIsAnErrorBeforeAnyDeviceWork) {
   EXPECT_EQ(message(good, tolerance), "tolerance must be finite and >= 0");
 }
 
+// The device tests' premise about the CPU's frames, checked where there is no device too: every
+// view shows the surface (expect_agreement wants a fiftieth of the pixels hit), so that a first
+// GPU run can fail only on the device's frames.
+TEST(CudaSurfaceScenes, TheCpuFramesShowTheSurface) {
+  CpuSurfaceRenderer cpu(0);
+  const auto expect_surface = [&](const Case& c, const SurfaceSettings& s) {
+    const SurfaceFrame f = cpu.render(c.surface, c.camera, s);
+    EXPECT_GT(f.frame.hits, std::int64_t(c.camera.width) * c.camera.height / 50) << config_name(c, s);
+  };
+  for (const Case& c : cases(96))
+    for (RootFinder f : {RootFinder::kLR81, RootFinder::kMR07, RootFinder::kRegulaFalsi, RootFinder::kSturm})
+      for (const float tolerance : {0.0f, 1e-6f})
+        for (const SurfaceSettings& s : method_settings(f, tolerance)) expect_surface(c, s);
+  for (const Case& c : off_grid_cases()) expect_surface(c, SurfaceSettings{});
+}
+
 TEST(CudaSurfaceInputs, WithoutADeviceSaysWhy) {
   const CudaStatus& s = cuda_status();
   if (s.available) GTEST_SKIP() << "a device is present: " << s.device;
@@ -148,32 +193,16 @@ TEST_F(CudaSurface, EveryMethodAndFinderMatchesTheCpu) {
   CpuSurfaceRenderer cpu(0);
   for (const Case& c : cases(96))
     for (RootFinder f : finders())
-      for (const float tolerance : {0.0f, 1e-6f}) {
-        std::vector<SurfaceSettings> settings(4);
-        settings[1].composition = SurfaceComposition::kHomogeneous;
-        settings[2].composition = SurfaceComposition::kTensor;
-        settings[3].method = SurfaceMethod::kFrustum;
-        for (SurfaceSettings& s : settings) {
-          s.root_finder = f;
-          s.tolerance = tolerance;
-          expect_agreement(gpu, cpu, c, s);
-        }
-      }
+      for (const float tolerance : {0.0f, 1e-6f})
+        for (const SurfaceSettings& s : method_settings(f, tolerance)) expect_agreement(gpu, cpu, c, s);
 }
 
 TEST_F(CudaSurface, ImageSizesOffTheTileGridAndRepeatedFrames) {
   CudaSurfaceRenderer gpu;
   CpuSurfaceRenderer cpu(0);
-  const bench::Example e = bench::figure4()[2];
-  const AlgebraicSurface surface = e.surface();
-  for (const int size : {1, 7, 65, 300}) { // buffers grow and are reused
-    Camera cam = bench::framing(e.half, size);
-    cam.height = size + 3;
-    expect_agreement(gpu, cpu, {e.label, surface, cam}, SurfaceSettings{});
-  }
-  // another surface after this one: re-uploaded, not the last one's coefficients
-  const bench::Example a = bench::figure4()[0];
-  expect_agreement(gpu, cpu, {a.label, a.surface(), bench::framing(a.half, 64)}, SurfaceSettings{});
+  // buffers grow and are reused; the last case, another surface, is re-uploaded, not drawn with
+  // the last one's coefficients
+  for (const Case& c : off_grid_cases()) expect_agreement(gpu, cpu, c, SurfaceSettings{});
 }
 
 TEST_F(CudaSurface, ARootFinderWithoutKernelsIsUnavailable) {

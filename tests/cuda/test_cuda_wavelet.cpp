@@ -17,6 +17,48 @@ namespace {
 
 Volume bumpy_ball(int n) { return test::rippled_ball(n, {30.3, 28.9, 31.6}); }
 
+// The mixed-level frame of MultiresolutionFramesEqualTheCpuFrames: about half the hits at level 1.
+struct MixedFrame {
+  static constexpr float kIso = 25.0f, kEpsilon = 0.9f;
+  Volume volume = bumpy_ball(64);
+  WaveletHierarchy hierarchy;
+  Camera camera{{-20, 10, 55}, {30, 29, 31}, {0, 0, 1}, 55.0, 160, 120};
+  explicit MixedFrame(int degree) : hierarchy(WaveletHierarchy::build(volume, degree, 2, 8)) {}
+};
+
+// Every root finder with SB2, then the sampling method.
+std::vector<RenderSettings> mixed_frame_settings() {
+  std::vector<RenderSettings> configs;
+  for (RootFinder f : {RootFinder::kLR81, RootFinder::kMR07, RootFinder::kRegulaFalsi, RootFinder::kSturm}) {
+    RenderSettings s;
+    s.root_finder = f;
+    configs.push_back(s);
+  }
+  RenderSettings sampling;
+  sampling.method = Method::kSampling;
+  configs.push_back(sampling);
+  return configs;
+}
+
+// The device test's premises about the CPU's frames, checked where there is no device too: a
+// tenth of the pixels hit, and some at a coarse level.
+TEST(CudaWavelet, TheCpuFramesOfTheMixedLevelTestMixLevels) {
+  for (int degree = 1; degree <= 3; ++degree) {
+    const MixedFrame m(degree);
+    ThreadPool pool(2);
+    LodReconstruction lod(m.hierarchy, m.volume, 4);
+    lod.update(m.camera.eye, MixedFrame::kIso, MixedFrame::kEpsilon, pool);
+    CpuRenderer cpu(2);
+    bool mixed = false;
+    for (const RenderSettings& s : mixed_frame_settings()) {
+      const Frame f = cpu.render(lod, m.camera, MixedFrame::kIso, s);
+      EXPECT_GT(f.hits, std::int64_t(f.width) * f.height / 10) << "degree " << degree;
+      for (std::uint8_t level : f.level) mixed = mixed || (level != 0 && level != kNoLevel);
+    }
+    EXPECT_TRUE(mixed) << "degree " << degree << ": the frame should show a coarse level";
+  }
+}
+
 TEST(CudaWavelet, UnavailableIsAClearError) {
   if (cuda_status().available) GTEST_SKIP() << "a device is present";
   const Volume v = bumpy_ball(20);
@@ -70,29 +112,19 @@ TEST_P(CudaWaveletDegree, KernelsEqualTheCpuReconstruction) {
 // every root finder and the sampling method (the tolerances of test_cuda_render.cpp), the level
 // of each pixel included.
 TEST_P(CudaWaveletDegree, MultiresolutionFramesEqualTheCpuFrames) {
-  const int D = GetParam();
-  const Volume v = bumpy_ball(64);
-  const WaveletHierarchy h = WaveletHierarchy::build(v, D, 2, 8);
+  const MixedFrame m(GetParam());
+  const WaveletHierarchy& h = m.hierarchy;
+  const Camera& cam = m.camera;
   ThreadPool pool(2);
-  LodReconstruction lod(h, v, 4);
+  LodReconstruction lod(h, m.volume, 4);
   CudaChunkReconstructor device(h);
   CpuRenderer cpu(2);
   CudaRenderer gpu;
-  const Camera cam{{-20, 10, 55}, {30, 29, 31}, {0, 0, 1}, 55.0, 160, 120};
-  lod.update(cam.eye, 25.0f, 0.9f, pool, &device); // about half the hits at level 1
-  std::vector<RenderSettings> configs;
-  for (RootFinder f : {RootFinder::kLR81, RootFinder::kMR07, RootFinder::kRegulaFalsi, RootFinder::kSturm}) {
-    RenderSettings s;
-    s.root_finder = f;
-    configs.push_back(s);
-  }
-  RenderSettings sampling;
-  sampling.method = Method::kSampling;
-  configs.push_back(sampling);
+  lod.update(cam.eye, MixedFrame::kIso, MixedFrame::kEpsilon, pool, &device);
   bool mixed = false;
-  for (const RenderSettings& s : configs) {
-    const Frame ref = cpu.render(lod, cam, 25.0f, s);
-    const Frame got = gpu.render(lod, device, cam, 25.0f, s);
+  for (const RenderSettings& s : mixed_frame_settings()) {
+    const Frame ref = cpu.render(lod, cam, MixedFrame::kIso, s);
+    const Frame got = gpu.render(lod, device, cam, MixedFrame::kIso, s);
     FrameAgreementLimits limits;
     limits.depth_tol = (s.method == Method::kExact && s.root_finder == RootFinder::kMR07) ? 1e-2 : 1e-3;
     const FrameAgreement a = compare_frames(ref, got, limits);
@@ -106,7 +138,7 @@ TEST_P(CudaWaveletDegree, MultiresolutionFramesEqualTheCpuFrames) {
     EXPECT_LE(level_differs, a.mask_differs + a.depth_outliers) << "only where the hits differ";
     RenderSettings unculled = s; // screen-block culling (the default) is conservative: bitwise
     unculled.cull_block = 0;
-    const Frame plain = gpu.render(lod, device, cam, 25.0f, unculled);
+    const Frame plain = gpu.render(lod, device, cam, MixedFrame::kIso, unculled);
     EXPECT_EQ(plain.depth, got.depth) << "culled vs unculled, finder " << int(s.root_finder);
     EXPECT_EQ(plain.normal, got.normal) << "culled vs unculled, finder " << int(s.root_finder);
     EXPECT_EQ(plain.rgba, got.rgba) << "culled vs unculled, finder " << int(s.root_finder);
@@ -115,9 +147,9 @@ TEST_P(CudaWaveletDegree, MultiresolutionFramesEqualTheCpuFrames) {
   EXPECT_TRUE(mixed) << "the frame should show a coarse level";
   RenderSettings other;
   other.composition = Composition::kSB0;
-  EXPECT_THROW(gpu.render(lod, device, cam, 25.0f, other), BackendUnavailable);
-  lod.update(cam.eye, 25.0f, 0.8f, pool); // on the CPU: the device's levels are stale now
-  EXPECT_THROW(gpu.render(lod, device, cam, 25.0f, RenderSettings{}), std::invalid_argument);
+  EXPECT_THROW(gpu.render(lod, device, cam, MixedFrame::kIso, other), BackendUnavailable);
+  lod.update(cam.eye, MixedFrame::kIso, 0.8f, pool); // on the CPU: the device's levels are stale now
+  EXPECT_THROW(gpu.render(lod, device, cam, MixedFrame::kIso, RenderSettings{}), std::invalid_argument);
 }
 
 INSTANTIATE_TEST_SUITE_P(Degrees, CudaWaveletDegree, ::testing::Values(1, 2, 3));
