@@ -574,3 +574,28 @@ def test22_a_folder_named_dot(tmp_path: Path, pydicom, monkeypatch: pytest.Monke
     monkeypatch.chdir(tmp_path / "here")
     with pytest.raises(ValueError, match=r"^here/IM0002: lies at the position of here/IM0001"):
         read_file(".")
+
+
+def test23_a_real_ct_scan_as_a_series_renders_as_its_raw_file(tmp_path: Path, pydicom, shared_data: Path) -> None:
+    """headsq (64x64x93 int16 CT, 3.2 x 3.2 x 1.5 mm) written as a shuffled series of CT slices
+    in stored values with intercept -1024, read back, equals the raw file read with its spacing:
+    the same samples, the same geometry, the same frame, pixel for pixel."""
+    raw = read_file(shared_data / "headsq_64x64x93_int16.raw", spacing=(3.2, 3.2, 1.5))
+    folder = tmp_path / "headsq"
+    folder.mkdir()
+    order = np.random.default_rng(23).permutation(raw.array.shape[0])
+    for n, k in enumerate(order):
+        ds = dataset(pydicom, (raw.array[k].astype(np.int32) + 1024).astype(np.uint16),
+                     position=(0.0, 0.0, 1.5 * k), intercept=-1024, instance=n + 1)
+        ds.PixelSpacing = [3.2, 3.2]
+        write(ds, folder / f"{n:03d}.dcm")
+    series = read_quietly(folder)
+    assert series.array.dtype == raw.array.dtype == np.int16
+    np.testing.assert_array_equal(series.array, raw.array)
+    assert series.spacing == raw.spacing and series.origin == raw.origin
+    camera = waveiso.Camera.framing(raw.volume(), 64, 48)
+    iso = float(np.percentile(raw.array, 60))
+    a = waveiso.Renderer(series.volume()).render(camera, iso=iso)
+    b = waveiso.Renderer(raw.volume()).render(camera, iso=iso)
+    assert a.stats["hits"] > 64 * 48 // 10
+    np.testing.assert_array_equal(a.image, b.image)
