@@ -31,8 +31,6 @@ std::vector<Composition> compositions() {
   if (!cuda_status().all_compositions) return {Composition::kSB2};
   return {Composition::kNaive, Composition::kPF, Composition::kSB0, Composition::kSB1, Composition::kSB2};
 }
-const RootFinder kFinders[] = {RootFinder::kLR81, RootFinder::kMR07, RootFinder::kRegulaFalsi,
-                               RootFinder::kSturm};
 
 std::string config_name(int degree, const RenderSettings& s) {
   if (s.method == Method::kSampling) return "degree " + std::to_string(degree) + " sampling";
@@ -71,22 +69,6 @@ void expect_agreement(CudaRenderer& gpu, CpuRenderer& cpu, const test::Scene& sc
   EXPECT_EQ(got.rays, a.pixels);
 }
 
-// Every composition of `compositions` times every root finder, then the sampling method.
-std::vector<RenderSettings> configurations(const std::vector<Composition>& compositions) {
-  std::vector<RenderSettings> out;
-  for (Composition c : compositions)
-    for (RootFinder f : kFinders) {
-      RenderSettings s;
-      s.composition = c;
-      s.root_finder = f;
-      out.push_back(s);
-    }
-  RenderSettings s;
-  s.method = Method::kSampling;
-  out.push_back(s);
-  return out;
-}
-
 // The scenes of CullingLeavesFramesBitwiseUnchanged; the last has the eye inside the sphere.
 std::vector<test::Scene> culling_scenes() {
   test::Scene inside = test::sphere_scene(3, 64, 48);
@@ -115,7 +97,7 @@ TEST(CudaScenes, TheCpuFramesShowTheSurface) {
                                         Composition::kSB2};
   const test::Scene ml = test::marschner_lobb_scene(41, 96, 72);
   for (int d = 1; d <= 3; ++d) {
-    for (const RenderSettings& s : configurations(all))
+    for (const RenderSettings& s : test::configurations(all))
       for (const test::Scene& scene : {test::sphere_scene(d, 64, 48), ml})
         EXPECT_GT(hits(scene, d, Octree::kDefaultLeafCells, s), 64 * 48 / 20) << scene.name << ", " << config_name(d, s);
     RenderSettings sampling;
@@ -203,7 +185,7 @@ TEST(CudaInputs, BadInputIsAnErrorBeforeAnyDeviceWork) {
 // Every composition with kernels times every root finder, and the sampling method, at one degree.
 void expect_every_configuration_agrees(CudaRenderer& gpu, CpuRenderer& cpu, const test::Scene& scene,
                                        int degree) {
-  for (const RenderSettings& s : configurations(compositions())) expect_agreement(gpu, cpu, scene, degree, s);
+  for (const RenderSettings& s : test::configurations(compositions())) expect_agreement(gpu, cpu, scene, degree, s);
 }
 
 TEST_F(Cuda, EveryConfigurationMatchesTheCpuOnASphere) {

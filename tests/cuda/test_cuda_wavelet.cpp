@@ -11,6 +11,7 @@
 #include "../../src/cuda/cuda_lod.h"
 #include "../../src/cuda/frame_agreement.h"
 #include "../wavelet_scene.h"
+#include "test_scenes.h"
 
 namespace waveiso {
 namespace {
@@ -27,18 +28,7 @@ struct MixedFrame {
 };
 
 // Every root finder with SB2, then the sampling method.
-std::vector<RenderSettings> mixed_frame_settings() {
-  std::vector<RenderSettings> configs;
-  for (RootFinder f : {RootFinder::kLR81, RootFinder::kMR07, RootFinder::kRegulaFalsi, RootFinder::kSturm}) {
-    RenderSettings s;
-    s.root_finder = f;
-    configs.push_back(s);
-  }
-  RenderSettings sampling;
-  sampling.method = Method::kSampling;
-  configs.push_back(sampling);
-  return configs;
-}
+std::vector<RenderSettings> mixed_frame_settings() { return test::configurations({Composition::kSB2}); }
 
 // The device test's premises about the CPU's frames, checked where there is no device too: a
 // tenth of the pixels hit, and some at a coarse level.

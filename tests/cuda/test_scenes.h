@@ -1,7 +1,7 @@
 // Scenes on which the CUDA renderer is compared with the CPU renderer: a sphere (smooth, one
 // silhouette, anisotropic spacing and an offset origin), Marschner–Lobb (many folds and
 // silhouettes: where rounding differences show first) and the paper's Bucky when the shared
-// data is present.
+// data is present; and the render settings the tests run on them.
 #pragma once
 
 #include <cmath>
@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../../src/core/volume.h"
+#include "../../src/cpu/render.h"
 #include "../r2_sphere.h"
 #include "waveiso/render/camera.h"
 
@@ -48,6 +49,22 @@ inline Scene marschner_lobb_scene(int n, int width, int height) {
   const double m = 0.5 * (n - 1);
   return {"marschner-lobb", Volume::from_samples(f.data(), n, n, n, {1, 1, 1}, {0, 0, 0}), 127.5f,
           Camera{{m + 1.6 * n, m - 1.3 * n, m + 1.1 * n}, {m, m, m}, {0, 0, 1}, 35.0, width, height}};
+}
+
+// Every composition of `compositions` times every root finder, then the sampling method.
+inline std::vector<RenderSettings> configurations(const std::vector<Composition>& compositions) {
+  std::vector<RenderSettings> out;
+  for (Composition c : compositions)
+    for (RootFinder f : {RootFinder::kLR81, RootFinder::kMR07, RootFinder::kRegulaFalsi, RootFinder::kSturm}) {
+      RenderSettings s;
+      s.composition = c;
+      s.root_finder = f;
+      out.push_back(s);
+    }
+  RenderSettings s;
+  s.method = Method::kSampling;
+  out.push_back(s);
+  return out;
 }
 
 // The shared data directory: $WAVEISO_SHARED_DATA, else the one beside the repository.
