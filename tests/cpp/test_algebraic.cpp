@@ -212,6 +212,11 @@ TEST(SurfaceComposition, HomogeneousMatchesExactRationals) {
   check_composition<SurfaceComposition::kHomogeneous, 9, 3>(100);
   check_composition<SurfaceComposition::kHomogeneous, 3, 1, true>(100);
   check_composition<SurfaceComposition::kHomogeneous, 9, 3, true>(100);
+  // the CUDA backend's kernels for tensor degrees 1..3 below total degree 3D (surface_kernel.cuh)
+  check_composition<SurfaceComposition::kHomogeneous, 2, 1, true>(100);
+  check_composition<SurfaceComposition::kHomogeneous, 4, 2, true>(100);
+  check_composition<SurfaceComposition::kHomogeneous, 5, 3, true>(100);
+  check_composition<SurfaceComposition::kHomogeneous, 7, 3, true>(100);
   check_composition<SurfaceComposition::kHomogeneous, 8, 4>(50);
   check_composition<SurfaceComposition::kHomogeneous, 13, 5>(50);
   check_composition<SurfaceComposition::kHomogeneous, 6, 6>(50);

@@ -57,14 +57,16 @@ WAVEISO_HD inline SurfaceHit surface_miss(int iterations) {
 } // namespace detail
 
 // Composition C of degree N for a surface of tensor degree D (kTensor: N == 3D). D = 0 with
-// kHomogeneous: any D > kMaxUnrolledDegree, composed with run-time loop bounds.
+// kHomogeneous: any tensor degree, composed with run-time loop bounds (the CPU takes it for
+// tensor degrees above kMaxUnrolledDegree; the CUDA backend also for the total degrees below 3D
+// of the smaller ones, which it does not unroll).
 template <SurfaceComposition C, int N, int D, RootFinder F>
 struct SurfaceExactMethod {
   static_assert(C == SurfaceComposition::kHomogeneous || N == 3 * D);
   static constexpr int kDegree = N;
   RootOptions<float> roots;
 
-  // Precondition: N == composed_degree(C, s), and D == s.tensor_degree (D == 0: s.tensor_degree > 3).
+  // Precondition: N == composed_degree(C, s), and D == s.tensor_degree or D == 0.
   WAVEISO_HD SurfaceHit trace(const SurfaceView& s, Vec3<float> ob, Vec3<float> db) const {
     float t0, t1;
     if (!clip_to_unit_box(ob, db, 0.0f, t0, t1)) return {};
