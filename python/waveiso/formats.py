@@ -32,11 +32,12 @@ The loader is chosen by the file's extension (case-insensitive):
 
 A folder is a Zarr store where its name ends in .zarr or it holds zarr.json, .zgroup or
 .zarray; else a TIFF stack where it holds .tif/.tiff files; else a DICOM series where it holds
-DICOM files. Zarr and HDF5 files may hold many arrays: ``dataset=`` (``--dataset``) names the one
-to read, as a path inside the file ("images/raw"; a group so named: its only 3-D array, or its
-OME-Zarr image); waveiso.zarr_hdf5 has the rules. A DICOM folder may hold several series:
-``dataset=`` names one by its SeriesNumber or SeriesInstanceUID; waveiso.dicom has the rules. Units are not converted: an OME-Zarr
-spacing is in the file's units, element_size_um's in micrometres.
+DICOM files; one that holds both TIFF and DICOM files is refused as ambiguous. Zarr and HDF5
+files may hold many arrays: ``dataset=`` (``--dataset``) names the one to read, as a path inside
+the file ("images/raw"; a group so named: its only 3-D array, or its OME-Zarr image);
+waveiso.zarr_hdf5 has the rules. A DICOM folder may hold several series: ``dataset=`` names one
+by its SeriesNumber or SeriesInstanceUID; waveiso.dicom has the rules. Units are not converted:
+an OME-Zarr spacing is in the file's units, element_size_um's in micrometres.
 
 Library choices. pynrrd, nibabel and tifffile are the reference Python readers of their formats.
 For MetaImage the full implementations are ITK and SimpleITK (tens of MB each); metaimageio is a
@@ -304,12 +305,23 @@ def _format_of(path: Path, dims: Any, dtype: Any) -> str:
 
 def _folder_format(folder: Path) -> str:
     """zarr, tiff-folder or dicom-folder (the rule of the module docstring); a folder of none of
-    these reads as a TIFF folder, whose reader says what it expected."""
+    these reads as a TIFF folder, whose reader says what it expected. A folder of both TIFF
+    slices and DICOM files is refused: either guess would silently read a wrong volume (a series
+    replaced by one stray screenshot, or TIFF slices mixed with a scan)."""
     if _is_zarr(folder):
         return "zarr"
-    if not _tiff_slices(folder) and dicom_files(folder):
-        return "dicom-folder"
-    return "tiff-folder"
+    tiffs, dicoms = _tiff_slices(folder), dicom_files(folder)
+    if tiffs and dicoms:
+        raise ValueError(f"{folder.name}: expected a folder of TIFF slices or of DICOM files, found both "
+                         f"({_counted(tiffs, 'TIFF file')}, {_counted(dicoms, 'DICOM file')}); move the ones "
+                         "that are not part of the volume out of the folder")
+    return "dicom-folder" if dicoms else "tiff-folder"
+
+
+def _counted(files: list[Path], kind: str) -> str:
+    """'1 TIFF file: shot.tif' or '120 DICOM files: IM0001, IM0002, ...', for messages."""
+    names = ", ".join(f.name for f in files[:2]) + (", ..." if len(files) > 2 else "")
+    return f"{len(files)} {kind}{'s' if len(files) != 1 else ''}: {names}"
 
 
 def _is_zarr(folder: Path) -> bool:

@@ -398,6 +398,11 @@ def refusal(tmp_path: Path, pydicom, case: str) -> tuple[Path, str]:
     if case == "directions not unit":
         write_series(pydicom, folder, world, orientation=(2.0, 0.0, 0.0, 0.0, 0.5, 0.0))
         return folder, "bad/IM0000: ImageOrientationPatient 2 0 0 0 0.5 0 is not two orthogonal unit directions"
+    if case == "a TIFF beside a series":
+        write_series(pydicom, folder, world)
+        (folder / "screenshot.tif").write_bytes(b"II*\x00")  # the folder is refused before any file is read
+        return folder, "bad: expected a folder of TIFF slices or of DICOM files, found both (1 TIFF file: " \
+                       "screenshot.tif, 4 DICOM files: IM0000, IM0001, ...); move the ones that are not part of"
     if case == "dataset on a multi-frame file":
         path = enhanced(pydicom, tmp_path / "mf.dcm", world, order=range(NZ))
         return path, "mf.dcm: dataset= (--dataset) is for Zarr stores, HDF5 files and DICOM folders"
@@ -408,7 +413,8 @@ CASES = ["one slice file", "one slice folder", "two slices at one position", "a 
          "colour", "compressed without a decoder", "a slice cut short in its pixels",
          "a slice cut short before its pixels", "a slice cut short in its header",
          "a slice cut short before its series", "no images", "a slice without a position",
-         "the first slice without an orientation", "directions not unit", "dataset on a multi-frame file"]
+         "the first slice without an orientation", "directions not unit", "a TIFF beside a series",
+         "dataset on a multi-frame file"]
 
 
 @pytest.mark.parametrize("case", CASES)
