@@ -55,7 +55,109 @@ inline bool traces_packets(const RenderSettings& s) {
 #endif
 }
 
-template <int D, class Scene, class Method>
+// One block of a tile as its culling left it: pixels [r0, r1) × [c0, c1), whose rays can hit
+// only for t in [t_start, t_end], with the block's leaf list (null where it has none).
+struct Block {
+  int r0, r1, c0, c1;
+  float t_start, t_end;
+  const LeafList* leaves;
+};
+
+// What a block tracer takes: the block, its rays, the scene and the method. One argument, so
+// that each tracer has an AVX2 twin (avx2_twin below).
+template <class Scene, class Method>
+struct BlockTrace {
+  const TileJob* job;
+  const PixelRays* rays;
+  const Scene* scene;
+  const Method* method;
+  Block block;
+};
+
+// Each pixel's world direction from its parts, each column's computed once.
+inline void block_ndc_x(const PixelRays& rays, const Block& b, double (&ndc_x)[kTile]) {
+  for (int c = b.c0; c < b.c1; ++c) ndc_x[c - b.c0] = rays.camera.ndc_x(c);
+}
+
+// The block's rays traced one by one. Returns the block's hit count.
+template <class Scene, class Method>
+std::int64_t trace_rays_alone(const BlockTrace<Scene, Method>& t) {
+  const TileJob& job = *t.job;
+  const PixelRays& rays = *t.rays;
+  const Block& b = t.block;
+  double ndc_x[kTile];
+  block_ndc_x(rays, b, ndc_x);
+  std::int64_t hits = 0;
+  for (int r = b.r0; r < b.r1; ++r) {
+    const double ndc_y = rays.camera.ndc_y(r);
+    for (int c = b.c0; c < b.c1; ++c) {
+      const Vec3<double> dw = normalize(rays.camera.through(ndc_x[c - b.c0], ndc_y));
+      const RayHit h = trace_first_hit(*t.scene, rays.eye, rays.cell_direction(dw), b.t_start, b.t_end, job.iso,
+                                       *t.method, b.leaves);
+      write_pixel(job, r, c, pixel_value(h, dw, job.inv_spacing, job.settings->material), h);
+      hits += h.hit ? 1 : 0;
+    }
+  }
+  return hits;
+}
+
+#ifdef WAVEISO_HAVE_RAY_PACKETS
+// The block's rays traced in packets of a row's kPacketLanes pixels over its (complete) leaf
+// list. Returns the block's hit count.
+template <class Scene, class Method>
+std::int64_t trace_rays_in_packets(const BlockTrace<Scene, Method>& t) {
+  const TileJob& job = *t.job;
+  const PixelRays& rays = *t.rays;
+  const Block& b = t.block;
+  double ndc_x[kTile];
+  block_ndc_x(rays, b, ndc_x);
+  std::int64_t hits = 0;
+  RayPacket packet;
+  packet.o = rays.eye;
+  Vec3<double> dw[kPacketLanes];
+  for (int r = b.r0; r < b.r1; ++r) {
+    const double ndc_y = rays.camera.ndc_y(r);
+    for (int p0 = b.c0; p0 < b.c1; p0 += kPacketLanes) {
+      packet.lanes = std::min(kPacketLanes, b.c1 - p0);
+      for (int l = 0; l < packet.lanes; ++l) {
+        dw[l] = normalize(rays.camera.through(ndc_x[p0 + l - b.c0], ndc_y));
+        packet.d[l] = rays.cell_direction(dw[l]);
+      }
+      trace_packet(*t.scene, *b.leaves, b.t_start, b.t_end, job.iso, *t.method, packet);
+      for (int l = 0; l < packet.lanes; ++l) {
+        const RayHit& h = packet.hit[l];
+        write_pixel(job, r, p0 + l, pixel_value(h, dw[l], job.inv_spacing, job.settings->material), h);
+        hits += h.hit ? 1 : 0;
+      }
+    }
+  }
+  return hits;
+}
+#endif
+
+#ifdef WAVEISO_HAVE_AVX2_TWINS
+// Tracer with everything it calls inlined, compiled for AVX2 (cpu_isa.h says why so). One twin
+// per block tracer, not per tile loop: GCC's dataflow passes grow faster than linearly with a
+// function's size, and one flattened loop holding all four tracers (cached or not, alone or
+// in packets) took 414 s of the tri-cubic unit's compile time, its cached half alone 163 s.
+template <auto Tracer, class Trace>
+[[gnu::target("avx2"), gnu::flatten]] std::int64_t avx2_twin(const Trace& t) {
+  return Tracer(t);
+}
+#endif
+
+// Tracer(t), in its AVX2 twin where Isa asks for it.
+template <CpuIsa Isa, auto Tracer, class Trace>
+std::int64_t trace_block(const Trace& t) {
+#ifdef WAVEISO_HAVE_AVX2_TWINS
+  if constexpr (Isa == CpuIsa::kAvx2) return avx2_twin<Tracer>(t);
+#endif
+  return Tracer(t);
+}
+
+// The tile's pixels, block by block: each block culled (where the settings cull), then traced
+// by one of the block tracers. Culling stays in the baseline code: it runs once per block.
+template <int D, CpuIsa Isa, class Scene, class Method>
 std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const Method& method) {
   const int tx = tile % job.tiles_x, ty = tile / job.tiles_x;
   const Frame& f = *job.frame;
@@ -67,13 +169,14 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
   // a block's cone walk may list its leaves for the rays (accel/leaf_list.h)
   const bool list_leaves = job.settings->leaf_lists && job.settings->cull_block > 0;
   LeafList leaves;
-  const LeafList* ray_leaves = list_leaves ? &leaves : nullptr;
   std::int64_t hits = 0;
   for (int r0 = ty * kTile; r0 < r_end; r0 += block) {
     const int r1 = std::min(r0 + block, r_end);
     for (int c0 = tx * kTile; c0 < c_end; c0 += block) {
       const int c1 = std::min(c0 + block, c_end);
-      float t_start = 0.0f, t_end = std::numeric_limits<float>::infinity();
+      BlockTrace<Scene, Method> t{&job, &rays, &scene, &method,
+                                  {r0, r1, c0, c1, 0.0f, std::numeric_limits<float>::infinity(),
+                                   list_leaves ? &leaves : nullptr}};
       if (job.settings->cull_block > 0) {
         const OctreeView& tree = octree_of(scene);
         const BlockSpan span =
@@ -84,84 +187,54 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
             for (int c = c0; c < c1; ++c) write_pixel(job, r, c, pixel_value(RayHit{}, {}, {}, {}), RayHit{});
           continue;
         }
-        t_start = span.t_start;
-        t_end = span.t_end;
+        t.block.t_start = span.t_start;
+        t.block.t_end = span.t_end;
       }
-      // world_direction(r, c) from its parts, each row's and column's computed once
-      double ndc_x[kTile];
-      for (int c = c0; c < c1; ++c) ndc_x[c - c0] = rays.camera.ndc_x(c);
 #ifdef WAVEISO_HAVE_RAY_PACKETS
       if constexpr (kPacketMethod<Method>) { // cells of the block's finest level on screen
         if (list_leaves && leaves.complete && traces_packets(*job.settings) &&
-            std::ldexp(cell_pixels(*job.camera, job.inv_spacing, t_start), finest_level(scene, leaves)) >=
+            std::ldexp(cell_pixels(*job.camera, job.inv_spacing, t.block.t_start), finest_level(scene, leaves)) >=
                 job.settings->packet_min_cell_pixels) {
-          RayPacket packet;
-          packet.o = rays.eye;
-          Vec3<double> dw[kPacketLanes];
-          for (int r = r0; r < r1; ++r) {
-            const double ndc_y = rays.camera.ndc_y(r);
-            for (int p0 = c0; p0 < c1; p0 += kPacketLanes) {
-              packet.lanes = std::min(kPacketLanes, c1 - p0);
-              for (int l = 0; l < packet.lanes; ++l) {
-                dw[l] = normalize(rays.camera.through(ndc_x[p0 + l - c0], ndc_y));
-                packet.d[l] = rays.cell_direction(dw[l]);
-              }
-              trace_packet(scene, leaves, t_start, t_end, job.iso, method, packet);
-              for (int l = 0; l < packet.lanes; ++l) {
-                const RayHit& h = packet.hit[l];
-                write_pixel(job, r, p0 + l, pixel_value(h, dw[l], job.inv_spacing, job.settings->material), h);
-                hits += h.hit ? 1 : 0;
-              }
-            }
-          }
+          hits += trace_block<Isa, &trace_rays_in_packets<Scene, Method>>(t);
           continue;
         }
       }
 #endif
-      for (int r = r0; r < r1; ++r) {
-        const double ndc_y = rays.camera.ndc_y(r);
-        for (int c = c0; c < c1; ++c) {
-          const Vec3<double> dw = normalize(rays.camera.through(ndc_x[c - c0], ndc_y));
-          const RayHit h =
-              trace_first_hit(scene, rays.eye, rays.cell_direction(dw), t_start, t_end, job.iso, method, ray_leaves);
-          write_pixel(job, r, c, pixel_value(h, dw, job.inv_spacing, job.settings->material), h);
-          hits += h.hit ? 1 : 0;
-        }
-      }
+      hits += trace_block<Isa, &trace_rays_alone<Scene, Method>>(t);
     }
   }
   return hits;
 }
 
 // The frame's scene, single- or multiresolution (Lod), as the tile's tracer takes it.
-template <int D, bool Lod, class Method>
+template <int D, bool Lod, CpuIsa Isa, class Method>
 std::int64_t render_tile(const TileJob& job, int tile, const Method& method) {
   if constexpr (Lod)
-    return render_tile<D>(job, tile, *job.lod, method);
+    return render_tile<D, Isa>(job, tile, *job.lod, method);
   else
-    return render_tile<D>(job, tile, *job.scene, method);
+    return render_tile<D, Isa>(job, tile, *job.scene, method);
 }
 
 // The exact method; for degrees 2 and 3, with the tile's transformed-cell cache unless the
 // settings turn it off. A tri-linear cell's transform is the identity, so there the cache would
 // save only the gather: 0.96–1.03 of the uncached frame time (BENCHMARKS.md, Table 3).
-template <int D, bool Lod, Composition C, RootFinder F>
+template <int D, bool Lod, Composition C, RootFinder F, CpuIsa Isa>
 std::int64_t exact_tile(const TileJob& job, int tile) {
   const ExactMethod<D, C, F> exact{job.settings->roots};
   if constexpr (D >= 2) {
     if (job.settings->cell_cache) {
       TransformedCellCache<C, D> cache; // one tile: one isovalue
-      return render_tile<D, Lod>(job, tile, CachedExactMethod<D, C, F>{exact, &cache});
+      return render_tile<D, Lod, Isa>(job, tile, CachedExactMethod<D, C, F>{exact, &cache});
     }
   }
-  return render_tile<D, Lod>(job, tile, exact);
+  return render_tile<D, Lod, Isa>(job, tile, exact);
 }
 
-template <int D, bool Lod>
+template <int D, bool Lod, CpuIsa Isa>
 std::int64_t sampling_tile(const TileJob& job, int tile) {
   const Vec3<double> spacing{1.0 / job.inv_spacing.x, 1.0 / job.inv_spacing.y, 1.0 / job.inv_spacing.z};
   const SamplingMethod<D> m{sampling_step_t(*job.settings, spacing), job.settings->sampling_bisections};
-  return render_tile<D, Lod>(job, tile, m);
+  return render_tile<D, Lod, Isa>(job, tile, m);
 }
 
 // The tile loop a frame runs, and the instruction set it was compiled for.

@@ -1,10 +1,12 @@
 // select_tile_fn<D>: the run-time choice of composition × root finder × method × scene kind
 // (single- or multiresolution) × instruction set, dispatched once per frame into one of 42
-// instantiations of the tile loop (render_kernel.h) or an AVX2 twin (cpu_isa.h).
+// instantiations of the tile loop (render_kernel.h), or one whose block tracers are AVX2 twins
+// (cpu_isa.h).
 //
 // Twins exist for the two methods of Table 3 only, the default exact method (SB2 with LR81) and
-// sampling, single- and multiresolution: flattening all 42 loops made one translation unit
-// compile for over a quarter of an hour. The other combinations run the baseline code, and every
+// sampling, single- and multiresolution: twins for all 42 loops would make the tri-cubic unit
+// compile for far longer (one twinned exact loop adds about two minutes of its compile time on
+// this project's 2-core machines). The other combinations run the baseline code, and every
 // frame says which it ran (Frame::cpu_isa).
 #pragma once
 
@@ -13,40 +15,40 @@
 
 namespace waveiso::cpu {
 
+// The exact method's tile loop, in its AVX2 twin where isa asks for it and the method has one.
+template <int D, bool Lod, Composition C, RootFinder F>
+TileLoop exact_loop(CpuIsa isa) {
 #ifdef WAVEISO_HAVE_AVX2_TWINS
-// Fn with everything it calls inlined, compiled for AVX2 (cpu_isa.h says why so).
-template <TileFn Fn>
-[[gnu::target("avx2"), gnu::flatten]] std::int64_t avx2_twin(const TileJob& job, int tile) {
-  return Fn(job, tile);
-}
-#endif
-
-// Fn, or its AVX2 twin where isa asks for it.
-template <TileFn Fn>
-TileLoop for_isa(CpuIsa isa) {
-#ifdef WAVEISO_HAVE_AVX2_TWINS
-  if (isa == CpuIsa::kAvx2) return {&avx2_twin<Fn>, CpuIsa::kAvx2};
+  if constexpr (C == Composition::kSB2 && F == RootFinder::kLR81)
+    if (isa == CpuIsa::kAvx2) return {&exact_tile<D, Lod, C, F, CpuIsa::kAvx2>, CpuIsa::kAvx2};
 #endif
   (void)isa;
-  return {Fn, CpuIsa::kBaseline};
+  return {&exact_tile<D, Lod, C, F, CpuIsa::kBaseline>, CpuIsa::kBaseline};
+}
+
+template <int D, bool Lod>
+TileLoop sampling_loop(CpuIsa isa) {
+#ifdef WAVEISO_HAVE_AVX2_TWINS
+  if (isa == CpuIsa::kAvx2) return {&sampling_tile<D, Lod, CpuIsa::kAvx2>, CpuIsa::kAvx2};
+#endif
+  (void)isa;
+  return {&sampling_tile<D, Lod, CpuIsa::kBaseline>, CpuIsa::kBaseline};
 }
 
 template <int D, bool Lod, Composition C>
 TileLoop select_finder(RootFinder f, CpuIsa isa) {
   switch (f) {
-    case RootFinder::kLR81:
-      if constexpr (C == Composition::kSB2) return for_isa<&exact_tile<D, Lod, C, RootFinder::kLR81>>(isa);
-      else return {&exact_tile<D, Lod, C, RootFinder::kLR81>};
-    case RootFinder::kMR07: return {&exact_tile<D, Lod, C, RootFinder::kMR07>};
-    case RootFinder::kRegulaFalsi: return {&exact_tile<D, Lod, C, RootFinder::kRegulaFalsi>};
-    case RootFinder::kSturm: return {&exact_tile<D, Lod, C, RootFinder::kSturm>};
+    case RootFinder::kLR81: return exact_loop<D, Lod, C, RootFinder::kLR81>(isa);
+    case RootFinder::kMR07: return exact_loop<D, Lod, C, RootFinder::kMR07>(isa);
+    case RootFinder::kRegulaFalsi: return exact_loop<D, Lod, C, RootFinder::kRegulaFalsi>(isa);
+    case RootFinder::kSturm: return exact_loop<D, Lod, C, RootFinder::kSturm>(isa);
   }
   return {};
 }
 
 template <int D, bool Lod>
 TileLoop select_tile_fn(Composition c, RootFinder f, Method m, CpuIsa isa) {
-  if (m == Method::kSampling) return for_isa<&sampling_tile<D, Lod>>(isa);
+  if (m == Method::kSampling) return sampling_loop<D, Lod>(isa);
   switch (c) {
     case Composition::kNaive: return select_finder<D, Lod, Composition::kNaive>(f, isa);
     case Composition::kPF: return select_finder<D, Lod, Composition::kPF>(f, isa);
