@@ -72,30 +72,31 @@ struct BlockTrace {
   const Scene* scene;
   const Method* method;
   Block block;
-};
+  double ndc_x[kTile]; // each column's part of its pixels' world directions, computed once
 
-// Each pixel's world direction from its parts, each column's computed once.
-inline void block_ndc_x(const PixelRays& rays, const Block& b, double (&ndc_x)[kTile]) {
-  for (int c = b.c0; c < b.c1; ++c) ndc_x[c - b.c0] = rays.camera.ndc_x(c);
-}
+  // The unit world direction of the block's pixel in column c of the row at ndc_y.
+  Vec3<double> direction(int c, double ndc_y) const {
+    return normalize(rays->camera.through(ndc_x[c - block.c0], ndc_y));
+  }
+  // Stores pixel (r, c) from its ray's hit and world direction; 1 for a hit, else 0.
+  int store(int r, int c, const RayHit& h, Vec3<double> dw) const {
+    write_pixel(*job, r, c, pixel_value(h, dw, job->inv_spacing, job->settings->material), h);
+    return h.hit ? 1 : 0;
+  }
+};
 
 // The block's rays traced one by one. Returns the block's hit count.
 template <class Scene, class Method>
 std::int64_t trace_rays_alone(const BlockTrace<Scene, Method>& t) {
-  const TileJob& job = *t.job;
-  const PixelRays& rays = *t.rays;
   const Block& b = t.block;
-  double ndc_x[kTile];
-  block_ndc_x(rays, b, ndc_x);
   std::int64_t hits = 0;
   for (int r = b.r0; r < b.r1; ++r) {
-    const double ndc_y = rays.camera.ndc_y(r);
+    const double ndc_y = t.rays->camera.ndc_y(r);
     for (int c = b.c0; c < b.c1; ++c) {
-      const Vec3<double> dw = normalize(rays.camera.through(ndc_x[c - b.c0], ndc_y));
-      const RayHit h = trace_first_hit(*t.scene, rays.eye, rays.cell_direction(dw), b.t_start, b.t_end, job.iso,
-                                       *t.method, b.leaves);
-      write_pixel(job, r, c, pixel_value(h, dw, job.inv_spacing, job.settings->material), h);
-      hits += h.hit ? 1 : 0;
+      const Vec3<double> dw = t.direction(c, ndc_y);
+      const RayHit h = trace_first_hit(*t.scene, t.rays->eye, t.rays->cell_direction(dw), b.t_start, b.t_end,
+                                       t.job->iso, *t.method, b.leaves);
+      hits += t.store(r, c, h, dw);
     }
   }
   return hits;
@@ -106,29 +107,21 @@ std::int64_t trace_rays_alone(const BlockTrace<Scene, Method>& t) {
 // list. Returns the block's hit count.
 template <class Scene, class Method>
 std::int64_t trace_rays_in_packets(const BlockTrace<Scene, Method>& t) {
-  const TileJob& job = *t.job;
-  const PixelRays& rays = *t.rays;
   const Block& b = t.block;
-  double ndc_x[kTile];
-  block_ndc_x(rays, b, ndc_x);
-  std::int64_t hits = 0;
   RayPacket packet;
-  packet.o = rays.eye;
+  packet.o = t.rays->eye;
   Vec3<double> dw[kPacketLanes];
+  std::int64_t hits = 0;
   for (int r = b.r0; r < b.r1; ++r) {
-    const double ndc_y = rays.camera.ndc_y(r);
+    const double ndc_y = t.rays->camera.ndc_y(r);
     for (int p0 = b.c0; p0 < b.c1; p0 += kPacketLanes) {
       packet.lanes = std::min(kPacketLanes, b.c1 - p0);
       for (int l = 0; l < packet.lanes; ++l) {
-        dw[l] = normalize(rays.camera.through(ndc_x[p0 + l - b.c0], ndc_y));
-        packet.d[l] = rays.cell_direction(dw[l]);
+        dw[l] = t.direction(p0 + l, ndc_y);
+        packet.d[l] = t.rays->cell_direction(dw[l]);
       }
-      trace_packet(*t.scene, *b.leaves, b.t_start, b.t_end, job.iso, *t.method, packet);
-      for (int l = 0; l < packet.lanes; ++l) {
-        const RayHit& h = packet.hit[l];
-        write_pixel(job, r, p0 + l, pixel_value(h, dw[l], job.inv_spacing, job.settings->material), h);
-        hits += h.hit ? 1 : 0;
-      }
+      trace_packet(*t.scene, *b.leaves, b.t_start, b.t_end, t.job->iso, *t.method, packet);
+      for (int l = 0; l < packet.lanes; ++l) hits += t.store(r, p0 + l, packet.hit[l], dw[l]);
     }
   }
   return hits;
@@ -176,7 +169,8 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
       const int c1 = std::min(c0 + block, c_end);
       BlockTrace<Scene, Method> t{&job, &rays, &scene, &method,
                                   {r0, r1, c0, c1, 0.0f, std::numeric_limits<float>::infinity(),
-                                   list_leaves ? &leaves : nullptr}};
+                                   list_leaves ? &leaves : nullptr},
+                                  {}};
       if (job.settings->cull_block > 0) {
         const OctreeView& tree = octree_of(scene);
         const BlockSpan span =
@@ -190,6 +184,7 @@ std::int64_t render_tile(const TileJob& job, int tile, const Scene& scene, const
         t.block.t_start = span.t_start;
         t.block.t_end = span.t_end;
       }
+      for (int c = c0; c < c1; ++c) t.ndc_x[c - c0] = rays.camera.ndc_x(c);
 #ifdef WAVEISO_HAVE_RAY_PACKETS
       if constexpr (kPacketMethod<Method>) { // cells of the block's finest level on screen
         if (list_leaves && leaves.complete && traces_packets(*job.settings) &&
