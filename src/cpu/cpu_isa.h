@@ -5,11 +5,12 @@
 // default exact method and of sampling also have AVX2 twins (render_select.h): the loop's block
 // tracers, the same source flattened into functions compiled with the AVX2 target attribute
 // (avx2_twin, render_kernel.h), chosen at run time where the CPU has AVX2; the per-block
-// culling stays baseline code. Products and sums stay rounded one by one (-ffp-contract=off, no FMA), so the twins give the same frames bit for bit
-// (tests/cpp/test_cpu_isa.cpp). The gain is the AVX2 code, not the flattening: flattened baseline
-// loops were slower than the unflattened ones (tri-cubic Bucky, one thread: 304 against 274 ms;
-// the twins 256 ms), which is why the octree walker's next_leaf stays out of line in the twins
-// too (WAVEISO_HOST_NOINLINE, core/config.h; 1.5 % more off that frame).
+// culling stays baseline code. Products and sums stay rounded one by one (-ffp-contract=off,
+// no FMA), so the twins give the same frames bit for bit (tests/cpp/test_cpu_isa.cpp). The gain
+// is the AVX2 code, not the flattening: flattened baseline loops were slower than the
+// unflattened ones (tri-cubic Bucky, one thread: 304 against 274 ms; the twins 256 ms), which
+// is why the octree walker's next_leaf stays out of line in the twins too
+// (WAVEISO_HOST_NOINLINE, core/config.h; 1.5 % more off that frame).
 //
 // Why a target attribute on flattened functions rather than a translation unit compiled with
 // -mavx2: every header function inlined into that unit would also be emitted there, compiled for
