@@ -40,9 +40,12 @@ apart. What pydicom warns of while reading (malformed values) becomes a FormatWa
 Samples. The stored values go through each slice's RescaleSlope and RescaleIntercept (CT's
 Hounsfield units) as the modality LUT of the standard says. With slope 1 and whole-number
 intercepts the result stays integer, in the narrowest of uint8, int16, uint16 and int32 that
-holds it; otherwise it is float64. Colour images (SamplesPerPixel > 1) are refused. Compressed
-pixel data (JPEG, JPEG-LS, JPEG 2000) needs pydicom's decoder plugins (e.g. pylibjpeg); without
-them the error names the file and its transfer syntax.
+holds it; otherwise it is float64. Colour images (SamplesPerPixel > 1) are refused. RLE pixel
+data pydicom decodes itself; JPEG (lossless, as most CT archives store it, and baseline), JPEG-LS
+and JPEG 2000 need a decoder plugin of pydicom's: waveiso[formats] installs GDCM (python-gdcm,
+BSD-licensed), which decodes all of them but 12-bit lossy JPEG (JPEG Extended), for which
+pylibjpeg with pylibjpeg-libjpeg (GPL-3, so not installed by waveiso) is the plugin. Without a
+plugin the error names the file, its transfer syntax and the package to install.
 """
 
 from __future__ import annotations
@@ -288,9 +291,22 @@ def _pixels(pydicom: Any, file: Path, label: str, notes: list[str]) -> Callable[
         except Exception as e:
             syntax = getattr(getattr(ds, "file_meta", None), "TransferSyntaxUID", None)
             name = getattr(syntax, "name", str(syntax)) if syntax is not None else "unknown transfer syntax"
+            if _no_decoder(pydicom, syntax):
+                raise ValueError(f"{label}: cannot decode its pixel data: {name} needs a decoder plugin of "
+                                 "pydicom's, and none is installed (pip install python-gdcm, or pip install "
+                                 "'waveiso[formats]')") from None
             raise ValueError(f"{label}: cannot decode its pixel data ({name}: {_text(e)})") from None
 
     return decode
+
+
+def _no_decoder(pydicom: Any, syntax: Any) -> bool:
+    """Whether `syntax` is a compressed transfer syntax that pydicom knows and that none of its
+    installed plugins decodes."""
+    try:
+        return bool(syntax.is_compressed) and not pydicom.pixels.get_decoder(syntax).is_available
+    except Exception:  # a syntax pydicom has no decoder for at all, or a malformed UID
+        return False
 
 
 def _check_monochrome(ds: Any, label: str) -> None:

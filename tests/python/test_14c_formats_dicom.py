@@ -10,6 +10,7 @@ that starts with the file or folder name; and the CLI (info, render, outputs ont
 from __future__ import annotations
 
 import json
+import subprocess
 import sys
 import warnings
 from pathlib import Path
@@ -41,12 +42,12 @@ def value(world: np.ndarray) -> np.ndarray:
     return 1000 + 4 * x + 40 * y + 400 * z
 
 
-def grid(orientation=AXIAL, first=FIRST, step=STEP, pixel_spacing=PIXEL_SPACING, nz=NZ):
+def grid(orientation=AXIAL, first=FIRST, step=STEP, pixel_spacing=PIXEL_SPACING, nz=NZ, ny=NY, nx=NX):
     """World positions (nz, ny, nx, 3) of the samples of slices of `orientation`, the k-th at
     first + k * step * normal."""
     row, col = np.asarray(orientation[:3]), np.asarray(orientation[3:])
     normal = np.cross(row, col)
-    k, j, i = np.meshgrid(np.arange(nz), np.arange(NY), np.arange(NX), indexing="ij")
+    k, j, i = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
     return (first + i[..., None] * pixel_spacing[1] * row + j[..., None] * pixel_spacing[0] * col
             + k[..., None] * step * normal)
 
@@ -356,7 +357,7 @@ def refusal(tmp_path: Path, pydicom, case: str) -> tuple[Path, str]:
         ds.SamplesPerPixel, ds.PhotometricInterpretation, ds.PlanarConfiguration = 3, "RGB", 0
         write(ds, folder / "rgb")
         return folder, "bad/rgb: expected grayscale samples (SamplesPerPixel 1), got 3 (RGB)"
-    if case == "compressed without a decoder":
+    if case == "compressed pixels that do not decode":
         from pydicom.uid import JPEGLSLossless
 
         write_series(pydicom, folder, world)
@@ -410,7 +411,7 @@ def refusal(tmp_path: Path, pydicom, case: str) -> tuple[Path, str]:
 
 
 CASES = ["one slice file", "one slice folder", "two slices at one position", "a localizer", "slices of two sizes",
-         "colour", "compressed without a decoder", "a slice cut short in its pixels",
+         "colour", "compressed pixels that do not decode", "a slice cut short in its pixels",
          "a slice cut short before its pixels", "a slice cut short in its header",
          "a slice cut short before its series", "no images", "a slice without a position",
          "the first slice without an orientation", "directions not unit", "a TIFF beside a series",
@@ -605,3 +606,95 @@ def test23_a_real_ct_scan_as_a_series_renders_as_its_raw_file(tmp_path: Path, py
     b = waveiso.Renderer(raw.volume()).render(camera, iso=iso)
     assert a.stats["hits"] > 64 * 48 // 10
     np.testing.assert_array_equal(a.image, b.image)
+
+
+# ---- compressed pixel data -----------------------------------------------------------------------
+
+# The lossless transfer syntaxes scanners and archives write, by GDCM's name (gdcm.TransferSyntax).
+COMPRESSIONS = ["JPEGLosslessProcess14_1", "JPEGLSLossless", "JPEG2000Lossless", "RLELossless"]
+
+
+def recompress(gdcm, path: Path, syntax: str) -> None:
+    """Rewrites the DICOM file `path` with its pixel data compressed as `syntax`, by GDCM."""
+    reader = gdcm.ImageReader()
+    reader.SetFileName(str(path))
+    assert reader.Read(), path
+    change = gdcm.ImageChangeTransferSyntax()
+    change.SetTransferSyntax(gdcm.TransferSyntax(getattr(gdcm.TransferSyntax, syntax)))
+    change.SetInput(reader.GetImage())
+    assert change.Change(), syntax
+    writer = gdcm.ImageWriter()
+    writer.SetFileName(str(path))
+    writer.SetFile(reader.GetFile())
+    writer.SetImage(change.GetOutput())
+    assert writer.Write(), path
+
+
+@pytest.mark.parametrize("syntax", COMPRESSIONS)
+def test24_compressed_series_decode_exactly(tmp_path: Path, pydicom, syntax: str) -> None:
+    """A series whose slices are JPEG Lossless, JPEG-LS, JPEG 2000 or RLE compressed reads as
+    the uncompressed one: every sample VALUE at its world position (the decoder plugin that
+    waveiso[formats] installs, GDCM, at work; RLE pydicom decodes itself). Slices of 40x36:
+    GDCM's JPEG 2000 encoder refuses images smaller than its resolution levels need."""
+    gdcm = require_module("gdcm", "python-gdcm")
+    folder = tmp_path / "series"
+    write_series(pydicom, folder, grid(ny=36, nx=40), order=[2, 0, 3, 1])
+    for file in folder.iterdir():
+        recompress(gdcm, file, syntax)
+    assert pydicom.dcmread(folder / "IM0000").file_meta.TransferSyntaxUID.is_compressed
+    file = read_quietly(folder)
+    assert file.array.shape == (NZ, 36, 40) and file.array.dtype == np.int16
+    check_world(file)
+
+
+def test25_slices_compressed_by_other_software(tmp_path: Path, pydicom) -> None:
+    """pydicom's own test image (MR_small: 64x64 int16) as other software compressed it (JPEG-LS,
+    JPEG 2000, RLE), stacked into series of three slices, reads sample for sample as the
+    uncompressed image does: an encoder other than GDCM's, so the check does not rest on one
+    library's round trip."""
+    require_module("gdcm", "python-gdcm")
+    from pydicom.data import get_testdata_file
+    from pydicom.uid import generate_uid
+
+    def stacked(name: str) -> Path:
+        folder = tmp_path / name
+        folder.mkdir()
+        series = generate_uid()
+        for k in range(3):
+            ds = pydicom.dcmread(get_testdata_file(name))
+            ds.SeriesInstanceUID, ds.InstanceNumber = series, k + 1
+            ds.SOPInstanceUID = ds.file_meta.MediaStorageSOPInstanceUID = generate_uid()
+            ds.ImagePositionPatient = [-84.0, -91.0, 6.5 + 2.5 * k]
+            write(ds, folder / f"IM{k}")
+        return folder
+
+    plain = read_quietly(stacked("MR_small.dcm"))
+    assert plain.array.shape == (3, 64, 64) and plain.spacing == (0.3125, 0.3125, 2.5)
+    for name in ["MR_small_jpeg_ls_lossless.dcm", "MR_small_jp2klossless.dcm", "MR_small_RLE.dcm"]:
+        compressed = read_quietly(stacked(name))
+        assert pydicom.dcmread(compressed.path / "IM0").file_meta.TransferSyntaxUID.is_compressed
+        np.testing.assert_array_equal(compressed.array, plain.array, err_msg=name)
+        assert (compressed.spacing, compressed.origin) == (plain.spacing, plain.origin)
+
+
+def test26_compressed_without_a_decoder_names_the_package(tmp_path: Path, pydicom) -> None:
+    """Where no decoder plugin is installed, the error names the slice, its transfer syntax and
+    what to install. A fresh interpreter, in which GDCM and pylibjpeg cannot be imported: pydicom
+    decides which plugins it has when it is first imported."""
+    gdcm = require_module("gdcm", "python-gdcm")
+    folder = tmp_path / "scan"
+    write_series(pydicom, folder, grid())
+    for file in folder.iterdir():
+        recompress(gdcm, file, "JPEGLosslessProcess14_1")
+    script = ("import sys\n"
+              "for name in ('gdcm', 'pylibjpeg', 'libjpeg', 'openjpeg', 'jpeg_ls'):\n"
+              "    sys.modules[name] = None\n"
+              "from waveiso.formats import read_file\n"
+              f"read_file({str(folder)!r})\n")
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert result.returncode != 0
+    last = result.stderr.strip().splitlines()[-1]
+    assert last == ("ValueError: scan/IM0000: cannot decode its pixel data: JPEG Lossless, Non-Hierarchical, "
+                    "First-Order Prediction (Process 14 [Selection Value 1]) needs a decoder plugin of pydicom's, "
+                    "and none is installed (pip install python-gdcm, or pip install 'waveiso[formats]')"), \
+        result.stderr
