@@ -1,7 +1,8 @@
 """waveiso: exact isosurface ray casting of voxel volumes (Steinberger & Grabner).
 
 Volume files (``waveiso.formats``): ``load(path)`` reads raw, NRRD, NIfTI, TIFF stacks,
-.npy/.npz, MetaImage and VTK .vti files as a ``Volume`` with the header's spacing and origin;
+.npy/.npz, MetaImage and VTK .vti files, Zarr stores, HDF5 files and DICOM series as a
+``Volume`` with the header's spacing and origin;
 ``read_file(path)`` gives the samples, spacing and origin (a ``VolumeFile``) without building one.
 
 The renderer (``waveiso.render``): ``Volume`` (a numpy array of shape (nz, ny, nx) with spacing

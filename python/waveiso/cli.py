@@ -56,7 +56,7 @@ import numpy as np
 from waveiso import COMPOSITIONS, MAX_THREADS, ROOT_FINDERS, __version__
 from waveiso.core_bench import CoreBenchConfig, format_report, run_core_bench
 from waveiso.formats import RAW_DTYPES, FormatWarning, read_file, source_files
-from waveiso.image import encode_png, write_files
+from waveiso.image import composite, encode_png, write_files
 from waveiso.orbit import (
     MAX_FPS,
     MAX_ORBIT_FRAMES,
@@ -311,7 +311,7 @@ def _add_script_options(p: argparse.ArgumentParser, json_help: str) -> None:
 
 _VOLUME_HELP = ("volume file: NAME_XxYxZ_DTYPE.raw[.gz] (or any raw file with --dims/--dtype), .nrrd/.nhdr, "
                 ".nii[.gz], .tif/.tiff (multi-page) or a folder of .tif slices, .npy, .npz, .mha/.mhd, .vti, "
-                "a .zarr folder (Zarr, OME-Zarr), .h5/.hdf5/.he5")
+                "a .zarr folder (Zarr, OME-Zarr), .h5/.hdf5/.he5, a folder of DICOM slices or a multi-frame .dcm")
 
 
 def _add_volume_options(p: argparse.ArgumentParser) -> None:
@@ -565,8 +565,8 @@ def _run_render(args: argparse.Namespace) -> int:
                              frames=() if target is None else target.paths(args.orbit))
     if args.level_image is not None and args.orbit is not None:
         raise _UsageError("--level-image: not available with --orbit (render the level image of a still)")
-    if target is None and args.output.suffix.lower() != ".png":
-        raise _UsageError(f"-o: expected a .png file name, got {args.output}")
+    if target is None:
+        _check_still_output(args.output)
     animation = None
     if target is not None:
         background = None if args.background is None else tuple(args.background)
@@ -590,11 +590,13 @@ def _run_render(args: argparse.Namespace) -> int:
     for message in [*(str(w.message) for w in caught), *_ineffective_options(args, None)]:
         print(f"waveiso: warning: {message}", file=sys.stderr)
 
-    contents = {outputs["-o"]: frame.png(None if args.background is None else tuple(args.background))}
+    background = None if args.background is None else tuple(args.background)
+    contents = {outputs["-o"]: frame.png(background)}
     if "--depth" in outputs:
         contents[outputs["--depth"]] = _npy_bytes(frame.depth)
     if "--level-image" in outputs:
-        contents[outputs["--level-image"]] = encode_png(frame.level_image())
+        levels = frame.level_image()
+        contents[outputs["--level-image"]] = encode_png(levels if background is None else composite(levels, background))
     report = {**frame.stats, **_render_report(args, file, volume, camera, load_ms, outputs)}
     if "--stats" in outputs:
         contents[outputs["--stats"]] = (json.dumps(report, indent=2) + "\n").encode()
@@ -705,6 +707,21 @@ def _render_report(args: argparse.Namespace, file, volume: Volume, camera: Camer
 
 
 # ---- render --orbit -----------------------------------------------------------------------------
+
+def _check_still_output(path: Path) -> None:
+    """A _UsageError unless `path` names one .png file; an animation's name (x.gif, x.mp4,
+    frames_%03d.png) says that --orbit is missing, rather than write one image under it."""
+    try:
+        kind = animation_target(path).kind
+    except ValueError:
+        kind = None
+    if kind is not None:
+        what = "a frame pattern" if kind == "png" else f"an animation ({kind.upper()})"
+        raise _UsageError(f"-o: {path.name} names {what}: add --orbit N to render N frames of an orbit, or "
+                          "name one .png file for a still")
+    if path.suffix.lower() != ".png":
+        raise _UsageError(f"-o: expected a .png file name, got {path}")
+
 
 def _animation_target(args: argparse.Namespace) -> AnimationTarget | None:
     """With --orbit, the animation that -o names (a _UsageError for a name no animation takes, or a

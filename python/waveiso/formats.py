@@ -215,8 +215,9 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
         raise ValueError(f"{path}: no such file")
     kind = _format_of(path, dims, dtype)
     if kind != "raw" and (dims is not None or dtype is not None or byte_order is not None):
-        given = " and ".join(option for option, value in (("--dims", dims), ("--dtype", dtype),
-                                                          ("--byte-order", byte_order)) if value is not None)
+        given = " and ".join(option for option, value in (("dims= (--dims)", dims), ("dtype= (--dtype)", dtype),
+                                                          ("byte_order= (--byte-order)", byte_order))
+                             if value is not None)
         raise ValueError(f"{path.name}: {given} are for raw files; a {_LABELS[kind]} file knows its shape and dtype"
                          if " and " in given else
                          f"{path.name}: {given} is for raw files; a {_LABELS[kind]} file knows its shape and dtype")
@@ -486,10 +487,22 @@ def _read_raw(path: Path, dims: Any, dtype: Any, byte_order: Any) -> _Result:
     return read_raw(path, shape, kind, byte_order or "little"), _UNIT, _ZERO, []
 
 
+_NPY_MAGIC = b"\x93NUMPY"
+
+
 def _read_npy(path: Path) -> _Result:
+    with open(path, "rb") as f:
+        if f.read(len(_NPY_MAGIC)) != _NPY_MAGIC:
+            raise ValueError(f"{path.name}: not a .npy file (it does not start with numpy's magic bytes "
+                             "\\x93NUMPY)")
     try:
         array = np.load(path, mmap_mode="r", allow_pickle=False)
-    except (ValueError, OSError, EOFError) as e:
+    except ValueError as e:
+        if "pickled" in str(e) or "Python objects" in str(e):  # numpy's advice to unpickle it is not for volumes
+            raise ValueError(f"{path.name}: expected an array of numbers, found Python objects (dtype object), "
+                             "which waveiso does not unpickle") from None
+        raise ValueError(f"{path.name}: not a readable .npy file ({e})") from None
+    except (OSError, EOFError) as e:
         raise ValueError(f"{path.name}: not a readable .npy file ({e})") from None
     if not isinstance(array, np.ndarray):
         raise ValueError(f"{path.name}: expected one array, got {type(array).__name__}")
@@ -809,9 +822,14 @@ def _read_metaimage(path: Path) -> _Result:
 
 
 def _metaimage_precheck(path: Path) -> None:
-    """Refuse absurd DimSize values before metaimageio sees them (even its header-only read
-    loops over every z slice). Only DimSize is looked at here; metaimageio parses the rest."""
-    for line in _metaimage_header_lines(path):
+    """Refuse a file that is no MetaImage header (metaimageio fails on it with an internal error)
+    and absurd DimSize values before metaimageio sees them (even its header-only read loops over
+    every z slice). Only these are looked at here; metaimageio parses the rest."""
+    lines = _metaimage_header_lines(path)
+    if not any(line.split("=", 1)[0].strip().lower() == "elementdatafile" for line in lines):
+        raise ValueError(f"{path.name}: not a MetaImage header: expected 'Key = Value' lines ending with "
+                         "ElementDataFile (the data's file, or LOCAL), found no ElementDataFile line")
+    for line in lines:
         key, _, value = line.partition("=")
         if key.strip().lower() == "dimsize":
             try:

@@ -20,7 +20,8 @@ parenthesis):
     exponent   := integer | '(' integer ')'
 
 Every error is a ``PolynomialSyntaxError`` (a ``ValueError``) whose one-line message names the
-problem and its column, e.g. ``expected ')' at column 8 in 'x*(y + 1'``. A degree above
+problem and its column, e.g. ``expected ')' to close the '(' at column 3, found end of expression
+at column 9 in 'x*(y + 1'``. A degree above
 ``MAX_AXIS_DEGREE`` in any variable is refused as soon as a power or product would exceed it, so
 no input can make the expansion large; parentheses nested deeper than ``MAX_NESTING`` (100)
 levels are refused too, so no input can exhaust Python's recursion limit.

@@ -289,6 +289,15 @@ def _make_bad(tmp_path: Path, case: str) -> Path:
         metaimageio.write(str(tmp_path / "ok.mha"), a, ElementSpacing=list(SPACING))
         (tmp_path / "t.mha").write_bytes((tmp_path / "ok.mha").read_bytes()[:-10])
         return tmp_path / "t.mha"
+    if case == "not a MetaImage header":
+        (tmp_path / "g.mha").write_text("garbage\nObjectType = Image\nNDims = 3\n")
+        return tmp_path / "g.mha"
+    if case == "not a .npy file":
+        (tmp_path / "g.npy").write_text("garbage\n")
+        return tmp_path / "g.npy"
+    if case == "npy of objects":
+        np.save(tmp_path / "o.npy", np.array([{"a": 1}, None], dtype=object), allow_pickle=True)
+        return tmp_path / "o.npy"
     if case == "lying mhd":
         (tmp_path / "l.raw").write_bytes(b"\0" * 100)
         (tmp_path / "l.mhd").write_text("ObjectType = Image\nNDims = 3\nDimSize = 100000 100000 100000\n"
@@ -327,6 +336,11 @@ BAD = {
     "truncated nifti": ("the header promises 630 bytes", "the file holds 580"),
     "not a nifti": ("not a readable NIfTI file",),
     "truncated mha": ("the header promises 630 bytes", "the file holds 620"),
+    "not a MetaImage header": ("g.mha: not a MetaImage header: expected 'Key = Value' lines ending with "
+                               "ElementDataFile (the data's file, or LOCAL), found no ElementDataFile line",),
+    "not a .npy file": ("g.npy: not a .npy file (it does not start with numpy's magic bytes \\x93NUMPY)",),
+    "npy of objects": ("o.npy: expected an array of numbers, found Python objects (dtype object), which waveiso "
+                       "does not unpickle",),
     "lying mhd": ("the header promises 1000000000000000 samples (DimSize 100000 100000 100000)",
                   "the data file holds 100 bytes"),
     "truncated tiff": ("t.tif", "TIFF"),
@@ -342,8 +356,8 @@ BAD = {
 BAD_LIBRARIES = {
     "truncated nrrd": ("nrrd",), "lying nrrd": ("nrrd",), "not an nrrd": ("nrrd",),
     "zero spacing in the header": ("nrrd",), "truncated nifti": ("nibabel",), "not a nifti": ("nibabel",),
-    "truncated mha": ("metaimageio",), "lying mhd": ("metaimageio",), "truncated tiff": ("tifffile",),
-    "single 2-D tiff": ("tifffile",), "mismatched slices": ("tifffile",),
+    "truncated mha": ("metaimageio",), "lying mhd": ("metaimageio",), "not a MetaImage header": ("metaimageio",),
+    "truncated tiff": ("tifffile",), "single 2-D tiff": ("tifffile",), "mismatched slices": ("tifffile",),
 }
 
 
@@ -360,7 +374,7 @@ def test13_bad_files_are_one_line_errors(tmp_path: Path, case: str) -> None:
 
 def test14_header_formats_refuse_raw_options_and_strict_types(tmp_path: Path, nrrd) -> None:
     nrrd.write(str(tmp_path / "v.nrrd"), samples("uint16"), index_order="C")
-    with pytest.raises(ValueError, match="--dims is for raw files; a NRRD file knows its shape and dtype"):
+    with pytest.raises(ValueError, match=r"dims= \(--dims\) is for raw files; a NRRD file knows its shape and dtype"):
         read_file(tmp_path / "v.nrrd", dims=(9, 7, 5))
     np.save(tmp_path / "c.npy", samples("complex64"))
     with pytest.raises(ValueError, match="dtype complex64 is not supported"):

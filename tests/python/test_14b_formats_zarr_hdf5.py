@@ -395,7 +395,7 @@ BAD = {
     "zarr: array store not 3-D": ("expected a 3-D volume of shape (nz, ny, nx), got shape (7, 9)",),
     "zarr: dataset= on an array store": ("expected a Zarr group holding '0', found a single array of shape "
                                          "(5, 7, 9)",),
-    "zarr: dims on a store": ("--dims is for raw files; a Zarr file knows its shape and dtype",),
+    "zarr: dims on a store": ("dims= (--dims) is for raw files; a Zarr file knows its shape and dtype",),
     "zarr: damaged chunk": ("not a readable Zarr file (",),
     "zarr: corrupt metadata": ("not a readable Zarr file (",),
     "zarr ome: 3 channels": ("expected size 1 along axis 'c', found 3 (axes t, c, z, y, x, shape (1, 3, 5, 7, 9))",

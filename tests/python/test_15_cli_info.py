@@ -178,7 +178,7 @@ ERRORS = {
     "truncated gzip nrrd": ({"t.nrrd": "truncate"}, ["t.nrrd"], 1, "t.nrrd: not a readable NRRD file"),
     "garbage nifti": ({"g.nii": b"not a nifti file at all" * 20}, ["g.nii"], 1, "not a readable NIfTI file"),
     "dims on a header format": ({}, ["block.nrrd", "--dims", "1", "2", "3"], 1,
-                                "--dims is for raw files; a NRRD file knows its shape and dtype"),
+                                "dims= (--dims) is for raw files; a NRRD file knows its shape and dtype"),
     "raw without a size": ({"a.bin": b"\0" * 64}, ["a.bin"], 1, "pass --dims X Y Z and --dtype T"),
     "bad --byte-order": ({}, ["block.nrrd", "--byte-order", "middle"], 2, "--byte-order"),
     "bad --dtype": ({}, ["block.nrrd", "--dtype", "complex64"], 2, "--dtype"),

@@ -252,6 +252,17 @@ def test09_cli(tmp_path) -> None:
     report = json.loads(stats.read_text())
     assert report["lod"] == 0.5 and report["levels"] == 2 and report["outputs"]["level_image"] == str(levels)
     assert levels.read_bytes().startswith(b"\x89PNG") and out.read_bytes().startswith(b"\x89PNG")
+    # --background makes both images opaque, the level image's misses of that colour as well
+    run = subprocess.run([sys.executable, "-m", "waveiso", "render", str(raw), "--iso", str(RADIUS), "--size", "64x48",
+                          "--lod", "0.5", "--levels", "2", "--level-image", str(levels), "-o", str(out),
+                          "--background", "1", "0.5", "0"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    from PIL import Image
+
+    image, level_image = (np.asarray(Image.open(path)) for path in (out, levels))
+    assert image.shape == level_image.shape == (48, 64, 3)
+    misses = np.all(image == (255, 128, 0), axis=-1)
+    assert 0 < misses.sum() < misses.size and np.all(level_image[misses] == (255, 128, 0))
     bad = subprocess.run([sys.executable, "-m", "waveiso", "render", str(raw), "--iso", "1", "--lod", "-1",
                           "-o", str(tmp_path / "x.png")], capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--lod: expected a finite threshold" in bad.stderr

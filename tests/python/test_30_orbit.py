@@ -171,7 +171,8 @@ def test08_cli_animation_errors(tmp_path: Path, raw_file: Path, capsys: pytest.C
     cases = [  # bad arguments exit with 2, a missing folder with 1
         (["--orbit", "3", "-o", str(tmp_path / "x.png")], "expected OUT.gif, OUT.mp4 or a PNG pattern", 2),
         (["--orbit", "3", "--size", "41x30", "-o", str(tmp_path / "x.mp4")], "needs an even width and height", 2),
-        (["-o", str(tmp_path / "x.gif")], "-o: expected a .png file name", 2),
+        (["-o", str(tmp_path / "x.gif")], "-o: x.gif names an animation (GIF): add --orbit N to render N frames", 2),
+        (["-o", str(tmp_path / "f_%03d.png")], "-o: f_%03d.png names a frame pattern: add --orbit N", 2),
         (["--orbit", "3", "-o", str(tmp_path / "missing" / "f_%d.png")], "does not exist", 1),
     ]
     for extra, fragment, code in cases:
