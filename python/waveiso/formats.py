@@ -13,7 +13,9 @@ The loader is chosen by the file's extension (case-insensitive):
                     are both given (that is how an anonymous .bin or .dat file is read).
     .nrrd, .nhdr    NRRD, attached or detached header (pynrrd)
     .nii, .nii.gz   NIfTI-1/2 (nibabel)
-    .tif, .tiff     a multi-page TIFF, one page per z slice (tifffile)
+    .tif, .tiff     a multi-page TIFF, one page per z slice (also where each page is a series of
+                    its own); spacing from OME-XML physical sizes or ImageJ metadata; colour,
+                    channels beside z, and time points are refused (tifffile)
     a folder        a stack of single-page .tif/.tiff slices, in natural name order
                     (slice_2 before slice_10) (tifffile); a Zarr store if it is one (below)
     .npy            one numpy array of shape (nz, ny, nx)
@@ -644,11 +646,23 @@ def _read_nifti(path: Path) -> _Result:
     return data, spacing, origin, fixes + notes
 
 
-def _tiff_spacing(tif: Any) -> tuple[float, float, float]:
-    """ImageJ files only: x/y from the resolution tags, z from the ImageJ 'spacing'."""
+# OME's length units (PhysicalSize{X,Y,Z}Unit, default µm) in micrometres: where the three axes
+# are given in different units, the spacing is converted to the unit of x.
+_OME_UNITS_UM = {"pm": 1e-6, "Å": 1e-4, "nm": 1e-3, "µm": 1.0, "um": 1.0, "mm": 1e3, "cm": 1e4, "m": 1e6}
+# tifffile's axis letters that are not a spatial axis of a grayscale volume (but for channels
+# alone, which _read_tiff reads as z: tifffile writes any 3-D array without axes as channels).
+_TIFF_NOT_SPATIAL = {"S": "colour samples per pixel", "C": "channels", "T": "time points"}
+
+
+def _tiff_spacing(name: str, tif: Any) -> tuple[tuple[float, float, float], list[str]]:
+    """OME-TIFF: the PhysicalSizeX/Y/Z of its first image; ImageJ: x/y from the resolution tags,
+    z from the ImageJ 'spacing'; any other TIFF: 1 (its resolution tags are a print resolution,
+    not a sample spacing). With notes on what could not be used."""
+    if tif.is_ome and tif.ome_metadata:
+        return _ome_spacing(name, tif.ome_metadata)
     meta = tif.imagej_metadata
     if not meta:
-        return _UNIT
+        return _UNIT, []
     page = tif.pages[0]
     spacing = [1.0, 1.0, float(meta.get("spacing", 1.0) or 1.0)]
     for axis, tag in ((0, "XResolution"), (1, "YResolution")):
@@ -657,7 +671,51 @@ def _tiff_spacing(tif: Any) -> tuple[float, float, float]:
             num, den = value.value
             if num > 0 and den > 0:
                 spacing[axis] = den / num
-    return tuple(spacing)  # type: ignore[return-value]
+    return tuple(spacing), []  # type: ignore[return-value]
+
+
+def _ome_spacing(name: str, xml: str) -> tuple[tuple[float, float, float], list[str]]:
+    """The physical sizes of the first Pixels element of OME-XML metadata, in the unit of x."""
+    from xml.etree import ElementTree
+
+    try:
+        root = ElementTree.fromstring(xml)
+    except ElementTree.ParseError as e:
+        return _UNIT, [f"its OME-XML metadata does not parse ({e}); the spacing is 1 1 1"]
+    pixels = next((e for e in root.iter() if e.tag.rsplit("}", 1)[-1] == "Pixels"), None)
+    if pixels is None:
+        return _UNIT, []
+    sizes: list[float] = []
+    units: list[str] = []
+    for axis in "XYZ":
+        text = pixels.get(f"PhysicalSize{axis}")
+        try:
+            sizes.append(float(text) if text is not None else 1.0)
+        except ValueError:
+            raise ValueError(f"{name}: expected a number in the OME-XML PhysicalSize{axis}, got {text!r}") from None
+        units.append(pixels.get(f"PhysicalSize{axis}Unit", "µm") if text is not None else "")
+    given = [u for u in units if u]
+    if len(set(given)) > 1:
+        if not all(u in _OME_UNITS_UM for u in given):
+            return tuple(sizes), [f"its OME-XML spacings are in units {' '.join(units)}, which waveiso cannot "  # type: ignore[return-value]
+                                  "convert to one; the numbers are used as they are"]
+        unit = given[0]
+        sizes = [s * _OME_UNITS_UM[u] / _OME_UNITS_UM[unit] if u else s for s, u in zip(sizes, units)]
+    return tuple(sizes), []  # type: ignore[return-value]
+
+
+def _tiff_stack(name: str, tif: Any) -> list[Any]:
+    """The series whose images are the z slices: the first series, or, where each page was
+    written as a series of its own (tifffile does so for one write() per page), all of them."""
+    first = tif.series[0]
+    if len(tif.series) == 1 or len([n for n in first.shape if n != 1]) != 2:
+        return [first]
+    for k, series in enumerate(tif.series[1:], start=1):
+        if series.shape != first.shape or series.dtype != first.dtype:
+            raise ValueError(f"{name}: expected a stack of z slices, found {len(tif.series)} images of different "
+                             f"sizes or types ({'x'.join(map(str, first.shape[::-1]))} {first.dtype} first, "
+                             f"{'x'.join(map(str, series.shape[::-1]))} {series.dtype} at image {k})")
+    return list(tif.series)
 
 
 class _Collect(logging.Handler):
@@ -691,11 +749,12 @@ def _logged(read: Any, name: str = "tifffile") -> tuple[Any, list[str]]:
 def _read_tiff(path: Path) -> _Result:
     tifffile = _require("tifffile", path, "TIFF")
 
-    def read() -> tuple[np.ndarray, tuple[float, float, float]]:
+    def read() -> tuple[np.ndarray, str, tuple[float, float, float], list[str]]:
         with tifffile.TiffFile(str(path)) as tif:
             size = path.stat().st_size
-            series = tif.series[0]
-            for k, page in enumerate(series.pages):
+            stack = _tiff_stack(path.name, tif)
+            pages = [page for series in stack for page in series.pages]
+            for k, page in enumerate(pages):
                 if page is None:
                     continue
                 end = max((o + c for o, c in zip(page.dataoffsets, page.databytecounts)), default=0)
@@ -703,14 +762,17 @@ def _read_tiff(path: Path) -> _Result:
                     raise ValueError(f"{path.name}: truncated TIFF file: slice {k} needs {end} bytes, the file "
                                      f"holds {size}")
             images = (tif.imagej_metadata or {}).get("images")
-            data = series.asarray()
+            if len(stack) == 1:
+                data, axes = stack[0].asarray(), stack[0].axes
+            else:  # single images, one per series
+                data, axes = np.stack([s.asarray().reshape(s.shape) for s in stack]), "I" + stack[0].axes
             if images is not None and int(images) != int(np.prod(data.shape[:-2])):
                 raise ValueError(f"{path.name}: truncated TIFF file: the ImageJ header promises {images} slices, "
                                  f"found {int(np.prod(data.shape[:-2]))}")
-            return data, _tiff_spacing(tif)
+            return (data, axes, *_tiff_spacing(path.name, tif))
 
     try:
-        (data, spacing), logged = _logged(read)
+        (data, axes, spacing, notes), logged = _logged(read)
     except MemoryError:
         raise
     except ValueError as e:
@@ -723,13 +785,22 @@ def _read_tiff(path: Path) -> _Result:
     if damaged:
         message = damaged[-1].split("> ", 1)[-1]
         raise ValueError(f"{path.name}: truncated or corrupt TIFF file ({message})")
+    sizes = {a: n for a, n in zip(axes, data.shape) if n != 1}
+    if set(sizes) == {"C", "Y", "X"}:  # tifffile labels any 3-D array it writes so, unless told its axes
+        notes.append(f"its metadata calls its {sizes['C']} images channels (axes {axes}); they are read as z slices")
+        sizes.pop("C")
+    for letter, what in _TIFF_NOT_SPATIAL.items():
+        if letter in sizes:
+            raise ValueError(f"{path.name}: expected grayscale z slices, found {sizes[letter]} {what} (axes {axes}, "
+                             f"shape {tuple(data.shape)}); save one {'channel' if letter == 'S' else what[:-1]} as "
+                             "its own file")
     data = data.reshape([n for n in data.shape if n != 1] or [1]) if data.ndim > 3 else data
     if data.ndim == 2:
         raise ValueError(f"{path.name}: expected a stack of z slices, found a single {data.shape[1]}x{data.shape[0]} "
                          "image (pass a multi-page TIFF or a folder of slices)")
     if data.ndim != 3:
         raise ValueError(f"{path.name}: expected grayscale z slices (nz, ny, nx), got shape {data.shape}")
-    return data, spacing, _ZERO, []
+    return data, spacing, _ZERO, notes
 
 
 def _natural_key(path: Path) -> list[Any]:
@@ -752,7 +823,7 @@ def _read_tiff_folder(path: Path) -> _Result:
     for k, file in enumerate(files):
         def read(file: Path = file) -> tuple[np.ndarray, tuple[float, float, float]]:
             with tifffile.TiffFile(str(file)) as tif:
-                return tif.asarray(), _tiff_spacing(tif)
+                return tif.asarray(), _tiff_spacing(f"{path.name}/{file.name}", tif)[0]
 
         try:
             (image, file_spacing), logged = _logged(read)

@@ -160,8 +160,14 @@ def test06_nifti_int32_is_converted_and_no_transform_is_method_1(tmp_path: Path,
 def test07_tiff_multipage_and_folder(tmp_path: Path, tifffile) -> None:
     a = samples("uint16")
     tifffile.imwrite(tmp_path / "stack.tif", a, imagej=True, resolution=(1 / SPACING[0], 1 / SPACING[1]),
-                     metadata={"spacing": SPACING[2], "unit": "um"})
+                     metadata={"spacing": SPACING[2], "unit": "um", "axes": "ZYX"})
     check(read_file(tmp_path / "stack.tif"), a, SPACING, (0, 0, 0))
+    # Without axes tifffile calls the images channels, as ImageJ then does: read as z, with a note.
+    tifffile.imwrite(tmp_path / "channels.tif", a, imagej=True, resolution=(1 / SPACING[0], 1 / SPACING[1]),
+                     metadata={"spacing": SPACING[2], "unit": "um"})
+    with pytest.warns(FormatWarning, match=r"^channels.tif: its metadata calls its 5 images channels \(axes CYX\); "
+                                           r"they are read as z slices$"):
+        check(read_file(tmp_path / "channels.tif"), a, SPACING, (0, 0, 0))
     tifffile.imwrite(tmp_path / "plain.tiff", a)  # no ImageJ metadata: unit spacing
     check(read_file(tmp_path / "plain.tiff"), a, (1, 1, 1), (0, 0, 0))
 
@@ -174,6 +180,44 @@ def test07_tiff_multipage_and_folder(tmp_path: Path, tifffile) -> None:
     assert f.format == "tiff-folder"
     check(f, a, (1, 1, 1), (0, 0, 0))
     check(read_file(folder, spacing=SPACING, origin=ORIGIN), a)
+
+
+def test07b_tiff_pages_as_series_ome_geometry_and_axes(tmp_path: Path, tifffile) -> None:
+    """A stack written one page at a time (tifffile makes each page a series of its own) reads
+    as the stack; OME-TIFF's physical sizes are the spacing, in the unit of x where the axes'
+    units differ; colour, channels and time points are refused by name, never read as z."""
+    a = samples("uint16")
+    with tifffile.TiffWriter(tmp_path / "pages.tif") as tif:
+        for image in a:
+            tif.write(image)
+    check(read_file(tmp_path / "pages.tif"), a, (1, 1, 1), (0, 0, 0))
+    with tifffile.TiffWriter(tmp_path / "two.tif") as tif:
+        tif.write(a[0])
+        tif.write(a[1, :3])
+    with pytest.raises(ValueError, match=r"^two.tif: expected a stack of z slices, found 2 images of different "
+                                         r"sizes or types \(9x7 uint16 first, 9x3 uint16 at image 1\)$"):
+        read_file(tmp_path / "two.tif")
+
+    ome = {"axes": "ZYX", "PhysicalSizeX": SPACING[0], "PhysicalSizeY": SPACING[1], "PhysicalSizeZ": SPACING[2]}
+    tifffile.imwrite(tmp_path / "v.ome.tif", a, metadata=ome)
+    check(read_file(tmp_path / "v.ome.tif"), a, SPACING, (0, 0, 0))
+    units = {**ome, "PhysicalSizeX": 1000 * SPACING[0], "PhysicalSizeXUnit": "nm",
+             "PhysicalSizeZ": SPACING[2] / 1000, "PhysicalSizeZUnit": "mm"}  # y: the default, µm
+    tifffile.imwrite(tmp_path / "units.ome.tif", a, metadata=units)
+    check(read_file(tmp_path / "units.ome.tif"), a, tuple(1000 * v for v in SPACING), (0, 0, 0))  # in nm
+
+    refused = {
+        "rgb.tif": (np.zeros((7, 9, 3), np.uint8), {"photometric": "rgb"}, "3 colour samples per pixel (axes YXS"),
+        "channels.ome.tif": (np.zeros((5, 2, 7, 9), np.uint16), {"metadata": {"axes": "ZCYX"}},  # C beside Z
+                             "2 channels (axes ZCYX, shape (5, 2, 7, 9)); save one channel as its own file"),
+        "times.tif": (np.zeros((3, 5, 7, 9), np.uint16), {"imagej": True, "metadata": {"axes": "TZYX"}},
+                      "3 time points (axes TZYX"),
+    }
+    for name, (data, options, message) in refused.items():
+        tifffile.imwrite(tmp_path / name, data, **options)
+        with pytest.raises(ValueError) as e:
+            read_file(tmp_path / name)
+        assert str(e.value).startswith(f"{name}: expected grayscale z slices, found {message}"), str(e.value)
 
 
 def test08_npy_and_npz(tmp_path: Path) -> None:
