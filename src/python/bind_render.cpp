@@ -79,6 +79,7 @@ class RendererObject {
     require_leaf_cells("lod_leaf_cells", lod_leaf_cells);
     const int n[3] = {m_volume->size(0), m_volume->size(1), m_volume->size(2)};
     const int most = WaveletHierarchy::max_levels(n);
+    m_levels_given = levels.has_value();
     m_levels = levels.value_or(WaveletHierarchy::default_levels(n, WaveletHierarchy::kDefaultChunk));
     if (m_levels < 0 || m_levels > most)
       throw_value_error("levels: expected 0..", most, " wavelet levels for a ", n[0], "x", n[1], "x",
@@ -155,9 +156,17 @@ class RendererObject {
     if (lod) {
       if (!(std::isfinite(*lod) && *lod >= 0.0))
         throw_value_error("lod: expected a finite threshold ε >= 0 (0: full resolution), got ", *lod);
-      if (m_levels == 0)
-        throw_value_error("lod: this renderer has no wavelet levels (levels=0); create it with "
-                          "levels >= 1 or render with lod=None");
+      if (m_levels == 0) {
+        const int n[3] = {m_volume->size(0), m_volume->size(1), m_volume->size(2)};
+        const std::string size = concat(n[0], "x", n[1], "x", n[2]);
+        const int most = WaveletHierarchy::max_levels(n);
+        if (most == 0)
+          throw_value_error("lod: a ", size, " volume is too small for a wavelet hierarchy (it needs ",
+                            "3 samples along an axis); render it with lod=None");
+        throw_value_error("lod: this renderer has no wavelet levels (",
+                          m_levels_given ? "levels=0" : concat("by default a ", size, " volume gets none"),
+                          "); create it with levels=1..", most, " or render with lod=None");
+      }
     }
 
     auto frame = std::make_unique<Frame>();
@@ -336,6 +345,7 @@ class RendererObject {
   std::shared_ptr<const Volume> m_volume;
   double m_volume_build_ms;
   int m_degree, m_leaf_cells, m_lod_leaf_cells, m_threads, m_levels = 0;
+  bool m_levels_given = false;  // levels= was passed (not the default for the volume's size)
   std::mutex m_mutex; // guards everything below
   std::optional<Octree> m_trees[4];
   double m_tree_ms[4] = {0, 0, 0, 0};

@@ -30,9 +30,13 @@ InputArray as_sample_array(nb::handle array) {
   InputArray a;
   if (!nb::try_cast(array, a)) {
     std::string found = Py_TYPE(array.ptr())->tp_name;
-    if (nb::hasattr(array, "dtype"))
-      found = concat("an array of dtype ", nb::cast<std::string>(nb::repr(array.attr("dtype"))),
-                     " (only native byte order is supported)");
+    if (nb::hasattr(array, "dtype")) {
+      const nb::object dtype = array.attr("dtype");
+      const bool native = !nb::hasattr(dtype, "isnative") || nb::cast<bool>(dtype.attr("isnative"));
+      found = concat("an array of dtype ", nb::cast<std::string>(nb::str(dtype)),
+                     native ? " (not a numeric sample type)"
+                            : " (non-native byte order: convert with .astype(array.dtype.newbyteorder('=')))");
+    }
     throw_type_error("array: expected a numpy array of shape (nz, ny, nx) and dtype ",
                      kVolumeDtypes, ", got ", found);
   }

@@ -46,7 +46,11 @@ VOLUME_CASES = {
     "float16 samples": (lambda: waveiso.Volume(GOOD.astype(np.float16)), TypeError, ["got float16"]),
     "bool samples": (lambda: waveiso.Volume(GOOD.astype(bool)), TypeError, ["got bool"]),
     "complex samples": (lambda: waveiso.Volume(GOOD.astype(np.complex64)), TypeError, ["got complex64"]),
-    "big-endian samples": (lambda: waveiso.Volume(GOOD.astype(">u2")), TypeError, ["array", "byte order"]),
+    "big-endian samples": (lambda: waveiso.Volume(GOOD.astype(">u2")), TypeError,
+                           ["array", "got an array of dtype >u2 (non-native byte order: convert with "
+                                     ".astype(array.dtype.newbyteorder('=')))"]),
+    "object samples": (lambda: waveiso.Volume(GOOD.astype(object)), TypeError,
+                       ["got an array of dtype object (not a numeric sample type)"]),
     "list": (lambda: waveiso.Volume([[[1, 2], [3, 4]]]), TypeError, ["array", "numpy array", "list"]),
     "2-D array": (lambda: waveiso.Volume(GOOD[0]), ValueError, ["array", "(nz, ny, nx)", "got (4, 5)"]),
     "4-D array": (lambda: waveiso.Volume(GOOD[None]), ValueError, ["array", "got (1, 3, 4, 5)"]),

@@ -62,6 +62,14 @@ def test03_lod_without_levels(volume: waveiso.Volume) -> None:
         waveiso.Renderer(volume, levels=0).render(camera(), iso=RADIUS, lod=0.1)
     with pytest.raises(TypeError, match="lod"):
         waveiso.Renderer(volume).render(camera(), iso=RADIUS, lod="fine")
+    small = waveiso.Volume(np.arange(1000, dtype=np.float32).reshape(10, 10, 10))  # levels 1..3, none by default
+    with pytest.raises(ValueError, match=r"^lod: this renderer has no wavelet levels \(by default a 10x10x10 volume "
+                                         r"gets none\); create it with levels=1..3 or render with lod=None$"):
+        waveiso.Renderer(small).render(camera(), iso=500.5, lod=0.1)
+    tiny = waveiso.Volume(np.arange(8, dtype=np.float32).reshape(2, 2, 2))
+    with pytest.raises(ValueError, match=r"^lod: a 2x2x2 volume is too small for a wavelet hierarchy \(it needs 3 "
+                                         r"samples along an axis\); render it with lod=None$"):
+        waveiso.Renderer(tiny).render(camera(), iso=3.5, lod=0.1)
 
 
 @pytest.mark.parametrize("degree", [1, 2, 3])
