@@ -382,11 +382,14 @@ def _add_bench(commands: argparse._SubParsersAction) -> None:
     p.add_argument("volumes", type=Path, nargs="*", metavar="VOLUME", help=_VOLUME_HELP)
     p.add_argument("--iso", type=_finite, default=None, metavar="V",
                    help="isovalue (required with VOLUME; the built-in volumes have their own)")
-    p.add_argument("--size", type=_image_size, default=(1024, 768), metavar="WxH", help="image size (default 1024x768)")
-    p.add_argument("--repeat", type=_positive_int, default=3, help="timed frames per method (default 3)")
+    p.add_argument("--size", type=_image_size, default=None, metavar="WxH",
+                   help="image size (default 1024x768, 256x192 with --quick)")
+    p.add_argument("--repeat", type=_positive_int, default=None,
+                   help="timed frames per method (default 3, 1 with --quick)")
     p.add_argument("--lod", type=_lods, default=(0.0, 0.1, 0.3), metavar="E1,E2,...",
                    help="ε values of the multiresolution rows (default 0,0.1,0.3)")
-    p.add_argument("--quick", action="store_true", help="a smoke run: 256x192, one frame each")
+    p.add_argument("--quick", action="store_true",
+                   help="a smoke run: 256x192, one frame each (an explicit --size or --repeat wins)")
     p.add_argument("--threads", type=_threads, default=0, help="threads, 0 for every core (default 0)")
     _add_script_options(p, json_help="print the results as JSON instead of tables")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
@@ -408,11 +411,18 @@ def _run_bench(args: argparse.Namespace) -> int:
             file = _read_volume_file(args)
         volumes.append(BenchVolume(path.name, file.volume(), args.iso))
     if not volumes:
+        if args.iso is not None:
+            print("waveiso: warning: --iso has no effect without VOLUME files (the built-in volumes have their own)",
+                  file=sys.stderr)
         volumes = [BenchVolume(s.name, Volume(s.make()), s.iso, s.radius) for s in SCENES]
-    width, height = (256, 192) if args.quick else args.size
-    config = BenchConfig(width=width, height=height, repeat=1 if args.quick else args.repeat,
-                         lods=args.lod, threads=args.threads)
-    reports = run_render_bench(volumes, config, step=progress.step)
+    width, height = args.size if args.size is not None else (256, 192) if args.quick else (1024, 768)
+    repeat = args.repeat if args.repeat is not None else 1 if args.quick else 3
+    config = BenchConfig(width=width, height=height, repeat=repeat, lods=args.lod, threads=args.threads)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", IsoValueWarning)
+        reports = run_render_bench(volumes, config, step=progress.step)
+    for message in dict.fromkeys(str(w.message) for w in caught):  # once, not once per frame
+        print(f"waveiso: warning: {message}", file=sys.stderr)
     if args.json:
         print(json.dumps({"config": config.__dict__, "volumes": [r.__dict__ for r in reports]}, indent=2))
     else:

@@ -45,7 +45,7 @@ class VolumeReport:
     shape: tuple[int, int, int]
     iso: float
     rows: list[dict] = field(default_factory=list)  # one per method
-    lod_rows: list[dict] = field(default_factory=list)
+    lod_rows: list[dict] = field(default_factory=list)  # none where the volume gets no wavelet levels
 
 
 def _median_frame(render: Callable[[], object], repeat: int) -> tuple[float, dict]:
@@ -104,7 +104,10 @@ def format_report(reports: Sequence[VolumeReport], config: BenchConfig) -> str:
             label = f"{label} {'exact (SB2 + LR81)' if row['method'] == 'exact' else 'sampling (0.5 voxel)'}"
             out.append(f"| {label} | {row['render_ms']:.1f} | {row['fps']:.2f} | {row['mrays_per_s']:.2f} | "
                        f"{row['hits']} | {row['threads']} |")
-        if r.lod_rows:
+        if not r.lod_rows:
+            out.append(f"\nNo wavelet reconstruction rows: a {nx}x{ny}x{nz} volume gets no wavelet levels "
+                       "(waveiso.Renderer's default).")
+        else:
             out.append("\nView-dependent wavelet reconstruction (tri-cubic)\n")
             out.append("| ε | reconstruction ms (fresh) | render ms | chunks active | coarse-level pixels |\n"
                        "| --- | --- | --- | --- | --- |")

@@ -45,3 +45,21 @@ def test_errors(tmp_path: Path) -> None:
     bad = run(path, "--iso", "10", "--lod", "0,-1")
     assert bad.returncode == 2 and "expected comma-separated numbers >= 0" in bad.stderr
     assert bad.stderr.count("\n") == 1
+
+
+def test_quick_takes_explicit_options_and_warnings_are_told(tmp_path: Path) -> None:
+    """--quick sets what is not given; an isovalue outside the range is told once, as by render;
+    a volume too small for wavelet levels says why it has no reconstruction rows."""
+    path = ball_file(tmp_path)
+    quick = run(path, "--iso", "10", "--quick", "--size", "40x30", "--json")
+    assert quick.returncode == 0, quick.stderr
+    assert json.loads(quick.stdout)["config"] == {"width": 40, "height": 30, "repeat": 1, "lods": [0.0, 0.1, 0.3],
+                                                  "threads": 0}
+    outside = run(path, "--iso", "1000", "--quick", "--size", "16x12")
+    assert outside.returncode == 0, outside.stderr
+    assert outside.stderr.count("waveiso: warning: iso 1000 is outside the volume's value range") == 1, outside.stderr
+    small = tmp_path / "small_6x6x6_uint8.raw"
+    np.arange(216, dtype=np.uint8).tofile(small)
+    table = run(small, "--iso", "100.5", "--quick", "--size", "16x12")
+    assert table.returncode == 0, table.stderr
+    assert "No wavelet reconstruction rows: a 6x6x6 volume gets no wavelet levels" in table.stdout
