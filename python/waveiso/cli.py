@@ -258,7 +258,8 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
                         help=f"root-finder tolerance in cell units, 0 for fixed iterations "
                              f"(default {defaults['tolerance']:.0e})")
     method.add_argument("--step", type=float, default=None,
-                        help=f"sampling method: step in voxels (default {defaults['sampling_step']})")
+                        help=f"sampling method: step in voxels (default {defaults['sampling_step']}); it also "
+                             "samples at each octree leaf's exit, so a step beyond --leaf-cells changes little")
     method.add_argument("--bisections", type=int, default=None,
                         help=f"sampling method: bisection steps (default {defaults['bisections']})")
     method.add_argument("--leaf-cells", type=_positive_int, default=None,

@@ -444,7 +444,8 @@ class Renderer:
             iterations, tolerance: root-finder accuracy; tolerance > 0 iterates until the
                 cell-local error estimate is below it, tolerance = 0 runs `iterations` steps.
             sampling_step, bisections: the sampling method's step (voxels of the smallest
-                spacing) and refinement.
+                spacing) and refinement. The march also samples where the ray leaves each
+                octree leaf it visits, so steps longer than a leaf (leaf_cells) change little.
             lod: None renders the volume at full resolution directly. A number ε >= 0 renders
                 the view-dependent wavelet reconstruction (paper §3.5): a chunk of the hierarchy
                 is refined where it may hold the isovalue and its size over its distance from
