@@ -64,6 +64,7 @@ from waveiso.orbit import (
     AnimationWriter,
     animation_target,
     check_frame_size,
+    gif_frame_delay,
     orbit_cameras,
 )
 from waveiso.progress import Progress
@@ -639,6 +640,12 @@ def _ineffective_options(args: argparse.Namespace, target: AnimationTarget | Non
     if args.fps is not None and (target is None or target.kind == "png"):
         messages.append("--fps has no effect " + ("without --orbit" if target is None else "on PNG frames")
                         + " (it sets the frame rate of a GIF or MP4)")
+    if args.fps is not None and target is not None and target.kind == "gif":
+        played = 100.0 / gif_frame_delay(args.fps)
+        if abs(played - args.fps) > 0.005 * args.fps:
+            messages.append(f"--fps {args.fps:g}: a GIF's frame delay is a whole hundredth of a second (and at "
+                            f"least 2 of them, as browsers play it), so it plays at {played:g} fps; an MP4 keeps "
+                            "the rate")
     if args.method != "sampling":
         for option, value in (("--step", args.step), ("--bisections", args.bisections)):
             if value is not None:

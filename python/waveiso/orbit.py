@@ -40,11 +40,17 @@ from waveiso.image import StagedFiles, composite, encode_png
 from waveiso.render import Camera
 
 __all__ = ["MAX_FPS", "MAX_ORBIT_FRAMES", "AnimationTarget", "AnimationWriter", "animation_target",
-           "check_frame_size", "orbit_cameras"]
+           "check_frame_size", "gif_frame_delay", "orbit_cameras"]
 
 MAX_ORBIT_FRAMES = 3600
 MAX_FPS = 240
 _PATTERN = re.compile(r"%0?\d*d")
+
+
+def gif_frame_delay(fps: float) -> int:
+    """The frame delay of a GIF at `fps`, in the hundredths of a second its format counts in: the
+    nearest to 1/fps, and at least 2, since browsers play shorter delays at 10 fps."""
+    return max(2, round(100.0 / fps))
 
 
 def orbit_cameras(camera: Camera, frames: int) -> list[Camera]:
@@ -188,7 +194,7 @@ class AnimationWriter:
         if self.target.kind == "gif":
             first, *rest = self._gif
             first.save(self._temporary_name(), format="GIF", save_all=True, append_images=rest,
-                       duration=1000.0 / self.fps, loop=0)
+                       duration=10 * gif_frame_delay(self.fps), loop=0)  # Pillow truncates ms to 1/100 s
         else:
             self._writer.close()
             self._writer = None

@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 import waveiso
 from waveiso.cli import main
 from waveiso.image import composite
-from waveiso.orbit import AnimationTarget, AnimationWriter, animation_target, orbit_cameras
+from waveiso.orbit import AnimationTarget, AnimationWriter, animation_target, gif_frame_delay, orbit_cameras
 
 
 @pytest.mark.parametrize("up", [(0, 0, 1), (0, 1, 0), (0.3, -0.2, 0.9)])
@@ -105,6 +105,28 @@ def test05_gif_and_mp4_read_back(tmp_path: Path, kind: str) -> None:
     for k, rgba in enumerate(images):
         error = np.abs(read[k].astype(int) - composite(rgba, background)).mean()
         assert error < (4 if kind == "gif" else 8), (kind, k, error)
+
+
+def test05a_gif_frame_delays(tmp_path: Path, raw_file: Path, capsys: pytest.CaptureFixture) -> None:
+    """A GIF counts its frame delay in hundredths of a second: the nearest to 1/fps, at least 2
+    (browsers play shorter ones at 10 fps); the CLI says so where the rate played differs."""
+    from PIL import Image
+
+    assert [gif_frame_delay(fps) for fps in (10, 12, 25, 30, 60, 240, 0.5)] == [10, 8, 4, 3, 2, 2, 200]
+    for fps in (25, 12, 60):
+        path = tmp_path / f"spin{fps}.gif"
+        images = frames_rgba(3, (16, 12))  # distinct: Pillow merges equal frames, adding their delays
+        with AnimationWriter(animation_target(path), len(images), fps=fps) as out:
+            for rgba in images:
+                out.append(rgba)
+        with Image.open(path) as gif:
+            assert gif.n_frames == 3 and gif.info["duration"] == 10 * gif_frame_delay(fps)
+    for fps, warned in ((25, None), (12, "--fps 12: a GIF's frame delay is a whole hundredth of a second (and at "
+                                         "least 2 of them, as browsers play it), so it plays at 12.5 fps")):
+        assert main(["render", str(raw_file), "--iso", "40", "--size", "16x12", "--orbit", "2", "--fps", str(fps),
+                     "-o", str(tmp_path / "cli.gif")]) == 0
+        err = capsys.readouterr().err
+        assert (warned in err) if warned else "GIF" not in err, err
 
 
 def test05b_a_missing_writer_names_the_extra(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
