@@ -76,8 +76,9 @@ _SAME_POSITION = 1e-9
 _IDENTITY = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0)
 _DICOMDIR = "1.2.840.10008.1.3.10"  # Media Storage Directory Storage
 # A volume: its samples (nz, ny, nx), the matrix and translation that map index (x, y, z) to
-# world, and notes on what the headers left to defaults.
-_Volume = tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]
+# world, notes on what the headers left to defaults, the SeriesInstanceUID that dataset= takes
+# (None for a multi-frame file) and what the series is, in words.
+_Volume = tuple[np.ndarray, np.ndarray, np.ndarray, list[str], str | None, str]
 
 
 def is_dicom_file(path: Path) -> bool:
@@ -118,11 +119,23 @@ def read_dicom(pydicom: Any, path: Path, series: str | None) -> _Volume:
     """The volume of the DICOM folder or multi-frame file ``path`` (see above)."""
     notes: list[str] = []
     if path.is_dir():
-        images = _folder_images(pydicom, path, series, notes)
+        images, header = _folder_images(pydicom, path, series, notes)
     else:
-        images = _file_images(pydicom, path, notes)
+        images, header = _file_images(pydicom, path, notes)
     array, matrix, translation = _stack(path.name, images, notes)
-    return array, matrix, translation, list(dict.fromkeys(notes))  # pydicom repeats itself per file
+    uid = (str(header.get("SeriesInstanceUID", "")) or None) if path.is_dir() else None
+    return (array, matrix, translation, list(dict.fromkeys(notes)),  # pydicom repeats itself per file
+            uid, _description(header, len(images), "slices" if path.is_dir() else "frames"))
+
+
+def _description(ds: Any, count: int, what: str) -> str:
+    """'CT, SeriesNumber 3 'Abdomen 1.0', 120 slices, JPEG Lossless ...': what was read."""
+    number, text = ds.get("SeriesNumber"), str(ds.get("SeriesDescription", "")).strip()
+    series = " ".join(part for part in (f"SeriesNumber {number}" if number is not None else "",
+                                        repr(text) if text else "") if part)
+    syntax = getattr(getattr(ds, "file_meta", None), "TransferSyntaxUID", None)
+    parts = [str(ds.get("Modality", "")).strip(), series, f"{count} {what}", getattr(syntax, "name", "")]
+    return ", ".join(part for part in parts if part)
 
 
 def _read(pydicom: Any, file: Path, label: str, notes: list[str], *, pixels: bool) -> Any:
@@ -148,7 +161,8 @@ def _text(e: Any) -> str:
     return str(e).strip().replace("\n", " ") or type(e).__name__
 
 
-def _folder_images(pydicom: Any, folder: Path, series: str | None, notes: list[str]) -> list[_Image]:
+def _folder_images(pydicom: Any, folder: Path, series: str | None, notes: list[str]) -> tuple[list[_Image], Any]:
+    """The images of the folder's series, and the header of one of its files."""
     files = dicom_files(folder)
     if not files:
         raise ValueError(f"{folder}: expected a folder of DICOM files (or of .tif/.tiff slices), found none")
@@ -176,9 +190,10 @@ def _folder_images(pydicom: Any, folder: Path, series: str | None, notes: list[s
     if multi and len(members) > 1:
         raise ValueError(f"{folder.name}/{multi[0].name}: a series of {len(members)} files of which "
                          f"{len(multi)} hold several frames; pass one multi-frame file itself")
+    header = members[0][1]
     if multi:
-        return _frame_images(pydicom, multi[0], f"{folder.name}/{multi[0].name}", members[0][1], notes)
-    return [_slice_image(pydicom, file, f"{folder.name}/{file.name}", ds, notes) for file, ds in members]
+        return _frame_images(pydicom, multi[0], f"{folder.name}/{multi[0].name}", header, notes), header
+    return [_slice_image(pydicom, file, f"{folder.name}/{file.name}", ds, notes) for file, ds in members], header
 
 
 def _pass_over(label: str, ds: Any, groups: dict[str, list[tuple[Path, Any]]], notes: list[str]) -> None:
@@ -243,7 +258,8 @@ def _frames(ds: Any) -> int:
         return 1
 
 
-def _file_images(pydicom: Any, file: Path, notes: list[str]) -> list[_Image]:
+def _file_images(pydicom: Any, file: Path, notes: list[str]) -> tuple[list[_Image], Any]:
+    """The frames of a multi-frame file, and its header."""
     ds = _read(pydicom, file, file.name, notes, pixels=False)
     if "Rows" not in ds or "Columns" not in ds:
         raise ValueError(f"{file.name}: expected a DICOM image, found no image attributes (Rows, Columns) "
@@ -251,7 +267,7 @@ def _file_images(pydicom: Any, file: Path, notes: list[str]) -> list[_Image]:
     if _frames(ds) == 1:
         raise ValueError(f"{file.name}: a single {ds.get('Columns')}x{ds.get('Rows')} DICOM slice, not a volume; "
                          f"pass its folder ({file.parent}) to read its series")
-    return _frame_images(pydicom, file, file.name, ds, notes)
+    return _frame_images(pydicom, file, file.name, ds, notes), ds
 
 
 def _numbers(value: Any, count: int) -> np.ndarray | None:

@@ -92,7 +92,7 @@ import shlex
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
@@ -153,7 +153,10 @@ class FormatWarning(UserWarning):
 class VolumeFile:
     """A volume as read from a file: ``array`` of shape (nz, ny, nx) in native byte order,
     ``spacing`` and ``origin`` as (x, y, z), the ``format`` that read it and the sample type
-    in the file (``stored_dtype``; ``array.dtype`` differs where it was converted)."""
+    in the file (``stored_dtype``; ``array.dtype`` differs where it was converted). In a file of
+    several arrays or series (Zarr, HDF5, a DICOM folder) ``dataset`` is the one read, as
+    ``dataset=`` names it (its path in the file, or its SeriesInstanceUID); ``description`` says
+    what a DICOM series or multi-frame image is (modality, series, slices, transfer syntax)."""
 
     path: Path
     format: str
@@ -162,6 +165,8 @@ class VolumeFile:
     origin: tuple[float, float, float]
     stored_dtype: str
     notes: tuple[str, ...] = field(default=())
+    dataset: str | None = None
+    description: str = ""
 
     @property
     def dims(self) -> tuple[int, int, int]:
@@ -240,18 +245,18 @@ def read_file(path: str | Path, *, dims: Sequence[int] | None = None, dtype: str
         result = reader(path, dataset)
     else:
         result = reader(path)
-    array, header_spacing, header_origin, notes = result
-    array, conversion_notes = _check_array(path.name, array)
-    notes = [*notes, *conversion_notes]
-    stored = np.dtype(getattr(result[0], "dtype", array.dtype)).name
-    final_spacing = _vec3(path.name, "spacing", spacing if spacing is not None else header_spacing,
+    read = _Read(*result)
+    array, conversion_notes = _check_array(path.name, read.array)
+    notes = [*read.notes, *conversion_notes]
+    stored = np.dtype(getattr(read.array, "dtype", array.dtype)).name
+    final_spacing = _vec3(path.name, "spacing", spacing if spacing is not None else read.spacing,
                           positive=True, from_header=spacing is None)
-    final_origin = _vec3(path.name, "origin", origin if origin is not None else header_origin,
+    final_origin = _vec3(path.name, "origin", origin if origin is not None else read.origin,
                          positive=False, from_header=origin is None)
     for note in notes:
         warnings.warn(f"{path.name}: {note}", FormatWarning, stacklevel=2)
     return VolumeFile(path=path, format=kind, array=array, spacing=final_spacing, origin=final_origin,
-                      stored_dtype=stored, notes=tuple(notes))
+                      stored_dtype=stored, notes=tuple(notes), dataset=read.dataset, description=read.description)
 
 
 def source_files(path: str | Path) -> list[Path]:
@@ -451,9 +456,19 @@ def _axis_aligned(name: str, array: np.ndarray, matrix: np.ndarray, translation:
     return array, tuple(lengths), tuple(translation), [note]
 
 
-# ---- readers: each returns (array (nz, ny, nx), spacing, origin, notes) ---------------------------
+# ---- readers: each returns (array (nz, ny, nx), spacing, origin, notes); those of files of -------
+# ---- several arrays or series a _Read, which adds the one read ------------------------------------
 
 _Result = tuple[np.ndarray, Any, Any, list[str]]
+
+
+class _Read(NamedTuple):
+    array: np.ndarray
+    spacing: Any
+    origin: Any
+    notes: list[str]
+    dataset: str | None = None  # what dataset= would name to read the same array or series
+    description: str = ""  # that array or series in words (DICOM: modality, series, count, syntax)
 _UNIT = (1.0, 1.0, 1.0)
 _ZERO = (0.0, 0.0, 0.0)
 
@@ -1005,7 +1020,7 @@ def _read_vti(path: Path) -> _Result:
     return data, spacing, origin, notes
 
 
-def _read_zarr(path: Path, dataset: str | None) -> _Result:
+def _read_zarr(path: Path, dataset: str | None) -> _Read:
     if not path.is_dir():
         raise ValueError(f"{path.name}: expected a Zarr store (a folder), found a file")
     if not any((path / name).is_file() for name in _ZARR_METADATA):
@@ -1018,28 +1033,28 @@ def _read_zarr(path: Path, dataset: str | None) -> _Result:
     return _read_tree(path, "Zarr", lambda: read_zarr(zarr, path, dataset))
 
 
-def _read_hdf5(path: Path, dataset: str | None) -> _Result:
+def _read_hdf5(path: Path, dataset: str | None) -> _Read:
     h5py = _require("h5py", path, "HDF5")
     return _read_tree(path, "HDF5", lambda: read_hdf5(h5py, path, dataset))
 
 
-def _read_tree(path: Path, what: str, read: Any) -> _Result:
+def _read_tree(path: Path, what: str, read: Any) -> _Read:
     """read() of waveiso.zarr_hdf5, with what the library raises as a one-line error."""
     try:
-        data, spacing, origin = read()
+        data, spacing, origin, dataset = read()
     except MemoryError:
         raise
     except Exception as e:  # OSError of a truncated HDF5 file, zarr's errors of a damaged chunk, ...
         if isinstance(e, ValueError) and str(e).startswith(f"{path.name}: "):
             raise
         raise _library_error(path, what, e) from None
-    return data, spacing, origin, []
+    return _Read(data, spacing, origin, [], dataset)
 
 
-def _read_dicom(path: Path, series: str | None = None) -> _Result:
+def _read_dicom(path: Path, series: str | None = None) -> _Read:
     pydicom = _require("pydicom", path, "DICOM")
     try:
-        data, matrix, translation, notes = read_dicom(pydicom, path, series)
+        data, matrix, translation, notes, uid, description = read_dicom(pydicom, path, series)
     except MemoryError:
         raise
     except Exception as e:  # what pydicom raises of a damaged file that parsed
@@ -1047,7 +1062,7 @@ def _read_dicom(path: Path, series: str | None = None) -> _Result:
             raise
         raise _library_error(path, "DICOM", e) from None
     data, spacing, origin, geometry_notes = _axis_aligned(path.name, data, matrix, translation)
-    return data, spacing, origin, notes + geometry_notes
+    return _Read(data, spacing, origin, notes + geometry_notes, uid, description)
 
 
 _READERS = {"raw": _read_raw, "npy": _read_npy, "npz": _read_npz, "nrrd": _read_nrrd, "nifti": _read_nifti,

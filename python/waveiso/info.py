@@ -127,6 +127,8 @@ def summarize(file: VolumeFile) -> dict[str, Any]:
         "samples": int(array.size),
         "nonfinite_samples": nonfinite,
         "notes": list(file.notes),
+        "dataset": file.dataset,
+        "description": file.description,
     }
     if values.size == 0:
         report.update(value_range=None, mean=None, histogram={"edges": [], "counts": []}, suggested_isovalues=[])
@@ -164,8 +166,12 @@ def format_summary(report: dict[str, Any]) -> str:
     dims = "x".join(str(n) for n in report["dims"])
     dtype = report["dtype"] if report["dtype"] == report["stored_dtype"] else \
         f"{report['dtype']} (stored as {report['stored_dtype']})"
-    lines = [
-        f"file      {report['file']} ({report['format']})",
+    lines = [f"file      {report['file']} ({report['format']})"]
+    if report["dataset"] is not None:  # the array or series of several that was read
+        lines.append(f"dataset   {report['dataset']}")
+    if report["description"]:
+        lines.append(f"series    {report['description']}")
+    lines += [
         f"dims      {dims} (x y z; array shape (nz, ny, nx) = ({', '.join(map(str, report['shape']))}))",
         f"dtype     {dtype}",
         f"spacing   {' '.join(map(_g, report['spacing']))}",

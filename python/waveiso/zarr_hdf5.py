@@ -37,7 +37,9 @@ __all__ = ["hdf5_files", "read_hdf5", "read_zarr"]
 
 _SPACE = ("x", "y", "z")
 _LISTED = 12  # arrays named in an error message, at most
-_Volume = tuple[np.ndarray, Any, Any]  # samples, spacing (x, y, z), origin (x, y, z)
+# samples, spacing (x, y, z), origin (x, y, z), and the array's path in the file as dataset= names
+# it (None for a store that is one array)
+_Volume = tuple[np.ndarray, Any, Any, str | None]
 _UNIT = (1.0, 1.0, 1.0)
 _ZERO = (0.0, 0.0, 0.0)
 
@@ -78,7 +80,7 @@ def read_hdf5(h5py: Any, path: Path, dataset: str | None) -> _Volume:
                              f"{type(node).__name__}")
         else:
             _check_named(path.name, "dataset", dataset, node.shape or (), lambda: _hdf5_datasets(h5py, f))
-        return (node[()], *_attribute_geometry(path.name, node.attrs, node.shape))
+        return (node[()], *_attribute_geometry(path.name, node.attrs, node.shape), node.name.lstrip("/"))
 
 
 def hdf5_files(h5py: Any, path: Path) -> list[Path]:
@@ -235,7 +237,8 @@ def _level_of_parent_image(zarr: Any, path: Path, array: Any) -> _Volume:
     except Exception:  # no Zarr group above: an array store of its own
         parent = None
     image = None if parent is None else _ome_level(path.name, parent, path.name)
-    return image if image is not None else _plain(path.name, array)
+    data, spacing, origin, _ = image if image is not None else _plain(path.name, array)
+    return data, spacing, origin, None  # the store is the array: there is no dataset= to name
 
 
 # ---- OME-Zarr -------------------------------------------------------------------------------------
@@ -285,7 +288,7 @@ def _ome_image(name: str, group: Any, multiscale: dict, entry: dict) -> _Volume:
         if not isinstance(given, list):
             raise ValueError(f"{name}: expected OME-Zarr coordinateTransformations as a list, found {given!r}")
     scale, shift = _transform(name, transforms[0] + transforms[1], len(shape))
-    return data, tuple(scale[axes.index(a)] for a in _SPACE), tuple(shift[axes.index(a)] for a in _SPACE)
+    return data, tuple(scale[axes.index(a)] for a in _SPACE), tuple(shift[axes.index(a)] for a in _SPACE), full
 
 
 def _arranged(name: str, full: str, array: Any, axes: list[str], what: str) -> np.ndarray:
@@ -316,9 +319,9 @@ def _plain(name: str, array: Any) -> _Volume:
     names = getattr(array.metadata, "dimension_names", None)
     axes = [str(n).lower() for n in names] if names and None not in names else []
     geometry = _attribute_geometry(name, dict(array.attrs), tuple(array.shape))
-    if set(_SPACE) <= set(axes):
-        return (_arranged(name, array.path, array, axes, "dimension names"), *geometry)
-    return (np.asarray(array[...]), *geometry)
+    data = _arranged(name, array.path, array, axes, "dimension names") if set(_SPACE) <= set(axes) else \
+        np.asarray(array[...])
+    return data, *geometry, array.path or None
 
 
 def _transform(name: str, transforms: list, ndim: int) -> tuple[list[float], list[float]]:

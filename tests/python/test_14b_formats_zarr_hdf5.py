@@ -106,6 +106,7 @@ def test01_zarr_array_store(tmp_path: Path, zarr, zarr_format: int) -> None:
                       zarr_format=zarr_format)[...] = a
     f = read_file(tmp_path / "v.zarr")
     assert f.format == "zarr" and f.array.dtype == np.uint16 and f.stored_dtype == "uint16"
+    assert f.dataset is None  # the store is the array: no dataset= names it
     check(f, a, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
     check(read_file(tmp_path / "v.zarr", spacing=SPACING, origin=ORIGIN), a)
     volume = waveiso.load(tmp_path / "v.zarr", spacing=SPACING, origin=ORIGIN)
@@ -119,9 +120,13 @@ def test02_zarr_group_with_one_3d_array(tmp_path: Path, zarr, zarr_format: int) 
     group = zarr.open_group(str(tmp_path / "g.zarr"), mode="w", zarr_format=zarr_format)
     group.create_array("scan/volume", shape=SHAPE, dtype=a.dtype)[...] = a
     group.create_array("thumbnail", shape=(7, 9), dtype="uint8")  # not 3-D: not a candidate
-    check(read_file(tmp_path / "g.zarr"), a, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
+    f = read_file(tmp_path / "g.zarr")
+    check(f, a, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
+    assert f.dataset == "scan/volume"  # the one it chose, as dataset= names it
     for name in ("scan/volume", "/scan/volume", "scan"):  # an array, with a leading slash, its group
-        np.testing.assert_array_equal(read_file(tmp_path / "g.zarr", dataset=name).array, a)
+        named = read_file(tmp_path / "g.zarr", dataset=name)
+        np.testing.assert_array_equal(named.array, a)
+        assert named.dataset == "scan/volume"
     # A folder holding Zarr metadata is a store whatever its name (here: a group inside one).
     np.testing.assert_array_equal(read_file(tmp_path / "g.zarr" / "scan").array, a)
 
@@ -137,10 +142,11 @@ def test03_ome_zarr(tmp_path: Path, zarr, version: str) -> None:
     attrs = json.loads(metadata.read_text())
     assert ("multiscales" in attrs) if version == "0.4" else ("ome" in attrs["attributes"])
     f = read_file(tmp_path / "img.zarr")
-    assert f.format == "zarr" and f.array.dtype == np.uint16
+    assert f.format == "zarr" and f.array.dtype == np.uint16 and f.dataset == "0"  # the full resolution
     check(f, a, OME_SPACING, OME_ORIGIN)
     # The coarser level, named by dataset=, with its own scale (twice the first) and the same shifts.
     coarse = read_file(tmp_path / "img.zarr", dataset="1")
+    assert coarse.dataset == "1"
     np.testing.assert_array_equal(coarse.array, a[::2, ::2, ::2])
     assert coarse.spacing == tuple(2 * s for s in OME_SPACING) and coarse.origin == OME_ORIGIN
     volume = waveiso.load(tmp_path / "img.zarr")
@@ -223,10 +229,12 @@ def test05_hdf5_round_trip(tmp_path: Path, h5py, name: str) -> None:
     write_h5(h5py, tmp_path / name, {"data/volume": a, "labels": a[0]},
              {"spacing": SPACING, "origin": ORIGIN})  # labels is 2-D: not a candidate
     f = read_file(tmp_path / name)
-    assert f.format == "hdf5" and f.array.dtype == np.int16
+    assert f.format == "hdf5" and f.array.dtype == np.int16 and f.dataset == "data/volume"
     check(f, a)
     for dataset in ("data/volume", "/data/volume", "data"):
-        check(read_file(tmp_path / name, dataset=dataset), a)
+        named = read_file(tmp_path / name, dataset=dataset)
+        check(named, a)
+        assert named.dataset == "data/volume"
     assert source_files(tmp_path / name) == [tmp_path / name]
 
 

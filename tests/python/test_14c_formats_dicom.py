@@ -236,9 +236,12 @@ def test07_several_series_need_dataset(tmp_path: Path, pydicom) -> None:
     message = str(e.value)
     assert message.startswith("study: holds 2 series (SeriesNumber 2, 4 files, SeriesInstanceUID 1.2.3.1; "
                               "SeriesNumber 3, 4 files, SeriesInstanceUID 1.2.3.2); pass dataset="), message
-    check_world(read_quietly(folder, dataset="2"))
+    by_number = read_quietly(folder, dataset="2")
+    check_world(by_number)
+    assert by_number.dataset == "1.2.3.1"  # the series read, by the UID dataset= also takes
+    assert by_number.description == "CT, SeriesNumber 2, 4 slices, Explicit VR Little Endian"
     by_uid = read_quietly(folder, dataset="1.2.3.2")
-    assert by_uid.origin == tuple(FIRST + 100)
+    assert by_uid.origin == tuple(FIRST + 100) and by_uid.dataset == "1.2.3.2"
     check_world(by_uid)
     with pytest.raises(ValueError, match=r"^study: expected one series with SeriesInstanceUID or SeriesNumber '7', "
                                          r"found none \(SeriesNumber 2"):
@@ -280,6 +283,7 @@ def test08_enhanced_multi_frame_file(tmp_path: Path, pydicom) -> None:
     path = enhanced(pydicom, tmp_path / "scan.dcm", grid(), order=[2, 0, 3, 1])
     file = read_quietly(path)
     assert file.format == "dicom" and file.array.dtype == np.int16
+    assert file.dataset is None and file.description == "CT, SeriesNumber 1, 4 frames, Explicit VR Little Endian"
     assert file.spacing == (PIXEL_SPACING[1], PIXEL_SPACING[0], STEP) and file.origin == tuple(FIRST)
     check_world(file)
     # in a folder of its own, it is the series
@@ -469,6 +473,9 @@ def test15_cli_info_render_and_a_slice_as_output(capsys: pytest.CaptureFixture, 
     report = json.loads(out)
     assert report["format"] == "dicom-folder" and report["shape"] == [16, 16, 16]
     assert report["spacing"] == [0.25, 0.5, 2.0]
+    assert report["dataset"] == "1.2.3.4" and report["description"].startswith("CT, SeriesNumber 1, 16 slices")
+    code, out, err = cli(capsys, "info", folder)
+    assert code == 0 and "\ndataset   1.2.3.4\nseries    CT, SeriesNumber 1, 16 slices, " in out, out
     code, out, err = cli(capsys, "render", folder, "--iso", 30, "--size", "16x12", "-o", tmp_path / "out.png")
     assert code == 0 and err == "", err
     assert (tmp_path / "out.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -641,9 +648,11 @@ def test24_compressed_series_decode_exactly(tmp_path: Path, pydicom, syntax: str
     write_series(pydicom, folder, grid(ny=36, nx=40), order=[2, 0, 3, 1])
     for file in folder.iterdir():
         recompress(gdcm, file, syntax)
-    assert pydicom.dcmread(folder / "IM0000").file_meta.TransferSyntaxUID.is_compressed
+    syntax_uid = pydicom.dcmread(folder / "IM0000").file_meta.TransferSyntaxUID
+    assert syntax_uid.is_compressed
     file = read_quietly(folder)
     assert file.array.shape == (NZ, 36, 40) and file.array.dtype == np.int16
+    assert file.description == f"CT, SeriesNumber 1, {NZ} slices, {syntax_uid.name}"  # as waveiso info says
     check_world(file)
 
 
