@@ -715,7 +715,8 @@ def _render_report(args: argparse.Namespace, file, volume: Volume, camera: Camer
     names = {"-o": "image", "--depth": "depth", "--stats": "stats", "--level-image": "level_image"}
     return {
         "load_ms": load_ms,
-        "volume": {"file": str(args.volume), "format": file.format, "shape": list(volume.shape), "dtype": volume.dtype,
+        "volume": {"file": str(args.volume), "format": file.format, "dataset": file.dataset,
+                   "shape": list(volume.shape), "dtype": volume.dtype,
                    "spacing": list(volume.spacing), "origin": list(volume.origin),
                    "value_range": list(volume.value_range)},
         "camera": {"eye": list(camera.eye), "target": list(camera.target), "up": list(camera.up),

@@ -476,9 +476,11 @@ def test15_cli_info_render_and_a_slice_as_output(capsys: pytest.CaptureFixture, 
     assert report["dataset"] == "1.2.3.4" and report["description"].startswith("CT, SeriesNumber 1, 16 slices")
     code, out, err = cli(capsys, "info", folder)
     assert code == 0 and "\ndataset   1.2.3.4\nseries    CT, SeriesNumber 1, 16 slices, " in out, out
-    code, out, err = cli(capsys, "render", folder, "--iso", 30, "--size", "16x12", "-o", tmp_path / "out.png")
+    code, out, err = cli(capsys, "render", folder, "--iso", 30, "--size", "16x12", "-o", tmp_path / "out.png",
+                         "--json")
     assert code == 0 and err == "", err
     assert (tmp_path / "out.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert json.loads(out)["volume"]["dataset"] == "1.2.3.4"  # the series rendered, in --stats/--json
     before = (folder / "03").read_bytes()
     code, out, err = cli(capsys, "render", folder, "--iso", 30, "--size", "16x12", "-o", tmp_path / "o.png",
                          "--depth", folder / "03")
