@@ -89,7 +89,7 @@ __all__ = ["main"]
 _QUICK = {"cells": 10_000, "repeat": 1}
 _FULL = {"cells": CoreBenchConfig.cells, "repeat": CoreBenchConfig.repeat}
 _RENDER_SIZE = (800, 600)
-_DEFAULT_FPS = 30.0
+_DEFAULT_FPS = 25.0  # a video rate that a GIF's delay in 1/100 s holds exactly (4)
 _DEMO_SIZE, _DEMO_QUICK_SIZE = (640, 480), (320, 240)
 
 

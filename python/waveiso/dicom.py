@@ -43,9 +43,10 @@ intercepts the result stays integer, in the narrowest of uint8, int16, uint16 an
 holds it; otherwise it is float64. Colour images (SamplesPerPixel > 1) are refused. RLE pixel
 data pydicom decodes itself; JPEG (lossless, as most CT archives store it, and baseline), JPEG-LS
 and JPEG 2000 need a decoder plugin of pydicom's: waveiso[formats] installs GDCM (python-gdcm,
-BSD-licensed), which decodes all of them but 12-bit lossy JPEG (JPEG Extended), for which
-pylibjpeg with pylibjpeg-libjpeg (GPL-3, so not installed by waveiso) is the plugin. Without a
-plugin the error names the file, its transfer syntax and the package to install.
+BSD-licensed), which decodes all of them but 12-bit lossy JPEG (JPEG Extended) and HTJ2K, for
+which pylibjpeg with pylibjpeg-libjpeg (GPL-3, so not installed by waveiso) or with
+pylibjpeg-openjpeg is the plugin. Where a slice does not decode, the error names the file, its
+transfer syntax and the package to install.
 """
 
 from __future__ import annotations
@@ -75,6 +76,13 @@ _SPACING_TOL = 1e-2
 _SAME_POSITION = 1e-9
 _IDENTITY = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0)
 _DICOMDIR = "1.2.840.10008.1.3.10"  # Media Storage Directory Storage
+# The decoder plugin that waveiso[formats] installs, and those of the transfer syntaxes it does not
+# decode: 12-bit lossy JPEG (JPEG Extended) and High-Throughput JPEG 2000.
+_GDCM = "pip install python-gdcm, or pip install 'waveiso[formats]'"
+_PLUGINS = {"1.2.840.10008.1.2.4.51": "12-bit lossy JPEG needs pylibjpeg with pylibjpeg-libjpeg (GPL-3): pip "
+                                      "install pylibjpeg pylibjpeg-libjpeg",
+            **{uid: "HTJ2K needs pylibjpeg with pylibjpeg-openjpeg: pip install pylibjpeg pylibjpeg-openjpeg"
+               for uid in ("1.2.840.10008.1.2.4.201", "1.2.840.10008.1.2.4.202", "1.2.840.10008.1.2.4.203")}}
 # A volume: its samples (nz, ny, nx), the matrix and translation that map index (x, y, z) to
 # world, notes on what the headers left to defaults, the SeriesInstanceUID that dataset= takes
 # (None for a multi-frame file) and what the series is, in words.
@@ -158,7 +166,7 @@ def _read(pydicom: Any, file: Path, label: str, notes: list[str], *, pixels: boo
 
 
 def _text(e: Any) -> str:
-    return str(e).strip().replace("\n", " ") or type(e).__name__
+    return " ".join(str(e).split()) or type(e).__name__  # one line
 
 
 def _folder_images(pydicom: Any, folder: Path, series: str | None, notes: list[str]) -> tuple[list[_Image], Any]:
@@ -307,11 +315,12 @@ def _pixels(pydicom: Any, file: Path, label: str, notes: list[str]) -> Callable[
         except Exception as e:
             syntax = getattr(getattr(ds, "file_meta", None), "TransferSyntaxUID", None)
             name = getattr(syntax, "name", str(syntax)) if syntax is not None else "unknown transfer syntax"
+            plugin = _PLUGINS.get(str(syntax), _GDCM)
             if _no_decoder(pydicom, syntax):
                 raise ValueError(f"{label}: cannot decode its pixel data: {name} needs a decoder plugin of "
-                                 "pydicom's, and none is installed (pip install python-gdcm, or pip install "
-                                 "'waveiso[formats]')") from None
-            raise ValueError(f"{label}: cannot decode its pixel data ({name}: {_text(e)})") from None
+                                 f"pydicom's, and none is installed ({plugin})") from None
+            hint = f"; {plugin}" if str(syntax) in _PLUGINS else ""
+            raise ValueError(f"{label}: cannot decode its pixel data ({name}: {_text(e)}){hint}") from None
 
     return decode
 

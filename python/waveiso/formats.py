@@ -14,8 +14,8 @@ The loader is chosen by the file's extension (case-insensitive):
     .nrrd, .nhdr    NRRD, attached or detached header (pynrrd)
     .nii, .nii.gz   NIfTI-1/2 (nibabel)
     .tif, .tiff     a multi-page TIFF, one page per z slice (also where each page is a series of
-                    its own); spacing from OME-XML physical sizes or ImageJ metadata; colour,
-                    channels beside z, and time points are refused (tifffile)
+                    its own, but for OME images); spacing from OME-XML physical sizes or ImageJ
+                    metadata; colour, and channels or time points beside z, are refused (tifffile)
     a folder        a stack of single-page .tif/.tiff slices, in natural name order
                     (slice_2 before slice_10) (tifffile); a Zarr store if it is one (below)
     .npy            one numpy array of shape (nz, ny, nx)
@@ -661,11 +661,13 @@ def _read_nifti(path: Path) -> _Result:
     return data, spacing, origin, fixes + notes
 
 
-# OME's length units (PhysicalSize{X,Y,Z}Unit, default µm) in micrometres: where the three axes
-# are given in different units, the spacing is converted to the unit of x.
-_OME_UNITS_UM = {"pm": 1e-6, "Å": 1e-4, "nm": 1e-3, "µm": 1.0, "um": 1.0, "mm": 1e3, "cm": 1e4, "m": 1e6}
-# tifffile's axis letters that are not a spatial axis of a grayscale volume (but for channels
-# alone, which _read_tiff reads as z: tifffile writes any 3-D array without axes as channels).
+# OME's length units (PhysicalSize{X,Y,Z}Unit, default µm) in micrometres: where the axes are
+# given in different units, the spacing is converted to the unit of the first of them.
+_OME_UNITS_UM = {"pm": 1e-6, "Å": 1e-4, "nm": 1e-3, "µm": 1.0, "μm": 1.0, "um": 1.0, "mm": 1e3, "cm": 1e4,
+                 "m": 1e6}
+# tifffile's axis letters that are not a spatial axis of a grayscale volume. One of them alone
+# beside y and x (channels or time points, never colour samples) is read as z, with a note:
+# tifffile labels any 3-D array it writes without axes as channels, and stacks as time.
 _TIFF_NOT_SPATIAL = {"S": "colour samples per pixel", "C": "channels", "T": "time points"}
 
 
@@ -690,7 +692,8 @@ def _tiff_spacing(name: str, tif: Any) -> tuple[tuple[float, float, float], list
 
 
 def _ome_spacing(name: str, xml: str) -> tuple[tuple[float, float, float], list[str]]:
-    """The physical sizes of the first Pixels element of OME-XML metadata, in the unit of x."""
+    """The physical sizes of the first Pixels element of OME-XML metadata, in one unit; an axis
+    without one gets 1, with a note where another axis has one."""
     from xml.etree import ElementTree
 
     try:
@@ -700,37 +703,56 @@ def _ome_spacing(name: str, xml: str) -> tuple[tuple[float, float, float], list[
     pixels = next((e for e in root.iter() if e.tag.rsplit("}", 1)[-1] == "Pixels"), None)
     if pixels is None:
         return _UNIT, []
-    sizes: list[float] = []
-    units: list[str] = []
+    given: dict[str, tuple[float, str]] = {}  # axis: (size, unit)
     for axis in "XYZ":
         text = pixels.get(f"PhysicalSize{axis}")
+        if text is None:
+            continue
         try:
-            sizes.append(float(text) if text is not None else 1.0)
+            given[axis] = float(text), pixels.get(f"PhysicalSize{axis}Unit", "µm")
         except ValueError:
             raise ValueError(f"{name}: expected a number in the OME-XML PhysicalSize{axis}, got {text!r}") from None
-        units.append(pixels.get(f"PhysicalSize{axis}Unit", "µm") if text is not None else "")
-    given = [u for u in units if u]
-    if len(set(given)) > 1:
-        if not all(u in _OME_UNITS_UM for u in given):
-            return tuple(sizes), [f"its OME-XML spacings are in units {' '.join(units)}, which waveiso cannot "  # type: ignore[return-value]
-                                  "convert to one; the numbers are used as they are"]
-        unit = given[0]
-        sizes = [s * _OME_UNITS_UM[u] / _OME_UNITS_UM[unit] if u else s for s, u in zip(sizes, units)]
-    return tuple(sizes), []  # type: ignore[return-value]
+    notes = []
+    units = {unit for _, unit in given.values()}
+    if len(units) > 1:
+        if all(unit in _OME_UNITS_UM for unit in units):
+            common = next(iter(given.values()))[1]
+            given = {a: (size * _OME_UNITS_UM[unit] / _OME_UNITS_UM[common], common)
+                     for a, (size, unit) in given.items()}
+        else:
+            in_units = ", ".join(f"{a.lower()} in {u}" for a, (_, u) in given.items())
+            notes.append(f"its OME-XML spacings are given {in_units}, which waveiso cannot convert to one unit; the "
+                         "numbers are used as they are")
+    missing = [a for a in "XYZ" if a not in given]
+    if given and missing:
+        notes.append(f"its OME-XML gives no PhysicalSize{'/'.join(missing)}; "
+                     f"{'they are' if len(missing) > 1 else 'it is'} taken as 1")
+    spacing = tuple(given[a][0] if a in given else 1.0 for a in "XYZ")
+    return spacing, notes  # type: ignore[return-value]
 
 
-def _tiff_stack(name: str, tif: Any) -> list[Any]:
+def _tiff_stack(name: str, tif: Any) -> tuple[list[Any], list[str]]:
     """The series whose images are the z slices: the first series, or, where each page was
-    written as a series of its own (tifffile does so for one write() per page), all of them."""
+    written as a series of its own (tifffile does so for one write() per page), all of them;
+    with a note where other series are passed over. The images of an OME file are separate
+    images (fields, positions), never slices of one stack."""
     first = tif.series[0]
-    if len(tif.series) == 1 or len([n for n in first.shape if n != 1]) != 2:
-        return [first]
-    for k, series in enumerate(tif.series[1:], start=1):
-        if series.shape != first.shape or series.dtype != first.dtype:
-            raise ValueError(f"{name}: expected a stack of z slices, found {len(tif.series)} images of different "
-                             f"sizes or types ({'x'.join(map(str, first.shape[::-1]))} {first.dtype} first, "
-                             f"{'x'.join(map(str, series.shape[::-1]))} {series.dtype} at image {k})")
-    return list(tif.series)
+    others = len(tif.series) - 1
+    if others and len([n for n in first.shape if n != 1]) == 2:
+        if tif.is_ome:
+            raise ValueError(f"{name}: expected a stack of z slices, found {len(tif.series)} OME images of one "
+                             f"2-D plane each (fields or positions, not a volume); if they are z slices, stack them "
+                             "in numpy (tifffile.imread(path, series=k) each)")
+        for k, series in enumerate(tif.series[1:], start=1):
+            if series.shape != first.shape or series.dtype != first.dtype:
+                raise ValueError(f"{name}: expected a stack of z slices, found {len(tif.series)} images of "
+                                 f"different sizes or types ({'x'.join(map(str, first.shape[::-1]))} {first.dtype} "
+                                 f"first, {'x'.join(map(str, series.shape[::-1]))} {series.dtype} at image {k})")
+        return list(tif.series), []
+    if not others:
+        return [first], []
+    return [first], [f"it holds {others + 1} series (images); the first, of shape {tuple(first.shape)}, is read and "
+                     "the others are passed over"]
 
 
 class _Collect(logging.Handler):
@@ -767,7 +789,7 @@ def _read_tiff(path: Path) -> _Result:
     def read() -> tuple[np.ndarray, str, tuple[float, float, float], list[str]]:
         with tifffile.TiffFile(str(path)) as tif:
             size = path.stat().st_size
-            stack = _tiff_stack(path.name, tif)
+            stack, stack_notes = _tiff_stack(path.name, tif)
             pages = [page for series in stack for page in series.pages]
             for k, page in enumerate(pages):
                 if page is None:
@@ -780,11 +802,14 @@ def _read_tiff(path: Path) -> _Result:
             if len(stack) == 1:
                 data, axes = stack[0].asarray(), stack[0].axes
             else:  # single images, one per series
-                data, axes = np.stack([s.asarray().reshape(s.shape) for s in stack]), "I" + stack[0].axes
+                data, axes = np.empty((len(stack), *stack[0].shape), stack[0].dtype), "I" + stack[0].axes
+                for k, series in enumerate(stack):
+                    data[k] = series.asarray().reshape(series.shape)
             if images is not None and int(images) != int(np.prod(data.shape[:-2])):
                 raise ValueError(f"{path.name}: truncated TIFF file: the ImageJ header promises {images} slices, "
                                  f"found {int(np.prod(data.shape[:-2]))}")
-            return (data, axes, *_tiff_spacing(path.name, tif))
+            spacing, spacing_notes = _tiff_spacing(path.name, tif)
+            return data, axes, spacing, stack_notes + spacing_notes
 
     try:
         (data, axes, spacing, notes), logged = _logged(read)
@@ -801,14 +826,20 @@ def _read_tiff(path: Path) -> _Result:
         message = damaged[-1].split("> ", 1)[-1]
         raise ValueError(f"{path.name}: truncated or corrupt TIFF file ({message})")
     sizes = {a: n for a, n in zip(axes, data.shape) if n != 1}
-    if set(sizes) == {"C", "Y", "X"}:  # tifffile labels any 3-D array it writes so, unless told its axes
-        notes.append(f"its metadata calls its {sizes['C']} images channels (axes {axes}); they are read as z slices")
-        sizes.pop("C")
-    for letter, what in _TIFF_NOT_SPATIAL.items():
+    for letter in "CT":  # one of them alone beside y and x: the slices of a volume, labelled so
+        if set(sizes) == {letter, "Y", "X"}:
+            notes.append(f"its metadata calls its {sizes[letter]} images {_TIFF_NOT_SPATIAL[letter]} (axes {axes}); "
+                         "they are read as z slices")
+            sizes.pop(letter)
+    if "S" in sizes:
+        raise ValueError(f"{path.name}: expected grayscale z slices, found {sizes['S']} colour samples per pixel "
+                         f"(axes {axes}, shape {tuple(data.shape)}); if they are slices (tifffile takes an axis of "
+                         "3 or 4 for colour), write the file with photometric='minisblack'")
+    for letter in "CT":
         if letter in sizes:
-            raise ValueError(f"{path.name}: expected grayscale z slices, found {sizes[letter]} {what} (axes {axes}, "
-                             f"shape {tuple(data.shape)}); save one {'channel' if letter == 'S' else what[:-1]} as "
-                             "its own file")
+            what = _TIFF_NOT_SPATIAL[letter]
+            raise ValueError(f"{path.name}: expected grayscale z slices, found {sizes[letter]} {what} beside them "
+                             f"(axes {axes}, shape {tuple(data.shape)}); save one {what[:-1]} as its own file")
     data = data.reshape([n for n in data.shape if n != 1] or [1]) if data.ndim > 3 else data
     if data.ndim == 2:
         raise ValueError(f"{path.name}: expected a stack of z slices, found a single {data.shape[1]}x{data.shape[0]} "

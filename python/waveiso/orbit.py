@@ -3,7 +3,7 @@ the frames go to.
 
     cameras = orbit_cameras(camera, 36)              # frame k: the eye turned by k * 10 degrees
     target = animation_target(Path("spin.gif"))      # .gif, .mp4 or a PNG pattern frames_%03d.png
-    with AnimationWriter(target, len(cameras), fps=30) as out:
+    with AnimationWriter(target, len(cameras), fps=25) as out:
         for c in cameras:
             out.append(renderer.render(c, iso).image)  # RGBA; composited over `background`
 
@@ -49,8 +49,9 @@ _PATTERN = re.compile(r"%0?\d*d")
 
 def gif_frame_delay(fps: float) -> int:
     """The frame delay of a GIF at `fps`, in the hundredths of a second its format counts in: the
-    nearest to 1/fps, and at least 2, since browsers play shorter delays at 10 fps."""
-    return max(2, round(100.0 / fps))
+    nearest to 1/fps (halves up), at least 2, since browsers play shorter delays at 10 fps, and at
+    most 65535, the largest its 16-bit field holds."""
+    return min(65535, max(2, math.floor(100.0 / fps + 0.5)))
 
 
 def orbit_cameras(camera: Camera, frames: int) -> list[Camera]:
@@ -124,13 +125,13 @@ def _writer_module(kind: str) -> Any:
 class AnimationWriter:
     """Collects or streams the frames of one animation; the output appears on a clean exit only.
 
-    AnimationWriter(target, frames, fps=30, background=None, size=None): frames are composited
+    AnimationWriter(target, frames, fps=25, background=None, size=None): frames are composited
     over `background` (3 numbers in [0, 1]); for GIF/MP4 None means demo.BACKGROUND, for PNG
     frames it keeps them transparent. `size` (width, height), when known ahead, is checked at
     once (MP4 needs even sides) instead of at the first frame.
     """
 
-    def __init__(self, target: AnimationTarget, frames: int, fps: float = 30.0,
+    def __init__(self, target: AnimationTarget, frames: int, fps: float = 25.0,
                  background: tuple[float, float, float] | None = None, size: tuple[int, int] | None = None) -> None:
         if not (math.isfinite(fps) and 0 < fps <= MAX_FPS):
             raise ValueError(f"--fps: expected a frame rate in (0, {MAX_FPS}], got {fps:g}")

@@ -30,9 +30,13 @@ InputArray as_sample_array(nb::handle array) {
   InputArray a;
   if (!nb::try_cast(array, a)) {
     std::string found = Py_TYPE(array.ptr())->tp_name;
-    if (nb::hasattr(array, "dtype")) {
+    const nb::object ndarray = nb::module_::import_("numpy").attr("ndarray");
+    if (!nb::isinstance(array, ndarray) && nb::hasattr(array, "dtype")) {
+      // an array-like that is no buffer (an h5py dataset, a zarr array): it reads into one
+      found = concat(found, " (not a numpy array: pass numpy.asarray(...) of it)");
+    } else if (nb::hasattr(array, "dtype")) {
       const nb::object dtype = array.attr("dtype");
-      const bool native = !nb::hasattr(dtype, "isnative") || nb::cast<bool>(dtype.attr("isnative"));
+      const bool native = nb::cast<bool>(dtype.attr("isnative"));
       found = concat("an array of dtype ", nb::cast<std::string>(nb::str(dtype)),
                      native ? " (not a numeric sample type)"
                             : " (non-native byte order: convert with .astype(array.dtype.newbyteorder('=')))");

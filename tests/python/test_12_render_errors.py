@@ -39,6 +39,12 @@ def render(**kwargs):
     return RENDERER.render(**args)
 
 
+class ArrayLike:
+    """What h5py datasets and zarr arrays look like to a caller: a dtype and a shape, no buffer."""
+
+    dtype, shape = GOOD.dtype, GOOD.shape
+
+
 VOLUME_CASES = {
     "int32 samples": (lambda: waveiso.Volume(GOOD.astype(np.int32)),
                       TypeError, ["array", "uint8, uint16, int16, float32 or float64", "got int32"]),
@@ -51,6 +57,8 @@ VOLUME_CASES = {
                                      ".astype(array.dtype.newbyteorder('=')))"]),
     "object samples": (lambda: waveiso.Volume(GOOD.astype(object)), TypeError,
                        ["got an array of dtype object (not a numeric sample type)"]),
+    "array-like, no buffer": (lambda: waveiso.Volume(ArrayLike()), TypeError,  # as an h5py or zarr array
+                              ["got ArrayLike (not a numpy array: pass numpy.asarray(...) of it)"]),
     "list": (lambda: waveiso.Volume([[[1, 2], [3, 4]]]), TypeError, ["array", "numpy array", "list"]),
     "2-D array": (lambda: waveiso.Volume(GOOD[0]), ValueError, ["array", "(nz, ny, nx)", "got (4, 5)"]),
     "4-D array": (lambda: waveiso.Volume(GOOD[None]), ValueError, ["array", "got (1, 3, 4, 5)"]),

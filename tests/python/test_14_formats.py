@@ -59,6 +59,12 @@ def samples(dtype: str = "uint16", seed: int = 14) -> np.ndarray:
     return a.astype(dtype)
 
 
+def read_quietly(path: Path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", FormatWarning)  # a read that should give no note fails on one
+        return read_file(path)
+
+
 def check(file, array: np.ndarray, spacing=SPACING, origin=ORIGIN) -> None:
     assert file.array.shape == SHAPE and file.dims == SHAPE[::-1]
     np.testing.assert_array_equal(file.array, array)
@@ -184,8 +190,9 @@ def test07_tiff_multipage_and_folder(tmp_path: Path, tifffile) -> None:
 
 def test07b_tiff_pages_as_series_ome_geometry_and_axes(tmp_path: Path, tifffile) -> None:
     """A stack written one page at a time (tifffile makes each page a series of its own) reads
-    as the stack; OME-TIFF's physical sizes are the spacing, in the unit of x where the axes'
-    units differ; colour, channels and time points are refused by name, never read as z."""
+    as the stack, but OME images are never stacked; other series passed over are told.
+    OME-TIFF's physical sizes are the spacing, in one unit. Colour, and channels or time points
+    beside z, are refused by name; channels or time points alone are read as z, with a note."""
     a = samples("uint16")
     with tifffile.TiffWriter(tmp_path / "pages.tif") as tif:
         for image in a:
@@ -197,21 +204,44 @@ def test07b_tiff_pages_as_series_ome_geometry_and_axes(tmp_path: Path, tifffile)
     with pytest.raises(ValueError, match=r"^two.tif: expected a stack of z slices, found 2 images of different "
                                          r"sizes or types \(9x7 uint16 first, 9x3 uint16 at image 1\)$"):
         read_file(tmp_path / "two.tif")
+    with tifffile.TiffWriter(tmp_path / "fields.ome.tif", ome=True) as tif:
+        for image in a[:2]:
+            tif.write(image, metadata={"axes": "YX"})
+    with pytest.raises(ValueError, match=r"^fields.ome.tif: expected a stack of z slices, found 2 OME images of one "
+                                         r"2-D plane each \(fields or positions, not a volume\)"):
+        read_file(tmp_path / "fields.ome.tif")
+    with tifffile.TiffWriter(tmp_path / "chunks.tif") as tif:  # 3-D writes: the first is read, and told
+        tif.write(a[:2])
+        tif.write(a[2:4])
+    with pytest.warns(FormatWarning, match=r"^chunks.tif: it holds 2 series \(images\); the first, of shape "
+                                           r"\(2, 7, 9\), is read and the others are passed over$"):
+        assert read_file(tmp_path / "chunks.tif").array.shape == (2, 7, 9)
 
     ome = {"axes": "ZYX", "PhysicalSizeX": SPACING[0], "PhysicalSizeY": SPACING[1], "PhysicalSizeZ": SPACING[2]}
     tifffile.imwrite(tmp_path / "v.ome.tif", a, metadata=ome)
-    check(read_file(tmp_path / "v.ome.tif"), a, SPACING, (0, 0, 0))
+    check(read_quietly(tmp_path / "v.ome.tif"), a, SPACING, (0, 0, 0))
     units = {**ome, "PhysicalSizeX": 1000 * SPACING[0], "PhysicalSizeXUnit": "nm",
              "PhysicalSizeZ": SPACING[2] / 1000, "PhysicalSizeZUnit": "mm"}  # y: the default, µm
     tifffile.imwrite(tmp_path / "units.ome.tif", a, metadata=units)
-    check(read_file(tmp_path / "units.ome.tif"), a, tuple(1000 * v for v in SPACING), (0, 0, 0))  # in nm
+    check(read_quietly(tmp_path / "units.ome.tif"), a, tuple(1000 * v for v in SPACING), (0, 0, 0))  # in nm
+    tifffile.imwrite(tmp_path / "flat.ome.tif", a, metadata={"axes": "ZYX", "PhysicalSizeX": 0.5,
+                                                              "PhysicalSizeY": 0.75})
+    with pytest.warns(FormatWarning, match=r"^flat.ome.tif: its OME-XML gives no PhysicalSizeZ; it is taken as 1$"):
+        check(read_file(tmp_path / "flat.ome.tif"), a, (0.5, 0.75, 1.0), (0, 0, 0))
+    tifffile.imwrite(tmp_path / "frames.tif", a, imagej=True, metadata={"axes": "TYX"})
+    with pytest.warns(FormatWarning, match=r"^frames.tif: its metadata calls its 5 images time points \(axes TYX\); "
+                                           r"they are read as z slices$"):
+        check(read_file(tmp_path / "frames.tif"), a, (1, 1, 1), (0, 0, 0))
 
     refused = {
-        "rgb.tif": (np.zeros((7, 9, 3), np.uint8), {"photometric": "rgb"}, "3 colour samples per pixel (axes YXS"),
-        "channels.ome.tif": (np.zeros((5, 2, 7, 9), np.uint16), {"metadata": {"axes": "ZCYX"}},  # C beside Z
-                             "2 channels (axes ZCYX, shape (5, 2, 7, 9)); save one channel as its own file"),
+        "rgb.tif": (np.zeros((7, 9, 3), np.uint8), {"photometric": "rgb"},
+                    "3 colour samples per pixel (axes YXS, shape (7, 9, 3)); if they are slices (tifffile takes an "
+                    "axis of 3 or 4 for colour), write the file with photometric='minisblack'"),
+        "channels.ome.tif": (np.zeros((5, 2, 7, 9), np.uint16), {"metadata": {"axes": "ZCYX"}},
+                             "2 channels beside them (axes ZCYX, shape (5, 2, 7, 9)); save one channel as its own "
+                             "file"),
         "times.tif": (np.zeros((3, 5, 7, 9), np.uint16), {"imagej": True, "metadata": {"axes": "TZYX"}},
-                      "3 time points (axes TZYX"),
+                      "3 time points beside them (axes TZYX"),
     }
     for name, (data, options, message) in refused.items():
         tifffile.imwrite(tmp_path / name, data, **options)

@@ -709,3 +709,37 @@ def test26_compressed_without_a_decoder_names_the_package(tmp_path: Path, pydico
                     "First-Order Prediction (Process 14 [Selection Value 1]) needs a decoder plugin of pydicom's, "
                     "and none is installed (pip install python-gdcm, or pip install 'waveiso[formats]')"), \
         result.stderr
+
+
+@pytest.mark.parametrize("case", ["12-bit lossy JPEG", "HTJ2K"])
+def test27_syntaxes_gdcm_does_not_decode_name_their_plugin(tmp_path: Path, pydicom, case: str) -> None:
+    """12-bit lossy JPEG (pydicom's JPEG-lossy.dcm) fails in GDCM, and nothing installed here
+    decodes HTJ2K (MR_small's JPEG 2000 stream, relabelled): each error names what would."""
+    require_module("gdcm", "python-gdcm")
+    from pydicom.data import get_testdata_file
+    from pydicom.uid import generate_uid
+
+    name, syntax = {"12-bit lossy JPEG": ("JPEG-lossy.dcm", None),
+                    "HTJ2K": ("MR_small_jp2klossless.dcm", "1.2.840.10008.1.2.4.201")}[case]
+    folder = tmp_path / "scan"
+    folder.mkdir()
+    for k in range(3):
+        ds = pydicom.dcmread(get_testdata_file(name))
+        ds.InstanceNumber, ds.SOPInstanceUID = k + 1, generate_uid()
+        if syntax is not None:
+            ds.file_meta.TransferSyntaxUID = syntax
+            ds.ImagePositionPatient = [0.0, 0.0, 2.5 * k]
+        write(ds, folder / f"IM{k}")
+    with pytest.raises(ValueError) as e, warnings.catch_warnings():
+        warnings.simplefilter("ignore", FormatWarning)  # JPEG-lossy.dcm has no positions
+        read_file(folder)
+    message = str(e.value)
+    assert "\n" not in message and "  " not in message, message
+    if case == "HTJ2K":
+        assert message == ("scan/IM0: cannot decode its pixel data: High-Throughput JPEG 2000 Image Compression "
+                           "(Lossless Only) needs a decoder plugin of pydicom's, and none is installed (HTJ2K needs "
+                           "pylibjpeg with pylibjpeg-openjpeg: pip install pylibjpeg pylibjpeg-openjpeg)"), message
+    else:
+        assert message.startswith("scan/IM0: cannot decode its pixel data (JPEG Extended (Process 2 and 4): "), message
+        assert message.endswith("); 12-bit lossy JPEG needs pylibjpeg with pylibjpeg-libjpeg (GPL-3): pip install "
+                                "pylibjpeg pylibjpeg-libjpeg"), message

@@ -55,6 +55,10 @@ def test_quick_takes_explicit_options_and_warnings_are_told(tmp_path: Path) -> N
     assert quick.returncode == 0, quick.stderr
     assert json.loads(quick.stdout)["config"] == {"width": 40, "height": 30, "repeat": 1, "lods": [0.0, 0.1, 0.3],
                                                   "threads": 0}
+    quick = run(path, "--iso", "10", "--quick", "--repeat", "2", "--lod", "0", "--json")
+    assert quick.returncode == 0, quick.stderr
+    assert json.loads(quick.stdout)["config"] == {"width": 256, "height": 192, "repeat": 2, "lods": [0.0],
+                                                  "threads": 0}
     outside = run(path, "--iso", "1000", "--quick", "--size", "16x12")
     assert outside.returncode == 0, outside.stderr
     assert outside.stderr.count("waveiso: warning: iso 1000 is outside the volume's value range") == 1, outside.stderr

@@ -112,8 +112,9 @@ def test05a_gif_frame_delays(tmp_path: Path, raw_file: Path, capsys: pytest.Capt
     (browsers play shorter ones at 10 fps); the CLI says so where the rate played differs."""
     from PIL import Image
 
-    assert [gif_frame_delay(fps) for fps in (10, 12, 25, 30, 60, 240, 0.5)] == [10, 8, 4, 3, 2, 2, 200]
-    for fps in (25, 12, 60):
+    fps = (10, 12, 15, 7, 8, 25, 30, 60, 240, 0.5, 0.001)
+    assert [gif_frame_delay(f) for f in fps] == [10, 8, 7, 14, 13, 4, 3, 2, 2, 200, 65535]
+    for fps in (25, 12, 60, 0.001):
         path = tmp_path / f"spin{fps}.gif"
         images = frames_rgba(3, (16, 12))  # distinct: Pillow merges equal frames, adding their delays
         with AnimationWriter(animation_target(path), len(images), fps=fps) as out:
@@ -173,7 +174,7 @@ def test07_cli_frames_are_the_still_renders(tmp_path: Path, raw_file: Path, caps
                  str(out / "f_%03d.png"), "--stats", str(out / "s.json"), "--depth", str(out / "d.npy"), "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
     assert printed == json.loads((out / "s.json").read_text())
-    assert printed["orbit"] == {"frames": frames, "fps": 30.0, "kind": "png"} and len(printed["frames"]) == frames
+    assert printed["orbit"] == {"frames": frames, "fps": 25.0, "kind": "png"} and len(printed["frames"]) == frames
     depth = np.load(out / "d.npy")
     assert depth.shape == (frames, 30, 40) and depth.dtype == np.float32
     # Each frame must be the still render of its orbit camera: same pixels, same depth.
