@@ -665,10 +665,10 @@ def _read_nifti(path: Path) -> _Result:
 # given in different units, the spacing is converted to the unit of the first of them.
 _OME_UNITS_UM = {"pm": 1e-6, "Å": 1e-4, "nm": 1e-3, "µm": 1.0, "μm": 1.0, "um": 1.0, "mm": 1e3, "cm": 1e4,
                  "m": 1e6}
-# tifffile's axis letters that are not a spatial axis of a grayscale volume. One of them alone
-# beside y and x (channels or time points, never colour samples) is read as z, with a note:
-# tifffile labels any 3-D array it writes without axes as channels, and stacks as time.
-_TIFF_NOT_SPATIAL = {"S": "colour samples per pixel", "C": "channels", "T": "time points"}
+# tifffile's axis letters for channels and time points, which are no spatial axis of a volume
+# (nor is its "S", colour samples). One of them alone beside y and x is read as z, with a note:
+# tifffile labels any 3-D array it writes without axes as channels, and ImageJ stacks as time.
+_TIFF_NOT_SPATIAL = {"C": "channels", "T": "time points"}
 
 
 def _tiff_spacing(name: str, tif: Any) -> tuple[tuple[float, float, float], list[str]]:
@@ -826,7 +826,7 @@ def _read_tiff(path: Path) -> _Result:
         message = damaged[-1].split("> ", 1)[-1]
         raise ValueError(f"{path.name}: truncated or corrupt TIFF file ({message})")
     sizes = {a: n for a, n in zip(axes, data.shape) if n != 1}
-    for letter in "CT":  # one of them alone beside y and x: the slices of a volume, labelled so
+    for letter in _TIFF_NOT_SPATIAL:  # one of them alone beside y and x: the slices of a volume, labelled so
         if set(sizes) == {letter, "Y", "X"}:
             notes.append(f"its metadata calls its {sizes[letter]} images {_TIFF_NOT_SPATIAL[letter]} (axes {axes}); "
                          "they are read as z slices")
@@ -835,9 +835,8 @@ def _read_tiff(path: Path) -> _Result:
         raise ValueError(f"{path.name}: expected grayscale z slices, found {sizes['S']} colour samples per pixel "
                          f"(axes {axes}, shape {tuple(data.shape)}); if they are slices (tifffile takes an axis of "
                          "3 or 4 for colour), write the file with photometric='minisblack'")
-    for letter in "CT":
+    for letter, what in _TIFF_NOT_SPATIAL.items():
         if letter in sizes:
-            what = _TIFF_NOT_SPATIAL[letter]
             raise ValueError(f"{path.name}: expected grayscale z slices, found {sizes[letter]} {what} beside them "
                              f"(axes {axes}, shape {tuple(data.shape)}); save one {what[:-1]} as its own file")
     data = data.reshape([n for n in data.shape if n != 1] or [1]) if data.ndim > 3 else data
