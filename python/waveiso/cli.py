@@ -40,6 +40,7 @@ forces them or --quiet silences them. ``render --orbit N`` writes an orbit anima
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
 import json
 import os
@@ -47,7 +48,7 @@ import re
 import sys
 import time
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -338,13 +339,10 @@ def _add_volume_options(p: argparse.ArgumentParser) -> None:
 def _read_volume_file(args: argparse.Namespace):
     """The file named by args.volume, read with the --dims/--dtype/... options; FormatWarnings
     (e.g. a rotated grid) become one warning line each on stderr."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", FormatWarning)
+    with _collected_warnings(FormatWarning) as messages:
         file = read_file(args.volume, dims=args.dims, dtype=args.dtype, byte_order=args.byte_order,
                          spacing=args.spacing, origin=args.origin, dataset=args.dataset)
-    for w in caught:
-        if issubclass(w.category, FormatWarning):
-            print(f"waveiso: warning: {w.message}", file=sys.stderr)
+    _print_warnings(messages)
     return file
 
 
@@ -420,11 +418,9 @@ def _run_bench(args: argparse.Namespace) -> int:
     width, height = args.size if args.size is not None else (256, 192) if args.quick else (1024, 768)
     repeat = args.repeat if args.repeat is not None else 1 if args.quick else 3
     config = BenchConfig(width=width, height=height, repeat=repeat, lods=args.lod, threads=args.threads)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", IsoValueWarning)
+    with _collected_warnings(IsoValueWarning) as messages:
         reports = run_render_bench(volumes, config, step=progress.step)
-    for message in dict.fromkeys(str(w.message) for w in caught):  # once, not once per frame
-        print(f"waveiso: warning: {message}", file=sys.stderr)
+    _print_warnings(messages)
     if args.json:
         print(json.dumps({"config": config.__dict__, "volumes": [r.__dict__ for r in reports]}, indent=2))
     else:
@@ -596,11 +592,9 @@ def _run_render(args: argparse.Namespace) -> int:
     if animation is not None:
         return _run_orbit(args, animation, renderer, orbit_cameras(camera, args.orbit), outputs, progress,
                           _render_report(args, file, volume, camera, load_ms, outputs))
-    with progress.step("rendering"), warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", IsoValueWarning)
+    with progress.step("rendering"), _collected_warnings(IsoValueWarning) as messages:
         frame = _render(renderer, camera, args)
-    for message in [*(str(w.message) for w in caught), *_ineffective_options(args, None)]:
-        print(f"waveiso: warning: {message}", file=sys.stderr)
+    _print_warnings([*messages, *_ineffective_options(args, None)])
 
     background = None if args.background is None else tuple(args.background)
     contents = {outputs["-o"]: frame.png(background)}
@@ -631,6 +625,25 @@ def _threads_text(threads: int) -> str:
 
 _ITERATIONS_UNUSED = ("--iterations has no effect unless --tolerance is 0 (a tolerance > 0, as by default, iterates "
                       "until the root finder's error estimate is below it)")
+
+
+@contextlib.contextmanager
+def _collected_warnings(*always: type[Warning]) -> Iterator[list[str]]:
+    """The messages of the warnings raised inside, each once (an orbit or a benchmark would repeat
+    an IsoValueWarning once per frame), filled in on exit so that the command prints them after its
+    progress lines, as its own warnings. Warnings of the classes `always` are never filtered out
+    (Python's default shows a warning once per place, which would hide the second file's)."""
+    messages: list[str] = []
+    with warnings.catch_warnings(record=True) as caught:
+        for category in always:
+            warnings.simplefilter("always", category)
+        yield messages
+    messages.extend(dict.fromkeys(str(w.message) for w in caught))
+
+
+def _print_warnings(messages: Sequence[str]) -> None:
+    for message in messages:
+        print(f"waveiso: warning: {message}", file=sys.stderr)
 
 
 def _ineffective_options(args: argparse.Namespace, target: AnimationTarget | None) -> list[str]:
@@ -758,17 +771,14 @@ def _animation_target(args: argparse.Namespace) -> AnimationTarget | None:
 def _run_orbit(args: argparse.Namespace, animation: AnimationWriter, renderer: Renderer, cameras: list[Camera],
                outputs: dict[str, Path], progress: Progress, report: dict) -> int:
     stats, depths = [], []
-    with warnings.catch_warnings(record=True) as caught, animation as out:
-        warnings.simplefilter("always", IsoValueWarning)
+    with _collected_warnings(IsoValueWarning) as messages, animation as out:
         for camera in progress.items(cameras, "rendering the orbit", total=len(cameras), unit="frame"):
             frame = _render(renderer, camera, args)
             out.append(frame.image)
             stats.append(frame.stats)
             if "--depth" in outputs:
                 depths.append(frame.depth)
-    for message in [*dict.fromkeys(str(w.message) for w in caught),  # once, not once per frame
-                    *_ineffective_options(args, animation.target)]:
-        print(f"waveiso: warning: {message}", file=sys.stderr)
+    _print_warnings([*messages, *_ineffective_options(args, animation.target)])
     report = {**report, "orbit": {"frames": len(cameras), "fps": animation.fps, "kind": animation.target.kind},
               "render_ms": sum(s["render_ms"] for s in stats), "frames": stats}
     contents = {}
@@ -849,7 +859,7 @@ def _message(e: BaseException) -> str:
 
 def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int, file: Any = None,
                   line: str | None = None) -> None:
-    print(f"waveiso: warning: {message}", file=sys.stderr)
+    _print_warnings([str(message)])
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -126,14 +126,15 @@ class _Image:
 def read_dicom(pydicom: Any, path: Path, series: str | None) -> _Volume:
     """The volume of the DICOM folder or multi-frame file ``path`` (see above)."""
     notes: list[str] = []
-    if path.is_dir():
+    folder = path.is_dir()
+    if folder:
         images, header = _folder_images(pydicom, path, series, notes)
     else:
         images, header = _file_images(pydicom, path, notes)
     array, matrix, translation = _stack(path.name, images, notes)
-    uid = (str(header.get("SeriesInstanceUID", "")) or None) if path.is_dir() else None
+    uid = (str(header.get("SeriesInstanceUID", "")) or None) if folder else None
     return (array, matrix, translation, list(dict.fromkeys(notes)),  # pydicom repeats itself per file
-            uid, _description(header, len(images), "slices" if path.is_dir() else "frames"))
+            uid, _description(header, len(images), "slices" if folder else "frames"))
 
 
 def _description(ds: Any, count: int, what: str) -> str:

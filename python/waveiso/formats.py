@@ -267,8 +267,7 @@ def source_files(path: str | Path) -> list[Path]:
     (read_file reports what is wrong)."""
     path = _named(Path(path))
     if path.is_dir():
-        kind = _folder_format(path)
-        return [path] if kind == "zarr" else _tiff_slices(path) if kind == "tiff-folder" else dicom_files(path)
+        return _folder_contents(path)[1]
     name = path.name.lower()
     try:
         if name.endswith(".nhdr") or name.endswith(".nrrd"):
@@ -297,7 +296,7 @@ def _named(path: Path) -> Path:
 
 def _format_of(path: Path, dims: Any, dtype: Any) -> str:
     if path.is_dir():
-        return _folder_format(path)
+        return _folder_contents(path)[0]
     name = path.name.lower()
     for ext, kind in _FORMATS:
         if name.endswith(ext):
@@ -311,19 +310,20 @@ def _format_of(path: Path, dims: Any, dtype: Any) -> str:
                      f"raw samples, x fastest, pass --dims X Y Z and --dtype T")
 
 
-def _folder_format(folder: Path) -> str:
-    """zarr, tiff-folder or dicom-folder (the rule of the module docstring); a folder of none of
-    these reads as a TIFF folder, whose reader says what it expected. A folder of both TIFF
+def _folder_contents(folder: Path) -> tuple[str, list[Path]]:
+    """The folder's format, zarr, tiff-folder or dicom-folder (the rule of the module docstring),
+    and the files it is read from: the folder itself for Zarr, else its slices. A folder of none
+    of these reads as a TIFF folder, whose reader says what it expected. A folder of both TIFF
     slices and DICOM files is refused: either guess would silently read a wrong volume (a series
     replaced by one stray screenshot, or TIFF slices mixed with a scan)."""
     if _is_zarr(folder):
-        return "zarr"
+        return "zarr", [folder]
     tiffs, dicoms = _tiff_slices(folder), dicom_files(folder)
     if tiffs and dicoms:
         raise ValueError(f"{folder.name}: expected a folder of TIFF slices or of DICOM files, found both "
                          f"({_counted(tiffs, 'TIFF file')}, {_counted(dicoms, 'DICOM file')}); move the ones "
                          "that are not part of the volume out of the folder")
-    return "dicom-folder" if dicoms else "tiff-folder"
+    return ("dicom-folder", dicoms) if dicoms else ("tiff-folder", tiffs)
 
 
 def _counted(files: list[Path], kind: str) -> str:
