@@ -42,6 +42,7 @@ from waveiso._core import (
 from waveiso.algebra import compose, first_root, solve_cells
 from waveiso.field import evaluate
 from waveiso.formats import FormatWarning, VolumeFile, load, read_file
+from waveiso.info import suggest_isovalues
 from waveiso.polynomial import PolynomialSyntaxError, parse_polynomial
 from waveiso.render import (
     MAX_IMAGE_SIDE,
@@ -57,6 +58,7 @@ from waveiso.render import (
     Volume,
     backends,
     render_defaults,
+    view_direction,
 )
 from waveiso.surface import SURFACE_COMPOSITIONS, SURFACE_METHODS, AlgebraicSurface
 
@@ -97,4 +99,6 @@ __all__ = [
     "first_root",
     "render_defaults",
     "solve_cells",
+    "suggest_isovalues",
+    "view_direction",
 ]

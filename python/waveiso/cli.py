@@ -70,10 +70,11 @@ from waveiso.orbit import (
 )
 from waveiso.progress import Progress
 from waveiso.render import (
+    DEFAULT_AZIMUTH,
+    DEFAULT_ELEVATION,
     DEFAULT_FOV_Y,
     BackendUnavailableError,
     DEFAULT_UP,
-    DEFAULT_VIEW_DIRECTION,
     MAX_IMAGE_SIDE,
     METHODS,
     Camera,
@@ -82,6 +83,7 @@ from waveiso.render import (
     Renderer,
     Volume,
     render_defaults,
+    view_direction,
 )
 
 __all__ = ["main"]
@@ -196,6 +198,20 @@ def _field_of_view(text: str) -> float:
     return value
 
 
+def _zoom(text: str) -> float:
+    value = _finite(text)
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(f"expected a zoom factor > 0, got {value:g}")
+    return value
+
+
+def _elevation(text: str) -> float:
+    value = _finite(text)
+    if not -90.0 <= value <= 90.0:
+        raise argparse.ArgumentTypeError(f"expected an elevation in [-90, 90] degrees, got {value:g}")
+    return value
+
+
 def _unit(text: str) -> float:
     value = _finite(text)
     if not 0.0 <= value <= 1.0:
@@ -294,7 +310,16 @@ def _add_camera_options(p: argparse.ArgumentParser, target_help: str) -> None:
     """The camera group (--eye, --target, --up, --fov, --size) and --background of the commands that
     render an image (render, surface)."""
     cam = p.add_argument_group("camera (world coordinates)")
-    cam.add_argument("--eye", type=_finite, nargs=3, metavar=("X", "Y", "Z"))
+    cam.add_argument("--azimuth", type=_finite, default=None, metavar="DEG",
+                     help=f"the eye's angle about the up axis, counter-clockwise from +x (default "
+                          f"{DEFAULT_AZIMUTH:g}; -90 is the front, from -y)")
+    cam.add_argument("--elevation", type=_elevation, default=None, metavar="DEG",
+                     help=f"the eye's angle above the plane normal to up, -90..90 (default {DEFAULT_ELEVATION:g})")
+    cam.add_argument("--zoom", type=_zoom, default=1.0, metavar="F",
+                     help="bring the eye F times closer to the target (0.5: twice as far; default 1, where the "
+                          "whole box fits)")
+    cam.add_argument("--eye", type=_finite, nargs=3, metavar=("X", "Y", "Z"),
+                     help="the eye itself, instead of --azimuth/--elevation")
     cam.add_argument("--target", type=_finite, nargs=3, metavar=("X", "Y", "Z"), help=target_help)
     cam.add_argument("--up", type=_finite, nargs=3, metavar=("X", "Y", "Z"),
                      help="default 0 0 1 (0 1 0 looking along z)")
@@ -541,21 +566,32 @@ def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
 
 
 def _camera(args: argparse.Namespace, volume: Volume,
-            direction: tuple[float, float, float] = DEFAULT_VIEW_DIRECTION) -> Camera:
+            direction: tuple[float, float, float] | None = None) -> Camera:
+    """The camera of the options: Camera.framing of the volume from --azimuth/--elevation about the
+    up axis (else from `direction`, a surface example's view, where given), each of --eye,
+    --target and --up replacing that part of it, and the eye --zoom times closer."""
+    placed = args.azimuth is not None or args.elevation is not None
+    if placed and args.eye is not None:
+        raise _UsageError("--azimuth/--elevation place the eye, and so does --eye: give one or the other")
+    up = DEFAULT_UP if args.up is None else tuple(args.up)
+    if direction is None or placed:
+        direction = view_direction(DEFAULT_AZIMUTH if args.azimuth is None else args.azimuth,
+                                   DEFAULT_ELEVATION if args.elevation is None else args.elevation, up)
     width, height = args.size
-    view = Camera.framing(volume, width=width, height=height, fov_y=args.fov, direction=direction)
-    if args.eye is None and args.target is None and args.up is None:
+    view = Camera.framing(volume, width=width, height=height, fov_y=args.fov, direction=direction, up=up)
+    if args.eye is None and args.target is None and args.zoom == 1.0:
         return view
     target = np.array(args.target if args.target is not None else view.target)
     eye = np.array(args.eye) if args.eye is not None else target + (np.array(view.eye) - np.array(view.target))
-    if args.up is not None:
-        up = tuple(args.up)
-    else:  # z up, unless that is the view direction
+    eye = target + (eye - target) / args.zoom
+    if args.up is None and args.eye is not None:  # z up, unless that is the view direction
         forward = target - eye
         with np.errstate(over="ignore", invalid="ignore"):  # a distance beyond double: Camera says so
             norm = np.linalg.norm(forward)
             parallel = 0 < norm < np.inf and np.linalg.norm(np.cross(forward / norm, DEFAULT_UP)) < 1e-3
         up = (0.0, 1.0, 0.0) if parallel else DEFAULT_UP
+    elif args.up is None:
+        up = view.up  # framing's: y where z is the view direction
     return Camera(eye=tuple(eye), target=tuple(target), up=up, fov_y=args.fov, width=width, height=height)
 
 
@@ -616,7 +652,21 @@ def _run_render(args: argparse.Namespace) -> int:
         where = s["device"] if s["backend"] == "cuda" else _threads_text(s['threads'])
         print(f"rendered {s['width']}x{s['height']} in {s['render_ms']:.1f} ms ({s['hits']} hits, "
               f"degree {s['degree']}, {s['method']}, {where}{lod}) -> {args.output}")
+        print(_setup_line(volume, s, load_ms, time.perf_counter() - start))
     return 0
+
+
+def _setup_line(volume: Volume, stats: dict, load_ms: float, total_s: float) -> str:
+    """The summary's second line: the volume as read (a wrong --dims or --byte-order shows in its
+    values) and where the time went besides the frame (loading, the octree, the hierarchy)."""
+    lo, hi = volume.value_range
+    parts = [f"loaded in {load_ms / 1e3:.2f} s"]
+    if stats.get("octree_built"):
+        parts.append(f"octree {stats['octree_build_ms'] / 1e3:.2f} s")
+    if stats.get("hierarchy_built"):
+        parts.append(f"wavelet hierarchy {stats['hierarchy_build_ms'] / 1e3:.2f} s")
+    shape = "x".join(str(n) for n in reversed(volume.shape))
+    return f"  volume {shape} {volume.dtype}, values {lo:g}..{hi:g}; {', '.join(parts)}; {total_s:.2f} s in all"
 
 
 def _threads_text(threads: int) -> str:
@@ -792,7 +842,8 @@ def _run_orbit(args: argparse.Namespace, animation: AnimationWriter, renderer: R
     elif not args.quiet:
         s = stats[0]
         where = s["device"] if s["backend"] == "cuda" else _threads_text(s['threads'])
-        print(f"rendered {len(stats)} frames of {s['width']}x{s['height']} in {report['render_ms']:.1f} ms "
+        frames = "1 frame" if len(stats) == 1 else f"{len(stats)} frames"
+        print(f"rendered {frames} of {s['width']}x{s['height']} in {report['render_ms']:.1f} ms "
               f"(degree {s['degree']}, {s['method']}, {where}) -> {args.output}")
     return 0
 

@@ -307,7 +307,7 @@ def _format_of(path: Path, dims: Any, dtype: Any) -> str:
         return "dicom"  # a DICOM file without an extension (IM0001, 1.2.840...)
     suffix = "".join(path.suffixes[-2:]) if path.suffixes else "(none)"
     raise ValueError(f"{path.name}: unknown volume format {suffix!r} (supported: {_SUPPORTED}); to read it as "
-                     f"raw samples, x fastest, pass --dims X Y Z and --dtype T")
+                     f"raw samples, x fastest, pass --dims X Y Z and --dtype T (dims= and dtype= in Python)")
 
 
 def _folder_contents(folder: Path) -> tuple[str, list[Path]]:
@@ -476,10 +476,11 @@ _ZERO = (0.0, 0.0, 0.0)
 def _read_raw(path: Path, dims: Any, dtype: Any, byte_order: Any) -> _Result:
     parsed = parse_raw_name(path.name)
     if (dims is None or dtype is None) and parsed is None:
-        missing = " and ".join(option for option, value in (("--dims X Y Z", dims), ("--dtype T", dtype))
-                               if value is None)
+        missing = [(option, keyword) for option, keyword, value in (("--dims X Y Z", "dims=", dims),
+                                                                    ("--dtype T", "dtype=", dtype)) if value is None]
         raise ValueError(f"{path.name}: the name does not say the volume's size and type "
-                         f"(NAME_XxYxZ_DTYPE.raw[.gz], e.g. head_256x256x128_uint16.raw): pass {missing}")
+                         f"(NAME_XxYxZ_DTYPE.raw[.gz], e.g. head_256x256x128_uint16.raw): pass "
+                         f"{' and '.join(o for o, _ in missing)} ({' and '.join(k for _, k in missing)} in Python)")
     kind = dtype if dtype is not None else parsed[1]
     try:
         np_kind = np.dtype(kind)

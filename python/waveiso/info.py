@@ -20,7 +20,8 @@ import numpy as np
 
 from waveiso.formats import VolumeFile
 
-__all__ = ["HISTOGRAM_BINS", "format_summary", "histogram", "otsu_thresholds", "suggestions", "summarize"]
+__all__ = ["HISTOGRAM_BINS", "format_summary", "histogram", "otsu_thresholds", "suggest_isovalues", "suggestions",
+           "summarize"]
 
 HISTOGRAM_BINS = 16
 _OTSU_BINS = 256
@@ -106,6 +107,17 @@ def suggestions(values: np.ndarray) -> tuple[list[float], list[float]]:
         if all(abs(v - u) > 1e-9 * (hi - lo) for u in every):
             every.append(v)
     return two, every
+
+
+def suggest_isovalues(samples: Any) -> list[float]:
+    """Isovalues for a first look at a volume's samples (a numpy array, or a VolumeFile of
+    waveiso.read_file): the Otsu thresholds that split its finite samples into two and into three
+    classes (see above), sorted; what ``waveiso info`` suggests. Empty for a constant volume."""
+    array = samples.array if isinstance(samples, VolumeFile) else np.asarray(samples)
+    if array.dtype.kind not in "iuf":
+        raise TypeError(f"samples: expected numbers (a numpy array or a VolumeFile), got {array.dtype} values")
+    values = array[np.isfinite(array)] if array.dtype.kind == "f" else array.reshape(-1)
+    return suggestions(values)[1] if values.size else []
 
 
 def summarize(file: VolumeFile) -> dict[str, Any]:

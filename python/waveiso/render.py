@@ -16,8 +16,9 @@ values). The eye may be inside the volume.
 
 Camera.framing: the default view of a volume. It looks at the centre of the volume's box from
 DEFAULT_VIEW_DIRECTION (front, right and above with z up: azimuth -55 degrees from +x, 30
-degrees elevation), with z up (y up when looking along z), and puts the eye at the distance
-where the box's bounding sphere just fits in the narrower of the two fields of view.
+degrees elevation; view_direction gives the direction of any other azimuth and elevation), with
+z up (y up when looking along z), and puts the eye at the distance where the box's bounding
+sphere just fits in the narrower of the two fields of view.
 """
 
 from __future__ import annotations
@@ -38,6 +39,8 @@ from waveiso.formats import FormatWarning
 from waveiso.image import composite, encode_png, write_files
 
 __all__ = [
+    "DEFAULT_AZIMUTH",
+    "DEFAULT_ELEVATION",
     "DEFAULT_FOV_Y",
     "DEFAULT_UP",
     "DEFAULT_VIEW_DIRECTION",
@@ -53,6 +56,7 @@ __all__ = [
     "Volume",
     "backends",
     "render_defaults",
+    "view_direction",
 ]
 
 Volume = _core.Volume
@@ -61,11 +65,9 @@ NO_LEVEL: int = _core.NO_LEVEL  # Frame.level where the ray missed
 METHODS: tuple[str, ...] = _core.METHODS
 _BACKENDS = ("cpu", "cuda")
 
-_AZIMUTH, _ELEVATION = math.radians(-55.0), math.radians(30.0)
-DEFAULT_VIEW_DIRECTION = (math.cos(_AZIMUTH) * math.cos(_ELEVATION), math.sin(_AZIMUTH) * math.cos(_ELEVATION),
-                          math.sin(_ELEVATION))
 DEFAULT_UP = (0.0, 0.0, 1.0)
 DEFAULT_FOV_Y = 30.0
+DEFAULT_AZIMUTH, DEFAULT_ELEVATION = -55.0, 30.0  # degrees: the default view's direction
 
 _NO_PICKLE = ("cannot pickle a waveiso.{}: it holds the samples in native memory; pass the numpy array, "
               "spacing and origin to other processes and build the Volume and Renderer there")
@@ -126,6 +128,8 @@ def _vec3(name: str, value: Any) -> tuple[float, float, float]:
 
 
 def _real(name: str, value: Any) -> float:
+    if isinstance(value, np.ndarray) and value.shape == () and value.dtype.kind in "iuf":
+        value = value[()]  # a 0-d array (what some numpy functions return): its number
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name}: expected a number, got {value!r}")
     try:
@@ -134,6 +138,34 @@ def _real(name: str, value: Any) -> float:
         sign = "-" if value < 0 else ""
         raise ValueError(f"{name}: expected a finite number, got one too large for a float "
                          f"(about {sign}1e+{math.floor(math.log10(abs(int(value))))})") from None
+
+
+def view_direction(azimuth: float, elevation: float,
+                   up: tuple[float, float, float] = DEFAULT_UP) -> tuple[float, float, float]:
+    """The unit direction from a target towards an eye that is `azimuth` degrees about the `up`
+    axis (counter-clockwise seen from above; 0 is towards +x, or +y where up is along x) and
+    `elevation` degrees above the plane normal to `up`: Camera.framing's `direction`. With z up,
+    azimuth -90 looks at the volume's front (from -y) and elevation 90 from straight above."""
+    a, e = _real("azimuth", azimuth), _real("elevation", elevation)
+    if not (math.isfinite(a) and -90.0 <= e <= 90.0):
+        raise ValueError(f"view direction: expected a finite azimuth and an elevation in [-90, 90] degrees, "
+                         f"got {azimuth!r}, {elevation!r}")
+    u = np.array(_vec3("up", up))
+    if not 0 < np.linalg.norm(u) < np.inf:
+        raise ValueError(f"up: expected a non-zero vector, got {up!r}")
+    u /= np.linalg.norm(u)
+    for axis in (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])):
+        first = axis - np.dot(axis, u) * u  # azimuth 0: the axis, in the plane normal to up
+        if np.linalg.norm(first) > 1e-3:
+            break
+    first /= np.linalg.norm(first)
+    second = np.cross(u, first)
+    a, e = math.radians(a), math.radians(e)
+    d = math.cos(e) * (math.cos(a) * first + math.sin(a) * second) + math.sin(e) * u
+    return (float(d[0]), float(d[1]), float(d[2]))
+
+
+DEFAULT_VIEW_DIRECTION = view_direction(DEFAULT_AZIMUTH, DEFAULT_ELEVATION)
 
 
 def _integer(name: str, value: Any, what: str = "an integer") -> int:

@@ -35,7 +35,6 @@ from waveiso.cli import (
     _UsageError,
 )
 from waveiso.image import write_files
-from waveiso.render import DEFAULT_VIEW_DIRECTION
 from waveiso.surface import DEFAULT_BOX, SURFACE_COMPOSITIONS, SURFACE_METHODS, AlgebraicSurface
 from waveiso.surface_examples import EXAMPLES, example
 
@@ -110,7 +109,7 @@ def _run_surface(args: argparse.Namespace) -> int:
         surface = AlgebraicSurface(formula, box, threads=args.threads)
     except ValueError as e:
         raise _option_error(e, {**_RENDER_OPTIONS, "box": "--box"}) from None
-    camera = _camera(args, surface, chosen.direction if chosen else DEFAULT_VIEW_DIRECTION)
+    camera = _camera(args, surface, chosen.direction if chosen else None)
     try:
         frame = surface.render(camera, rootfinder=args.rootfinder, composition=args.composition, method=args.method,
                                backend=args.backend, iterations=args.iterations, tolerance=args.tolerance)

@@ -15,20 +15,22 @@ PUBLIC_FUNCTIONS = ["evaluate", "compose", "first_root", "solve_cells", "build_i
 
 
 RENDERER_NAMES = {"Volume", "Camera", "Renderer", "Frame", "backends", "render_defaults", "BackendUnavailableError",
-                  "IsoValueWarning", "IsoOutsideRangeWarning", "IsoAtRangeEndWarning", "MAX_IMAGE_SIDE", "METHODS"}
+                  "IsoValueWarning", "IsoOutsideRangeWarning", "IsoAtRangeEndWarning", "MAX_IMAGE_SIDE", "METHODS",
+                  "view_direction"}
 FORMAT_NAMES = {"load", "read_file", "VolumeFile", "FormatWarning"}
 SURFACE_NAMES = {"AlgebraicSurface", "SURFACE_METHODS", "SURFACE_COMPOSITIONS"}
 POLYNOMIAL_NAMES = {"PolynomialSyntaxError", "parse_polynomial"}
+INFO_NAMES = {"suggest_isovalues"}
 # The core's, with one-line errors where nanobind cannot convert an argument:
 FIELD_NAMES = {"evaluate"}
 ALGEBRA_NAMES = {"compose", "first_root", "solve_cells"}
 
 
 def test01_public_api() -> None:
-    from waveiso import algebra, field, formats, polynomial, render, surface
+    from waveiso import algebra, field, formats, info, polynomial, render, surface
 
     sources = [(RENDERER_NAMES, render), (FORMAT_NAMES, formats), (SURFACE_NAMES, surface),
-               (POLYNOMIAL_NAMES, polynomial), (FIELD_NAMES, field), (ALGEBRA_NAMES, algebra)]
+               (POLYNOMIAL_NAMES, polynomial), (FIELD_NAMES, field), (ALGEBRA_NAMES, algebra), (INFO_NAMES, info)]
     for name in waveiso.__all__:
         source = next((module for names, module in sources if name in names), _core)
         assert getattr(waveiso, name) is getattr(source, name), name

@@ -5,6 +5,7 @@ the octree cache and the GIL."""
 from __future__ import annotations
 
 import dataclasses
+import re
 import sys
 import threading
 import time
@@ -137,6 +138,31 @@ def test06_framing_sees_the_whole_volume() -> None:
     # Looking straight down z, the default up (z) is replaced.
     cam = waveiso.Camera.framing(volume, direction=(0, 0, 1))
     assert cam.up != (0.0, 0.0, 1.0)
+
+
+def test06a_view_direction() -> None:
+    """view_direction: azimuth about up from x (from y where up is x), elevation above the plane
+    normal to up; the default view's direction is azimuth -55, elevation 30 with z up."""
+    close = np.testing.assert_allclose
+    assert waveiso.view_direction(-55, 30) == waveiso.render.DEFAULT_VIEW_DIRECTION
+    close(waveiso.view_direction(0, 0), (1, 0, 0), atol=1e-15)
+    close(waveiso.view_direction(90, 0), (0, 1, 0), atol=1e-15)
+    close(waveiso.view_direction(-90, 0), (0, -1, 0), atol=1e-15)
+    close(waveiso.view_direction(123, 90), (0, 0, 1), atol=1e-15)
+    close(waveiso.view_direction(0, 0, up=(0, 0, -5)), (1, 0, 0), atol=1e-15)
+    close(waveiso.view_direction(90, 0, up=(0, 0, -1)), (0, -1, 0), atol=1e-15)  # counter-clockwise seen from -z
+    close(waveiso.view_direction(0, 0, up=(2, 0, 0)), (0, 1, 0), atol=1e-15)
+    close(waveiso.view_direction(0, 45, up=(0, 1, 0)), (np.sqrt(0.5), np.sqrt(0.5), 0), atol=1e-15)
+    for az, el in ((17, -40), (-200, 89), (359, 5)):  # unit length, elevation measured from the plane
+        d = np.array(waveiso.view_direction(az, el, up=(1, 2, 3)))
+        close(np.linalg.norm(d), 1.0)
+        close(np.degrees(np.arcsin(d @ np.array([1, 2, 3]) / np.sqrt(14))), el)
+    for args, kind, text in (((0, 91), ValueError, "elevation in [-90, 90]"),
+                             ((float("nan"), 0), ValueError, "finite azimuth"),
+                             ((0, 0, (0, 0, 0)), ValueError, "up: expected a non-zero vector"),
+                             (("north", 0), TypeError, "azimuth: expected a number")):
+        with pytest.raises(kind, match=re.escape(text)):
+            waveiso.view_direction(*args)
 
 
 def test06b_a_long_thin_volume_costs_memory_for_its_cells_only() -> None:
@@ -303,6 +329,18 @@ def test14_float32_arithmetic_is_told() -> None:
         frame = flat.render(camera, iso=0.1)  # 0.1 rounds to the samples' float32 value: inside the range
     assert [w.category for w in caught] == [waveiso.IsoAtRangeEndWarning]  # (both of its ends)
     assert frame.stats["iso"] == float(np.float32(0.1))
+
+
+def test14b_numbers_may_be_0d_arrays() -> None:
+    """A 0-d array (what np.asarray(x) or some reductions give) is taken as its number: the same
+    frame as from the float; arrays of more dimensions stay a TypeError."""
+    renderer = waveiso.Renderer(np.arange(27, dtype=np.float32).reshape(3, 3, 3))
+    camera = waveiso.Camera.framing(renderer.volume, width=8, height=6, fov_y=np.array(35.0))
+    want = renderer.render(camera, iso=13.5)
+    got = renderer.render(camera, iso=np.array(13.5))
+    assert got.stats["iso"] == 13.5 and np.array_equal(got.depth, want.depth) and want.stats["hits"] > 0
+    with pytest.raises(TypeError, match=r"iso: expected a number, got array\(\[13.5\]\)"):
+        renderer.render(camera, iso=np.array([13.5]))
 
 
 def test15_volumes_and_renderers_cannot_be_pickled_and_say_why() -> None:

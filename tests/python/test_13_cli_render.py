@@ -32,8 +32,11 @@ def test01_outputs_and_their_contents(tmp_path: Path, raw_file: Path) -> None:
     run = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "64x48", "-o", out / "ball.png", "--depth",
                       out / "depth.npy", "--stats", out / "stats.json")
     assert run.returncode == 0 and run.stderr == "", run.stderr
-    line = run.stdout.strip()
+    line, setup = run.stdout.splitlines()
     assert line.startswith("rendered 64x48 in ") and " ms (" in line and " hits" in line, line
+    # the volume as read, and the time besides the frame's
+    assert setup.startswith(f"  volume {'x'.join(map(str, BALL_SHAPE[::-1]))} uint8, values 0..") and \
+        "loaded in " in setup and "octree " in setup and setup.endswith(" s in all"), setup
     assert sorted(p.name for p in out.iterdir()) == ["ball.png", "depth.npy", "stats.json"]
 
     depth = np.load(out / "depth.npy")
@@ -99,6 +102,38 @@ def test03_camera_and_method_options(tmp_path: Path, raw_file: Path) -> None:
     stats = json.loads((tmp_path / "b.json").read_text())
     assert stats["camera"]["target"] == [13.5, 11.5, 9.5] and stats["camera"]["up"] == [0.0, 1.0, 0.0]
     assert (stats["rootfinder"], stats["composition"]) == ("sturm", "pf") and stats["hits"] > 100
+
+
+def test03b_azimuth_elevation_zoom(tmp_path: Path, raw_file: Path) -> None:
+    """--azimuth/--elevation turn the default view's eye about the up axis, --zoom brings it
+    closer; with --up alone the default view is taken about that axis (from above it, not from
+    world +z)."""
+    def camera(*args: str) -> dict:
+        run = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "40x30", *args, "-o", tmp_path / "c.png",
+                          "--json")
+        assert run.returncode == 0, run.stderr
+        return json.loads(run.stdout)["camera"]
+
+    default = camera()
+    target = np.array(default["target"])
+    distance = np.linalg.norm(np.array(default["eye"]) - target)
+    front = camera("--azimuth", "-90", "--elevation", "0")
+    np.testing.assert_allclose(np.array(front["eye"]) - target, [0, -distance, 0], atol=1e-9 * distance)
+    top = camera("--elevation", "90", "--zoom", "2")
+    np.testing.assert_allclose(np.array(top["eye"]) - target, [0, 0, distance / 2], atol=1e-9 * distance)
+    assert top["up"] == [0.0, 1.0, 0.0]  # looking down z
+    np.testing.assert_allclose(np.array(camera("--zoom", "0.5")["eye"]) - target,
+                               2 * (np.array(default["eye"]) - target))
+    below = camera("--up", "0", "0", "-1")
+    np.testing.assert_allclose(np.array(below["eye"]) - target,
+                               np.array(waveiso.view_direction(-55, 30, (0, 0, -1))) * distance)
+    assert below["eye"][2] < target[2] and below["up"] == [0.0, 0.0, -1.0]
+
+    for args, message in ((["--azimuth", "10", "--eye", "1", "2", "3"], "--azimuth/--elevation place the eye"),
+                          (["--elevation", "91"], "--elevation: expected an elevation in [-90, 90] degrees, got 91"),
+                          (["--zoom", "0"], "--zoom: expected a zoom factor > 0, got 0")):
+        run = waveiso_cli("render", raw_file, "--iso", ISO, *args, "-o", tmp_path / "e.png")
+        assert run.returncode == 2 and message in run.stderr and not (tmp_path / "e.png").exists(), (args, run.stderr)
 
 
 def test04_shared_bucky(tmp_path: Path, shared_data: Path) -> None:

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from conftest import cli, require_module
 
+import waveiso
 from waveiso.info import otsu_thresholds
 
 
@@ -83,6 +84,22 @@ def test02_json_report_and_suggested_isovalues(capsys: pytest.CaptureFixture, nr
     assert any(30 < v < 190 for v in isos), isos
     # Every suggestion separates samples: some below, some above.
     assert all(a.min() < v < a.max() for v in isos)
+
+
+def test02b_suggest_isovalues_is_what_info_suggests(capsys: pytest.CaptureFixture, nrrd_file: Path) -> None:
+    """waveiso.suggest_isovalues: the report's suggestions, from the array or the VolumeFile;
+    NaN samples are left out, a constant volume has none, and non-numbers are a TypeError."""
+    code, out, _ = cli(capsys, "info", nrrd_file, "--json")
+    want = json.loads(out)["suggested_isovalues"]
+    assert code == 0 and want
+    assert waveiso.suggest_isovalues(two_populations()) == want
+    assert waveiso.suggest_isovalues(waveiso.read_file(nrrd_file)) == want
+    with_nan = two_populations().astype(np.float32)
+    with_nan[0, 0, 0] = np.nan
+    assert waveiso.suggest_isovalues(with_nan) == want
+    assert waveiso.suggest_isovalues(np.full((3, 3, 3), 7.0)) == []
+    with pytest.raises(TypeError, match="samples: expected numbers"):
+        waveiso.suggest_isovalues(np.array([["a"]]))
 
 
 def test03_otsu_on_three_populations() -> None:
