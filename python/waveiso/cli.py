@@ -79,6 +79,8 @@ from waveiso.render import (
     METHODS,
     Camera,
     Frame,
+    LEVEL_COLOUR_NAMES,
+    NO_LEVEL,
     IsoValueWarning,
     Renderer,
     Volume,
@@ -653,7 +655,20 @@ def _run_render(args: argparse.Namespace) -> int:
         print(f"rendered {s['width']}x{s['height']} in {s['render_ms']:.1f} ms ({s['hits']} hits, "
               f"degree {s['degree']}, {s['method']}, {where}{lod}) -> {args.output}")
         print(_setup_line(volume, s, load_ms, time.perf_counter() - start))
+        if "--level-image" in outputs:
+            print(_level_legend(frame))
     return 0
+
+
+def _level_legend(frame: Frame) -> str:
+    """The level image's legend: each level's tint and share of the hits."""
+    levels = frame.level[frame.level != NO_LEVEL]
+    if levels.size == 0:
+        return "  level image: no hits"
+    counts = np.bincount(levels)
+    shares = [f"{level} {LEVEL_COLOUR_NAMES[min(level, len(LEVEL_COLOUR_NAMES) - 1)]} "
+              f"{100 * n / levels.size:.0f}%" for level, n in enumerate(counts) if n]
+    return f"  level image, the hits by wavelet level (0: full resolution): {', '.join(shares)}"
 
 
 def _setup_line(volume: Volume, stats: dict, load_ms: float, total_s: float) -> str:

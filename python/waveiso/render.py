@@ -305,6 +305,7 @@ class Camera:
 # Level tints of Frame.level_image(): RGB factors for levels 0, 1, 2, ... (the last repeats).
 _LEVEL_COLOURS = np.array([[1.0, 1.0, 1.0], [0.45, 0.65, 1.0], [0.45, 1.0, 0.55], [1.0, 0.95, 0.35],
                            [1.0, 0.55, 0.3], [1.0, 0.35, 0.6], [0.7, 0.4, 1.0]], dtype=np.float32)
+LEVEL_COLOUR_NAMES = ("grey", "blue", "green", "yellow", "orange", "pink", "violet")  # their names, for a legend
 
 
 class Frame:

@@ -251,13 +251,25 @@ def test09_cli(tmp_path) -> None:
 
     raw = tmp_path / f"ball_{N}x{N}x{N}_float32.raw"
     ball().tofile(raw)
+    from PIL import Image
+
     out, levels, stats = tmp_path / "b.png", tmp_path / "levels.png", tmp_path / "b.json"
     run = subprocess.run([sys.executable, "-m", "waveiso", "render", str(raw), "--iso", str(RADIUS), "--size", "64x48",
                           "--lod", "0.5", "--levels", "2", "--level-image", str(levels), "-o", str(out),
                           "--stats", str(stats)], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert "% of chunks active" in run.stdout
+    legend = run.stdout.splitlines()[-1]  # each level's tint and share of the hits, as in the stats
     report = json.loads(stats.read_text())
+    import waveiso.render
+
+    names = waveiso.render.LEVEL_COLOUR_NAMES
+    level = np.array(Image.open(levels))[..., 3] > 0  # the hits
+    prefix = "  level image, the hits by wavelet level (0: full resolution): "
+    assert legend.startswith(prefix), legend
+    shares = {int(part.split()[0]): (part.split()[1], part.split()[2]) for part in legend[len(prefix):].split(", ")}
+    assert set(shares) <= {0, 1, 2} and len(shares) >= 2 and level.sum() == report["hits"], legend
+    assert all(name == names[k] and name_share.endswith("%") for k, (name, name_share) in shares.items())
     assert report["lod"] == 0.5 and report["levels"] == 2 and report["outputs"]["level_image"] == str(levels)
     assert levels.read_bytes().startswith(b"\x89PNG") and out.read_bytes().startswith(b"\x89PNG")
     # --background makes both images opaque, the level image's misses of that colour as well
@@ -265,7 +277,6 @@ def test09_cli(tmp_path) -> None:
                           "--lod", "0.5", "--levels", "2", "--level-image", str(levels), "-o", str(out),
                           "--background", "1", "0.5", "0"], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
-    from PIL import Image
 
     image, level_image = (np.asarray(Image.open(path)) for path in (out, levels))
     assert image.shape == level_image.shape == (48, 64, 3)
