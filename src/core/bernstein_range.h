@@ -14,6 +14,7 @@
 #include <cmath>
 #include <vector>
 
+#include "dispatch.h"
 #include "waveiso/accel/octree.h"
 #include "waveiso/scene/grid.h"
 #include "waveiso/spline/cell.h"
@@ -55,7 +56,13 @@ MinMax bernstein_range(const CoefficientGrid& g, const int (&lo)[3], const int (
         bspline_to_bernstein_1d<D>(c, out);
         for (int i = 0; i <= D; ++i) r = {std::min(r.lo, out[i]), std::max(r.hi, out[i])};
       }
-  return r;
+  // Widened by 128 units of float rounding of its magnitude: a cell's own test (trace.h) takes
+  // the range of the float transform of c − iso, not of c, whose rounding differs from this one
+  // by up to some 30 units of the coefficients' magnitude, and a node must hold the isovalue
+  // wherever that test would let a cell through.
+  if (!(r.lo <= r.hi)) return r; // no cells
+  const float slack = std::max(std::fabs(r.lo), std::fabs(r.hi)) * 0x1p-17f;
+  return {r.lo - slack, r.hi + slack};
 }
 
 namespace detail {
@@ -129,19 +136,11 @@ MinMax bernstein_subcell_range(const CoefficientGrid& g, const int (&c)[3], cons
 
 inline MinMax bernstein_subcell_range(int degree, const CoefficientGrid& g, const int (&c)[3],
                                       const double (&u0)[3], const double (&u1)[3]) {
-  switch (degree) {
-    case 1: return bernstein_subcell_range<1>(g, c, u0, u1);
-    case 2: return bernstein_subcell_range<2>(g, c, u0, u1);
-    default: return bernstein_subcell_range<3>(g, c, u0, u1);
-  }
+  return with_degree(degree, [&](auto d) { return bernstein_subcell_range<d.value>(g, c, u0, u1); });
 }
 
 inline MinMax bernstein_range(int degree, const CoefficientGrid& g, const int (&lo)[3], const int (&hi)[3]) {
-  switch (degree) {
-    case 1: return bernstein_range<1>(g, lo, hi);
-    case 2: return bernstein_range<2>(g, lo, hi);
-    default: return bernstein_range<3>(g, lo, hi);
-  }
+  return with_degree(degree, [&](auto d) { return bernstein_range<d.value>(g, lo, hi); });
 }
 
 } // namespace waveiso

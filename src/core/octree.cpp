@@ -1,6 +1,7 @@
 #include "octree.h"
 
 #include "bernstein_range.h"
+#include "dispatch.h"
 
 #include <algorithm>
 #include <cmath>
@@ -38,7 +39,6 @@ Octree Octree::build_for(const CoefficientGrid& g, int b) {
   int cells[3];
   for (int a = 0; a < 3; ++a) cells[a] = cell_count<D>(g.n[a]);
   const int levels = octree_levels_for(cells, b);
-  if (levels > kMaxOctreeLevels) throw std::invalid_argument("volume too large for the octree");
   OctreeView& v = t.layout_;
   t.nodes_.assign(static_cast<std::size_t>(lay_out_octree(v, cells, b, levels)), MinMax{INFINITY, -INFINITY});
 
@@ -94,13 +94,7 @@ Octree Octree::build(const CoefficientGrid& grid, int degree, int leaf_cells) {
   if (leaf_cells < 1 || leaf_cells > 64)
     throw std::invalid_argument("octree leaf size must be in 1..64 cells, found " +
                                 std::to_string(leaf_cells));
-  switch (degree) {
-    case 1: return build_for<1>(grid, leaf_cells);
-    case 2: return build_for<2>(grid, leaf_cells);
-    case 3: return build_for<3>(grid, leaf_cells);
-    default:
-      throw std::invalid_argument("degree must be 1, 2 or 3, found " + std::to_string(degree));
-  }
+  return with_degree(degree, [&](auto d) { return build_for<d.value>(grid, leaf_cells); });
 }
 
 } // namespace waveiso

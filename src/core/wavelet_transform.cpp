@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "dispatch.h"
 #include "waveiso/wavelet/lifting.h"
 
 namespace waveiso {
@@ -138,21 +139,11 @@ NodeGrid synthesize_d(const Subbands& bands, const int (&fine_hi)[3]) {
 } // namespace
 
 Subbands analyze(const NodeGrid& fine, int degree) {
-  switch (degree) {
-    case 1: return analyze_d<1>(fine);
-    case 2: return analyze_d<2>(fine);
-    case 3: return analyze_d<3>(fine);
-  }
-  throw std::invalid_argument("degree must be 1, 2 or 3, found " + std::to_string(degree));
+  return with_degree(degree, [&](auto d) { return analyze_d<d.value>(fine); });
 }
 
 NodeGrid synthesize(const Subbands& bands, int degree, const int (&fine_hi)[3]) {
-  switch (degree) {
-    case 1: return synthesize_d<1>(bands, fine_hi);
-    case 2: return synthesize_d<2>(bands, fine_hi);
-    case 3: return synthesize_d<3>(bands, fine_hi);
-  }
-  throw std::invalid_argument("degree must be 1, 2 or 3, found " + std::to_string(degree));
+  return with_degree(degree, [&](auto d) { return synthesize_d<d.value>(bands, fine_hi); });
 }
 
 } // namespace waveiso

@@ -1,6 +1,7 @@
 #include "lod_reconstruction.h"
 
 #include "../core/bernstein_range.h"
+#include "../core/dispatch.h"
 
 #include <algorithm>
 #include <chrono>
@@ -18,11 +19,7 @@ using wavelet::kTapLo;
 using wavelet::half_ceil;
 
 wavelet::SynthesisTaps<float> taps_for(int degree) {
-  switch (degree) {
-    case 1: return wavelet::synthesis_taps<1, float>();
-    case 2: return wavelet::synthesis_taps<2, float>();
-    default: return wavelet::synthesis_taps<3, float>();
-  }
+  return with_degree(degree, [](auto d) { return wavelet::synthesis_taps<d.value, float>(); });
 }
 
 } // namespace
@@ -50,7 +47,6 @@ LodReconstruction::LodReconstruction(const WaveletHierarchy& hierarchy, const Vo
   // The traversal octree: deep enough for b-cell leaves over level 0, and for every level to
   // have a depth of its own (depth levels-1-l holds nodes of b level-l cells).
   const int tree_levels = std::max(octree_levels_for(h_->layout(0).cells, b_), levels_ + 1);
-  if (tree_levels > kMaxOctreeLevels) throw std::invalid_argument("volume too large for the octree");
   const std::size_t nodes = static_cast<std::size_t>(lay_out_octree(tree_, h_->layout(0).cells, b_, tree_levels));
   nodes_.assign(nodes, MinMax{INFINITY, -INFINITY});
   own_.assign(nodes, MinMax{INFINITY, -INFINITY});

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "../core/dispatch.h"
 #include "render_kernel.h"
 
 namespace waveiso {
@@ -103,13 +104,9 @@ Frame CpuRenderer::render_scene(const SceneView* scene, const LodSceneView* lod,
   const bool multi = lod != nullptr;
   const cpu::CpuIsa isa = settings.avx2 ? cpu::best_cpu_isa() : cpu::CpuIsa::kBaseline;
   const RenderSettings& s = settings;
-  cpu::TileLoop loop;
-  switch (degree) {
-    case 1: loop = cpu::select_tile_fn<1>(s.composition, s.root_finder, s.method, multi, isa); break;
-    case 2: loop = cpu::select_tile_fn<2>(s.composition, s.root_finder, s.method, multi, isa); break;
-    case 3: loop = cpu::select_tile_fn<3>(s.composition, s.root_finder, s.method, multi, isa); break;
-    default: return {}; // excluded by check_render_inputs
-  }
+  const cpu::TileLoop loop = with_degree(degree, [&](auto d) {
+    return cpu::select_tile_fn<d.value>(s.composition, s.root_finder, s.method, multi, isa);
+  });
   const cpu::TileFn fn = loop.fn;
 
   const CameraFrame cam = make_camera_frame(camera);

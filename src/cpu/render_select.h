@@ -10,6 +10,7 @@
 // frame says which it ran (Frame::cpu_isa).
 #pragma once
 
+#include "../core/dispatch.h"
 #include "cpu_isa.h"
 #include "render_kernel.h"
 
@@ -35,28 +36,12 @@ TileLoop sampling_loop(CpuIsa isa) {
   return {&sampling_tile<D, Lod, CpuIsa::kBaseline>, CpuIsa::kBaseline};
 }
 
-template <int D, bool Lod, Composition C>
-TileLoop select_finder(RootFinder f, CpuIsa isa) {
-  switch (f) {
-    case RootFinder::kLR81: return exact_loop<D, Lod, C, RootFinder::kLR81>(isa);
-    case RootFinder::kMR07: return exact_loop<D, Lod, C, RootFinder::kMR07>(isa);
-    case RootFinder::kRegulaFalsi: return exact_loop<D, Lod, C, RootFinder::kRegulaFalsi>(isa);
-    case RootFinder::kSturm: return exact_loop<D, Lod, C, RootFinder::kSturm>(isa);
-  }
-  return {};
-}
-
 template <int D, bool Lod>
 TileLoop select_tile_fn(Composition c, RootFinder f, Method m, CpuIsa isa) {
   if (m == Method::kSampling) return sampling_loop<D, Lod>(isa);
-  switch (c) {
-    case Composition::kNaive: return select_finder<D, Lod, Composition::kNaive>(f, isa);
-    case Composition::kPF: return select_finder<D, Lod, Composition::kPF>(f, isa);
-    case Composition::kSB0: return select_finder<D, Lod, Composition::kSB0>(f, isa);
-    case Composition::kSB1: return select_finder<D, Lod, Composition::kSB1>(f, isa);
-    case Composition::kSB2: return select_finder<D, Lod, Composition::kSB2>(f, isa);
-  }
-  return {};
+  return with_composition(c, [&](auto cc) {
+    return with_root_finder(f, [&](auto ff) { return exact_loop<D, Lod, cc.value, ff.value>(isa); });
+  });
 }
 
 template <int D>

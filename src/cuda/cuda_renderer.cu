@@ -2,6 +2,7 @@
 #include <cstring>
 #include <string>
 
+#include "../core/dispatch.h"
 #include "cuda_backend.h"
 #include "cuda_lod.h"
 #include "device_frame.h"
@@ -94,11 +95,7 @@ Frame run_frame(std::unique_ptr<CudaRenderer::Buffers>& buffers, dim3 block, con
   const CameraFrame cam = make_camera_frame(camera);
   cuda::FrameJobOf<Scene> job{};
   job.scene = scene;
-  switch (degree) {
-    case 1: job.rays = make_pixel_rays<1>(cam, origin, inv); break;
-    case 2: job.rays = make_pixel_rays<2>(cam, origin, inv); break;
-    default: job.rays = make_pixel_rays<3>(cam, origin, inv); break;
-  }
+  job.rays = with_degree(degree, [&](auto d) { return make_pixel_rays<d.value>(cam, origin, inv); });
   job.iso = iso;
   job.material = settings.material;
   job.width = camera.width;
@@ -150,12 +147,10 @@ Frame CudaRenderer::render(const CudaScene& scene, const Camera& camera, float i
   require_device();
   const cuda::LaunchFn launch = pick<SceneView>(
       s.layout.degree, settings,
-      [](int d, const RenderSettings& rs) {
-        switch (d) {
-          case 1: return cuda::select_launch<1>(rs.composition, rs.root_finder, rs.method);
-          case 2: return cuda::select_launch<2>(rs.composition, rs.root_finder, rs.method);
-          default: return cuda::select_launch<3>(rs.composition, rs.root_finder, rs.method);
-        }
+      [](int scene_degree, const RenderSettings& rs) {
+        return with_degree(scene_degree, [&](auto d) {
+          return cuda::select_launch<d.value>(rs.composition, rs.root_finder, rs.method);
+        });
       },
       "this build's CUDA backend has kernels for the SB2 composition only "
       "(built with WAVEISO_CUDA_KERNELS=default; rebuild with =all for every one)");
@@ -174,12 +169,10 @@ Frame CudaRenderer::render(const LodReconstruction& lod, CudaChunkReconstructor&
                                 "this device reconstructor");
   const cuda::LodLaunchFn launch = pick<const LodSceneView*>(
       degree, settings,
-      [](int d, const RenderSettings& rs) {
-        switch (d) {
-          case 1: return cuda::select_lod_launch<1>(rs.composition, rs.root_finder, rs.method);
-          case 2: return cuda::select_lod_launch<2>(rs.composition, rs.root_finder, rs.method);
-          default: return cuda::select_lod_launch<3>(rs.composition, rs.root_finder, rs.method);
-        }
+      [](int scene_degree, const RenderSettings& rs) {
+        return with_degree(scene_degree, [&](auto d) {
+          return cuda::select_lod_launch<d.value>(rs.composition, rs.root_finder, rs.method);
+        });
       },
       "the CUDA backend renders multiresolution frames with the SB2 composition only (or the "
       "sampling method)");

@@ -12,6 +12,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "../core/dispatch.h"
 #include "array_args.h"
 #include "waveiso/poly/compose.h"
 #include "waveiso/roots/first_root.h"
@@ -72,45 +73,17 @@ RootFinder parse_root_finder(std::string_view name);
 // ValueError unless 1 <= degree <= 3.
 void require_degree(int degree);
 
+// with_degree (src/core/dispatch.h), with the bindings' ValueError for a degree outside 1..3.
 template <class F>
 decltype(auto) with_degree(int degree, F&& f) {
   require_degree(degree);
-  switch (degree) {
-    case 1: return f(std::integral_constant<int, 1>{});
-    case 2: return f(std::integral_constant<int, 2>{});
-    default: return f(std::integral_constant<int, 3>{});
-  }
+  return waveiso::with_degree(degree, std::forward<F>(f));
 }
 
 template <class F>
 decltype(auto) with_scalar(ScalarType t, F&& f) {
   if (t == ScalarType::kFloat32) return f(std::type_identity<float>{});
   return f(std::type_identity<double>{});
-}
-
-template <class F>
-decltype(auto) with_composition(Composition c, F&& f) {
-  using C = Composition;
-  switch (c) {
-    case C::kNaive: return f(std::integral_constant<C, C::kNaive>{});
-    case C::kPF: return f(std::integral_constant<C, C::kPF>{});
-    case C::kSB0: return f(std::integral_constant<C, C::kSB0>{});
-    case C::kSB1: return f(std::integral_constant<C, C::kSB1>{});
-    case C::kSB2: return f(std::integral_constant<C, C::kSB2>{});
-  }
-  throw std::logic_error("waveiso: unhandled Composition value");
-}
-
-template <class F>
-decltype(auto) with_root_finder(RootFinder r, F&& f) {
-  using R = RootFinder;
-  switch (r) {
-    case R::kLR81: return f(std::integral_constant<R, R::kLR81>{});
-    case R::kMR07: return f(std::integral_constant<R, R::kMR07>{});
-    case R::kRegulaFalsi: return f(std::integral_constant<R, R::kRegulaFalsi>{});
-    case R::kSturm: return f(std::integral_constant<R, R::kSturm>{});
-  }
-  throw std::logic_error("waveiso: unhandled RootFinder value");
 }
 
 } // namespace waveiso::python
