@@ -27,6 +27,24 @@ void check_placement(int nx, int ny, int nz, Vec3<double> spacing, Vec3<double> 
     if (!std::isfinite(origin[a] + (n[a] - 1) * spacing[a]))
       throw std::invalid_argument(std::string("the volume's extent along ") + axis[a] +
                                   " is not finite (origin + (n - 1) spacing overflows)");
+    if (n[a] > kMaxVolumeSide)
+      throw std::invalid_argument(std::string("volume too long along ") + axis[a] + ": " + std::to_string(n[a]) +
+                                  " samples, at most " + std::to_string(kMaxVolumeSide) +
+                                  " (cell coordinates are float32)");
+    // Rays run in float32 cell coordinates (1 / spacing per world unit) and depths are float32
+    // world distances: a spacing or an extent beyond float32's range gives infinite directions.
+    char text[200];
+    if (!std::isnormal(float(spacing[a])) || !std::isnormal(float(1.0 / spacing[a]))) {
+      std::snprintf(text, sizeof text, "spacing along %c of %g lies beyond float32's range, in which waveiso "
+                    "computes: give it in another unit", axis[a], spacing[a]);
+      throw std::invalid_argument(text);
+    }
+    if (!std::isfinite(float(std::fabs(origin[a]) + (n[a] - 1) * spacing[a]))) {
+      std::snprintf(text, sizeof text, "the volume's extent along %c (origin %g, %d samples %g apart) lies beyond "
+                    "float32's range, in which waveiso computes: move the origin or use another unit", axis[a],
+                    origin[a], n[a], spacing[a]);
+      throw std::invalid_argument(text);
+    }
   }
   if (std::int64_t(nx) * ny * nz > (std::int64_t(1) << 34))
     throw std::invalid_argument("volume too large (more than 2^34 samples)");

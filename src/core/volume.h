@@ -12,12 +12,16 @@
 
 namespace waveiso {
 
+// The most samples along one axis: cell coordinates are float32, whose integers are exact below 2^24.
+inline constexpr int kMaxVolumeSide = 1 << 24;
+
 class Volume {
  public:
   // samples: nx·ny·nz values in (nz, ny, nx) C order, x fastest. Throws std::invalid_argument
-  // for an axis with fewer than 2 samples, more than 2^34 samples, a non-positive or non-finite
-  // spacing, a non-finite origin or extent, a NaN/Inf sample (naming its index), samples beyond
-  // 2^96 in magnitude, or float64 samples that all round to one float32 value.
+  // for an axis with fewer than 2 or more than kMaxVolumeSide samples, more than 2^34 samples, a
+  // non-positive or non-finite spacing, a non-finite origin or extent, a spacing or an extent
+  // beyond float32's range, a NaN/Inf sample (naming its index), samples beyond 2^96 in
+  // magnitude, or float64 samples that all round to one float32 value.
   template <class Sample>
   static Volume from_samples(const Sample* samples, int nx, int ny, int nz, Vec3<double> spacing,
                              Vec3<double> origin);

@@ -112,5 +112,27 @@ TEST(Octree, ATreeOfAnotherVolumeDoesNotFit) {
   }
 }
 
+// 16 levels of b-cell leaves span 2^15·b cells; a wider volume has no octree, and one built for
+// another volume must say so rather than lay out a 17th level past level_offset's end.
+TEST(Octree, AVolumeWiderThanAnyOctreeIsRefused) {
+  int cells[3] = {(1 << 15) * 2, 5, 5};
+  OctreeView view;
+  EXPECT_EQ(octree_levels_for(cells, 2), kMaxOctreeLevels);
+  EXPECT_NO_THROW(lay_out_octree(view, cells, 2, kMaxOctreeLevels));
+  cells[0] += 1;
+  EXPECT_EQ(octree_levels_for(cells, 2), kMaxOctreeLevels + 1);
+  EXPECT_THROW(lay_out_octree(view, cells, 2, octree_levels_for(cells, 2)), std::invalid_argument);
+
+  const Volume v = test::sampled(20, {1.0, 1.0, 1.0}, [](int i, int, int) { return double(i); });
+  const Octree tree = Octree::build(v.grid(), 3, 2);
+  const int samples[3] = {(1 << 16) + 100, 20, 20};
+  try {
+    tree.check_fits(samples);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "volume too large for the octree: it needs more than 16 levels of 2-cell leaves");
+  }
+}
+
 } // namespace
 } // namespace waveiso

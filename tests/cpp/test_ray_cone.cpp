@@ -38,12 +38,16 @@ Vec3<double> centre(const Volume& v) {
           v.origin().z + 0.5 * (v.size(2) - 1) * v.spacing().z};
 }
 
-// From outside (the Table 3 direction), and from an eye inside the volume looking across it.
+// From outside (the Table 3 direction), from an eye inside the volume looking across it, and
+// from far away through a telephoto lens, where the rays' float positions are off by more than
+// the slack of a near eye (an ulp of 3·10^4 cells is 2·10^-3).
 std::vector<std::pair<std::string, Camera>> cameras(const Volume& v) {
   const Vec3<double> c = centre(v);
   const double r = 1.6 * v.size(0);
+  const Vec3<double> far{c.x + 2.1e4, c.y - 1.9e4, c.z + 1.2e4};
   return {{"outside", Camera{{c.x + r, c.y - 1.3 * r, c.z + 0.9 * r}, c, {0, 0, 1}, 30.0, 150, 110}},
-          {"inside", Camera{{c.x + 6.0, c.y - 9.0, c.z + 2.0}, {c.x - 9.0, c.y + 8.0, c.z}, {0, 0, 1}, 70.0, 130, 100}}};
+          {"inside", Camera{{c.x + 6.0, c.y - 9.0, c.z + 2.0}, {c.x - 9.0, c.y + 8.0, c.z}, {0, 0, 1}, 70.0, 130, 100}},
+          {"far", Camera{far, c, {0, 0, 1}, 0.1, 150, 110}}};
 }
 
 using test::expect_same_frame;

@@ -116,8 +116,9 @@ TEST(Render, SamplingGridsBeyondTheCounterAreErrors) {
   const Volume v = test::r2_volume(8, {4, 4, 4}, {1, 1, 1}, {0, 0, 0});
   EXPECT_EQ(message(v, {-40, 3, 2}), "(none)");
   EXPECT_EQ(message(v, {-4e18, 3, 2}).rfind("sampling: the volume reaches ", 0), 0u);
-  const Volume tiny = test::r2_volume(8, {4, 4, 4}, {1e-39, 1e-39, 1e-39}, {0, 0, 0});
-  EXPECT_EQ(message(tiny, {-4e-38, 3e-39, 2e-39}).rfind("sampling step of 0.5 voxels is ", 0), 0u);
+  // a spacing just above float's smallest normal (Volume refuses smaller ones): half of it is not
+  const Volume tiny = test::r2_volume(8, {4, 4, 4}, {1.2e-38, 1.2e-38, 1.2e-38}, {0, 0, 0});
+  EXPECT_EQ(message(tiny, {-4.8e-37, 3.6e-38, 2.4e-38}).rfind("sampling step of 0.5 voxels is ", 0), 0u);
 }
 
 } // namespace

@@ -22,6 +22,8 @@
 #pragma once
 
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 
 #include "waveiso/core/config.h"
 
@@ -86,8 +88,12 @@ inline int octree_levels_for(const int (&cells)[3], int b) {
 
 // The layout of an octree of `levels` levels (at least octree_levels_for) with leaves of b
 // cells over `cells` per axis: levels, leaf_cells, leaves and level_offset of the view (nodes
-// and stop are the caller's). Returns the node count.
+// and stop are the caller's). Returns the node count. Throws where no octree is that deep
+// (octree_levels_for says so of a volume wider than 2^15·b cells).
 inline std::int64_t lay_out_octree(OctreeView& v, const int (&cells)[3], int b, int levels) {
+  if (levels > kMaxOctreeLevels)
+    throw std::invalid_argument("volume too large for the octree: it needs more than " +
+                                std::to_string(kMaxOctreeLevels) + " levels of " + std::to_string(b) + "-cell leaves");
   v.levels = levels;
   v.leaf_cells = b;
   for (int a = 0; a < 3; ++a) v.leaves[a] = (cells[a] + b - 1) / b;

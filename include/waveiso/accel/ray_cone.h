@@ -8,15 +8,15 @@
 //   - otherwise the leaves' distances from the eye bound each ray's search to [t_near, t_far],
 //     and a ray's own walk (traverse.h) drops every node outside that interval at its level;
 //     on the CPU, the walk's leaves also become the block's list, which its rays take instead
-//     of walking (accel/leaf_list.h). Those rays then rely on the cone test alone: kConeSlack
-//     must exceed the rays' rounding of their mirrored origin (half an ulp of the domain size,
-//     2.4e-4 cells at 4096).
+//     of walking (accel/leaf_list.h). Those rays then rely on the cone test alone: its slack
+//     must exceed the rays' rounding of their mirrored origin (half an ulp of the larger of the
+//     domain size and the eye's coordinates, 2.4e-4 cells at 4096).
 // Per-ray walks through empty space were most of the large volumes' frame time (BENCHMARKS.md,
 // Table 3: 50–68 % on the 256³ scans, where most rays meet no leaf with the isovalue).
 //
 // The answer is conservative, so a ray's first hit is unchanged: the side planes pass through
 // the tile's pixel edges (half a pixel outside every pixel-centre ray), boxes are kept unless
-// wholly outside a plane by more than kConeSlack cells, and the interval handed to the rays is
+// wholly outside a plane by more than cone_slack cells, and the interval handed to the rays is
 // widened by ConeSpan's margins, which exceed the float rounding of the rays' own slab
 // parameters. The renderer's frames are bitwise those without culling (tests/cpp/test_ray_cone.cpp).
 #pragma once
@@ -28,7 +28,13 @@
 
 namespace waveiso {
 
-inline constexpr double kConeSlack = 1e-3; // cells: a box this close outside a plane is kept
+// Cells: a box this close outside a plane is kept. Four times the rounding (half an ulp, at most
+// x·2^-24) of the coordinates x the rays compute with, the eye's and the domain's, and at least
+// 1e-3 (four times it at 4096).
+WAVEISO_HD inline double cone_slack(const Vec3<double>& apex, int domain_cells) {
+  const double eye = max_value(abs_value(apex.x), max_value(abs_value(apex.y), abs_value(apex.z)));
+  return max_value(1e-3, (eye + domain_cells) * 0x1p-22);
+}
 
 // The cone in cell space, where the octree lives (node (l, i, j, k) covers [i·s, (i+1)·s) on x,
 // s = domain_cells >> l). t, the ray parameter, is the world distance from the eye.
@@ -84,11 +90,12 @@ namespace detail {
 
 // Whether the box [lo, hi] may meet the cone: it is dropped only when it lies wholly outside
 // one side plane (its corner farthest along the inward normal is still outside).
-WAVEISO_HD inline bool box_may_meet_cone(const RayCone& cone, const double (&lo)[3], const double (&hi)[3]) {
+WAVEISO_HD inline bool box_may_meet_cone(const RayCone& cone, const double (&lo)[3], const double (&hi)[3],
+                                         double slack) {
   for (const Vec3<double>& n : cone.normal) {
     double s = 0.0;
     for (int a = 0; a < 3; ++a) s += n[a] * ((n[a] >= 0.0 ? hi[a] : lo[a]) - cone.apex[a]);
-    if (s < -kConeSlack) return false;
+    if (s < -slack) return false;
   }
   return true;
 }
@@ -113,6 +120,7 @@ WAVEISO_HD inline ConeSpan walk_cone_leaves(const OctreeView& tree, const RayCon
   stack[sp++] = {0, 0, 0, 0};
   ConeSpan span;
   double near2 = 0.0, far2 = 0.0;
+  const double slack = cone_slack(cone.apex, tree.domain_cells());
   while (sp > 0) {
     const Item n = stack[--sp];
     if (!tree.holds(n.level, n.i, n.j, n.k, iso)) continue;
@@ -123,7 +131,7 @@ WAVEISO_HD inline ConeSpan walk_cone_leaves(const OctreeView& tree, const RayCon
       lo[a] = idx[a] * side;
       hi[a] = lo[a] + side;
     }
-    if (!detail::box_may_meet_cone(cone, lo, hi)) continue;
+    if (!detail::box_may_meet_cone(cone, lo, hi, slack)) continue;
     if (!tree.is_leaf(n.level, n.i, n.j, n.k)) {
       for (int mc = 7; mc >= 0; --mc) { // popped by increasing mirrored index
         const int c = mc ^ mask;
@@ -156,10 +164,8 @@ WAVEISO_HD inline ConeSpan cone_leaf_span(const OctreeView& tree, const RayCone&
   return walk_cone_leaves(tree, cone, iso, 0, [](int, int, int, int, const double (&)[3], const double (&)[3]) {});
 }
 
-// The search interval shared by the rays of the pixels in rows [r0, r1) and columns [c0, c1)
-// (the cone of make_tile_cone, walked by cone_leaf_span, widened by ConeSpan's margins), or none
-// (t_start > t_end: no ray of the block can hit). The CUDA cull kernel calls this and the CPU
-// tiles block_leaves (leaf_list.h), which gives the same span, so that every backend culls alike.
+// The search interval shared by the rays of a screen block, or none (t_start > t_end: no ray of
+// the block can hit).
 struct BlockSpan {
   float t_start, t_end;
   WAVEISO_HD bool any() const { return t_start <= t_end; }
@@ -172,6 +178,10 @@ WAVEISO_HD inline BlockSpan block_span_of(const ConeSpan& span, Vec3<double> inv
   return {span.ray_start(cell_size), span.ray_end(cell_size)};
 }
 
+// The BlockSpan of the pixels in rows [r0, r1) and columns [c0, c1): the cone of make_tile_cone,
+// walked by cone_leaf_span, widened by ConeSpan's margins. The CUDA cull kernel calls this and
+// the CPU tiles block_leaves (leaf_list.h), which gives the same span, so that every backend
+// culls alike.
 WAVEISO_HD inline BlockSpan block_span(const OctreeView& tree, const CameraFrame& cam, Vec3<float> eye,
                                        Vec3<double> inv_spacing, float iso, int r0, int r1, int c0, int c1) {
   return block_span_of(cone_leaf_span(tree, make_tile_cone(cam, eye, inv_spacing, r0, r1, c0, c1), iso),
