@@ -1,7 +1,7 @@
 // float64 samples in float32, in which waveiso computes every frame. Volume::from_samples refuses
-// those float32 cannot hold at all (beyond its range, or varying samples that round to one
-// value); for those it resolves coarsely the Python Volume keeps a note (float32_precision_note)
-// with which Renderer warns. Both give the same advice (float32_hint).
+// the samples float32 cannot hold at all (beyond its range, or varying samples that all round to
+// one value). For samples it holds only coarsely, the Python Volume keeps a note
+// (float32_precision_note), with which Renderer warns. Both give the same advice (float32_hint).
 #pragma once
 
 #include <cmath>

@@ -16,10 +16,11 @@
 //  4. The traversal octree: a node of b level-l cells is rendered at level l when all of its
 //     cells' coefficients are reconstructed at level l but not at level l-1. By step 2 no active
 //     wavelet of level l reaches a node whose level l-1 is incomplete, nor (their parents being
-//     active) any finer one, so the level-l spline is the mixed field there (DESIGN §6). Such a node is split, at level l, while its range holds the
-//     isovalue, down to the tree's leaf depth (a part of one level-l cell at coarse levels):
-//     with only the node's b level-l cells to skip by, a coarse frame steps through a shell of
-//     cells many voxels thick around the surface. Min/max come from the reconstructed
+//     active) any finer one, so the level-l spline is the mixed field there (DESIGN §6).
+//     Such a node is split, at level l, while its range holds the isovalue, down to the tree's
+//     leaf depth (a part of one level-l cell at coarse levels): with only the node's b level-l
+//     cells to skip by, a coarse frame steps through a shell of cells many voxels thick around
+//     the surface. Min/max come from the reconstructed
 //     coefficients (subdivided to the node inside a cell): they bound the field rendered.
 #pragma once
 

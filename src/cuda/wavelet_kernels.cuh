@@ -1,6 +1,7 @@
 // The gather kernels of one fine level (paper §3.5): z, y, x, one block of k×k threads per chunk
 // of the work list, each thread one beam at a time. Their bodies are wavelet/gather_job.h's,
-// shared with the host (which runs them in tests) and with the CPU's reconstruction steps.
+// which the host runs in tests; their per-beam steps (tap windows and weights, the source
+// reads, synthesize_beam) are also those of the CPU's reconstruction.
 #pragma once
 
 #include "waveiso/wavelet/gather_job.h"

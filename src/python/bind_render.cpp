@@ -44,8 +44,9 @@ inline constexpr std::array<std::pair<std::string_view, Method>, 2> kMethods{{
     {"sampling", Method::kSampling},
 }};
 
-// Bounds of the user-facing knobs. The sampling method steps a float sample counter along each
-// ray, so the sample count per ray is kept well below float's integer resolution (2^24).
+// Bounds of the user-facing knobs. A sampling step so fine that a ray across the volume takes
+// more than kMaxSamplesPerRay samples is a slip of the unit (a frame would take hours), refused
+// with the count.
 inline constexpr double kMinSamplingStep = 1e-3;  // voxels
 inline constexpr double kMaxSamplesPerRay = 4e6;
 inline constexpr int kMaxBisections = 40;

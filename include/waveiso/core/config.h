@@ -2,7 +2,11 @@
 //
 // Every function of the header-only core carries WAVEISO_HD so that the host compiler builds the
 // CPU backend and nvcc builds the CUDA backend from the same text. Host/device divergence is kept
-// to this file.
+// to this file, but for three host-only fast paths whose results are bitwise those of the
+// portable code that nvcc compiles: the gamma table (render/gamma.h) and the vector forms of
+// hit_gradient (render/trace.h) and of the leaf-list test (accel/leaf_list.h). The host code of
+// an nvcc translation unit takes the portable forms, so a program that links both has two
+// bodies of those inline functions, which give the same bits whichever the linker keeps.
 #pragma once
 
 #if defined(__CUDACC__)

@@ -49,7 +49,9 @@ WAVEISO_HD inline bool lod_node_cells(const OctreeView& tree, int depth, const i
 }
 
 // The level a leaf of the multiresolution octree renders (its stop node) and the leaf's cells
-// [lo, hi] of that level (lod_node_cells).
+// [lo, hi] of that level (lod_node_cells). Every leaf the walk yields has a stop byte: a
+// leaf-level node without one lies under a stop node, where the walk ends, or is rendered at no
+// level and has an empty range (LodReconstruction::update), which holds no isovalue.
 WAVEISO_HD inline int lod_leaf_cells(const LodSceneView& s, const int (&leaf)[3], int depth, int (&lo)[3], int (&hi)[3]) {
   const OctreeView& tree = s.level[0].tree;
   const int l = int(tree.stop[tree.node_index(depth, leaf[0], leaf[1], leaf[2])]) - 1;

@@ -4,8 +4,9 @@
 // keep the left part if it can hold a root, else the right part. Constant memory, no indexed
 // storage: the paper's recommended finder (Table 2). One iteration = one split.
 //
-// First-root bookkeeping without a stack: the pieces not yet examined always form [hi, 1]
-// (we only ever descend into left parts), so when the current piece turns out to be root-free we
+// First-root bookkeeping without a stack: the pieces not yet examined always form [hi, 1] (a
+// step keeps the left part, or the right one only when the left holds no root, which leaves
+// nothing before it unexamined), so when the current piece turns out to be root-free we
 // restart on [hi, 1], cut from the original polynomial by one more de Casteljau split.
 // Error estimate for the tolerance mode: the change of the root estimate between iterations
 // (LR81 converges quadratically, so the change bounds the error well).
