@@ -17,11 +17,11 @@ from the name, or --dims X Y Z --dtype T [--byte-order big] for any raw file), N
 stacks (a multi-page file or a folder of slices), .npy/.npz, MetaImage, VTK .vti, Zarr stores
 (OME-Zarr too), HDF5 files (--dataset NAME picks one of their arrays) and DICOM series (a
 folder of slices, --dataset picking a series; or a multi-frame .dcm file); spacing and origin
-come from the file's header unless --spacing/--origin are given. Without
---eye/--target/--up the camera frames the whole volume (see waveiso.render: it looks at the
-centre of the volume's box from the front, right and above with z up, and fits the box's
-bounding sphere in the field of view); any of them given replaces that part of the default view
-only.
+come from the file's header unless --spacing/--origin are given. Without --eye/--target the
+camera frames the whole volume (see waveiso.render: it looks at the centre of the volume's box
+from --azimuth/--elevation about the up axis, by default from the front, right and above with z
+up, and fits the box's bounding sphere in the field of view, --zoom times closer); --eye or
+--target given replaces that part of the default view only.
 
 Errors are reported as one line on stderr with a non-zero exit status: 2 for bad arguments
 (an unknown option, a value of the wrong form or outside its range, an output format the command
@@ -256,9 +256,9 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
         "render", help="render the isosurface of a volume file to PNG",
         description="Render the isosurface of a volume to a PNG image (transparent where rays miss), optionally "
                     "with its depth (float32 .npy, world units, inf on a miss) and statistics (.json). "
-                    "Without --eye/--target/--up the camera frames the whole volume: it looks at the centre of "
-                    "the volume's box from the front, right and above (z up) and fits the box's bounding sphere "
-                    "in the field of view.")
+                    "Without --eye/--target the camera frames the whole volume: it looks at the centre of "
+                    "the volume's box from --azimuth/--elevation about the up axis (by default from the front, "
+                    "right and above, z up) and fits the box's bounding sphere in the field of view.")
     p.add_argument("volume", type=Path, metavar="VOLUME", help=_VOLUME_HELP)
     p.add_argument("--iso", type=_finite, required=True, metavar="V", help="isovalue")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT.png", help="image file to write")
@@ -309,8 +309,8 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
 
 
 def _add_camera_options(p: argparse.ArgumentParser, target_help: str) -> None:
-    """The camera group (--eye, --target, --up, --fov, --size) and --background of the commands that
-    render an image (render, surface)."""
+    """The camera group (--azimuth, --elevation, --zoom, --eye, --target, --up, --fov, --size) and
+    --background of the commands that render an image (render, surface)."""
     cam = p.add_argument_group("camera (world coordinates)")
     cam.add_argument("--azimuth", type=_finite, default=None, metavar="DEG",
                      help=f"the eye's angle about the up axis, counter-clockwise from +x (default "
@@ -586,14 +586,14 @@ def _camera(args: argparse.Namespace, volume: Volume,
     target = np.array(args.target if args.target is not None else view.target)
     eye = np.array(args.eye) if args.eye is not None else target + (np.array(view.eye) - np.array(view.target))
     eye = target + (eye - target) / args.zoom
-    if args.up is None and args.eye is not None:  # z up, unless that is the view direction
+    if args.eye is None:
+        up = view.up  # --up, or framing's stand-in where the view looks along it
+    elif args.up is None:  # z up, unless that is the view direction
         forward = target - eye
         with np.errstate(over="ignore", invalid="ignore"):  # a distance beyond double: Camera says so
             norm = np.linalg.norm(forward)
             parallel = 0 < norm < np.inf and np.linalg.norm(np.cross(forward / norm, DEFAULT_UP)) < 1e-3
         up = (0.0, 1.0, 0.0) if parallel else DEFAULT_UP
-    elif args.up is None:
-        up = view.up  # framing's: y where z is the view direction
     return Camera(eye=tuple(eye), target=tuple(target), up=up, fov_y=args.fov, width=width, height=height)
 
 
@@ -629,7 +629,7 @@ def _run_render(args: argparse.Namespace) -> int:
     renderer = _renderer(args, volume)
     if animation is not None:
         return _run_orbit(args, animation, renderer, orbit_cameras(camera, args.orbit), outputs, progress,
-                          _render_report(args, file, volume, camera, load_ms, outputs))
+                          _render_report(args, file, volume, camera, load_ms, outputs), start)
     with progress.step("rendering"), _collected_warnings(IsoValueWarning) as messages:
         frame = _render(renderer, camera, args)
     _print_warnings([*messages, *_ineffective_options(args, None)])
@@ -666,8 +666,12 @@ def _level_legend(frame: Frame) -> str:
     if levels.size == 0:
         return "  level image: no hits"
     counts = np.bincount(levels)
-    shares = [f"{level} {LEVEL_COLOUR_NAMES[min(level, len(LEVEL_COLOUR_NAMES) - 1)]} "
-              f"{100 * n / levels.size:.0f}%" for level, n in enumerate(counts) if n]
+    def share(n: int) -> str:
+        percent = 100 * n / levels.size
+        return "<1%" if percent < 0.5 else f"{percent:.0f}%"
+
+    shares = [f"{level} {LEVEL_COLOUR_NAMES[min(level, len(LEVEL_COLOUR_NAMES) - 1)]} {share(n)}"
+              for level, n in enumerate(counts) if n]
     return f"  level image, the hits by wavelet level (0: full resolution): {', '.join(shares)}"
 
 
@@ -834,7 +838,7 @@ def _animation_target(args: argparse.Namespace) -> AnimationTarget | None:
 
 
 def _run_orbit(args: argparse.Namespace, animation: AnimationWriter, renderer: Renderer, cameras: list[Camera],
-               outputs: dict[str, Path], progress: Progress, report: dict) -> int:
+               outputs: dict[str, Path], progress: Progress, report: dict, start: float) -> int:
     stats, depths = [], []
     with _collected_warnings(IsoValueWarning) as messages, animation as out:
         for camera in progress.items(cameras, "rendering the orbit", total=len(cameras), unit="frame"):
@@ -860,6 +864,7 @@ def _run_orbit(args: argparse.Namespace, animation: AnimationWriter, renderer: R
         frames = "1 frame" if len(stats) == 1 else f"{len(stats)} frames"
         print(f"rendered {frames} of {s['width']}x{s['height']} in {report['render_ms']:.1f} ms "
               f"(degree {s['degree']}, {s['method']}, {where}) -> {args.output}")
+        print(_setup_line(renderer.volume, s, report["load_ms"], time.perf_counter() - start))
     return 0
 
 

@@ -143,21 +143,21 @@ def _real(name: str, value: Any) -> float:
 def view_direction(azimuth: float, elevation: float,
                    up: tuple[float, float, float] = DEFAULT_UP) -> tuple[float, float, float]:
     """The unit direction from a target towards an eye that is `azimuth` degrees about the `up`
-    axis (counter-clockwise seen from above; 0 is towards +x, or +y where up is along x) and
-    `elevation` degrees above the plane normal to `up`: Camera.framing's `direction`. With z up,
-    azimuth -90 looks at the volume's front (from -y) and elevation 90 from straight above."""
+    axis (counter-clockwise seen from above; 0 is towards +x, or towards +y where up lies within
+    25 degrees of the x axis) and `elevation` degrees above the plane normal to `up`:
+    Camera.framing's `direction`. With z up, azimuth -90 looks at the volume's front (from -y)
+    and elevation 90 from straight above."""
     a, e = _real("azimuth", azimuth), _real("elevation", elevation)
     if not (math.isfinite(a) and -90.0 <= e <= 90.0):
         raise ValueError(f"view direction: expected a finite azimuth and an elevation in [-90, 90] degrees, "
                          f"got {azimuth!r}, {elevation!r}")
     u = np.array(_vec3("up", up))
-    if not 0 < np.linalg.norm(u) < np.inf:
+    if not np.any(u):
         raise ValueError(f"up: expected a non-zero vector, got {up!r}")
+    u /= np.max(np.abs(u))  # first, so that the length of (1e308, 1e308, 0) does not overflow
     u /= np.linalg.norm(u)
-    for axis in (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])):
-        first = axis - np.dot(axis, u) * u  # azimuth 0: the axis, in the plane normal to up
-        if np.linalg.norm(first) > 1e-3:
-            break
+    axis = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < math.cos(math.radians(25.0)) else np.array([0.0, 1.0, 0.0])
+    first = axis - np.dot(axis, u) * u  # azimuth 0: that axis, in the plane normal to up
     first /= np.linalg.norm(first)
     second = np.cross(u, first)
     a, e = math.radians(a), math.radians(e)

@@ -152,6 +152,8 @@ def test06a_view_direction() -> None:
     close(waveiso.view_direction(0, 0, up=(0, 0, -5)), (1, 0, 0), atol=1e-15)
     close(waveiso.view_direction(90, 0, up=(0, 0, -1)), (0, -1, 0), atol=1e-15)  # counter-clockwise seen from -z
     close(waveiso.view_direction(0, 0, up=(2, 0, 0)), (0, 1, 0), atol=1e-15)
+    close(waveiso.view_direction(0, 0, up=(1, 0.005, 0)), (-0.005, 1, 0), atol=1e-4)  # no flip beside x
+    close(waveiso.view_direction(0, 0, up=(1e308, 1e308, 0)), (np.sqrt(0.5), -np.sqrt(0.5), 0), atol=1e-15)
     close(waveiso.view_direction(0, 45, up=(0, 1, 0)), (np.sqrt(0.5), np.sqrt(0.5), 0), atol=1e-15)
     for az, el in ((17, -40), (-200, 89), (359, 5)):  # unit length, elevation measured from the plane
         d = np.array(waveiso.view_direction(az, el, up=(1, 2, 3)))

@@ -128,6 +128,9 @@ def test03b_azimuth_elevation_zoom(tmp_path: Path, raw_file: Path) -> None:
     np.testing.assert_allclose(np.array(below["eye"]) - target,
                                np.array(waveiso.view_direction(-55, 30, (0, 0, -1))) * distance)
     assert below["eye"][2] < target[2] and below["up"] == [0.0, 0.0, -1.0]
+    # looking along the up given: framing's stand-in up, with a zoom or a target as well
+    for extra in (["--zoom", "2"], ["--target", *map(str, target)]):
+        assert camera("--up", "0", "0", "1", "--elevation", "90", *extra)["up"] == [0.0, 1.0, 0.0]
 
     for args, message in ((["--azimuth", "10", "--eye", "1", "2", "3"], "--azimuth/--elevation place the eye"),
                           (["--elevation", "91"], "--elevation: expected an elevation in [-90, 90] degrees, got 91"),

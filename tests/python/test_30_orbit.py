@@ -188,6 +188,12 @@ def test07_cli_frames_are_the_still_renders(tmp_path: Path, raw_file: Path, caps
         assert printed["frames"][k]["hits"] == int(frame.mask.sum()) > 0
     # The orbit moves the view: the frames are not all the same.
     assert any(not np.array_equal(depth[0], depth[k]) for k in range(1, frames))
+    # Without --json, the summary: the frames, then the volume and the time besides them.
+    assert main(["render", str(raw_file), "--iso", "40", "--size", size, "--orbit", "1", "-o",
+                 str(out / "one.gif")]) == 0
+    summary, setup = capsys.readouterr().out.splitlines()
+    assert summary.startswith("rendered 1 frame of 40x30 in ") and setup.startswith("  volume ") and \
+        setup.endswith(" s in all"), (summary, setup)
 
 
 def test08_cli_animation_errors(tmp_path: Path, raw_file: Path, capsys: pytest.CaptureFixture) -> None:
