@@ -32,6 +32,10 @@ option(WAVEISO_BUILD_PYTHON "Build the Python extension" ${_waveiso_pip})
 # The GPU benchmark alone (bench/cuda) needs neither zlib nor GMP: scripts/gpu-check builds it
 # without the CPU benchmarks.
 option(WAVEISO_BUILD_CUDA_BENCH "Build the GPU benchmark (with CUDA)" ${WAVEISO_BUILD_BENCH})
+# The CPU renderer's AVX2 twins (src/cpu/cpu_isa.h) give the same frames as the baseline code,
+# faster, and take most of the CPU library's compile time: scripts/gpu-check, whose CPU frames
+# are only references, builds without them.
+option(WAVEISO_CPU_AVX2_TWINS "Compile AVX2 twins of the CPU renderer's default loops (x86-64, GCC or Clang)" ON)
 set(WAVEISO_CUDA AUTO CACHE STRING "Build the CUDA sources: AUTO (if nvcc is found), ON or OFF")
 set_property(CACHE WAVEISO_CUDA PROPERTY STRINGS AUTO ON OFF)
 

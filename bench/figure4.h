@@ -1,5 +1,5 @@
 // The paper's Figure 4 surfaces as coefficients (the examples of
-// python/waveiso/surface_examples.py) and the default view of each, for the C++ benchmarks and
+// python/waveiso/surface_examples.py), two of higher degree, and the default view of each, for the C++ benchmarks and
 // tests: bench/surface_bench (CPU), bench/cuda/cuda_surface_bench and tests/cuda (GPU).
 #pragma once
 
@@ -45,6 +45,18 @@ inline std::vector<Example> figure4() {
               {{4, 2, 0, 0}, {4, 0, 2, 0}, {4, 0, 0, 2}, {16, 1, 1, 1}, {1, 2, 2, 2}, {-1, 0, 0, 0}}, 1.5),
       example("(c)", "x²+y²+z² - (xyz)³ - x²y - 1",
               {{1, 2, 0, 0}, {1, 0, 2, 0}, {1, 0, 0, 2}, {-1, 3, 3, 3}, {-1, 2, 1, 0}, {-1, 0, 0, 0}}, 1.5),
+  };
+}
+
+// Beyond Figure 4, for the kernels with run-time loop bounds: total degrees 12 and 18 (tensor
+// degrees 4 and 6), both in a box of half side 1.5.
+inline std::vector<Example> high_degree() {
+  return {
+      example("d12", "x^4 + y^4 + z^4 - 2x^2y^2 + xyz/2 + 0.3(xyz)^4 - 1",
+              {{1, 4, 0, 0}, {1, 0, 4, 0}, {1, 0, 0, 4}, {-2, 2, 2, 0}, {0.5, 1, 1, 1}, {0.3, 4, 4, 4}, {-1, 0, 0, 0}},
+              1.5),
+      example("d18", "x^2 + y^2 + z^2 - (xyz)^6/5 - 1",
+              {{1, 2, 0, 0}, {1, 0, 2, 0}, {1, 0, 0, 2}, {-0.2, 6, 6, 6}, {-1, 0, 0, 0}}, 1.5),
   };
 }
 

@@ -407,6 +407,7 @@ int run(int argc, char** argv) {
   Json jpacket_sizes = Json::array();
   Table leaves{"Octree leaf size b (cells per leaf side): frame ms, median of 5 rounds that render every b in turn (b / b = " + std::to_string(Octree::kDefaultLeafCells) + ": median of the rounds' ratios), octree bytes/voxel", {"dataset", "degree", "b = 2", "b = 4", "b = 8", "b = 16"}, {}};
   int column = 0;
+  const Clock::time_point bench_start = Clock::now();
   for (const Dataset& ds : kDatasets) {
     const int col = column++;
     if (opt.quick && col >= 2) break; // CI smoke run: the two small volumes
@@ -587,6 +588,9 @@ int run(int argc, char** argv) {
       std::cerr << "render_bench: no hits on " << ds.label << " at iso " << ds.iso << ": wrong data or camera\n";
       return 1;
     }
+    // The tables come at the end, once every dataset is measured: say how far the run is.
+    std::cerr << "render_bench: " << ds.label << " measured, "
+              << std::chrono::duration<double>(Clock::now() - bench_start).count() << " s so far\n";
   }
   fps.print();
   detail.print();

@@ -72,8 +72,9 @@ GpuTimes time_gpu(CudaSurfaceRenderer& gpu, const AlgebraicSurface& surface, con
   return t;
 }
 
-// Every method, composition and root finder of this build once per Figure 4 surface, on small
-// images, against the CPU.
+// Every method, composition and root finder of this build once per Figure 4 surface, and both
+// compositions with LR81 on the surfaces of degree 12 and 18 (the kernels whose loop bounds are
+// run-time values), on small images, against the CPU.
 int smoke() {
   CudaSurfaceRenderer gpu;
   CpuSurfaceRenderer cpu(0);
@@ -92,6 +93,17 @@ int smoke() {
         check_agreement(c.frame, g.frame, s, std::string(e.label) + ", configuration " + std::to_string(3 * f + m));
         ++configurations;
       }
+  }
+  for (const Example& e : high_degree()) {
+    const AlgebraicSurface surface = e.surface();
+    const Camera cam = framing(e.half, 48);
+    for (SurfaceComposition composition : {SurfaceComposition::kHomogeneous, SurfaceComposition::kTensor}) {
+      SurfaceSettings s;
+      s.composition = composition;
+      const SurfaceFrame g = gpu.render(surface, cam, s), c = cpu.render(surface, cam, s);
+      check_agreement(c.frame, g.frame, s, std::string(e.label) + ", composition " + std::to_string(int(composition)));
+      ++configurations;
+    }
   }
   std::cout << "smoke: " << configurations << " surface configurations rendered on " << cuda_status().device << ", "
             << (disagreements.exit_status() == 0 ? "each agreeing with the CPU" : "NOT all agreeing with the CPU")

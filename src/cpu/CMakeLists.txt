@@ -23,5 +23,8 @@ add_library(waveiso_cpu STATIC
   surface_homogeneous_dynamic.cpp
   surface_tensor.cpp
   surface_frustum.cpp)
+if(NOT WAVEISO_CPU_AVX2_TWINS)
+  target_compile_definitions(waveiso_cpu PUBLIC WAVEISO_NO_AVX2_TWINS)
+endif()
 target_link_libraries(waveiso_cpu PUBLIC waveiso::core Threads::Threads PRIVATE waveiso_warnings)
 set_target_properties(waveiso_cpu PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -25,7 +25,8 @@ enum class CpuIsa { kBaseline, kAvx2 };
 
 // GCC and Clang on x86-64 (Clang defines __GNUC__; clang-cl does not, and lacks the run-time
 // check's library). Not on Windows: GCC there does not align the stack for spilled AVX values.
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(_WIN32)
+// Not where the build turned them off (CMake's WAVEISO_CPU_AVX2_TWINS).
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(_WIN32) && !defined(WAVEISO_NO_AVX2_TWINS)
 #define WAVEISO_HAVE_AVX2_TWINS 1
 #endif
 

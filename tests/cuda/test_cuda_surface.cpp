@@ -41,13 +41,7 @@ std::vector<Case> cases(int size) {
   for (const bench::Example& e : bench::figure4()) out.push_back({e.label, e.surface(), bench::framing(e.half, size)});
   const bench::Example c = bench::figure4()[2];
   out.push_back({"(d)", c.surface(), bench::framing(c.half, size, {-0.47, 0.67, -0.5})});
-  const bench::Example d12 = bench::example("d12", "x^4 + y^4 + z^4 - 2x^2y^2 + xyz/2 + 0.3(xyz)^4 - 1",
-                                            {{1, 4, 0, 0}, {1, 0, 4, 0}, {1, 0, 0, 4}, {-2, 2, 2, 0}, {0.5, 1, 1, 1},
-                                             {0.3, 4, 4, 4}, {-1, 0, 0, 0}}, 1.5);
-  const bench::Example d18 = bench::example("d18", "x^2 + y^2 + z^2 - (xyz)^6/5 - 1",
-                                            {{1, 2, 0, 0}, {1, 0, 2, 0}, {1, 0, 0, 2}, {-0.2, 6, 6, 6}, {-1, 0, 0, 0}}, 1.5);
-  out.push_back({d12.label, d12.surface(), bench::framing(d12.half, size)});
-  out.push_back({d18.label, d18.surface(), bench::framing(d18.half, size)});
+  for (const bench::Example& e : bench::high_degree()) out.push_back({e.label, e.surface(), bench::framing(e.half, size)});
   return out;
 }
 
