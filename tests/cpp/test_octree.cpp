@@ -6,11 +6,15 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <random>
+#include <string>
 #include <tuple>
 
+#include "../../src/core/bernstein_range.h"
 #include "../../src/core/octree.h"
 #include "sampled_volume.h"
+#include "waveiso/scene/grid.h"
 #include "waveiso/spline/cell.h"
 
 namespace waveiso {
@@ -109,6 +113,62 @@ TEST(Octree, ATreeOfAnotherVolumeDoesNotFit) {
     FAIL() << "accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "octree of 10x10x10 leaves, the volume needs 10x10x12 (octree built for another volume?)");
+  }
+}
+
+// Whether a cell's own test in the renderer lets it through for `iso` (render/trace.h: the
+// coefficients less iso, gathered in float, then the B-spline and the (scaled) Bernstein ranges
+// of ExactMethod and the transformed-cell cache; the Bernstein range of the power-form methods).
+template <int D>
+bool cell_test_passes(const CoefficientGrid& g, const int (&c)[3], float iso) {
+  const BSplineCell<D, float> cell = gather_cell<D, float>(g, c[0], c[1], c[2], iso);
+  return may_contain(cell, 0.0f) && (may_contain(to_scaled_bernstein(cell), 0.0f) || may_contain(to_bernstein(cell), 0.0f));
+}
+
+// A node's range must hold every isovalue that a cell test of its would pass, else the octree
+// skips a cell that a frame without it renders. The range comes from the float transform of the
+// coefficients and the test from that of the coefficients less iso, which round differently:
+// without bernstein_range's widening, isovalues a few ulps outside the range passed here.
+// Isovalues are walked ulp by ulp across each end of every cell's range, on smooth values and on
+// a checkerboard of large ones.
+template <int D>
+void expect_ranges_hold_what_the_cell_test_passes(const Volume& v, const std::string& what) {
+  const CoefficientGrid g = v.grid();
+  int cells[3];
+  for (int a = 0; a < 3; ++a) cells[a] = cell_count<D>(v.size(a));
+  int passed_outside = 0, passed = 0;
+  for (int k = 0; k < cells[2]; ++k)
+    for (int j = 0; j < cells[1]; ++j)
+      for (int i = 0; i < cells[0]; ++i) {
+        const int c[3] = {i, j, k};
+        const MinMax r = bernstein_range<D>(g, c, c);
+        for (float end : {r.lo, r.hi}) {
+          float iso = end;
+          for (int step = 0; step < 160; ++step) iso = std::nextafter(iso, end == r.lo ? -INFINITY : INFINITY);
+          for (int step = 0; step < 320; ++step, iso = std::nextafter(iso, end == r.lo ? INFINITY : -INFINITY)) {
+            if (!cell_test_passes<D>(g, c, iso)) continue;
+            ++passed;
+            if (!r.contains(iso) && ++passed_outside <= 3)
+              ADD_FAILURE() << what << ", degree " << D << ", cell " << i << "," << j << "," << k << ": iso "
+                            << iso << " passes the cell test outside the range [" << r.lo << ", " << r.hi << "]";
+          }
+        }
+      }
+  EXPECT_GT(passed, 1000) << what << ": the walks should cross the ends of the ranges";
+  EXPECT_EQ(passed_outside, 0) << what;
+}
+
+TEST(Octree, RangesHoldEveryIsovalueTheCellTestPasses) {
+  const Volume smooth = test::sampled(9, {1.0, 1.0, 1.0}, [](int i, int j, int k) {
+    return 100.0 + 37.3 * std::sin(0.7 * i) * std::cos(0.45 * j) + 11.1 * std::sin(0.3 * k + 0.2 * i);
+  });
+  const Volume checker = test::sampled(9, {1.0, 1.0, 1.0}, [](int i, int j, int k) {
+    return (i + j + k) % 2 ? 1234.567 : 987.654 + 0.01 * i;
+  });
+  for (const auto& [v, what] : {std::pair<const Volume*, const char*>{&smooth, "smooth"}, {&checker, "checkerboard"}}) {
+    expect_ranges_hold_what_the_cell_test_passes<1>(*v, what);
+    expect_ranges_hold_what_the_cell_test_passes<2>(*v, what);
+    expect_ranges_hold_what_the_cell_test_passes<3>(*v, what);
   }
 }
 
