@@ -48,7 +48,7 @@ import re
 import sys
 import time
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -186,46 +186,36 @@ def _finite(text: str) -> float:
     return value
 
 
-def _spacing(text: str) -> float:
+def _finite_where(text: str, ok: Callable[[float], bool], expected: str) -> float:
+    """A finite number for which ok() holds, or an argparse error saying what was `expected`."""
     value = _finite(text)
-    if not value > 0.0:
-        raise argparse.ArgumentTypeError(f"expected a positive sample spacing, got {value:g}")
+    if not ok(value):
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {value:g}")
     return value
+
+
+def _spacing(text: str) -> float:
+    return _finite_where(text, lambda v: v > 0.0, "a positive sample spacing")
 
 
 def _field_of_view(text: str) -> float:
-    value = _finite(text)
-    if not 0.0 < value < 180.0:
-        raise argparse.ArgumentTypeError(f"expected a field of view in (0, 180) degrees, got {value:g}")
-    return value
+    return _finite_where(text, lambda v: 0.0 < v < 180.0, "a field of view in (0, 180) degrees")
 
 
 def _zoom(text: str) -> float:
-    value = _finite(text)
-    if not value > 0.0:
-        raise argparse.ArgumentTypeError(f"expected a zoom factor > 0, got {value:g}")
-    return value
+    return _finite_where(text, lambda v: v > 0.0, "a zoom factor > 0")
 
 
 def _elevation(text: str) -> float:
-    value = _finite(text)
-    if not -90.0 <= value <= 90.0:
-        raise argparse.ArgumentTypeError(f"expected an elevation in [-90, 90] degrees, got {value:g}")
-    return value
+    return _finite_where(text, lambda v: -90.0 <= v <= 90.0, "an elevation in [-90, 90] degrees")
 
 
 def _unit(text: str) -> float:
-    value = _finite(text)
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {value:g}")
-    return value
+    return _finite_where(text, lambda v: 0.0 <= v <= 1.0, "a number in [0, 1]")
 
 
 def _frame_rate(text: str) -> float:
-    value = _finite(text)
-    if not 0.0 < value <= MAX_FPS:
-        raise argparse.ArgumentTypeError(f"expected a frame rate in (0, {MAX_FPS}], got {value:g}")
-    return value
+    return _finite_where(text, lambda v: 0.0 < v <= MAX_FPS, f"a frame rate in (0, {MAX_FPS}]")
 
 
 def _lower(text: str) -> str:
