@@ -151,9 +151,8 @@ RENDERER_CASES = {
                   ValueError, ["sampling_step", ">= 0.001", "got 0"]),
     "tiny step": (lambda: render(method="sampling", sampling_step=1e-4), ValueError, ["sampling_step", "got 1e-04"]),
     "NaN step": (lambda: render(sampling_step=float("nan")), ValueError, ["sampling_step", "nan"]),
-    "too many samples": (lambda: waveiso.Renderer(np.zeros((2, 2, 6000), np.uint8)).render(cam(), 0.0,
-                                                                                          method="sampling",
-                                                                                          sampling_step=1e-3),
+    "too many samples": (lambda: waveiso.Renderer((np.arange(24000) % 2).astype(np.uint8).reshape(2, 2, 6000))
+                         .render(cam(), 0.5, method="sampling", sampling_step=1e-3),
                          ValueError, ["sampling_step", "samples per ray"]),
     "huge integer iso": (lambda: render(iso=10**400), ValueError, ["iso", "finite", "1e+400"]),
     "colour name as background": (lambda: render().png(background="white"),
