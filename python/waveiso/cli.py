@@ -656,6 +656,7 @@ def _level_legend(frame: Frame) -> str:
     if levels.size == 0:
         return "  level image: no hits"
     counts = np.bincount(levels)
+
     def share(n: int) -> str:
         percent = 100 * n / levels.size
         return "<1%" if percent < 0.5 else f"{percent:.0f}%"
