@@ -199,6 +199,42 @@ def _warn_float32_precision(volume: Volume) -> None:
         warnings.warn(volume._precision_note, FormatWarning, stacklevel=3)
 
 
+# ---- frame memory -------------------------------------------------------------------------------
+
+# What a frame holds per pixel: float32 depth, three float32 normal components, RGBA8, the level byte.
+_FRAME_BYTES_PER_PIXEL = 4 + 12 + 4 + 1
+
+
+def _available_memory() -> int | None:
+    """Bytes that new allocations can take without swapping: Linux's MemAvailable, or less where
+    this process's cgroup (a container's memory limit) leaves less; None where neither says."""
+    found = []
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            found += [int(line.split()[1]) * 1024 for line in f if line.startswith("MemAvailable:")]
+    except (OSError, ValueError, IndexError):
+        pass
+    try:  # cgroup v2; "max" where no limit is set
+        limit = Path("/sys/fs/cgroup/memory.max").read_text().strip()
+        if limit != "max":
+            found.append(int(limit) - int(Path("/sys/fs/cgroup/memory.current").read_text()))
+    except (OSError, ValueError):
+        pass
+    return min(found) if found else None
+
+
+def _check_frame_memory(camera: Camera) -> None:
+    """A MemoryError, naming the size, for a frame whose buffers alone exceed the available
+    memory: rendering it would not fail cleanly, as Linux kills a process that fills the memory
+    rather than refuse it the allocation."""
+    needed = camera.width * camera.height * _FRAME_BYTES_PER_PIXEL
+    available = _available_memory()
+    if available is not None and needed > available:
+        raise MemoryError(f"a {camera.width}x{camera.height} frame needs {needed / 2**20:,.1f} MiB for its depth, "
+                          f"normals, colours and levels, but only {max(available, 0) / 2**20:,.1f} MiB of memory "
+                          f"is available: render a smaller image")
+
+
 # ---- camera -------------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
@@ -530,6 +566,7 @@ class Renderer:
             warnings.warn(f"iso {iso:g} is the volume's {'smallest' if used == lo else 'largest'} value: regions "
                           f"where the samples all equal it are drawn as solids; choose a value between "
                           f"{lo:g} and {hi:g} (waveiso info suggests some)", IsoAtRangeEndWarning, stacklevel=2)
+        _check_frame_memory(camera)
         depth, normal, image, level, stats = self._impl.render(
             camera.eye, camera.target, camera.up, camera.fov_y, camera.width, camera.height, iso,
             _name("rootfinder", rootfinder, "lr81"), _name("composition", composition, "sb2"),

@@ -29,7 +29,7 @@ import numpy as np
 
 from waveiso import _core
 from waveiso.polynomial import MAX_AXIS_DEGREE, coefficient_array, format_polynomial, parse_polynomial
-from waveiso.render import BackendUnavailableError, Camera, Frame, _require_backend
+from waveiso.render import BackendUnavailableError, Camera, Frame, _check_frame_memory, _require_backend
 
 __all__ = ["DEFAULT_BOX", "MAX_AXIS_DEGREE", "SURFACE_COMPOSITIONS", "SURFACE_METHODS", "AlgebraicSurface"]
 
@@ -206,6 +206,7 @@ class AlgebraicSurface:
         tolerance = _optional_real("tolerance", tolerance)
         if tolerance is not None and not (math.isfinite(tolerance) and tolerance >= 0):
             raise ValueError(f"tolerance: expected a finite number >= 0, got {tolerance}")
+        _check_frame_memory(camera)
         depth, normal, image, level, stats = self._impl.render(
             camera.eye, camera.target, camera.up, camera.fov_y, camera.width, camera.height,
             _name("rootfinder", rootfinder, "lr81"), _name("composition", composition, "auto"),

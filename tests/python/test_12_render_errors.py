@@ -201,3 +201,15 @@ def test04_the_sample_limit_binds_the_sampling_method_only() -> None:
         renderer.render(camera, iso=50.0, method="sampling")
     with pytest.raises(ValueError, match="sampling_step: expected a finite step >= 0.001"):
         renderer.render(camera, iso=50.0, sampling_step=0)  # a bad step stays an error for every method
+
+
+def test05_a_frame_larger_than_the_memory_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
+    # As if the system had 1 MiB available: a 400x300 frame takes 21 bytes a pixel, 2.4 MiB.
+    monkeypatch.setattr(waveiso.render, "_available_memory", lambda: 2**20)
+    message = r"a 400x300 frame needs 2\.4 MiB for its depth, normals, colours and levels, but only 1\.0 MiB"
+    with pytest.raises(MemoryError, match=message):
+        render(camera=cam(width=400, height=300))
+    surface = waveiso.AlgebraicSurface("x^2 + y^2 + z^2 - 0.5")
+    with pytest.raises(MemoryError, match=message):
+        surface.render(cam(width=400, height=300))
+    assert render(camera=cam(width=40, height=30)).depth.shape == (30, 40)  # 25 KiB fits
