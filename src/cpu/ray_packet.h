@@ -14,7 +14,7 @@
 // few of the rays cross is composed for each of them by the scalar code (kComposeAloneLanes).
 //
 // Per lane, a cell's segment is the slab test of its box, clipped to the leaf's interval, where
-// a ray traced alone steps from plane to plane (render/trace.h, LeafCellWalker). That walker
+// a ray traced alone steps from plane to plane (render/cell_walk.h, LeafCellWalker). That walker
 // takes the same planes' parameters and starts at its first cell's last entry plane, so the two
 // give the same cells with the same segments, and the frames are bitwise those of rays traced
 // alone (tests/cpp/test_ray_packet.cpp). Rays a block's list does not serve (another mirror

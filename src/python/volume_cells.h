@@ -2,7 +2,7 @@
 //
 // Host-side helpers of evaluate(), which reads the caller's array as it is (any of its dtypes,
 // indices clamped) and computes in double. The renderer has its own lookup, on its padded
-// float32 grid (scene/grid.h gather_cell, render/trace.h cell_at); both follow the rule below.
+// float32 grid (scene/grid.h gather_cell, render/sampling_method.h cell_at); both follow the rule below.
 //
 // Per axis (cell.h): for odd D the cell of x is [i, i+1] with i = floor(x), for even D it is
 // [i-1/2, i+1/2] with i = floor(x + 1/2); the cell reads coefficients i - D/2 .. i - D/2 + D,

@@ -1,4 +1,4 @@
-// A hit's gradient (render/trace.h detail::hit_gradient) is evaluate_with_gradient of the cell
+// A hit's gradient (render/ray_hit.h detail::hit_gradient) is evaluate_with_gradient of the cell
 // gathered from the grid, bit for bit, whichever form the compiler took (the host's vector form
 // for degrees 2 and 3), on every cell of a random volume including the edge-padded ones, at
 // random points and on the cells' faces, with exact zeros (coefficients equal to the isovalue).

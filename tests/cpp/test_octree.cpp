@@ -116,7 +116,7 @@ TEST(Octree, ATreeOfAnotherVolumeDoesNotFit) {
   }
 }
 
-// Whether a cell's own test in the renderer lets it through for `iso` (render/trace.h: the
+// Whether a cell's own test in the renderer lets it through for `iso` (render/exact_method.h: the
 // coefficients less iso, gathered in float, then the B-spline and the (scaled) Bernstein ranges
 // of ExactMethod and the transformed-cell cache; the Bernstein range of the power-form methods).
 template <int D>

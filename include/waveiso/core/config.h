@@ -4,7 +4,7 @@
 // CPU backend and nvcc builds the CUDA backend from the same text. Host/device divergence is kept
 // to this file, but for three host-only fast paths whose results are bitwise those of the
 // portable code that nvcc compiles: the gamma table (render/gamma.h) and the vector forms of
-// hit_gradient (render/trace.h) and of the leaf-list test (accel/leaf_list.h). The host code of
+// hit_gradient (render/ray_hit.h) and of the leaf-list test (accel/leaf_list.h). The host code of
 // an nvcc translation unit takes the portable forms, so a program that links both has two
 // bodies of those inline functions, which give the same bits whichever the linker keeps.
 #pragma once

@@ -342,7 +342,7 @@ WAVEISO_HD constexpr Bernstein<3 * D, T> compose_transformed(const TransformedCe
 // SBx methods the range test reads the scaled Bernstein cell that the composition starts from, so
 // it costs only comparisons. The two steps above, written as one: in this form ptxas
 // keeps the tri-cubic naive and PF render kernels free of spills, and the steps' form, tried in
-// render/trace.h's ExactMethod, spilled 8–16 bytes there.
+// render/exact_method.h's ExactMethod, spilled 8–16 bytes there.
 template <Composition C, int D, class T>
 WAVEISO_HD constexpr bool compose_bernstein_if_may_contain(const BSplineCell<D, T>& cell,
                                                            const CellSegment<T>& seg, const T& iso,
