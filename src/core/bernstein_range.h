@@ -16,6 +16,7 @@
 
 #include "dispatch.h"
 #include "waveiso/accel/octree.h"
+#include "waveiso/poly/polynomial.h"
 #include "waveiso/scene/grid.h"
 #include "waveiso/spline/cell.h"
 
@@ -56,34 +57,14 @@ MinMax bernstein_range(const CoefficientGrid& g, const int (&lo)[3], const int (
         bspline_to_bernstein_1d<D>(c, out);
         for (int i = 0; i <= D; ++i) r = {std::min(r.lo, out[i]), std::max(r.hi, out[i])};
       }
-  // Widened by 128 units of float rounding of its magnitude: a cell's own test (trace.h) takes
-  // the range of the float transform of c − iso, not of c, whose rounding differs from this one
-  // by up to some 30 units of the coefficients' magnitude, and a node must hold the isovalue
-  // wherever that test would let a cell through.
+  // Widened by 128 units of float rounding of its magnitude: a cell's own test
+  // (render/exact_method.h) takes the range of the float transform of c − iso, not of c, whose
+  // rounding differs from this one by up to some 30 units of the coefficients' magnitude, and a
+  // node must hold the isovalue wherever that test would let a cell through.
   if (!(r.lo <= r.hi)) return r; // no cells
   const float slack = std::max(std::fabs(r.lo), std::fabs(r.hi)) * 0x1p-17f;
   return {r.lo - slack, r.hi + slack};
 }
-
-namespace detail {
-
-// The Bernstein coefficients of p (degree D on [0, 1]) on [a, b] ⊆ [0, 1]: de Casteljau at b
-// keeps the left part [0, b], then at a / b its right part.
-template <int D>
-void bernstein_restrict(double (&p)[D + 1], double a, double b) {
-  double left[D + 1];
-  left[0] = p[0];
-  for (int r = 1; r <= D; ++r) {
-    for (int i = 0; i + r <= D; ++i) p[i] = (1 - b) * p[i] + b * p[i + 1];
-    left[r] = p[0];
-  }
-  const double s = a / b;
-  for (int i = 0; i <= D; ++i) p[i] = left[i];
-  for (int r = 1; r <= D; ++r) // entry i keeps its value once i = D - r: the right part
-    for (int i = 0; i + r <= D; ++i) p[i] = (1 - s) * p[i] + s * p[i + 1];
-}
-
-} // namespace detail
 
 // The field of cell c of grid g over the part [u0, u1] of it (cell-local coordinates per axis,
 // 0 <= u0 < u1 <= 1): the range of the cell's Bernstein coefficients subdivided to that box,
@@ -96,10 +77,11 @@ MinMax bernstein_subcell_range(const CoefficientGrid& g, const int (&c)[3], cons
   double m[3][D + 1][D + 1]; // [axis][restricted Bernstein i][B-spline j]
   for (int a = 0; a < 3; ++a)
     for (int j = 0; j <= D; ++j) {
-      double e[D + 1] = {}, col[D + 1];
+      double e[D + 1] = {};
+      Bernstein<D, double> col;
       e[j] = 1.0;
-      bspline_to_bernstein_1d<D, double>(e, col);
-      detail::bernstein_restrict<D>(col, u0[a], u1[a]);
+      bspline_to_bernstein_1d<D, double>(e, col.c);
+      col = restrict_to(col, u0[a], u1[a]);
       for (int i = 0; i <= D; ++i) m[a][i][j] = col[i];
     }
   double t[D + 1][D + 1][D + 1], u[D + 1][D + 1][D + 1]; // [z][y][x]

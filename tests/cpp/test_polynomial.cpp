@@ -82,6 +82,22 @@ TEST(Polynomial, SplitReparametrisesBothHalves) {
   for (int i = 0; i <= 9; ++i) EXPECT_EQ(r[i], right[i]);
 }
 
+// restrict_to(b, a, c) is b on [a, c], reparametrised to [0, 1], exactly; also where it skips a
+// split (a = 0, c = 1) and on a degenerate interval.
+TEST(Polynomial, RestrictToReparametrisesTheInterval) {
+  std::mt19937_64 rng(test::test_seed() + 3);
+  const auto b = random_bernstein<9>(rng);
+  const Q intervals[][2] = {{test::rational(1, 5), test::rational(5, 7)}, {Q(0), test::rational(2, 3)},
+                            {test::rational(3, 8), Q(1)}, {Q(0), Q(1)}, {test::rational(1, 2), test::rational(1, 2)}};
+  for (const auto& [a, c] : intervals) {
+    const auto r = restrict_to(b, a, c);
+    for (int k = 0; k <= 10; ++k) { // 11 points determine the degree-9 polynomial
+      const Q u = test::rational(k, 10);
+      EXPECT_EQ(evaluate(r, u), evaluate(b, Q(a + (c - a) * u))) << "[" << a << ", " << c << "] at " << u;
+    }
+  }
+}
+
 TEST(Polynomial, DerivativeFromTheLastDeCasteljauStep) {
   std::mt19937_64 rng(test::test_seed() + 3);
   const auto b = random_bernstein<6>(rng);

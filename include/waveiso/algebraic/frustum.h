@@ -56,40 +56,4 @@ WAVEISO_HD inline Bernstein<N, float> frustum_ray_polynomial(const FrustumView& 
   return g;
 }
 
-// g restricted to [a, b] (0 <= a <= b <= 1) and reparametrised to [0, 1]: de Casteljau at b
-// keeping the left part, then at a/b keeping the right part, in place (d(d+1)/2 lerps each).
-template <int N, class T>
-WAVEISO_HD inline Bernstein<N, T> restrict_to(const Bernstein<N, T>& g, T a, T b) {
-  T w[N + 1], left[N + 1];
-  WAVEISO_UNROLL
-  for (int i = 0; i <= N; ++i) w[i] = g[i];
-  if (b < T(1)) {
-    const T q = T(1) - b;
-    left[0] = w[0];
-    WAVEISO_UNROLL
-    for (int r = 1; r <= N; ++r) {
-      WAVEISO_UNROLL
-      for (int i = 0; i <= N - r; ++i) w[i] = q * w[i] + b * w[i + 1];
-      left[r] = w[0];
-    }
-    WAVEISO_UNROLL
-    for (int i = 0; i <= N; ++i) w[i] = left[i];
-  }
-  Bernstein<N, T> out{};
-  if (a > T(0) && b > T(0)) {
-    const T t = a / b, q = T(1) - t;
-    out[N] = w[N];
-    WAVEISO_UNROLL
-    for (int r = 1; r <= N; ++r) {
-      WAVEISO_UNROLL
-      for (int i = 0; i <= N - r; ++i) w[i] = q * w[i] + t * w[i + 1];
-      out[N - r] = w[N - r];
-    }
-  } else {
-    WAVEISO_UNROLL
-    for (int i = 0; i <= N; ++i) out[i] = w[i];
-  }
-  return out;
-}
-
 } // namespace waveiso
