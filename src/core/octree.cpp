@@ -91,9 +91,9 @@ Octree Octree::build_for(const CoefficientGrid& g, int b) {
 }
 
 Octree Octree::build(const CoefficientGrid& grid, int degree, int leaf_cells) {
-  if (leaf_cells < 1 || leaf_cells > 64)
-    throw std::invalid_argument("octree leaf size must be in 1..64 cells, found " +
-                                std::to_string(leaf_cells));
+  if (leaf_cells < 1 || leaf_cells > kMaxLeafCells)
+    throw std::invalid_argument("octree leaf size must be in 1.." + std::to_string(kMaxLeafCells) +
+                                " cells, found " + std::to_string(leaf_cells));
   return with_degree(degree, [&](auto d) { return build_for<d.value>(grid, leaf_cells); });
 }
 

@@ -51,7 +51,7 @@ const char* scene_blob_problem(const std::byte* bytes, std::size_t size) {
   if (h.version != kSceneBlobVersion) return "scene blob of another version";
   if (h.bytes != size) return "scene blob size differs from its header";
   if (h.degree < 1 || h.degree > 3) return "scene blob degree outside 1..3";
-  if (h.levels < 1 || h.levels > kMaxOctreeLevels || h.leaf_cells < 1 || h.leaf_cells > 64)
+  if (h.levels < 1 || h.levels > kMaxOctreeLevels || h.leaf_cells < 1 || h.leaf_cells > kMaxLeafCells)
     return "scene blob octree levels or leaf size out of range";
   std::uint64_t padded[3];
   for (int a = 0; a < 3; ++a) {

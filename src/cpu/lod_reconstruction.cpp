@@ -29,9 +29,9 @@ LodReconstruction::LodReconstruction(const WaveletHierarchy& hierarchy, const Vo
     : h_(&hierarchy), volume_(&volume), degree_(hierarchy.degree()), levels_(hierarchy.levels()),
       k_(hierarchy.chunk()), b_(leaf_cells), taps_(taps_for(hierarchy.degree())) {
   static_assert(kMaxWaveletLevels + 1 <= kMaxLodLevels);
-  if (leaf_cells < 1 || leaf_cells > 64)
-    throw std::invalid_argument("octree leaf size must be in 1..64 cells, found " +
-                                std::to_string(leaf_cells));
+  if (leaf_cells < 1 || leaf_cells > kMaxLeafCells)
+    throw std::invalid_argument("octree leaf size must be in 1.." + std::to_string(kMaxLeafCells) +
+                                " cells, found " + std::to_string(leaf_cells));
   const std::size_t L = static_cast<std::size_t>(levels_);
   coeff_.resize(L + 1);
   for (auto* f : {&valid_, &was_valid_, &recomputed_, &active_, &was_active_}) f->resize(L + 1);

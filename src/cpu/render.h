@@ -97,8 +97,6 @@ void check_sampling_grid(const RenderSettings& settings, const Camera& camera, V
 // built for another volume (Octree::check_fits).
 class CpuRenderer {
  public:
-  static constexpr int kMaxImageSide = waveiso::kMaxImageSide;
-
   explicit CpuRenderer(int threads = 0);
   int threads() const { return pool_->size(); }
   Frame render(const Volume& volume, const Octree& tree, const Camera& camera, float iso,

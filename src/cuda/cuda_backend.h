@@ -76,7 +76,6 @@ class CudaScene {
 
 class CudaRenderer {
  public:
-  static constexpr int kMaxImageSide = waveiso::kMaxImageSide;
   static constexpr int kDefaultBlockX = 8, kDefaultBlockY = 8; // pixels per thread block (tile)
 
   CudaRenderer();

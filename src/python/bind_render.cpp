@@ -52,8 +52,8 @@ inline constexpr double kMaxSamplesPerRay = 4e6;
 inline constexpr int kMaxBisections = 40;
 
 void require_leaf_cells(const char* name, int leaf_cells) {
-  if (leaf_cells < 1 || leaf_cells > 64)
-    throw_value_error(name, ": expected 1..64 cells per octree leaf and axis, got ", leaf_cells);
+  if (leaf_cells < 1 || leaf_cells > kMaxLeafCells)
+    throw_value_error(name, ": expected 1..", kMaxLeafCells, " cells per octree leaf and axis, got ", leaf_cells);
 }
 
 // Length of the volume box's diagonal in units of the smallest spacing.

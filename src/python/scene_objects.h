@@ -28,7 +28,4 @@ struct VolumeObject {
 // The octree's leaf size b (cells per leaf and axis) when the caller does not choose one.
 inline constexpr int kDefaultLeafCells = Octree::kDefaultLeafCells;
 
-// Largest image side the CPU renderer accepts.
-inline constexpr int kMaxImageSide = CpuRenderer::kMaxImageSide;
-
 } // namespace waveiso::python

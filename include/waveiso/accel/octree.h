@@ -36,6 +36,7 @@ struct MinMax {
 static_assert(sizeof(MinMax) == 8);
 
 inline constexpr int kMaxOctreeLevels = 16;
+inline constexpr int kMaxLeafCells = 64; // an octree leaf is 1..kMaxLeafCells cells per side
 
 struct OctreeView {
   const MinMax* nodes = nullptr;
