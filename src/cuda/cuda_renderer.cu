@@ -100,10 +100,7 @@ Frame run_frame(std::unique_ptr<CudaRenderer::Buffers>& buffers, dim3 block, con
   job.material = settings.material;
   job.width = camera.width;
   job.height = camera.height;
-  job.depth = b.frame.depth_ptr();
-  job.normal = b.frame.normal_ptr();
-  job.rgba = b.frame.rgba_ptr();
-  job.level = b.frame.level_ptr();
+  b.frame.bind_outputs(job);
   job.hits = b.hits.get<unsigned long long>();
   const dim3 grid{(unsigned(camera.width) + block.x - 1) / block.x, (unsigned(camera.height) + block.y - 1) / block.y};
   // Screen-block culling (accel/ray_cone.h) per thread block, whatever cull_block's size: a

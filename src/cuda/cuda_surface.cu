@@ -121,10 +121,7 @@ SurfaceFrame CudaSurfaceRenderer::render(const AlgebraicSurface& surface, const 
   job.material = settings.material;
   job.width = camera.width;
   job.height = camera.height;
-  job.depth = b.frame.depth_ptr();
-  job.normal = b.frame.normal_ptr();
-  job.rgba = b.frame.rgba_ptr();
-  job.level = b.frame.level_ptr();
+  b.frame.bind_outputs(job);
   job.counts = b.counts.get<unsigned long long>();
   const dim3 block{unsigned(kBlockX), unsigned(kBlockY)};
   const dim3 grid{(unsigned(camera.width) + block.x - 1) / block.x, (unsigned(camera.height) + block.y - 1) / block.y};

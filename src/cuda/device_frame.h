@@ -16,10 +16,14 @@ struct FrameBuffers {
   std::size_t pixels = 0; // capacity
   DeviceMemory depth, normal, rgba, level;
 
-  float* depth_ptr() const { return depth.get<float>(); }
-  float* normal_ptr() const { return normal.get<float>(); }
-  uchar4* rgba_ptr() const { return rgba.get<uchar4>(); }
-  std::uint8_t* level_ptr() const { return level.get<std::uint8_t>(); }
+  // Points a kernel job's outputs (its depth, normal, rgba and level) at these buffers.
+  template <class Job>
+  void bind_outputs(Job& job) const {
+    job.depth = depth.get<float>();
+    job.normal = normal.get<float>();
+    job.rgba = rgba.get<uchar4>();
+    job.level = level.get<std::uint8_t>();
+  }
 
   void reserve(std::size_t n) {
     if (n <= pixels) return;
