@@ -29,6 +29,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 BENCH = Path(__file__).resolve().parent
@@ -103,32 +104,73 @@ def sass_counts(sass: str) -> dict[str, dict]:
     return out
 
 
-def cuda_facts(arch: str, tmp: Path) -> tuple[dict | None, str]:
-    nvcc = find_tool("NVCC", ["nvcc"], [Path("/usr/local/cuda/bin/nvcc")])
-    if nvcc is None:
-        return None, "CUDA part skipped: nvcc not found (set NVCC)"
-    cubin = tmp / "table_kernels.cubin"
-    flags = ["-std=c++20", "--expt-relaxed-constexpr", "-O3", "-cubin", f"-arch={arch}", "-Xptxas", "-v"]
-    res = run([str(nvcc), *flags, "-I", str(INCLUDE), "-o", str(cubin),
-               str(BENCH / "cuda" / "table_kernels.cu")])
-    if res.returncode != 0:
-        sys.exit(f"nvcc failed:\n{res.stdout}{res.stderr}")
-    kernels = ptxas_resources(res.stdout + res.stderr)
-    version = run([str(nvcc), "--version"]).stdout.strip().splitlines()[-1]
-    note = f"nvcc: {version}; flags: {' '.join(flags)}"
+NVCC_FLAGS = ["-std=c++20", "--expt-relaxed-constexpr", "-O3"]
 
+
+def find_nvcc() -> Path | None:
+    return find_tool("NVCC", ["nvcc"], [Path("/usr/local/cuda/bin/nvcc")])
+
+
+def find_cuobjdump(nvcc: Path) -> Path | None:
+    """cuobjdump: $CUOBJDUMP, PATH, beside nvcc, or the pip package's in a virtual environment."""
     venvs = [ROOT / ".venv", Path(sys.prefix)]
     pip_bins = [Path(p) for v in venvs for p in
                 glob.glob(str(v / "lib" / "python3*" / "site-packages" / "nvidia" / "cu*" / "bin" / "cuobjdump"))]
-    cuobjdump = find_tool("CUOBJDUMP", ["cuobjdump"], [nvcc.parent / "cuobjdump", *pip_bins])
-    if cuobjdump is None:
-        return {"kernels": kernels, "sass": False}, note + "\nSASS counts skipped: cuobjdump not found"
+    return find_tool("CUOBJDUMP", ["cuobjdump"], [nvcc.parent / "cuobjdump", *pip_bins])
+
+
+def nvcc_version(nvcc: Path) -> str:
+    return run([str(nvcc), "--version"]).stdout.strip().splitlines()[-1]
+
+
+def cubin_flags(arch: str, extra: list[str] | None = None) -> list[str]:
+    """nvcc's flags for a cubin of `arch` with ptxas's resource report, `extra` after NVCC_FLAGS."""
+    return [*NVCC_FLAGS, *(extra or []), "-cubin", f"-arch={arch}", "-Xptxas", "-v"]
+
+
+def compile_cubin(nvcc: Path, arch: str, source: Path, cubin: Path, extra: list[str] | None = None) -> str:
+    """Compiles `source` to `cubin` with cubin_flags; ptxas's report (exits with nvcc's output
+    where it fails)."""
+    res = run([str(nvcc), *cubin_flags(arch, extra), "-I", str(INCLUDE), "-o", str(cubin), str(source)])
+    if res.returncode != 0:
+        sys.exit(f"nvcc failed on {source.name}:\n{res.stdout}{res.stderr}")
+    return res.stdout + res.stderr
+
+
+def compile_cubins(nvcc: Path, arch: str, sources: list[Path], tmp: Path, jobs: int,
+                   extra: list[str] | None = None) -> list[tuple[Path, str]]:
+    """compile_cubin of each source into tmp, `jobs` at once: (cubin, ptxas report) per source."""
+    cubins = [tmp / (s.name + ".cubin") for s in sources]
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        logs = list(pool.map(lambda sc: compile_cubin(nvcc, arch, *sc, extra), zip(sources, cubins)))
+    return list(zip(cubins, logs))
+
+
+def cubin_sass(cuobjdump: Path, cubin: Path) -> tuple[str | None, str]:
+    """The SASS of `cubin` (cuobjdump -sass, which runs nvdisasm from beside it or PATH), or None
+    and why not."""
     env = dict(os.environ, PATH=f"{cuobjdump.parent}{os.pathsep}{os.environ.get('PATH', '')}")
     res = run([str(cuobjdump), "-sass", str(cubin)], env=env)
     if res.returncode != 0:
-        return ({"kernels": kernels, "sass": False},
-                note + f"\nSASS counts skipped: cuobjdump failed: {res.stderr.strip()}")
-    for name, counts in sass_counts(res.stdout).items():
+        return None, f"cuobjdump failed: {res.stderr.strip()}"
+    return res.stdout, ""
+
+
+def cuda_facts(arch: str, tmp: Path) -> tuple[dict | None, str]:
+    nvcc = find_nvcc()
+    if nvcc is None:
+        return None, "CUDA part skipped: nvcc not found (set NVCC)"
+    cubin = tmp / "table_kernels.cubin"
+    kernels = ptxas_resources(compile_cubin(nvcc, arch, BENCH / "cuda" / "table_kernels.cu", cubin))
+    note = f"nvcc: {nvcc_version(nvcc)}; flags: {' '.join(cubin_flags(arch))}"
+
+    cuobjdump = find_cuobjdump(nvcc)
+    if cuobjdump is None:
+        return {"kernels": kernels, "sass": False}, note + "\nSASS counts skipped: cuobjdump not found"
+    sass, why_not = cubin_sass(cuobjdump, cubin)
+    if sass is None:
+        return {"kernels": kernels, "sass": False}, note + f"\nSASS counts skipped: {why_not}"
+    for name, counts in sass_counts(sass).items():
         kernels.setdefault(name, {}).update(counts)
     return {"kernels": kernels, "sass": True, "arch": arch}, note + f"\ncuobjdump: {cuobjdump}"
 

@@ -15,19 +15,18 @@ usage: python3 bench/cuda/render_resources.py [--arch sm_90] [--jobs N] [--json 
 from __future__ import annotations
 
 import argparse
-import glob
 import json
 import os
 import re
 import sys
 import tempfile
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 sys.path.insert(0, str(HERE.parent))
-from machine_code import find_tool, ptxas_resources, run, sass_counts  # noqa: E402
+from machine_code import (  # noqa: E402
+    compile_cubins, cubin_sass, find_cuobjdump, find_nvcc, nvcc_version, ptxas_resources, sass_counts)
 
 SOURCES = ["render_d1.cu", "render_d2.cu", "render_d3.cu", "render_d3_sturm.cu"]
 COMPOSITIONS = ["naive", "PF", "SB0", "SB1", "SB2"]  # enum order (poly/compose.h)
@@ -49,52 +48,38 @@ def kernel_key(mangled: str) -> tuple[int, str] | None:
     return None
 
 
-def compile_one(nvcc: Path, arch: str, source: str, out: Path) -> str:
-    flags = ["-std=c++20", "--expt-relaxed-constexpr", "-O3", "-DNDEBUG", "-DWAVEISO_CUDA_ALL_COMPOSITIONS=1",
-             "-cubin", f"-arch={arch}", "-Xptxas", "-v", "-I", str(ROOT / "include")]
-    res = run([str(nvcc), *flags, "-o", str(out), str(ROOT / "src" / "cuda" / source)])
-    if res.returncode != 0:
-        sys.exit(f"nvcc failed on {source}:\n{res.stdout}{res.stderr}")
-    return res.stdout + res.stderr
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--arch", default="sm_90")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--json", default=str(ROOT / "bench" / "results" / "cuda_render_resources.json"))
     args = ap.parse_args()
-    nvcc = find_tool("NVCC", ["nvcc"], [Path("/usr/local/cuda/bin/nvcc")])
+    nvcc = find_nvcc()
     if nvcc is None:
         print("render_resources: nvcc not found (set NVCC); nothing to report")
         return 0
-    venvs = [ROOT / ".venv", Path(sys.prefix)]
-    pip_bins = [Path(p) for v in venvs for p in
-                glob.glob(str(v / "lib" / "python3*" / "site-packages" / "nvidia" / "cu*" / "bin" / "cuobjdump"))]
-    cuobjdump = find_tool("CUOBJDUMP", ["cuobjdump"], [nvcc.parent / "cuobjdump", *pip_bins])
+    cuobjdump = find_cuobjdump(nvcc)
 
     kernels: dict[tuple[int, str], dict] = {}
+    note = f"nvcc: {nvcc_version(nvcc)}, {args.arch}"
     with tempfile.TemporaryDirectory() as tmp:
-        cubins = [Path(tmp) / (s + ".cubin") for s in SOURCES]
-        with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-            logs = list(pool.map(lambda sc: compile_one(nvcc, args.arch, *sc), zip(SOURCES, cubins)))
-        for log in logs:
+        built = compile_cubins(nvcc, args.arch, [ROOT / "src" / "cuda" / s for s in SOURCES], Path(tmp), args.jobs,
+                               ["-DNDEBUG", "-DWAVEISO_CUDA_ALL_COMPOSITIONS=1"])
+        for _, log in built:
             for name, facts in ptxas_resources(log).items():
                 if (key := kernel_key(name)) is not None:
                     kernels.setdefault(key, {}).update(facts)
-        note = f"nvcc: {run([str(nvcc), '--version']).stdout.strip().splitlines()[-1]}, {args.arch}"
-        if cuobjdump is not None:
-            env = dict(os.environ, PATH=f"{cuobjdump.parent}{os.pathsep}{os.environ.get('PATH', '')}")
-            for cubin in cubins:
-                res = run([str(cuobjdump), "-sass", str(cubin)], env=env)
-                if res.returncode != 0:
-                    note += f"; SASS counts skipped: {res.stderr.strip()}"
+        if cuobjdump is None:
+            note += "; SASS counts skipped: cuobjdump not found"
+        else:
+            for cubin, _ in built:
+                sass, why_not = cubin_sass(cuobjdump, cubin)
+                if sass is None:
+                    note += f"; SASS counts skipped: {why_not}"
                     break
-                for name, counts in sass_counts(res.stdout).items():
+                for name, counts in sass_counts(sass).items():
                     if (key := kernel_key(name)) is not None:
                         kernels.setdefault(key, {}).update(LDL=counts["LDL"], STL=counts["STL"])
-        else:
-            note += "; SASS counts skipped: cuobjdump not found"
 
     print("# CUDA render kernels: registers / stack frame bytes / spill stores+loads bytes"
           + (" / SASS LDL+STL" if cuobjdump else "") + "\n")

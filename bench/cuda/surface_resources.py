@@ -20,13 +20,12 @@ import os
 import re
 import sys
 import tempfile
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 sys.path.insert(0, str(HERE.parent))
-from machine_code import find_tool, ptxas_resources, run  # noqa: E402
+from machine_code import compile_cubins, find_nvcc, nvcc_version, ptxas_resources  # noqa: E402
 
 SOURCES = ["surface_lr81.cu", "surface_mr07.cu", "surface_rf.cu", "surface_sturm.cu"]
 FINDERS = ["LR81", "MR07", "RF", "Sturm"]  # enum order (roots/first_root.h)
@@ -50,15 +49,6 @@ def kernel_key(mangled: str) -> tuple[str, int, str] | None:
     return None
 
 
-def compile_one(nvcc: Path, arch: str, source: str, out: Path) -> str:
-    flags = ["-std=c++20", "--expt-relaxed-constexpr", "-O3", "-DNDEBUG", "-cubin", f"-arch={arch}",
-             "-Xptxas", "-v", "-I", str(ROOT / "include")]
-    res = run([str(nvcc), *flags, "-o", str(out), str(ROOT / "src" / "cuda" / source)])
-    if res.returncode != 0:
-        sys.exit(f"nvcc failed on {source}:\n{res.stdout}{res.stderr}")
-    return res.stdout + res.stderr
-
-
 def cell(facts: dict | None) -> str:
     if not facts:
         return "-"
@@ -79,20 +69,19 @@ def main() -> int:
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--json", default=str(ROOT / "bench" / "results" / "cuda_surface_resources.json"))
     args = ap.parse_args()
-    nvcc = find_tool("NVCC", ["nvcc"], [Path("/usr/local/cuda/bin/nvcc")])
+    nvcc = find_nvcc()
     if nvcc is None:
         print("surface_resources: nvcc not found (set NVCC); nothing to report")
         return 0
     kernels: dict[tuple[str, int, str], dict] = {}
     with tempfile.TemporaryDirectory() as tmp:
-        cubins = [Path(tmp) / (s + ".cubin") for s in SOURCES]
-        with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-            logs = list(pool.map(lambda sc: compile_one(nvcc, args.arch, *sc), zip(SOURCES, cubins)))
-    for log in logs:
+        built = compile_cubins(nvcc, args.arch, [ROOT / "src" / "cuda" / s for s in SOURCES], Path(tmp), args.jobs,
+                               ["-DNDEBUG"])
+    for _, log in built:
         for name, facts in ptxas_resources(log).items():
             if (key := kernel_key(name)) is not None:
                 kernels.setdefault(key, {}).update(facts)
-    note = f"nvcc: {run([str(nvcc), '--version']).stdout.strip().splitlines()[-1]}, {args.arch}"
+    note = f"nvcc: {nvcc_version(nvcc)}, {args.arch}"
     print("# CUDA surface kernels: registers / stack frame bytes / spill stores+loads bytes\n")
     print(note)
     for family, (what, values) in FAMILIES.items():
