@@ -64,9 +64,10 @@ Rule: where the index-to-world matrix is diagonal, the spacing is the absolute v
 diagonal and the origin its translation; an axis with a negative entry is flipped (the array is
 reversed along it and the origin moved to what was the last sample), so every sample keeps its
 world position exactly. Otherwise (a rotated, sheared or axis-permuted grid) the spacing is the
-length of each axis's direction vector (for NIfTI: the header's pixdim zooms), the origin the
-translation, and the rotation is dropped, with a FormatWarning saying so. The same applies to a
-MetaImage TransformMatrix, a .vti Direction and DICOM's slice orientation and positions.
+length of each axis's direction vector (for a NIfTI qform: pixdim, which it scales by), the
+origin the translation, and the rotation is dropped, with a FormatWarning saying so. The same
+applies to a MetaImage TransformMatrix, a .vti Direction and DICOM's slice orientation and
+positions.
 
 Sample types. waveiso.Volume takes uint8, uint16, int16, float32 and float64. Files of every
 format may hold other numeric types; these are converted exactly where possible: int8 to int16,
@@ -367,6 +368,9 @@ def _check_array(name: str, array: Any) -> tuple[np.ndarray, list[str]]:
             array = squeezed
     if array.ndim != 3:
         raise ValueError(f"{name}: expected a 3-D volume of shape (nz, ny, nx), got shape {tuple(array.shape)}")
+    if 0 in array.shape:
+        raise ValueError(f"{name}: expected at least one sample along each axis, got shape {tuple(array.shape)} "
+                         "(nz, ny, nx)")
     if array.dtype.byteorder not in ("=", "|"):
         array = array.astype(array.dtype.newbyteorder("="))
     kind = array.dtype
@@ -492,7 +496,7 @@ def _read_raw(path: Path, dims: Any, dtype: Any, byte_order: Any) -> _Result:
         raise ValueError(f"{path.name}: unknown dtype {str(kind)!r}{where} (expected {', '.join(RAW_DTYPES)})")
     if np_kind.name not in RAW_DTYPES:
         raise ValueError(f"{path.name}: dtype {np_kind.name} is not supported (expected {', '.join(RAW_DTYPES)})")
-    shape = None
+    shape = parsed[0] if dims is None else None
     if dims is not None:
         given = dims
         try:
@@ -502,6 +506,9 @@ def _read_raw(path: Path, dims: Any, dtype: Any, byte_order: Any) -> _Result:
         if len(dims) != 3:
             raise ValueError(f"{path.name}: expected dims of 3 integers (nx, ny, nz), got {given!r}")
         shape = dims[::-1]
+    if path.suffix.lower() == ".gz":  # read_raw allocates the size before it decompresses
+        _check_bytes(path.name, shape, np_kind.itemsize, None, compressed=path.stat().st_size,
+                     what="the name" if dims is None else "the size given")
     return read_raw(path, shape, kind, byte_order or "little"), _UNIT, _ZERO, []
 
 
@@ -540,6 +547,9 @@ def _read_npz(path: Path) -> _Result:
                                      f"found {', '.join(names) or 'none'}")
                 key = candidates[0]
             array = npz[key]
+            if not isinstance(array, np.ndarray):  # numpy gives a member without the .npy magic as its bytes
+                raise ValueError(f"{path.name}: expected its member {key!r} to be a .npy array, found {len(array)} "
+                                 "bytes that do not start with numpy's magic bytes \\x93NUMPY")
             spacing = npz["spacing"] if "spacing" in names else _UNIT
             origin = npz["origin"] if "origin" in names else _ZERO
     except ValueError as e:
@@ -553,65 +563,82 @@ def _read_npz(path: Path) -> _Result:
     return array, spacing, origin, []
 
 
+# The kinds of a NRRD axis along which samples lie (its domain kinds, or unknown); any other kind
+# (RGB-color, vector, list, ...) makes the axis one of each sample's components.
+_NRRD_DOMAIN_KINDS = ("domain", "space", "time", "???", "none")
+
+
 def _read_nrrd(path: Path) -> _Result:
     nrrd = _require("nrrd", path, "NRRD")
-    try:
-        header = nrrd.read_header(str(path))
-    except Exception as e:
-        raise _library_error(path, "NRRD", e) from None
-    sizes = [int(n) for n in np.atleast_1d(header.get("sizes", []))]
-    try:
-        kind = nrrd.reader._determine_datatype(header)
-        itemsize = kind.itemsize
-    except Exception as e:
-        raise _library_error(path, "NRRD", e) from None
-    encoding = str(header.get("encoding", "raw")).lower()
-    data_file = header.get("data file") or header.get("datafile")
-    data_path = _nrrd_data_path(path, header)
-    skip = int(header.get("byte skip", 0) or 0)
-    available: int | None = None
-    if skip < 0:  # "byte skip: -1": the data are the last bytes of the file, whatever comes before
-        pass
-    elif data_path is not None:
-        if not data_path.is_file():
-            raise ValueError(f"{path.name}: the header names the data file {data_file}, which does not exist")
-        available = data_path.stat().st_size - skip
-    elif not data_file:
-        with open(path, "rb") as f:  # attached data start after the first empty line
-            content = f.read()
-        for blank in (b"\n\n", b"\r\n\r\n"):
-            end = content.find(blank)
-            if end >= 0:
-                available = len(content) - (end + len(blank)) - skip
-                break
-    if encoding == "raw":
-        _check_bytes(path.name, sizes, itemsize, available)
-    elif encoding in ("gzip", "gz", "bzip2", "bz2") and available is not None:
-        _check_bytes(path.name, sizes, itemsize, None, compressed=max(available, 0))
-    try:
-        data, header = nrrd.read(str(path), index_order="C")
-    except MemoryError:
-        raise
-    except Exception as e:
-        raise _library_error(path, "NRRD", e) from None
+    with open(path, "rb") as fh:  # pynrrd leaves the file where attached data start
+        try:
+            header = nrrd.read_header(fh)
+        except StopIteration:  # not even a first line
+            raise ValueError(f"{path.name}: expected a NRRD header (a first line like NRRD0004), found an empty "
+                             "file") from None
+        except Exception as e:
+            raise _library_error(path, "NRRD", e) from None
+        sizes = [int(n) for n in np.atleast_1d(header.get("sizes", []))]
+        kinds = [str(k) for k in header.get("kinds", [])]
+        if any(k.lower() not in _NRRD_DOMAIN_KINDS for k in kinds):
+            raise ValueError(f"{path.name}: expected axes of sample positions (kinds domain, space or time), found "
+                             f"kinds {' '.join(kinds)} for sizes {' '.join(map(str, sizes))}: waveiso reads one "
+                             "scalar per sample, not an axis of its components")
+        try:
+            kind = nrrd.reader._determine_datatype(header)
+            itemsize = kind.itemsize
+        except Exception as e:
+            raise _library_error(path, "NRRD", e) from None
+        encoding = str(header.get("encoding", "raw")).lower()
+        data_file = header.get("data file") or header.get("datafile")
+        data_path = _nrrd_data_path(path, header)
+        skip = int(header.get("byte skip", 0) or 0)
+        available: int | None = None
+        if skip < 0:  # "byte skip: -1": the data are the last bytes of the file, whatever comes before
+            pass
+        elif data_path is not None:
+            if not data_path.is_file():
+                raise ValueError(f"{path.name}: the header names the data file {data_file}, which does not exist")
+            available = data_path.stat().st_size - skip
+        elif not data_file:
+            available = path.stat().st_size - fh.tell() - skip
+        if encoding == "raw":
+            _check_bytes(path.name, sizes, itemsize, available)
+        elif encoding in ("gzip", "gz") and available is not None:  # deflate's bound: bzip2 compresses far more
+            _check_bytes(path.name, sizes, itemsize, None, compressed=max(available, 0))
+        try:
+            data = nrrd.read_data(header, fh, str(path), index_order="C")
+        except MemoryError:
+            raise
+        except Exception as e:
+            raise _library_error(path, "NRRD", e) from None
     if data.ndim != 3:
         raise ValueError(f"{path.name}: expected a 3-D NRRD volume, got {data.ndim} axes (sizes {tuple(sizes)})")
-    notes: list[str] = []
-    spacing, origin = _UNIT, _ZERO
+    return _nrrd_geometry(path.name, header, data)
+
+
+def _nrrd_geometry(name: str, header: dict, data: np.ndarray) -> _Result:
+    """The samples placed by "space directions" and "space origin" (the centre of the first
+    sample), else by "spacings" and "axis mins"."""
     directions = header.get("space directions")
     if directions is not None:
         directions = np.asarray(directions, dtype=np.float64)
         if directions.shape != (3, 3):
-            raise ValueError(f"{path.name}: expected 3 space directions of 3 numbers, got shape {directions.shape}")
+            raise ValueError(f"{name}: expected 3 space directions of 3 numbers, got shape {directions.shape}")
         translation = np.asarray(header.get("space origin", _ZERO), dtype=np.float64)
         if translation.shape != (3,) or not np.all(np.isfinite(translation)):
-            translation = np.zeros(3)
-        data, spacing, origin, notes = _axis_aligned(path.name, data, directions.T, translation)
-    elif header.get("spacings") is not None:
+            raise ValueError(f"{name}: expected a space origin of 3 finite numbers, got "
+                             f"{' '.join(f'{v:g}' for v in translation.reshape(-1))}")
+        return _axis_aligned(name, data, directions.T, translation)
+    spacing, origin = _UNIT, _ZERO
+    if header.get("spacings") is not None:
         spacing = tuple(float(s) for s in header["spacings"])
         if header.get("axis mins") is not None:
-            origin = tuple(float(s) for s in header["axis mins"])
-    return data, spacing, origin, notes
+            # A cell-centred axis's min is the edge of its first cell, half a spacing before that sample.
+            centers = str(header.get("centers", "")).split() or list(header.get("centerings", ["node"] * 3))
+            origin = tuple(float(m) + (s / 2 if c == "cell" else 0.0)
+                           for m, s, c in zip(header["axis mins"], spacing, centers))
+    return data, spacing, origin, []
 
 
 def _nrrd_data_path(path: Path, header: dict) -> Path | None:
@@ -653,12 +680,17 @@ def _read_nifti(path: Path) -> _Result:
         raise ValueError(f"{path.name}: expected a 3-D NIfTI volume, got shape {tuple(data.shape)} (i, j, k, ...)")
     data = data.transpose(2, 1, 0)  # NIfTI [i, j, k] (x fastest in Fortran order) -> (nz, ny, nx)
     zooms = tuple(float(z) for z in header.get_zooms()[:3])
-    if int(header.get("sform_code", 0)) == 0 and int(header.get("qform_code", 0)) == 0:
+    sform = int(header.get("sform_code", 0)) > 0
+    if not sform and int(header.get("qform_code", 0)) == 0:
         # NIfTI "method 1" (no transform in the header): x = pixdim * index, no flip, no offset
         # (nibabel's fallback affine would follow the old Analyze radiological convention instead).
         return data, zooms, _ZERO, fixes
+    # image.affine is the sform where its code is set (method 3), else the qform (method 2). The
+    # qform scales a rotation by pixdim exactly; an sform is any affine, and pixdim need not
+    # agree with it: its axes' lengths are the spacing.
     affine = np.asarray(image.affine, dtype=np.float64)
-    data, spacing, origin, notes = _axis_aligned(path.name, data, affine[:3, :3], affine[:3, 3], zooms)
+    data, spacing, origin, notes = _axis_aligned(path.name, data, affine[:3, :3], affine[:3, 3],
+                                                 None if sform else zooms)
     return data, spacing, origin, fixes + notes
 
 
@@ -854,8 +886,10 @@ def _natural_key(path: Path) -> list[Any]:
 
 
 def _tiff_slices(path: Path) -> list[Path]:
-    """The slices of a TIFF folder, in natural name order."""
-    return sorted((p for p in path.iterdir() if p.is_file() and p.suffix.lower() in (".tif", ".tiff")),
+    """The slices of a TIFF folder, in natural name order; hidden files (macOS's '._name.tif'
+    resource forks) are none."""
+    return sorted((p for p in path.iterdir()
+                   if not p.name.startswith(".") and p.is_file() and p.suffix.lower() in (".tif", ".tiff")),
                   key=_natural_key)
 
 
@@ -896,27 +930,28 @@ def _read_tiff_folder(path: Path) -> _Result:
 
 def _read_metaimage(path: Path) -> _Result:
     metaimageio = _require("metaimageio", path, "MetaImage")
-    _metaimage_precheck(path)
-    try:
-        _, meta = metaimageio.read(str(path), slices=())  # the header only
-    except Exception as e:
-        raise _library_error(path, "MetaImage", e) from None
-    sizes = [int(n) for n in np.atleast_1d(meta.get("DimSize", []))]
-    if len(sizes) != 3 or meta.get("NDims", 3) != 3:
+    # The checks before the read take the header's fields as they stand: metaimageio reads no
+    # header without its data where the data are compressed.
+    fields = _metaimage_fields(path)
+    sizes = _metaimage_sizes(path, fields)
+    if len(sizes) != 3 or fields.get("ndims", "3") != "3":
         raise ValueError(f"{path.name}: expected a 3-D MetaImage (NDims = 3), got DimSize {tuple(sizes)}")
-    channels = int(meta.get("ElementNumberOfChannels", 1) or 1)
-    if channels != 1:
-        raise ValueError(f"{path.name}: expected one channel per sample, got ElementNumberOfChannels = {channels}")
-    if "ElementType" not in meta:
-        raise ValueError(f"{path.name}: the header has no ElementType")
-    itemsize = np.dtype(meta["ElementType"]).itemsize
+    kind = metaimageio.reader.TYPES.get(fields.get("elementtype", "").upper())
+    if kind is None:
+        raise ValueError(f"{path.name}: expected an ElementType of {', '.join(metaimageio.reader.TYPES)}, got "
+                         f"{fields.get('elementtype', 'none')}")
+    itemsize = np.dtype(kind).itemsize
     data_file = _metaimage_data_file(path)
     if data_file is not None:
         if data_file != path and not data_file.is_file():
             raise ValueError(f"{path.name}: the header names the data file {data_file.name}, which does not exist")
-        available = data_file.stat().st_size - (_metaimage_header_bytes(path) if data_file == path else 0) \
-            - int(meta.get("HeaderSize", 0) or 0)
-        if meta.get("CompressedData"):
+        try:
+            skip = max(int(fields.get("headersize", 0)), 0)  # -1 ("skip to the data") reads as 0 in metaimageio
+        except ValueError:
+            raise ValueError(f"{path.name}: expected a whole number in HeaderSize, got "
+                             f"{fields['headersize']!r}") from None
+        available = data_file.stat().st_size - (_metaimage_header_bytes(path) if data_file == path else 0) - skip
+        if fields.get("compresseddata", "").upper() == "TRUE":
             _check_bytes(path.name, sizes[::-1], itemsize, None, compressed=max(available, 0))
         else:
             _check_bytes(path.name, sizes[::-1], itemsize, available)
@@ -926,6 +961,9 @@ def _read_metaimage(path: Path) -> _Result:
         raise
     except Exception as e:
         raise _library_error(path, "MetaImage", e) from None
+    channels = int(meta.get("ElementNumberOfChannels", 1) or 1)
+    if channels != 1:
+        raise ValueError(f"{path.name}: expected one channel per sample, got ElementNumberOfChannels = {channels}")
     spacing = meta.get("ElementSpacing", meta.get("ElementSize", _UNIT))
     origin = next((meta[key] for key in ("Offset", "Position", "Origin") if key in meta), _ZERO)
     matrix = next((meta[key] for key in ("TransformMatrix", "Orientation", "Rotation") if key in meta), None)
@@ -938,31 +976,37 @@ def _read_metaimage(path: Path) -> _Result:
     return data, spacing, origin, notes
 
 
-def _metaimage_precheck(path: Path) -> None:
-    """Refuse a file that is no MetaImage header (metaimageio fails on it with an internal error)
-    and absurd DimSize values before metaimageio sees them (even its header-only read loops over
-    every z slice). Only these are looked at here; metaimageio parses the rest."""
-    lines = _metaimage_header_lines(path)
-    if not any(line.split("=", 1)[0].strip().lower() == "elementdatafile" for line in lines):
+def _metaimage_fields(path: Path) -> dict[str, str]:
+    """The header's 'Key = Value' fields by lower-case key (metaimageio takes keys in any case)."""
+    fields = {}
+    for line in _metaimage_header_lines(path):
+        key, _, value = line.partition("=")
+        if not line.startswith("#"):
+            fields[key.strip().lower()] = value.strip()
+    return fields
+
+
+def _metaimage_sizes(path: Path, fields: dict[str, str]) -> list[int]:
+    """DimSize. Refuses a file that is no MetaImage header (metaimageio fails on it with an
+    internal error) and absurd DimSize values before metaimageio sees them."""
+    if "elementdatafile" not in fields:
         raise ValueError(f"{path.name}: not a MetaImage header: expected 'Key = Value' lines ending with "
                          "ElementDataFile (the data's file, or LOCAL), found no ElementDataFile line")
-    for line in lines:
-        key, _, value = line.partition("=")
-        if key.strip().lower() == "dimsize":
-            try:
-                sizes = [int(v) for v in value.split()]
-            except ValueError:
-                raise ValueError(f"{path.name}: expected whole numbers in DimSize, got {value.strip()!r}") from None
-            if any(n < 0 for n in sizes):
-                raise ValueError(f"{path.name}: the header gives negative sizes {tuple(sizes)}")
-            data_file = _metaimage_data_file(path)
-            if data_file is not None and data_file.is_file() and math.prod(sizes) > data_file.stat().st_size:
-                # Not even one byte per sample (compressed data aside, which deflate bounds above).
-                if math.prod(sizes) > _DEFLATE_MAX_RATIO * data_file.stat().st_size + 1024:
-                    raise ValueError(f"{path.name}: the header promises {math.prod(sizes)} samples (DimSize "
-                                     f"{' '.join(map(str, sizes))}) but the data file holds "
-                                     f"{data_file.stat().st_size} bytes")
-            return
+    value = fields.get("dimsize", "")
+    try:
+        sizes = [int(v) for v in value.split()]
+    except ValueError:
+        raise ValueError(f"{path.name}: expected whole numbers in DimSize, got {value!r}") from None
+    if any(n < 0 for n in sizes):
+        raise ValueError(f"{path.name}: the header gives negative sizes {tuple(sizes)}")
+    data_file = _metaimage_data_file(path)
+    if data_file is not None and data_file.is_file() and math.prod(sizes) > data_file.stat().st_size:
+        # Not even one byte per sample (compressed data aside, which deflate bounds above).
+        if math.prod(sizes) > _DEFLATE_MAX_RATIO * data_file.stat().st_size + 1024:
+            raise ValueError(f"{path.name}: the header promises {math.prod(sizes)} samples (DimSize "
+                             f"{' '.join(map(str, sizes))}) but the data file holds "
+                             f"{data_file.stat().st_size} bytes")
+    return sizes
 
 
 def _metaimage_data_file(path: Path) -> Path | None:
@@ -1040,15 +1084,17 @@ def _read_vti(path: Path) -> _Result:
         raise ValueError(f"{path.name}: the extent promises {nx * ny * nz} samples ({nx}x{ny}x{nz}) but the file "
                          f"holds {data.size}")
     data = np.array(data).reshape(nz, ny, nx)
-    spacing, origin = image.GetSpacing(), image.GetOrigin()
-    notes: list[str] = []
+    spacing = image.GetSpacing()
+    direction = np.eye(3)
     if hasattr(image, "GetDirectionMatrix"):
         m = image.GetDirectionMatrix()
         direction = np.array([[m.GetElement(r, c) for c in range(3)] for r in range(3)])
-        if not np.allclose(direction, np.eye(3), atol=1e-6):
-            data, spacing, origin, notes = _axis_aligned(path.name, data, direction * np.asarray(spacing),
-                                                         np.asarray(origin), None)
-    return data, spacing, origin, notes
+    # VTK's origin is the position of index 0; the samples start at the extent's first index.
+    matrix = direction * np.asarray(spacing)
+    origin = np.asarray(image.GetOrigin()) + matrix @ np.asarray(image.GetExtent()[::2], dtype=np.float64)
+    if not np.allclose(direction, np.eye(3), atol=1e-6):
+        return _axis_aligned(path.name, data, matrix, origin, None)
+    return data, spacing, tuple(origin), []
 
 
 def _read_zarr(path: Path, dataset: str | None) -> _Read:

@@ -7,6 +7,7 @@ x changes fastest (C order [z][y][x]) and multi-byte types are little-endian unl
 from __future__ import annotations
 
 import gzip
+import math
 import re
 import zlib
 from pathlib import Path
@@ -68,7 +69,7 @@ def read_raw(path: str | Path, shape: tuple[int, int, int] | None = None, dtype:
     if len(shape) != 3 or any(n < 0 for n in shape):
         raise ValueError(f"{path.name}: expected a shape of 3 sizes >= 0 (nz, ny, nx), got {shape}")
     kind = _dtype(path.name, dtype, byte_order)
-    expected = int(np.prod(shape, dtype=np.int64)) * kind.itemsize
+    expected = math.prod(shape) * kind.itemsize  # Python ints: numpy's int64 wraps for huge names
     if path.suffix.lower() == ".gz":
         try:
             with gzip.open(path, "rb") as f:

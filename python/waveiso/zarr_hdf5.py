@@ -28,6 +28,7 @@ HDF5 plugins). Without them: spacing 1, origin 0.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -80,6 +81,7 @@ def read_hdf5(h5py: Any, path: Path, dataset: str | None) -> _Volume:
                              f"{type(node).__name__}")
         else:
             _check_named(path.name, "dataset", dataset, node.shape or (), lambda: _hdf5_datasets(h5py, f))
+        _check_memory(path.name, node.name.lstrip("/"), node.shape, node.dtype)
         return (node[()], *_attribute_geometry(path.name, node.attrs, node.shape), node.name.lstrip("/"))
 
 
@@ -307,6 +309,7 @@ def _arranged(name: str, full: str, array: Any, axes: list[str], what: str) -> n
                              f"shape {shape}); waveiso reads one 3-D volume: pick one by slicing in numpy, e.g. "
                              f"waveiso.Volume(zarr.open_array({where!r}, mode='r')[{', '.join(index)}]) for "
                              f"{axis} = 0")
+    _check_memory(name, full, [n for a, n in zip(axes, shape) if a in _SPACE], array.dtype)
     data = np.asarray(array[tuple(slice(None) if a in _SPACE else 0 for a in axes)])
     kept = [a for a in axes if a in _SPACE]
     return data.transpose([kept.index(a) for a in ("z", "y", "x")])
@@ -319,9 +322,25 @@ def _plain(name: str, array: Any) -> _Volume:
     names = getattr(array.metadata, "dimension_names", None)
     axes = [str(n).lower() for n in names] if names and None not in names else []
     geometry = _attribute_geometry(name, dict(array.attrs), tuple(array.shape))
-    data = _arranged(name, array.path, array, axes, "dimension names") if set(_SPACE) <= set(axes) else \
-        np.asarray(array[...])
+    if set(_SPACE) <= set(axes):
+        data = _arranged(name, array.path, array, axes, "dimension names")
+    else:
+        _check_memory(name, array.path, array.shape, array.dtype)
+        data = np.asarray(array[...])
     return data, *geometry, array.path or None
+
+
+def _check_memory(name: str, where: str, shape: Any, dtype: Any) -> None:
+    """Refuse to read an array larger than the memory available: unwritten chunks take no room in
+    a file, so a file of kilobytes may declare petabytes, and Linux kills a process that fills
+    the memory rather than refuse it the allocation."""
+    from waveiso.render import _available_memory  # not at the top: waveiso.render imports waveiso.formats
+
+    needed = math.prod(shape) * np.dtype(dtype).itemsize
+    available = _available_memory()
+    if available is not None and needed > available:
+        raise ValueError(f"{name}: the array {where or '/'!r} of shape {tuple(shape)} {np.dtype(dtype).name} needs "
+                         f"{needed} bytes, but only {max(available, 0)} bytes of memory are available")
 
 
 def _transform(name: str, transforms: list, ndim: int) -> tuple[list[float], list[float]]:

@@ -332,6 +332,13 @@ def _nrrd_bytes(tmp_path: Path) -> bytes:
     return (tmp_path / "ok.nrrd").read_bytes()
 
 
+def _nrrd_file(path: Path, fields: str, data: bytes, newline: str = "\n") -> Path:
+    """An attached NRRD file of uint8 samples with the header ``fields`` ("sizes: 4 3 2; ...")."""
+    lines = ["NRRD0004", "type: uint8", "dimension: 3", "encoding: raw", *fields.split("; ")]
+    path.write_bytes((newline.join(lines) + newline * 2).encode() + data)
+    return path
+
+
 def _make_bad(tmp_path: Path, case: str) -> Path:
     a = samples("uint16")
     nib, metaimageio, nrrd, tifffile = (library(n) if n in BAD_LIBRARIES.get(case, ()) else None
@@ -395,6 +402,31 @@ def _make_bad(tmp_path: Path, case: str) -> Path:
     if case == "npz with many arrays":
         np.savez(tmp_path / "m.npz", a=a, b=a)
         return tmp_path / "m.npz"
+    if case == "empty nrrd":
+        (tmp_path / "e.nrrd").write_bytes(b"")
+        return tmp_path / "e.nrrd"
+    if case == "nrrd axis of 0 samples":
+        return _nrrd_file(tmp_path / "z.nrrd", "sizes: 0 3 2", b"")
+    if case == "nrrd space origin nan":
+        return _nrrd_file(tmp_path / "n.nrrd", "sizes: 4 3 2; space dimension: 3; "
+                          "space directions: (2,0,0) (0,3,0) (0,0,4); space origin: (nan,nan,nan)", bytes(24))
+    if case == "nrrd colour axis":
+        return _nrrd_file(tmp_path / "c.nrrd", "sizes: 3 8 4; kinds: RGB-color domain domain", bytes(96))
+    if case == "raw name beyond int64":  # 2^64 bytes: numpy's int64 product wraps to 0
+        (tmp_path / "v_4294967296x4294967296x1_uint8.raw").write_bytes(b"")
+        return tmp_path / "v_4294967296x4294967296x1_uint8.raw"
+    if case == "raw.gz name of a petabyte":
+        (tmp_path / "v_100000x100000x100000_uint8.raw.gz").write_bytes(gzip.compress(bytes(100)))
+        return tmp_path / "v_100000x100000x100000_uint8.raw.gz"
+    if case == "raw axis of 0 samples":
+        (tmp_path / "v_0x4x4_uint8.raw").write_bytes(b"")
+        return tmp_path / "v_0x4x4_uint8.raw"
+    if case == "npz member not an array":
+        import zipfile
+
+        with zipfile.ZipFile(tmp_path / "g.npz", "w") as z:
+            z.writestr("volume.npy", b"garbage")
+        return tmp_path / "g.npz"
     if case == "zero spacing in the header":
         nrrd.write(str(tmp_path / "z.nrrd"), a, {"spacings": [0.0, 1.0, 1.0]}, index_order="C")
         return tmp_path / "z.nrrd"
@@ -423,13 +455,29 @@ BAD = {
     "mismatched slices": ("mixed/s2.tif: expected a 9x7 uint16 slice like s1.tif, got 9x3 uint16",),
     "npz with many arrays": ("expected an array named 'volume' or a single array, found a, b",),
     "zero spacing in the header": ("expected a positive finite spacing, got 0 1 1 in the header",),
+    "empty nrrd": ("e.nrrd: expected a NRRD header (a first line like NRRD0004), found an empty file",),
+    "nrrd axis of 0 samples": ("z.nrrd: expected at least one sample along each axis, got shape (2, 3, 0) "
+                               "(nz, ny, nx)",),
+    "nrrd space origin nan": ("n.nrrd: expected a space origin of 3 finite numbers, got nan nan nan",),
+    "nrrd colour axis": ("c.nrrd: expected axes of sample positions (kinds domain, space or time), found kinds "
+                         "RGB-color domain domain for sizes 3 8 4",),
+    "raw name beyond int64": ("expected 18446744073709551616 bytes for shape (1, 4294967296, 4294967296) uint8, "
+                              "got 0",),
+    "raw.gz name of a petabyte": ("v_100000x100000x100000_uint8.raw.gz: the name promises 1000000000000000 bytes "
+                                  "(sizes (100000, 100000, 100000)) but ",),
+    "raw axis of 0 samples": ("v_0x4x4_uint8.raw: expected at least one sample along each axis, got shape "
+                              "(4, 4, 0) (nz, ny, nx)",),
+    "npz member not an array": ("g.npz: expected its member 'volume' to be a .npy array, found 7 bytes that do not "
+                                "start with numpy's magic bytes \\x93NUMPY",),
 }
 
 
 # The libraries each bad file needs, to be written and read (the others need none).
 BAD_LIBRARIES = {
     "truncated nrrd": ("nrrd",), "lying nrrd": ("nrrd",), "not an nrrd": ("nrrd",),
-    "zero spacing in the header": ("nrrd",), "truncated nifti": ("nibabel",), "not a nifti": ("nibabel",),
+    "zero spacing in the header": ("nrrd",), "empty nrrd": ("nrrd",), "nrrd axis of 0 samples": ("nrrd",),
+    "nrrd space origin nan": ("nrrd",), "nrrd colour axis": ("nrrd",),
+    "truncated nifti": ("nibabel",), "not a nifti": ("nibabel",),
     "truncated mha": ("metaimageio",), "lying mhd": ("metaimageio",), "not a MetaImage header": ("metaimageio",),
     "truncated tiff": ("tifffile",), "single 2-D tiff": ("tifffile",), "mismatched slices": ("tifffile",),
 }
@@ -549,3 +597,96 @@ def test19_source_files(tmp_path: Path, nrrd, metaimageio, tifffile) -> None:
         tifffile.imwrite(tmp_path / "stack" / f"s{k}.tif", image)
     assert source_files(tmp_path / "stack") == [tmp_path / "stack" / f"s{k}.tif" for k in range(SHAPE[0])]
     assert source_files(tmp_path / "v.npy") == [tmp_path / "v.npy"]
+
+
+def test20_compressed_metaimage(tmp_path: Path, metaimageio) -> None:
+    a = samples("int16")
+    for name in ("z.mha", "z.mhd"):
+        metaimageio.write(str(tmp_path / name), a, CompressedData=True, ElementSpacing=list(SPACING),
+                          Offset=list(ORIGIN))
+        check(read_quietly(tmp_path / name), a)
+
+
+def test21_vti_whose_extent_does_not_start_at_0(tmp_path: Path) -> None:
+    """VTK's origin is the position of index 0: the first sample, at the extent's first index,
+    lies that many steps along the direction matrix from it."""
+    require_module("vtkmodules", "vtk")
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+    from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
+
+    a = np.arange(24, dtype=np.uint16).reshape(2, 3, 4)
+    for name, direction in (("v.vti", None), ("flip.vti", (-1, 0, 0, 0, 1, 0, 0, 0, 1))):
+        image = vtkImageData()
+        image.SetExtent(10, 13, 0, 2, 0, 1)
+        image.SetSpacing(2, 1, 1)
+        image.SetOrigin(*ORIGIN)
+        if direction is not None:
+            image.SetDirectionMatrix(*direction)
+        image.GetPointData().SetScalars(numpy_to_vtk(a.reshape(-1)))
+        writer = vtkXMLImageDataWriter()
+        writer.SetFileName(str(tmp_path / name))
+        writer.SetInputData(image)
+        assert writer.Write() == 1
+    f = read_quietly(tmp_path / "v.vti")
+    np.testing.assert_array_equal(f.array, a)
+    assert f.spacing == (2, 1, 1) and f.origin == (ORIGIN[0] + 20, ORIGIN[1], ORIGIN[2])
+    f = read_quietly(tmp_path / "flip.vti")  # x runs backwards from ORIGIN - 20: flipped, last sample first
+    np.testing.assert_array_equal(f.array, a[:, :, ::-1])
+    assert f.spacing == (2, 1, 1) and f.origin == (ORIGIN[0] - 20 - 3 * 2, ORIGIN[1], ORIGIN[2])
+
+
+def test22_nrrd_crlf_header_and_compressed_data(tmp_path: Path, nrrd) -> None:
+    """A CRLF header ends at its first empty line, whatever the data hold (here "\\n\\n"); the
+    deflate bound on compressed sizes is gzip's only (bzip2 compresses 128^3 zeros to 48 bytes)."""
+    newlines = _nrrd_file(tmp_path / "crlf.nrrd", "sizes: 4 3 2", bytes([10] * 24), newline="\r\n")
+    np.testing.assert_array_equal(read_quietly(newlines).array, np.full((2, 3, 4), 10, np.uint8))
+    zeros = np.zeros((128, 128, 128), np.uint8)
+    nrrd.write(str(tmp_path / "bz.nrrd"), zeros, {"encoding": "bzip2"}, index_order="C")
+    assert (tmp_path / "bz.nrrd").stat().st_size < 1000
+    np.testing.assert_array_equal(read_quietly(tmp_path / "bz.nrrd").array, zeros)
+    nrrd.write(str(tmp_path / "gz.nrrd"), zeros[:2, :3, :4], {"encoding": "gzip"}, index_order="C")
+    lying = (tmp_path / "gz.nrrd").read_bytes().replace(b"sizes: 4 3 2", b"sizes: 40000 30000 20000")
+    (tmp_path / "lie.nrrd").write_bytes(lying)
+    with pytest.raises(ValueError, match=r"^lie.nrrd: the header promises 24000000000000 bytes \(sizes \(40000, "
+                                         r"30000, 20000\)\) but \d+ compressed bytes hold at most \d+$"):
+        read_file(tmp_path / "lie.nrrd")
+
+
+def test23_nrrd_axis_mins_of_cell_centred_axes(tmp_path: Path, nrrd) -> None:
+    """A cell-centred axis's min is the edge of its first cell: the sample is half a spacing on."""
+    fields = "sizes: 4 3 2; spacings: 2 3 4; axis mins: 1 1 1"
+    for name, centers in (("c.nrrd", "centers: cell node cell"), ("cc.nrrd", "centerings: cell node cell")):
+        f = read_quietly(_nrrd_file(tmp_path / name, f"{fields}; {centers}", bytes(24)))
+        assert f.spacing == (2, 3, 4) and f.origin == (2, 1, 3), name
+    assert read_quietly(_nrrd_file(tmp_path / "n.nrrd", fields, bytes(24))).origin == (1, 1, 1)
+
+
+def test24_tiff_folder_passes_over_hidden_files(tmp_path: Path, tifffile) -> None:
+    a = samples("uint8")
+    for z in range(SHAPE[0]):
+        tifffile.imwrite(tmp_path / f"s{z}.tif", a[z])
+    (tmp_path / "._s0.tif").write_bytes(b"\0\5\26\7" + bytes(100))  # a macOS resource fork (AppleDouble)
+    check(read_quietly(tmp_path), a, (1, 1, 1), (0, 0, 0))
+
+
+def test25_nifti_spacing_is_that_of_the_transform_in_use(tmp_path: Path, nib) -> None:
+    """With sform_code > 0 the sform (any affine) places the grid, and pixdim need not agree with
+    it: the spacing is the length of its axes. A qform alone scales a rotation by pixdim."""
+    a = samples("int16")
+    c, s = np.cos(0.3), np.sin(0.3)
+    rotated = nifti_affine()
+    rotated[:3, :3] = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ np.diag(SPACING)
+    image = nib.Nifti1Image(a.transpose(2, 1, 0), None)
+    image.set_qform(np.diag([4.0, 5.0, 6.0, 1.0]), code=1)  # pixdim 4 5 6
+    image.set_sform(rotated, code=2)
+    nib.save(image, str(tmp_path / "sform.nii"))
+    assert nib.load(str(tmp_path / "sform.nii")).header.get_zooms() == (4, 5, 6)
+    with pytest.warns(FormatWarning, match="rotated or sheared"):
+        check(read_file(tmp_path / "sform.nii"), a)
+    image = nib.Nifti1Image(a.transpose(2, 1, 0), None)
+    image.set_qform(rotated, code=1)
+    nib.save(image, str(tmp_path / "qform.nii"))
+    with pytest.warns(FormatWarning, match="rotated or sheared"):
+        f = read_file(tmp_path / "qform.nii")
+    assert f.spacing == SPACING and f.origin == pytest.approx(ORIGIN)  # pixdim, exactly

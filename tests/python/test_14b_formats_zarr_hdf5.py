@@ -587,3 +587,21 @@ def test17_hdf5_source_files_are_the_files_its_data_comes_from(capsys: pytest.Ca
                        "-o", tmp_path / "o.png", "--depth", elsewhere / "ext.npy")
     assert code == 1 and "--depth: refusing to overwrite the input file ext.npy (read for " in err, err
     assert (elsewhere / "ext.npy").read_bytes() == before and not (tmp_path / "o.png").exists()
+
+
+def test18_arrays_larger_than_the_memory_are_refused_before_they_are_read(tmp_path: Path, zarr, h5py,
+                                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """Unwritten chunks take no room: files of kilobytes that declare a petabyte."""
+    monkeypatch.setattr("waveiso.render._available_memory", lambda: 2**30)
+    huge = (100000, 100000, 100000)
+    with h5py.File(tmp_path / "v.h5", "w") as f:
+        f.create_dataset("g/v", shape=huge, dtype="u1", chunks=(64, 64, 64))
+    zarr.create_array(str(tmp_path / "plain.zarr"), shape=huge, chunks=(64, 64, 64), dtype="u1")
+    zarr.create_array(str(tmp_path / "named.zarr"), shape=(1,) + huge, chunks=(1, 64, 64, 64), dtype="u2",
+                      dimension_names=("c", "z", "y", "x"))
+    for name, where, dtype, needed in (("v.h5", "g/v", "uint8", 10**15), ("plain.zarr", "/", "uint8", 10**15),
+                                       ("named.zarr", "/", "uint16", 2 * 10**15)):
+        with pytest.raises(ValueError, match=rf"^{name}: the array '{where}' of shape \(100000, 100000, 100000\) "
+                                             rf"{dtype} needs {needed} bytes, but only 1073741824 bytes of memory "
+                                             r"are available$"):
+            read_file(tmp_path / name)
