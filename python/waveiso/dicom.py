@@ -29,24 +29,30 @@ rotation dropped, with a FormatWarning). World coordinates are DICOM's patient c
 in mm), not NIfTI's RAS. Slices must share their size, orientation and pixel spacing; each of
 these and the position is given by every slice or by none (then it defaults, with a
 FormatWarning: the identity orientation, spacing 1, and, without positions, InstanceNumber order
-SpacingBetweenSlices (else SliceThickness, else 1) apart from the origin). No two slices may lie
-at the same position (several echoes or time points in one series); unevenly spaced slices (a
-missing one) are placed at their mean spacing, with a FormatWarning, since a volume is a regular
-grid. Multi-frame files take the same attributes per frame from their functional groups
-(per-frame, else shared, else the top level); frames without any position (a legacy multi-frame
-image) are stacked from the top-level ImagePositionPatient along the normal, the declared step
-apart. What pydicom warns of while reading (malformed values) becomes a FormatWarning too.
+SpacingBetweenSlices (else SliceThickness, else 1) apart from the origin); a malformed value (not
+the numbers it needs) counts as none, and the warning quotes a malformed PixelSpacing. No two
+slices may lie at the same position (several echoes or time points in one series); unevenly
+spaced slices (a missing one) are placed at their mean spacing, with a FormatWarning, since a
+volume is a regular grid. Multi-frame files take the same attributes per frame from their
+functional groups (per-frame, else shared, else the top level); frames without any position (a
+legacy multi-frame image) are stacked from the top-level ImagePositionPatient along the normal,
+the declared step apart; a NumberOfFrames beyond the frames that the pixel data holds is refused
+before any frame is looked at. What pydicom warns of while reading (malformed values) becomes a
+FormatWarning too.
 
 Samples. The stored values go through each slice's RescaleSlope and RescaleIntercept (CT's
 Hounsfield units) as the modality LUT of the standard says. With slope 1 and whole-number
 intercepts the result stays integer, in the narrowest of uint8, int16, uint16 and int32 that
-holds it; otherwise it is float64. Colour images (SamplesPerPixel > 1) are refused. RLE pixel
-data pydicom decodes itself; JPEG (lossless, as most CT archives store it, and baseline), JPEG-LS
-and JPEG 2000 need a decoder plugin of pydicom's: waveiso[formats] installs GDCM (python-gdcm,
-BSD-licensed), which decodes all of them but 12-bit lossy JPEG (JPEG Extended) and HTJ2K, for
-which pylibjpeg with pylibjpeg-libjpeg (GPL-3, so not installed by waveiso) or with
-pylibjpeg-openjpeg is the plugin. Where a slice does not decode, the error names the file, its
-transfer syntax and the package to install.
+holds it; otherwise it is float64. Slices of different pixel types (BitsAllocated,
+PixelRepresentation) keep their values, stacked in the type NumPy promotes them to (uint16 and
+int16: int32); where that is float64 beside 64-bit integers (uint64 and a signed type, or a
+floating-point one), which it would round, they are refused. Colour images (SamplesPerPixel > 1)
+are refused. RLE pixel data pydicom decodes itself; JPEG (lossless, as most CT archives store
+it, and baseline), JPEG-LS and JPEG 2000 need a decoder plugin of pydicom's: waveiso[formats]
+installs GDCM (python-gdcm, BSD-licensed), which decodes all of them but 12-bit lossy JPEG (JPEG
+Extended) and HTJ2K, for which pylibjpeg with pylibjpeg-libjpeg (GPL-3, so not installed by
+waveiso) or with pylibjpeg-openjpeg is the plugin. Where a slice does not decode, the error names
+the file, its transfer syntax and the package to install.
 """
 
 from __future__ import annotations
@@ -54,6 +60,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from io import BytesIO
 from pathlib import Path
 from typing import Any, Callable
 
@@ -116,6 +123,7 @@ class _Image:
     position: np.ndarray | None  # ImagePositionPatient, the centre of the first pixel
     orientation: np.ndarray | None  # ImageOrientationPatient: row direction, column direction
     pixel_spacing: np.ndarray | None  # (between rows, between columns)
+    spacing_as_written: str  # PixelSpacing as written ("" where absent), for a warning to quote where malformed
     slope: float
     intercept: float
     instance: int | None
@@ -142,7 +150,7 @@ def _description(ds: Any, count: int, what: str) -> str:
     number, text = ds.get("SeriesNumber"), str(ds.get("SeriesDescription", "")).strip()
     series = " ".join(part for part in (f"SeriesNumber {number}" if number is not None else "",
                                         repr(text) if text else "") if part)
-    syntax = getattr(getattr(ds, "file_meta", None), "TransferSyntaxUID", None)
+    syntax = _syntax(ds)
     parts = [str(ds.get("Modality", "")).strip(), series, f"{count} {what}", getattr(syntax, "name", "")]
     return ", ".join(part for part in parts if part)
 
@@ -283,12 +291,20 @@ def _numbers(value: Any, count: int) -> np.ndarray | None:
     """A multi-valued DICOM attribute as `count` finite floats, or None where absent or malformed."""
     if value is None:
         return None
-    items = [value] if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__") else list(value)
     try:
-        numbers = np.asarray([float(v) for v in items], dtype=np.float64)
+        numbers = np.asarray([float(v) for v in _items(value)], dtype=np.float64)
     except (TypeError, ValueError):
         return None
     return numbers if numbers.size == count and np.all(np.isfinite(numbers)) else None
+
+
+def _written(value: Any) -> str:
+    """A multi-valued DICOM attribute as a header writes it, values separated by backslashes."""
+    return "" if value is None else "\\".join(str(v) for v in _items(value))
+
+
+def _items(value: Any) -> list[Any]:
+    return [value] if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__") else list(value)
 
 
 def _scalar(value: Any, default: float) -> float:
@@ -309,21 +325,30 @@ def _instance(ds: Any) -> int | None:
 def _pixels(pydicom: Any, file: Path, label: str, notes: list[str]) -> Callable[[], np.ndarray]:
     """Reads `file` again, whole, and decodes its stored values (for want of memory, the headers
     of a folder were read without them)."""
-    def decode() -> np.ndarray:
-        ds = _read(pydicom, file, label, notes, pixels=True)
-        try:
-            return ds.pixel_array
-        except Exception as e:
-            syntax = getattr(getattr(ds, "file_meta", None), "TransferSyntaxUID", None)
-            name = getattr(syntax, "name", str(syntax)) if syntax is not None else "unknown transfer syntax"
-            plugin = _PLUGINS.get(str(syntax), _GDCM)
-            if _no_decoder(pydicom, syntax):
-                raise ValueError(f"{label}: cannot decode its pixel data: {name} needs a decoder plugin of "
-                                 f"pydicom's, and none is installed ({plugin})") from None
-            hint = f"; {plugin}" if str(syntax) in _PLUGINS else ""
-            raise ValueError(f"{label}: cannot decode its pixel data ({name}: {_text(e)}){hint}") from None
+    return lambda: _decoded(pydicom, _read(pydicom, file, label, notes, pixels=True), label)
 
-    return decode
+
+def _decoded(pydicom: Any, ds: Any, label: str) -> np.ndarray:
+    """The stored values of the dataset `ds`, read whole; where they do not decode, an error
+    naming the transfer syntax and the package to install."""
+    try:
+        return ds.pixel_array
+    except Exception as e:
+        syntax = _syntax(ds)
+        plugin = _PLUGINS.get(str(syntax), _GDCM)
+        if _no_decoder(pydicom, syntax):
+            raise ValueError(f"{label}: cannot decode its pixel data: {_syntax_name(syntax)} needs a decoder plugin "
+                             f"of pydicom's, and none is installed ({plugin})") from None
+        hint = f"; {plugin}" if str(syntax) in _PLUGINS else ""
+        raise ValueError(f"{label}: cannot decode its pixel data ({_syntax_name(syntax)}: {_text(e)}){hint}") from None
+
+
+def _syntax(ds: Any) -> Any:
+    return getattr(getattr(ds, "file_meta", None), "TransferSyntaxUID", None)
+
+
+def _syntax_name(syntax: Any) -> str:
+    return getattr(syntax, "name", str(syntax)) if syntax is not None else "unknown transfer syntax"
 
 
 def _no_decoder(pydicom: Any, syntax: Any) -> bool:
@@ -347,6 +372,7 @@ def _slice_image(pydicom: Any, file: Path, label: str, ds: Any, notes: list[str]
     return _Image(label=label, position=_numbers(ds.get("ImagePositionPatient"), 3),
                   orientation=_numbers(ds.get("ImageOrientationPatient"), 6),
                   pixel_spacing=_numbers(ds.get("PixelSpacing"), 2),
+                  spacing_as_written=_written(ds.get("PixelSpacing")),
                   slope=_scalar(ds.get("RescaleSlope"), 1.0), intercept=_scalar(ds.get("RescaleIntercept"), 0.0),
                   instance=_instance(ds), declared_step=_declared_step(ds),
                   pixels=_pixels(pydicom, file, label, notes))
@@ -369,13 +395,14 @@ def _frame_images(pydicom: Any, file: Path, label: str, ds: Any, notes: list[str
     if per_frame and len(per_frame) != frames:
         raise ValueError(f"{label}: NumberOfFrames is {frames} but PerFrameFunctionalGroupsSequence has "
                          f"{len(per_frame)} items")
+    whole = [_read(pydicom, file, label, notes, pixels=True)]  # popped to decode: its bytes go then
+    _check_frames(pydicom, whole[0], label, frames)
     decoded: list[np.ndarray] = []
-    decode = _pixels(pydicom, file, label, notes)
 
     def frame_pixels(k: int) -> Callable[[], np.ndarray]:
         def get() -> np.ndarray:
             if not decoded:
-                data = decode()
+                data = _decoded(pydicom, whole.pop(), label)
                 if data.ndim != 3 or data.shape[0] != frames:
                     raise ValueError(f"{label}: expected {frames} frames of pixel data, got shape {data.shape}")
                 decoded.append(data)
@@ -395,11 +422,12 @@ def _frame_images(pydicom: Any, file: Path, label: str, ds: Any, notes: list[str
     for k in range(frames):
         step = [_scalar(attribute(k, "PixelMeasuresSequence", name), 0.0)
                 for name in ("SpacingBetweenSlices", "SliceThickness")]
+        spacing = attribute(k, "PixelMeasuresSequence", "PixelSpacing")
         images.append(_Image(
             label=f"{label} frame {k + 1}",
             position=_numbers(attribute(k, "PlanePositionSequence", "ImagePositionPatient", top_level=False), 3),
             orientation=_numbers(attribute(k, "PlaneOrientationSequence", "ImageOrientationPatient"), 6),
-            pixel_spacing=_numbers(attribute(k, "PixelMeasuresSequence", "PixelSpacing"), 2),
+            pixel_spacing=_numbers(spacing, 2), spacing_as_written=_written(spacing),
             slope=_scalar(attribute(k, "PixelValueTransformationSequence", "RescaleSlope"), 1.0),
             intercept=_scalar(attribute(k, "PixelValueTransformationSequence", "RescaleIntercept"), 0.0),
             instance=k, declared_step=next((s for s in step if s > 0), None), pixels=frame_pixels(k)))
@@ -421,6 +449,33 @@ def _frame_images(pydicom: Any, file: Path, label: str, ds: Any, notes: list[str
     for k, image in enumerate(images):
         image.position = origin + k * step * normal
     return images
+
+
+def _check_frames(pydicom: Any, ds: Any, label: str, frames: int) -> None:
+    """Refuses a NumberOfFrames beyond the frames that the pixel data of `ds` holds, before
+    anything runs per frame: a damaged header may declare millions for a few (and pydicom
+    allocates all of them before it decodes the first compressed one)."""
+    element = next((ds[name] for name in ("PixelData", "FloatPixelData", "DoubleFloatPixelData") if name in ds),
+                   None)
+    data = (element.value or b"") if element is not None else b""
+    if element is not None and element.is_undefined_length:
+        # Encapsulated: no fragment holds data of two frames (PS3.5 A.4), so the fragments after
+        # the Basic Offset Table bound the frames, whatever each one decodes to.
+        try:
+            buffer = BytesIO(data)
+            pydicom.encaps.parse_basic_offsets(buffer)
+            held, _ = pydicom.encaps.parse_fragments(buffer)
+        except Exception as e:
+            raise ValueError(f"{label}: cannot decode its pixel data ({_syntax_name(_syntax(ds))}: "
+                             f"{_text(e)})") from None
+        found = f"at most {held} frames (its {held} compressed fragments)"
+    else:  # in bits: frames of BitsAllocated 1 are packed, each need not start a byte
+        rows, columns, bits = (int(ds.get(name) or 0) for name in ("Rows", "Columns", "BitsAllocated"))
+        frame = rows * columns * bits  # SamplesPerPixel is 1 (_check_monochrome)
+        held = len(data) * 8 // frame if frame else 0
+        found = f"{held} frames of {columns}x{rows} {bits}-bit samples ({len(data)} bytes)"
+    if held < frames:
+        raise ValueError(f"{label}: NumberOfFrames is {frames} but its pixel data holds {found}")
 
 
 def _declared_step(ds: Any) -> float | None:
@@ -485,7 +540,13 @@ def _common_plane(images: list[_Image], notes: list[str]) -> tuple[np.ndarray, n
         orientation = _unit_orientation(first.label, orientation)
     first = _given_by_all(images, "pixel_spacing", "PixelSpacing")
     if first is None:
-        notes.append("the slices give no PixelSpacing; the pixels are placed 1 apart")
+        # A value that is not two finite numbers counts as none, as a malformed orientation or
+        # position does; the warning quotes it rather than say that there is none.
+        malformed = next((image for image in images if image.spacing_as_written), None)
+        given = ("the slices give no PixelSpacing" if malformed is None else
+                 f'PixelSpacing "{malformed.spacing_as_written}" of {malformed.label} is malformed (expected 2 '
+                 'finite numbers)')
+        notes.append(f"{given}; the pixels are placed 1 apart")
         return orientation, np.ones(2)
     given = first.pixel_spacing
     for image in images:
@@ -545,6 +606,16 @@ def _samples(images: list[_Image]) -> np.ndarray:
         elif plane.shape != stored.shape[1:]:
             raise ValueError(f"{image.label}: expected a {stored.shape[2]}x{stored.shape[1]} image like "
                              f"{images[0].label}, got {plane.shape[1]}x{plane.shape[0]}")
+        elif plane.dtype != stored.dtype:
+            # Slices may differ in BitsAllocated or PixelRepresentation. A viewer shows each slice's
+            # own values, so the stack widens to a type that holds all of them exactly (uint8 and
+            # uint16: uint16; uint16 and int16: int32) rather than wrap them into the first's type.
+            wider = np.result_type(stored.dtype, plane.dtype)
+            if wider.kind == "f" and any(t.kind in "iu" and t.itemsize == 8 for t in (stored.dtype, plane.dtype)):
+                raise ValueError(f"{image.label}: expected samples that one type holds exactly with those of the "
+                                 f"slices before it (from {images[0].label}, held as {stored.dtype}), got "
+                                 f"{plane.dtype} (float64 rounds 64-bit integers)")
+            stored = stored.astype(wider)
         stored[k] = plane
     return _modality(stored, np.asarray([i.slope for i in images]), np.asarray([i.intercept for i in images]))
 

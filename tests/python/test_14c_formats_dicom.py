@@ -3,9 +3,10 @@ itself. The slices' samples are a function of their world position (VALUE), so e
 order and geometry is one comparison: the value read at index (i, j, k) must be VALUE at
 origin + spacing * (i, j, k), whatever order the files, slices and axes were written in.
 Covered: ordering by position (not file name or InstanceNumber), flipped and permuted axes, the
-modality rescale (integer and float, per slice), several series and dataset=, multi-frame files
-(functional groups and legacy), missing geometry, and every refusal as a one-line ValueError
-that starts with the file or folder name; and the CLI (info, render, outputs onto a slice)."""
+modality rescale (integer and float, per slice), slices of different pixel types, several series
+and dataset=, multi-frame files (functional groups, legacy, RLE), missing and malformed geometry,
+and every refusal as a one-line ValueError that starts with the file or folder name; and the CLI
+(info, render, outputs onto a slice)."""
 
 from __future__ import annotations
 
@@ -98,6 +99,14 @@ def non_image(pydicom, sop_class: str, series: str | None = None):
     ds.SOPClassUID, ds.SOPInstanceUID = sop_class, meta.MediaStorageSOPInstanceUID
     if series is not None:
         ds.SeriesInstanceUID = series
+    return ds
+
+
+def typed(ds, stored: np.ndarray):
+    """`ds` holding `stored` in its own type: BitsAllocated and PixelRepresentation to match."""
+    ds.BitsAllocated = ds.BitsStored = 8 * stored.dtype.itemsize
+    ds.HighBit, ds.PixelRepresentation = ds.BitsStored - 1, int(stored.dtype.kind == "i")
+    ds.PixelData = np.ascontiguousarray(stored).tobytes()
     return ds
 
 
@@ -408,6 +417,22 @@ def refusal(tmp_path: Path, pydicom, case: str) -> tuple[Path, str]:
         (folder / "screenshot.tif").write_bytes(b"II*\x00")  # the folder is refused before any file is read
         return folder, "bad: expected a folder of TIFF slices or of DICOM files, found both (1 TIFF file: " \
                        "screenshot.tif, 4 DICOM files: IM0000, IM0001, ...); move the ones that are not part of"
+    if case == "64-bit integer slices beside signed ones":  # float64 would round them
+        write_series(pydicom, folder, world)
+        for n, stored in enumerate([np.full((NY, NX), 2**63 + 1, np.uint64), np.full((NY, NX), -1, np.int16)]):
+            ds = dataset(pydicom, np.zeros((NY, NX), np.uint16), position=FIRST + [0, 0, 100 + STEP * n])
+            write(typed(ds, stored), folder / f"t{n}")
+        return folder, "bad/t1: expected samples that one type holds exactly with those of the slices before it " \
+                       "(from bad/IM0000, held as uint64), got int16 (float64 rounds 64-bit integers)"
+    if case.startswith("more frames declared than held"):  # refused at once, not after 3 million frames
+        ds = dataset(pydicom, np.zeros((2, NY, NX), np.uint16), frames=2)
+        compressed = case.endswith("compressed")
+        if compressed:
+            ds.compress(pydicom.uid.RLELossless)
+        ds.NumberOfFrames = 3_000_000
+        held = "at most 2 frames (its 2 compressed fragments)" if compressed else \
+            "2 frames of 6x5 16-bit samples (120 bytes)"
+        return write(ds, tmp_path / "mf.dcm"), f"mf.dcm: NumberOfFrames is 3000000 but its pixel data holds {held}"
     if case == "dataset on a multi-frame file":
         path = enhanced(pydicom, tmp_path / "mf.dcm", world, order=range(NZ))
         return path, "mf.dcm: dataset= (--dataset) is for Zarr stores, HDF5 files and DICOM folders"
@@ -419,7 +444,8 @@ CASES = ["one slice file", "one slice folder", "two slices at one position", "a 
          "a slice cut short before its pixels", "a slice cut short in its header",
          "a slice cut short before its series", "no images", "a slice without a position",
          "the first slice without an orientation", "directions not unit", "a TIFF beside a series",
-         "dataset on a multi-frame file"]
+         "64-bit integer slices beside signed ones", "more frames declared than held",
+         "more frames declared than held, compressed", "dataset on a multi-frame file"]
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -743,3 +769,53 @@ def test27_syntaxes_gdcm_does_not_decode_name_their_plugin(tmp_path: Path, pydic
         assert message.startswith("scan/IM0: cannot decode its pixel data (JPEG Extended (Process 2 and 4): "), message
         assert message.endswith("); 12-bit lossy JPEG needs pylibjpeg with pylibjpeg-libjpeg (GPL-3): pip install "
                                 "pylibjpeg pylibjpeg-libjpeg"), message
+
+
+# ---- what damaged or unusual headers give ----------------------------------------------------------
+
+
+def test28_slices_of_different_pixel_types_keep_their_values(tmp_path: Path, pydicom) -> None:
+    """Slices of one series that differ in BitsAllocated or PixelRepresentation are each read in
+    their own type and stacked in one that holds them all exactly, not wrapped into the first's."""
+    samples = {np.uint8: 100, np.uint16: 40000, np.int16: -5}  # each beyond the others' type
+    world = grid()
+    for name, types, dtype in (("bits", [np.uint8, np.uint16, np.uint16, np.uint8], "uint16"),
+                               ("sign", [np.uint16, np.int16, np.uint16, np.int16], "int32")):
+        folder = tmp_path / name
+        folder.mkdir()
+        for k, t in enumerate(types):
+            ds = dataset(pydicom, np.zeros((NY, NX), np.uint16), position=world[k, 0, 0])
+            write(typed(ds, np.full((NY, NX), samples[t] + k, t)), folder / f"IM{k}")
+        file = read_quietly(folder)
+        assert file.stored_dtype == dtype, name
+        np.testing.assert_array_equal(file.array[:, 0, 0], [samples[t] + k for k, t in enumerate(types)])
+
+
+def test29_multi_frame_compressed_reads_as_uncompressed(tmp_path: Path, pydicom) -> None:
+    """An RLE-compressed enhanced file (pydicom's own encoder) passes the frame count check on its
+    fragments and reads as the uncompressed file does."""
+    path = enhanced(pydicom, tmp_path / "rle.dcm", grid(), order=[2, 0, 3, 1])
+    ds = pydicom.dcmread(path)
+    ds.compress(pydicom.uid.RLELossless)
+    write(ds, path)
+    file = read_quietly(path)
+    assert file.description.endswith("4 frames, RLE Lossless")
+    check_world(file)
+
+
+@pytest.mark.parametrize("spacing, quoted", [([0.5, 0.25, 0.5], r"0\.5\\0\.25\\0\.5"), (["nan", "nan"], r"nan\\nan")])
+def test30_malformed_pixel_spacing_is_quoted(tmp_path: Path, pydicom, spacing, quoted: str) -> None:
+    """A PixelSpacing that is not two finite numbers counts as none given, and the warning says it
+    is malformed, as written, rather than that there is none."""
+    folder = tmp_path / "ps"
+    write_series(pydicom, folder, grid())
+    for path in folder.iterdir():
+        ds = pydicom.dcmread(path)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # pydicom's, of "nan"
+            ds.PixelSpacing = spacing
+        write(ds, path)
+    with pytest.warns(FormatWarning, match=rf'^ps: PixelSpacing "{quoted}" of ps/IM0000 is malformed \(expected 2 '
+                                           r"finite numbers\); the pixels are placed 1 apart$"):
+        file = read_file(folder)
+    assert file.spacing == (1.0, 1.0, STEP)
