@@ -172,8 +172,8 @@ Camera orbit(const Camera& c, double degrees) {
 int run(int argc, char** argv) {
   const BenchOptions opt = parse_options(argc, argv, "lod");
   const int W = opt.quick ? 256 : 1024, H = opt.quick ? 192 : 768, reps = opt.quick ? 1 : 3;
-  const std::vector<float> eps = opt.quick ? std::vector<float>{0.0f, 0.1f, 0.4f}
-                                           : std::vector<float>{0.0f, 0.03f, 0.06f, 0.1f, 0.2f, 0.4f};
+  const std::vector<float> eps = opt.quick ? std::vector<float>{0.0f, 0.0125f, 0.05f}
+                                           : std::vector<float>{0.0f, 0.00375f, 0.0075f, 0.0125f, 0.025f, 0.05f};
   CpuRenderer renderer(0);
   std::cout << "# Table 4: view-dependent wavelet reconstruction, tri-cubic, " << W << "x" << H << ", "
             << renderer.threads() << " threads\n\ncpu: " << cpu_model() << "\ncompiler: " << compiler_name()

@@ -58,8 +58,8 @@ int run(int argc, char** argv) {
     return 2;
   }
   const int reps = opt.quick ? 1 : 3;
-  const std::vector<float> eps = opt.quick ? std::vector<float>{0.0f, 0.1f}
-                                           : std::vector<float>{0.0f, 0.03f, 0.06f, 0.1f, 0.2f, 0.4f};
+  const std::vector<float> eps = opt.quick ? std::vector<float>{0.0f, 0.0125f}
+                                           : std::vector<float>{0.0f, 0.00375f, 0.0075f, 0.0125f, 0.025f, 0.05f};
   ThreadPool pool(0);
   CpuRenderer cpu_renderer(0);
   CudaRenderer gpu_renderer;

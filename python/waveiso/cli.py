@@ -278,8 +278,9 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
     method.add_argument("--threads", type=_threads, default=0, help="threads, 0 for every core (default 0)")
     lod = p.add_argument_group("multiresolution (wavelet hierarchy, paper §3.5)")
     lod.add_argument("--lod", type=_finite, default=None, metavar="EPS",
-                     help="render the view-dependent wavelet reconstruction with threshold EPS >= 0 "
-                          "(0: full resolution through the hierarchy; larger: coarser far away)")
+                     help="render the view-dependent wavelet reconstruction with threshold EPS >= 0: a chunk "
+                          "is refined where its nodes look larger than EPS times their distance (0: full "
+                          "resolution through the hierarchy; larger: coarser far away; 0.01 is moderate)")
     lod.add_argument("--levels", type=int, default=None,
                      help="wavelet levels (default: until the coarsest level is about one 8^3 chunk)")
     lod.add_argument("--level-image", type=Path, default=None, metavar="OUT.png",
@@ -403,8 +404,8 @@ def _add_bench(commands: argparse._SubParsersAction) -> None:
                    help="image size (default 1024x768, 256x192 with --quick)")
     p.add_argument("--repeat", type=_positive_int, default=None,
                    help="timed frames per method (default 3, 1 with --quick)")
-    p.add_argument("--lod", type=_lods, default=(0.0, 0.1, 0.3), metavar="E1,E2,...",
-                   help="ε values of the multiresolution rows (default 0,0.1,0.3)")
+    p.add_argument("--lod", type=_lods, default=(0.0, 0.0125, 0.0375), metavar="E1,E2,...",
+                   help="ε values of the multiresolution rows (default 0,0.0125,0.0375)")
     p.add_argument("--quick", action="store_true",
                    help="a smoke run: 256x192, one frame each (an explicit --size or --repeat wins)")
     p.add_argument("--threads", type=_threads, default=0, help="threads, 0 for every core (default 0)")

@@ -517,9 +517,9 @@ class Renderer:
                 octree leaf it visits, so steps longer than a leaf (leaf_cells) change little.
             lod: None renders the volume at full resolution directly. A number ε >= 0 renders
                 the view-dependent wavelet reconstruction (paper §3.5): a chunk of the hierarchy
-                is refined where it may hold the isovalue and its size over its distance from
-                the eye exceeds ε; ε = 0 refines everything (full resolution, through the
-                hierarchy). The surface stays continuous at every ε. With backend="cuda" the
+                is refined where it may hold the isovalue and the diameter of its nodes (cells of
+                its level) over its distance from the eye exceeds ε (the paper's s / c > ε);
+                ε = 0 refines everything (full resolution, through the hierarchy). The surface stays continuous at every ε. With backend="cuda" the
                 gathers and the frame run on the device (SB2 or sampling), activation, the
                 plan and the octree's min/max on the host.
         Defaults of iterations .. bisections: render_defaults().

@@ -35,7 +35,7 @@ class BenchConfig:
     width: int = 1024
     height: int = 768
     repeat: int = 3
-    lods: tuple[float, ...] = (0.0, 0.1, 0.3)
+    lods: tuple[float, ...] = (0.0, 0.0125, 0.0375)
     threads: int = 0
 
 

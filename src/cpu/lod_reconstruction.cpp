@@ -74,7 +74,7 @@ void LodReconstruction::activate(Vec3<double> eye, float iso, float epsilon) {
   for (int l = levels_; l >= 1; --l) {
     std::swap(active_[l], was_active_[l]);
     const LevelLayout& lay = h_->layout(l);
-    const double size = std::ldexp(double(k_), l) * spacing_diagonal;
+    const double size = std::ldexp(1.0, l) * spacing_diagonal; // a node's diameter
     for (int cz = 0; cz < lay.chunks[2]; ++cz)
       for (int cy = 0; cy < lay.chunks[1]; ++cy)
         for (int cx = 0; cx < lay.chunks[0]; ++cx) {

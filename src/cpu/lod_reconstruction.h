@@ -3,7 +3,8 @@
 // Each frame:
 //  1. Activation, coarse to fine. Chunk c of level l (its details refine level l-1) is active
 //     when its parent chunk is (or l is the coarsest level), its activation range holds the
-//     isovalue, and s / dist > ε (s: the chunk's diameter, dist: eye to its centre). ε = 0
+//     isovalue, and s / dist > ε (s: the diameter of a level-l node, dist: eye to the chunk's
+//     centre; the paper's rule). ε = 0
 //     means full resolution: every chunk is active, and the frame equals the plain renderer's.
 //  2. What must be reconstructed. A level-(l-1) chunk is needed when it holds coefficients of a
 //     traversal node of level l (step 4: b level-l cells, 2b level-(l-1) ones) that an active

@@ -394,9 +394,9 @@ nb::dict render_defaults() {
   d["leaf_cells"] = kDefaultLeafCells;
   d["lod_leaf_cells"] = LodReconstruction::kDefaultLeafCells;
   d["chunk"] = WaveletHierarchy::kDefaultChunk;
-  // The viewer's LOD slider range: beyond ε ≈ 0.5 even level-4 chunks (128 voxels across at
-  // 8³ nodes) rarely look larger than half their distance, so the frame is the coarsest level.
-  d["lod_max"] = 0.5;
+  // The viewer's LOD slider range: beyond ε ≈ 1/16 even level-4 nodes (16 voxels across) rarely
+  // look larger than a sixteenth of their distance, so the frame is the coarsest level.
+  d["lod_max"] = 0.0625;
   return d;
 }
 

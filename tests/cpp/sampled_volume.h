@@ -33,7 +33,7 @@ inline Volume distance_ball() {
 }
 
 // The multiresolution tests' view of distance_ball(): the camera looks at its centre from 64
-// voxels away; at ε = 0.6 and iso 12 the reconstruction leaves much of it at coarse levels.
+// voxels away; at ε = 0.075 and iso 12 the reconstruction leaves much of it at coarse levels.
 inline Vec3<double> distance_ball_centre(const Volume& v) {
   return {v.origin().x + 23.5, v.origin().y + 23.5, v.origin().z + 23.5};
 }

@@ -94,7 +94,7 @@ TEST(CellCache, MultiresolutionFramesAreBitwiseTheUncachedOnes) {
   for (int degree : {2, 3}) {
     const WaveletHierarchy h = WaveletHierarchy::build(v, degree, 3, 8);
     LodReconstruction lod(h, v, 4);
-    lod.update(test::distance_ball_lod_eye(v), 12.0f, 0.6f, pool);
+    lod.update(test::distance_ball_lod_eye(v), 12.0f, 0.075f, pool);
     const Camera cam = test::distance_ball_lod_camera(v);
     RenderSettings plain, cached;
     plain.cell_cache = false;

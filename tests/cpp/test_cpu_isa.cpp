@@ -67,7 +67,7 @@ TEST(CpuIsa, Avx2TwinsRenderTheBaselineMultiresolutionFramesBitwise) {
   for (int degree = 1; degree <= 3; ++degree) {
     const WaveletHierarchy h = WaveletHierarchy::build(v, degree, 3, 8);
     LodReconstruction lod(h, v, 4);
-    lod.update(test::distance_ball_lod_eye(v), 12.0f, 0.6f, pool);
+    lod.update(test::distance_ball_lod_eye(v), 12.0f, 0.075f, pool);
     const Camera cam = test::distance_ball_lod_camera(v);
     RenderSettings exact, sampling;
     sampling.method = Method::kSampling;

@@ -122,10 +122,10 @@ TEST_P(GatherJob, KernelBodiesEqualTheCpuReconstruction) {
   HostBeamReconstructor device(h);
   const test::LodFrame steps[] = {
       {{-40, 10, 30}, 0.0f, true, "full resolution"},
-      {{-40, 10, 30}, 0.25f, true, "mixed levels"},
-      {{-36, 16, 33}, 0.25f, true, "after a small move (incremental)"},
-      {{-20, 60, 30}, 0.4f, false, "a frame on the CPU"},
-      {{-22, 58, 28}, 0.4f, true, "back on the device (stale: everything redone)"},
+      {{-40, 10, 30}, 0.03125f, true, "mixed levels"},
+      {{-36, 16, 33}, 0.03125f, true, "after a small move (incremental)"},
+      {{-20, 60, 30}, 0.05f, false, "a frame on the CPU"},
+      {{-22, 58, 28}, 0.05f, true, "back on the device (stale: everything redone)"},
   };
   for (const test::LodFrame& s : steps) {
     SCOPED_TRACE(s.name);

@@ -91,7 +91,7 @@ TEST(RayCone, MultiresolutionFramesAreBitwiseTheUnculledOnes) {
   for (int degree : {1, 3}) {
     const WaveletHierarchy h = WaveletHierarchy::build(v, degree, 3, 8);
     LodReconstruction lod(h, v, 4);
-    lod.update(lod_eye(v), kLodIso, 0.6f, pool);
+    lod.update(lod_eye(v), kLodIso, 0.075f, pool);
     const Camera cam = lod_camera(v);
     for (Method m : {Method::kExact, Method::kSampling}) {
       RenderSettings plain;
@@ -243,7 +243,7 @@ TEST(RayCone, CudaThreadBlocksCullToTheUnculledFrames) {
   ThreadPool pool(2);
   const WaveletHierarchy h = WaveletHierarchy::build(ball, 3, 3, 8);
   LodReconstruction lod(h, ball, 4);
-  lod.update(lod_eye(ball), kLodIso, 0.6f, pool);
+  lod.update(lod_eye(ball), kLodIso, 0.075f, pool);
   const Camera cam = lod_camera(ball);
   for (Method m : {Method::kExact, Method::kSampling}) {
     RenderSettings plain;

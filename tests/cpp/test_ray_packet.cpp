@@ -143,7 +143,7 @@ Volume wavy(int n) {
   return sampled(n, {1, 1, 1}, [](int i, int j, int k) { return k + 2.0 * std::sin(0.3 * i) * std::cos(0.25 * j); });
 }
 
-// The wavy plane of 48³ seen from -x, reconstructed at level 3 wherever it is hit (ε = 20), with
+// The wavy plane of 48³ seen from -x, reconstructed at level 3 wherever it is hit (ε = 2.5), with
 // octree leaves of `leaf` cells: the scene of the tests that trace single packets.
 struct CoarseWavy {
   Volume v = wavy(48);
@@ -152,7 +152,7 @@ struct CoarseWavy {
   CpuRenderer renderer{2};
   WaveletHierarchy h = WaveletHierarchy::build(v, 3, 3, 8);
   LodReconstruction lod;
-  explicit CoarseWavy(int leaf) : lod(h, v, leaf) { lod.update(cam.eye, iso, 20.0f, renderer.pool()); }
+  explicit CoarseWavy(int leaf) : lod(h, v, leaf) { lod.update(cam.eye, iso, 2.5f, renderer.pool()); }
 };
 
 TEST(RayPacket, MultiresolutionFramesAreTheRaysAlone) {
@@ -169,8 +169,8 @@ TEST(RayPacket, MultiresolutionFramesAreTheRaysAlone) {
   };
   const Scene scenes[] = {
       {wavy(48), Camera{{-20, 24, 40}, {40, 24, 18}, {0, 0, 1}, 50.0, 120, 90}, {4, 1},
-       {{0.0f, 0, 0}, {1.0f, 0, 1}, {2.0f, 1, 2}, {20.0f, 3, 3}}, true},
-      {wavy(45), Camera{{66, 22, 40}, {6, 22, 18}, {0, 0, 1}, 50.0, 120, 90}, {3, 1}, {{0.8f, 0, 1}, {20.0f, 3, 3}},
+       {{0.0f, 0, 0}, {0.125f, 0, 1}, {0.25f, 1, 2}, {2.5f, 3, 3}}, true},
+      {wavy(45), Camera{{66, 22, 40}, {6, 22, 18}, {0, 0, 1}, 50.0, 120, 90}, {3, 1}, {{0.1f, 0, 1}, {2.5f, 3, 3}},
        false},
   };
   const float iso = 20.0f;

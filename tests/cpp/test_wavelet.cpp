@@ -270,7 +270,7 @@ void expect_mixed_field_is_the_masked_synthesis(int D, int chunk, bool levels_us
   const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, chunk);
   LodReconstruction lod(h, v, leaf);
   ThreadPool pool(2);
-  const LodStats st = lod.update({-30, 10, 25}, 12.0f, 0.6f, pool);
+  const LodStats st = lod.update({-30, 10, 25}, 12.0f, 0.075f, pool);
   ASSERT_GT(st.chunks_active, 0);
   ASSERT_LT(st.chunks_active, st.chunks_total); // really mixed
   const NodeGrid ref = masked_synthesis(h, lod);
@@ -354,7 +354,7 @@ TEST_P(LodDegree, ClosedSurfaceHasNoHolesAtMixedLevels) {
     LodReconstruction lod(h, v, leaf);
     for (const Vec3<double> eye : {Vec3<double>{-40, 20, 30}, Vec3<double>{24, 90, 24}, Vec3<double>{30, 30, -45}}) {
       const Camera cam{eye, c, {0, 0, 1}, 30.0, 96, 96};
-      const LodStats st = lod.update(eye, 12.0f, 0.6f, r.pool());
+      const LodStats st = lod.update(eye, 12.0f, 0.075f, r.pool());
       EXPECT_LT(st.chunks_active, st.chunks_total);
       RenderSettings exact, sampling;
       sampling.method = Method::kSampling;
@@ -395,7 +395,7 @@ TEST_P(LodDegree, NodeRangesBoundTheRenderedField) {
   ThreadPool pool(2);
   for (const int b : {4, 2, 1}) {
     LodReconstruction lod(h, v, b);
-    lod.update({-30, 10, 25}, 12.0f, 0.6f, pool);
+    lod.update({-30, 10, 25}, 12.0f, 0.075f, pool);
     const LodSceneView s = lod.view();
     const OctreeView& t = s.level[0].tree;
     int coarse_split = 0, part_of_cell = 0;
@@ -449,8 +449,8 @@ TEST_P(LodDegree, LeafSizeDoesNotChangeTheImage) {
   CpuRenderer r(2);
   const Camera cam{{-40, 20, 30}, c, {0, 0, 1}, 30.0, 80, 80};
   LodReconstruction coarse_leaves(h, v, 4), fine_leaves(h, v, 1);
-  coarse_leaves.update(cam.eye, 12.0f, 0.6f, r.pool());
-  fine_leaves.update(cam.eye, 12.0f, 0.6f, r.pool());
+  coarse_leaves.update(cam.eye, 12.0f, 0.075f, r.pool());
+  fine_leaves.update(cam.eye, 12.0f, 0.075f, r.pool());
   RenderSettings exact, sampling;
   sampling.method = Method::kSampling;
   sampling.sampling_step = 0.25f;
@@ -478,9 +478,9 @@ TEST_P(LodDegree, IncrementalEqualsFromScratch) {
   ThreadPool pool(2);
   LodReconstruction moving(h, v, 4), fresh(h, v, 4);
   const Vec3<double> a{-30, 15, 20}, b{-28, 22, 24};
-  moving.update(a, 10.0f, 0.2f, pool);
-  const LodStats second = moving.update(b, 10.0f, 0.2f, pool);
-  const LodStats scratch = fresh.update(b, 10.0f, 0.2f, pool);
+  moving.update(a, 10.0f, 0.025f, pool);
+  const LodStats second = moving.update(b, 10.0f, 0.025f, pool);
+  const LodStats scratch = fresh.update(b, 10.0f, 0.025f, pool);
   EXPECT_LE(second.chunks_reconstructed, scratch.chunks_reconstructed);
   EXPECT_EQ(second.chunks_active, scratch.chunks_active);
   for (int l = 0; l <= h.levels(); ++l) {
@@ -535,35 +535,45 @@ TEST_P(LodDegree, Float32FullReconstructionBound) {
 }
 
 TEST(Lod, ActivationRule) {
+  // A chunk is active exactly where the paper's rule holds: its parent is active (or its level
+  // is the coarsest), its activation range holds the isovalue, and a node's diameter over the
+  // distance from the eye to the chunk's centre exceeds ε.
   const Volume v = ball_volume(64, {30, 31, 29});
   const WaveletHierarchy h = WaveletHierarchy::build(v, 3, 3, 8);
   LodReconstruction lod(h, v, 4);
   ThreadPool pool(2);
   const Vec3<double> eye{-50, 30, 30};
-  lod.update(eye, 15.0f, 0.3f, pool);
+  const float iso = 15.0f, epsilon = 0.0375f;
+  lod.update(eye, iso, epsilon, pool);
+  int active = 0, inactive = 0;
   for (int l = h.levels(); l >= 1; --l) {
     const LevelLayout& lay = h.layout(l);
     for (int cz = 0; cz < lay.chunks[2]; ++cz)
       for (int cy = 0; cy < lay.chunks[1]; ++cy)
         for (int cx = 0; cx < lay.chunks[0]; ++cx) {
           const std::int64_t ci = lay.chunk_index(cx, cy, cz);
-          if (!lod.chunk_active(l, ci)) continue;
-          EXPECT_TRUE(h.activation_range(l, ci).contains(15.0f));
           const int c[3] = {cx, cy, cz};
           double centre[3], dist2 = 0;
           for (int a = 0; a < 3; ++a) {
             centre[a] = std::ldexp(1.0, l) * ((c[a] - 1) * 8 + 3.5);
             dist2 += (centre[a] - eye[a]) * (centre[a] - eye[a]);
           }
-          EXPECT_GT(std::ldexp(1.0, l) * 8 * std::sqrt(3.0) / std::sqrt(dist2), 0.3);
+          const double ratio = std::ldexp(1.0, l) * std::sqrt(3.0) / std::sqrt(dist2); // a node's diameter
+          if (std::abs(ratio - epsilon) < 1e-6) continue; // on the threshold: rounding decides
+          bool parent = true;
           if (l < h.levels()) {
             const LevelLayout& up = h.layout(l + 1);
-            EXPECT_TRUE(lod.chunk_active(l + 1, up.chunk_index(h.chunk_of(half_floor((cx - 1) * 8)),
-                                                              h.chunk_of(half_floor((cy - 1) * 8)),
-                                                              h.chunk_of(half_floor((cz - 1) * 8)))));
+            parent = lod.chunk_active(l + 1, up.chunk_index(h.chunk_of(half_floor((cx - 1) * 8)),
+                                                            h.chunk_of(half_floor((cy - 1) * 8)),
+                                                            h.chunk_of(half_floor((cz - 1) * 8))));
           }
+          const bool rule = parent && h.activation_range(l, ci).contains(iso) && ratio > epsilon;
+          EXPECT_EQ(lod.chunk_active(l, ci), rule) << "level " << l << " chunk " << cx << " " << cy << " " << cz;
+          ++(rule ? active : inactive);
         }
   }
+  EXPECT_GT(active, 0); // the rule is exercised both ways
+  EXPECT_GT(inactive, 0);
   // a huge ε activates nothing: the whole frame is the coarsest level
   const LodStats st = lod.update(eye, 15.0f, 1e6f, pool);
   EXPECT_EQ(st.chunks_active, 0);

@@ -20,7 +20,7 @@ Volume bumpy_ball(int n) { return test::rippled_ball(n, {30.3, 28.9, 31.6}); }
 
 // The mixed-level frame of MultiresolutionFramesEqualTheCpuFrames: about half the hits at level 1.
 struct MixedFrame {
-  static constexpr float kIso = 25.0f, kEpsilon = 0.9f;
+  static constexpr float kIso = 25.0f, kEpsilon = 0.1125f;
   Volume volume = bumpy_ball(64);
   WaveletHierarchy hierarchy;
   Camera camera{{-20, 10, 55}, {30, 29, 31}, {0, 0, 1}, 55.0, 160, 120};
@@ -79,10 +79,10 @@ TEST_P(CudaWaveletDegree, KernelsEqualTheCpuReconstruction) {
   LodReconstruction cpu(h, v, 4), gpu(h, v, 4);
   CudaChunkReconstructor device(h);
   const test::LodFrame steps[] = {{{-50, 10, 40}, 0.0f, true, "full resolution"},
-                                  {{-50, 10, 40}, 0.25f, true, "mixed levels"},
-                                  {{-45, 18, 42}, 0.25f, true, "after a small move (incremental)"},
-                                  {{-25, 80, 40}, 0.4f, false, "a frame on the CPU"},
-                                  {{-27, 78, 38}, 0.4f, true, "back on the device"}};
+                                  {{-50, 10, 40}, 0.03125f, true, "mixed levels"},
+                                  {{-45, 18, 42}, 0.03125f, true, "after a small move (incremental)"},
+                                  {{-25, 80, 40}, 0.05f, false, "a frame on the CPU"},
+                                  {{-27, 78, 38}, 0.05f, true, "back on the device"}};
   for (const test::LodFrame& s : steps) {
     SCOPED_TRACE(s.name);
     const LodStats a = cpu.update(s.eye, 25.0f, s.epsilon, pool);
@@ -138,7 +138,7 @@ TEST_P(CudaWaveletDegree, MultiresolutionFramesEqualTheCpuFrames) {
   RenderSettings other;
   other.composition = Composition::kSB0;
   EXPECT_THROW(gpu.render(lod, device, cam, MixedFrame::kIso, other), BackendUnavailable);
-  lod.update(cam.eye, MixedFrame::kIso, 0.8f, pool); // on the CPU: the device's levels are stale now
+  lod.update(cam.eye, MixedFrame::kIso, 0.1f, pool); // on the CPU: the device's levels are stale now
   EXPECT_THROW(gpu.render(lod, device, cam, MixedFrame::kIso, RenderSettings{}), std::invalid_argument);
 }
 

@@ -111,7 +111,7 @@ def test05_mixed_levels_stats_and_level_image() -> None:
     vol = waveiso.Volume(samples)
     cam = waveiso.Camera(eye=(-25.0, 20.0, 45.0), target=tuple(c), up=(0, 0, 1), fov_y=50.0, width=96, height=72)
     r = waveiso.Renderer(vol, degree=3)
-    f = r.render(cam, iso=radius, lod=0.8)
+    f = r.render(cam, iso=radius, lod=0.1)
     assert LOD_KEYS <= f.stats.keys()
     assert 0.0 < f.stats["active_fraction"] < 1.0
     assert f.stats["hierarchy_built"] is True and f.stats["hierarchy_build_ms"] > 0
@@ -133,7 +133,7 @@ def test05_mixed_levels_stats_and_level_image() -> None:
     both = plain.mask & f.mask
     assert np.median(np.abs(f.depth[both] - plain.depth[both])) < 0.5
     # max over the coarse pixels only (the median above is mostly level-0 pixels, equal by construction)
-    check_coarse_hits(samples, r, cam, radius, 0.8, f, plain)
+    check_coarse_hits(samples, r, cam, radius, 0.1, f, plain)
 
 
 # DESIGN §6 analysis low-pass of degree 3, CDF(4,2) (coarse node m on fine node 2m): an
@@ -163,7 +163,7 @@ def check_coarse_hits(vol_samples: np.ndarray, r: waveiso.Renderer, cam: waveiso
                       frame: waveiso.Frame, plain: waveiso.Frame) -> None:
     """Pixels rendered at coarse levels lie on the multiresolution surface, which may differ from
     the full-resolution one by the details it masks. Every chunk of the coarsest level is active
-    here (its diameter over ε exceeds every distance from the eye to the volume), so at most the
+    here (a node's diameter over ε exceeds every distance from the eye to the volume), so at most the
     details of levels 1 .. L-1 are masked: the rendered field is F_0 less part of them, within
     Δ = sup|F_1 - F_0| + ... + sup|F_{L-1} - F_0| of F_0 on the surface (sup over the plain
     frame's hits; F_l the independent numpy levels above, checked against the coarsest frame; an
@@ -176,9 +176,9 @@ def check_coarse_hits(vol_samples: np.ndarray, r: waveiso.Renderer, cam: waveiso
     eye, dirs = camera_rays(cam)
     levels = coarse_fields(vol_samples, r.levels)
     tol = waveiso.render_defaults()["tolerance"]
-    chunk_diameter = frame.stats["chunk"] * 2**r.levels * math.sqrt(3.0)
+    node_diameter = 2**r.levels * math.sqrt(3.0)  # of the coarsest level, unit spacing
     corners = np.array(np.meshgrid(*[[0.0, n - 1.0] for n in vol_samples.shape[::-1]])).reshape(3, -1).T
-    assert chunk_diameter / eps > np.linalg.norm(corners - eye, axis=1).max()
+    assert node_diameter / eps > np.linalg.norm(corners - eye, axis=1).max()
     # The numpy coarsest level is the renderer's: its hits lie on F_L = iso, up to the root
     # tolerance over a level-L segment (times |grad F| = 1), doubled for float32 rounding.
     # Observed 6.2e-6 of the 2.8e-4 (a level off by half a fine node would give ~0.5).
@@ -205,22 +205,22 @@ def check_coarse_hits(vol_samples: np.ndarray, r: waveiso.Renderer, cam: waveiso
 
 def test06_incremental_frames_and_threads(volume: waveiso.Volume) -> None:
     r = waveiso.Renderer(volume, degree=2)
-    first = r.render(camera(), iso=RADIUS, lod=0.3)
-    again = r.render(camera(), iso=RADIUS, lod=0.3)
+    first = r.render(camera(), iso=RADIUS, lod=0.0375)
+    again = r.render(camera(), iso=RADIUS, lod=0.0375)
     assert first.stats["chunks_reconstructed"] > 0 and again.stats["chunks_reconstructed"] == 0
     assert again.stats["hierarchy_built"] is False
     np.testing.assert_array_equal(first.depth, again.depth)
-    other = r.render(camera(), iso=RADIUS, lod=0.3, threads=1)
+    other = r.render(camera(), iso=RADIUS, lod=0.0375, threads=1)
     np.testing.assert_array_equal(first.depth, other.depth)
     # a fresh renderer reaches the same frame from scratch after the camera moved
-    r.render(camera(eye=(-28.0, 9.0, 33.0)), iso=RADIUS, lod=0.3)
-    back = r.render(camera(), iso=RADIUS, lod=0.3)
+    r.render(camera(eye=(-28.0, 9.0, 33.0)), iso=RADIUS, lod=0.0375)
+    back = r.render(camera(), iso=RADIUS, lod=0.0375)
     np.testing.assert_array_equal(first.depth, back.depth)
 
 
 def test07_coarser_with_larger_epsilon(volume: waveiso.Volume) -> None:
     r = waveiso.Renderer(volume, degree=3)
-    fractions = [r.render(camera(), iso=RADIUS, lod=e).stats["active_fraction"] for e in (0.0, 0.5, 1.0, 1e6)]
+    fractions = [r.render(camera(), iso=RADIUS, lod=e).stats["active_fraction"] for e in (0.0, 0.0625, 0.125, 1e6)]
     assert fractions == sorted(fractions, reverse=True) and fractions[0] == 1.0 and fractions[-1] == 0.0
     coarsest = r.render(camera(), iso=RADIUS, lod=1e6)
     assert coarsest.stats["hits"] > 1000 and np.all(coarsest.level[coarsest.mask] == r.levels)
@@ -240,7 +240,7 @@ def test08_real_volume(shared_data) -> None:
     both = plain.mask & full.mask
     off = np.abs(full.depth[both] - plain.depth[both]) > 2e-3
     assert off.sum() <= 0.002 * both.sum(), off.sum()
-    coarse = r.render(cam, iso=20, lod=0.1)
+    coarse = r.render(cam, iso=20, lod=0.0125)
     assert coarse.stats["active_fraction"] < 0.5 and coarse.stats["hits"] > 0.5 * plain.stats["hits"]
 
 
@@ -255,7 +255,7 @@ def test09_cli(tmp_path) -> None:
 
     out, levels, stats = tmp_path / "b.png", tmp_path / "levels.png", tmp_path / "b.json"
     run = subprocess.run([sys.executable, "-m", "waveiso", "render", str(raw), "--iso", str(RADIUS), "--size", "64x48",
-                          "--lod", "0.5", "--levels", "2", "--level-image", str(levels), "-o", str(out),
+                          "--lod", "0.0625", "--levels", "2", "--level-image", str(levels), "-o", str(out),
                           "--stats", str(stats)], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert "% of chunks active" in run.stdout
@@ -274,7 +274,7 @@ def test09_cli(tmp_path) -> None:
     assert levels.read_bytes().startswith(b"\x89PNG") and out.read_bytes().startswith(b"\x89PNG")
     # --background makes both images opaque, the level image's misses of that colour as well
     run = subprocess.run([sys.executable, "-m", "waveiso", "render", str(raw), "--iso", str(RADIUS), "--size", "64x48",
-                          "--lod", "0.5", "--levels", "2", "--level-image", str(levels), "-o", str(out),
+                          "--lod", "0.0625", "--levels", "2", "--level-image", str(levels), "-o", str(out),
                           "--background", "1", "0.5", "0"], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
 

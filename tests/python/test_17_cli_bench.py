@@ -25,7 +25,7 @@ def ball_file(tmp_path: Path) -> Path:
 
 def test_tables_and_json(tmp_path: Path) -> None:
     path = ball_file(tmp_path)
-    table = run(path, "--iso", "10", "--size", "64x48", "--repeat", "1", "--lod", "0,0.5")
+    table = run(path, "--iso", "10", "--size", "64x48", "--repeat", "1", "--lod", "0,0.0625")
     assert table.returncode == 0, table.stderr
     assert "## ball_33x33x33_float32.raw (33x33x33, iso 10)" in table.stdout
     assert "| tri-cubic exact (SB2 + LR81) |" in table.stdout and "| 0.5 |" in table.stdout

@@ -134,16 +134,16 @@ def test02_controls_follow_the_renderer(volume: np.ndarray, monkeypatch: pytest.
         (header, _), = asyncio.run(exchange(v, [frame_request(v, params={"lod": 0.05})], 1))
         assert header["params"]["lod"] == 0.05 and renderer.lod == 0.05
         (error,) = asyncio.run(exchange(v, [frame_request(v, params={"lod": 5.0})], 1))
-        assert "params.lod: expected a number in [0, 0.5], got 5" in error["message"]
+        assert "params.lod: expected a number in [0, 0.0625], got 5" in error["message"]
 
 
 @pytest.mark.usefixtures("viewer_libraries")
 def test02b_level_colours(volume: np.ndarray) -> None:
     # colour="levels" streams Frame.level_image(): at a coarse ε the hits are tinted, the misses not
     with Viewer(volume, iso=BUCKYBALL_ISO) as v:
-        (shaded, shaded_jpeg), = asyncio.run(exchange(v, [frame_request(v, params={"lod": 0.5})], 1))
-        (tinted, tinted_jpeg), = asyncio.run(exchange(v, [frame_request(v, params={"lod": 0.5, "colour": "levels"})], 1))
-        assert tinted["params"]["colour"] == "levels" and tinted["stats"]["lod"] == 0.5
+        (shaded, shaded_jpeg), = asyncio.run(exchange(v, [frame_request(v, params={"lod": 0.0625})], 1))
+        (tinted, tinted_jpeg), = asyncio.run(exchange(v, [frame_request(v, params={"lod": 0.0625, "colour": "levels"})], 1))
+        assert tinted["params"]["colour"] == "levels" and tinted["stats"]["lod"] == 0.0625
         a = np.asarray(Image.open(io.BytesIO(shaded_jpeg)), dtype=np.float64)
         b = np.asarray(Image.open(io.BytesIO(tinted_jpeg)), dtype=np.float64)
         assert np.abs(a - b).mean() > 2.0

@@ -144,8 +144,8 @@ def test07_multiresolution_on_cuda_where_it_cannot_run_says_why() -> None:
     renderer = waveiso.Renderer(waveiso.Volume(r2_field(SHAPE, CENTRE).astype(np.float32)), levels=1)
     expected = f"CUDA backend not available: {STATUS['reason']}"
     with pytest.raises(waveiso.BackendUnavailableError, match=f"^{re.escape(expected)}$"):
-        renderer.render(camera(), ISO, lod=0.1, backend="cuda")
-    assert renderer.render(camera(), ISO, lod=0.1).stats["hits"] > 0  # the CPU path is untouched
+        renderer.render(camera(), ISO, lod=0.0125, backend="cuda")
+    assert renderer.render(camera(), ISO, lod=0.0125).stats["hits"] > 0  # the CPU path is untouched
 
 
 @needs_gpu
@@ -172,7 +172,7 @@ def test08_a_cuda_multiresolution_frame_agrees_with_the_cpu_frame() -> None:
         assert np.count_nonzero(cpu.level[both] != gpu.level[both]) <= 4
     assert {0, 1} <= set(np.unique(gpu.level[gpu.mask]).tolist()), "mixed levels expected at lod 0.8"
     with pytest.raises(waveiso.BackendUnavailableError, match="SB2 composition only|kernels for sb2 only"):
-        gpu_renderer.render(cam, radius, lod=0.8, composition="sb1", backend="cuda")
+        gpu_renderer.render(cam, radius, lod=0.1, composition="sb1", backend="cuda")
 
 
 @needs_no_gpu

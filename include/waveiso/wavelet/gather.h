@@ -150,8 +150,9 @@ WAVEISO_HD inline double chunk_centre(int c, int k, int level, int degree) {
 
 // The paper's activation rule for one chunk of level l >= 1 (its details refine level l-1):
 // its parent is active (or l is the coarsest level), its activation range holds the isovalue,
-// and s / dist > ε, s the chunk's diameter in world units (scale · k · |spacing|) and dist the
-// distance from the eye to its centre. ε = 0 activates every chunk.
+// and s / dist > ε, s the diameter of one of its nodes in world units (scale · |spacing|: the
+// paper's node diameter) and dist the distance from the eye to the chunk's centre. ε = 0
+// activates every chunk.
 WAVEISO_HD inline bool chunk_is_active(bool parent_active, float range_lo, float range_hi, float iso,
                                        const double (&centre)[3], const double (&eye)[3], double size,
                                        float epsilon) {

@@ -27,8 +27,8 @@ The LOD control is offered only where the renderer has wavelet levels (renderer.
 with levels=0, nor for a volume of 12 or fewer samples per side), and it starts as render's own
 default, None (off): plain full-resolution frames, without building the hierarchy. Switched on, its
 slider spans [0, render_defaults()["lod_max"]] where the renderer states it, else [0, LOD_MAX]:
-ε compares a node's diameter with its distance from the eye, so 0 refines everything and 0.1
-keeps only nodes that look larger than a tenth of their distance.
+ε compares a node's diameter with its distance from the eye, so 0 refines everything and 0.01
+keeps only nodes that look larger than a hundredth of their distance.
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ from waveiso.render import METHODS, Renderer, backends, render_defaults
 
 __all__ = ["LOD_MAX", "VIEW_CONTROLS", "controls", "render_keywords"]
 
-LOD_MAX = 0.1
+LOD_MAX = 0.0125
 VIEW_CONTROLS = ("colour",)  # applied to the frame by the server, not passed to render
 _LABELS = {
     "degree": {1: "1 tri-linear", 2: "2 tri-quadratic", 3: "3 tri-cubic"},
