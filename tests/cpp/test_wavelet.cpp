@@ -6,8 +6,10 @@
 // one spline), and the plain single-resolution renderer.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "../../src/core/wavelet_hierarchy.h"
@@ -112,6 +114,32 @@ TEST(WaveletFilters, AnalysisLowPassIsCdf) {
   check_analysis_lowpass<3>({3 / 32., -12 / 32., 5 / 32., 40 / 32., 5 / 32., -12 / 32., 3 / 32.}, -3); // CDF(4,2)
 }
 
+// The details of a polynomial sequence of degree <= D vanish (a degree-D B-spline whose
+// coefficients are such a sequence is a polynomial, which the coarse level holds exactly), and
+// those of degree D + 1 do not: the analysis high-pass has exactly D + 1 vanishing moments.
+template <int D>
+void check_vanishing_moments() {
+  for (int k = 0; k <= D + 1; ++k) {
+    double worst = 0;
+    for (int m = -3; m <= 5; ++m) {
+      double s, d;
+      wavelet::analyze_node<D, double>([k](int i) { return std::pow(double(i) - 0.3, k); }, m, s, d);
+      worst = std::max(worst, std::abs(d));
+    }
+    if (k <= D) {
+      EXPECT_LT(worst, 1e-12) << "D=" << D << " degree " << k;
+    } else {
+      EXPECT_GT(worst, 0.5) << "D=" << D << " degree " << k;
+    }
+  }
+}
+
+TEST(WaveletFilters, AnalysisHighPassHasDPlusOneVanishingMoments) {
+  check_vanishing_moments<1>();
+  check_vanishing_moments<2>();
+  check_vanishing_moments<3>();
+}
+
 TEST(WaveletFilters, TapWindowHoldsTheWholeSupport) {
   for (int D = 1; D <= 3; ++D) {
     const auto f = D == 1 ? wavelet::synthesis_taps<1, double>()
@@ -155,6 +183,60 @@ TEST_P(WaveletDegree, CoarseLevelIsConstantBeyondItsWindow) {
           const double want = (band & (1 << a)) ? 0.0 : b[std::size_t(band)].at(q[0], q[1], q[2]);
           EXPECT_NEAR(b[std::size_t(band)].at(p[0], p[1], p[2]), want, 1e-13) << a << " " << band;
         }
+}
+
+// A level's window [-kMargin, hi] with the clamp beyond it holds every level below it exactly:
+// each level analysed from the clamped window equals, inside the window and (clamped, details
+// zero) beyond it on both sides, the analysis of the same line on a window far wider than any
+// filter reaches. In 1-D, for sizes down to one sample and up to 7 levels.
+template <int D>
+double windowed_analysis_error(int n, int levels) {
+  constexpr int kWide = 4096, M = kWaveletMargin;
+  std::vector<double> samples(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) samples[std::size_t(i)] = std::sin(1.7 * i) + 0.3 * i;
+  auto clamped = [&](int i) { return samples[std::size_t(std::clamp(i, 0, n - 1))]; };
+  int hi = n - 1 + M, wide_lo = -kWide, wide_hi = n - 1 + kWide;
+  std::vector<double> fine, wide;
+  for (int i = -M; i <= hi; ++i) fine.push_back(clamped(i));
+  for (int i = wide_lo; i <= wide_hi; ++i) wide.push_back(clamped(i));
+  double worst = 0;
+  for (int l = 1; l <= levels; ++l) {
+    const int next_hi = coarse_hi(hi); // the next level's window, as the hierarchy stores it
+    const wavelet::ClampedLine<double> line{fine.data(), -M, int(fine.size())};
+    std::vector<double> s, d;
+    for (int m = -M; m <= next_hi; ++m) {
+      double a, b;
+      wavelet::analyze_node<D, double>(line, m, a, b);
+      s.push_back(a);
+      d.push_back(b);
+    }
+    const int wide_coarse_lo = wavelet::half_floor(wide_lo) + M, wide_coarse_hi = wavelet::half_floor(wide_hi) - M;
+    const wavelet::ClampedLine<double> wide_line{wide.data(), wide_lo, int(wide.size())};
+    std::vector<double> wide_s;
+    for (int m = wide_coarse_lo; m <= wide_coarse_hi; ++m) {
+      double a, b;
+      wavelet::analyze_node<D, double>(wide_line, m, a, b);
+      const bool inside = m >= -M && m <= next_hi;
+      const double got_s = s[std::size_t(std::clamp(m, -M, next_hi) + M)], got_d = inside ? d[std::size_t(m + M)] : 0.0;
+      worst = std::max({worst, std::abs(got_s - a), std::abs(got_d - b)});
+      wide_s.push_back(a);
+    }
+    fine = s;
+    hi = next_hi;
+    wide = wide_s;
+    wide_lo = wide_coarse_lo;
+    wide_hi = wide_coarse_hi;
+  }
+  return worst;
+}
+
+TEST(WaveletFilters, WindowedAnalysisIsTheUnboundedOne) {
+  for (int n : {1, 2, 3, 4, 5, 8, 9, 17, 100, 257})
+    for (int levels : {1, 3, 7}) {
+      EXPECT_LT(windowed_analysis_error<1>(n, levels), 1e-9) << "D=1 n=" << n << " levels " << levels;
+      EXPECT_LT(windowed_analysis_error<2>(n, levels), 1e-9) << "D=2 n=" << n << " levels " << levels;
+      EXPECT_LT(windowed_analysis_error<3>(n, levels), 1e-9) << "D=3 n=" << n << " levels " << levels;
+    }
 }
 
 TEST_P(WaveletDegree, ZeroDetailsGiveTheSameSpline) {
@@ -471,36 +553,87 @@ TEST_P(LodDegree, LeafSizeDoesNotChangeTheImage) {
   }
 }
 
+// Whether two reconstructions of hierarchy h hold the same valid chunks with the same
+// coefficients, the same active chunks, and the same traversal octree (stop flags and ranges).
+void expect_same_reconstruction(const WaveletHierarchy& h, const LodReconstruction& a, const LodReconstruction& b,
+                                const std::string& frame) {
+  const int k = h.chunk();
+  for (int l = 0; l <= h.levels(); ++l) {
+    const LevelLayout& lay = h.layout(l);
+    const std::vector<float>& ca = a.coefficients(l);
+    const std::vector<float>& cb = b.coefficients(l);
+    for (int cz = 0; cz < lay.chunks[2]; ++cz)
+      for (int cy = 0; cy < lay.chunks[1]; ++cy)
+        for (int cx = 0; cx < lay.chunks[0]; ++cx) {
+          const std::int64_t ci = lay.chunk_index(cx, cy, cz);
+          ASSERT_EQ(a.chunk_valid(l, ci), b.chunk_valid(l, ci)) << frame << ", level " << l << " chunk " << ci;
+          if (l > 0) {
+            ASSERT_EQ(a.chunk_active(l, ci), b.chunk_active(l, ci)) << frame << ", level " << l;
+          }
+          if (!a.chunk_valid(l, ci)) continue;
+          // the chunk's nodes: [(c - 1) k, c k) per axis, within the stored window
+          const int c[3] = {cx, cy, cz};
+          int lo[3], end[3];
+          for (int ax = 0; ax < 3; ++ax) {
+            lo[ax] = std::max((c[ax] - 1) * k, -kWaveletMargin);
+            end[ax] = std::min(c[ax] * k, lay.hi[ax] + 1);
+          }
+          for (int z = lo[2]; z < end[2]; ++z)
+            for (int y = lo[1]; y < end[1]; ++y)
+              for (int x = lo[0]; x < end[0]; ++x) {
+                const std::size_t at = (std::size_t(z + kWaveletMargin) * lay.nodes(1) + std::size_t(y + kWaveletMargin)) *
+                                           lay.nodes(0) +
+                                       std::size_t(x + kWaveletMargin);
+                ASSERT_EQ(ca[at], cb[at]) << frame << ", level " << l << " node " << x << " " << y << " " << z;
+              }
+        }
+  }
+  const OctreeView& ta = a.view().level[0].tree;
+  const OctreeView& tb = b.view().level[0].tree;
+  for (std::int64_t i = 0; i < ta.node_count(); ++i) {
+    ASSERT_EQ(ta.stop[i], tb.stop[i]) << frame << ", node " << i;
+    ASSERT_EQ(ta.nodes[i].lo, tb.nodes[i].lo) << frame << ", node " << i;
+    ASSERT_EQ(ta.nodes[i].hi, tb.nodes[i].hi) << frame << ", node " << i;
+  }
+}
+
 TEST_P(LodDegree, IncrementalEqualsFromScratch) {
+  // Frame after frame (the eye moving a little, then far and back; the isovalue and ε changing;
+  // chunks going invalid and valid again), the incremental reconstruction holds what one made
+  // from scratch for the same frame holds, and redoes no more than it.
   const int D = GetParam();
   const Volume v = ball_volume(40, {18.5, 21.2, 19.9});
   const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, 8);
   ThreadPool pool(2);
-  LodReconstruction moving(h, v, 4), fresh(h, v, 4);
-  const Vec3<double> a{-30, 15, 20}, b{-28, 22, 24};
-  moving.update(a, 10.0f, 0.025f, pool);
-  const LodStats second = moving.update(b, 10.0f, 0.025f, pool);
-  const LodStats scratch = fresh.update(b, 10.0f, 0.025f, pool);
-  EXPECT_LE(second.chunks_reconstructed, scratch.chunks_reconstructed);
-  EXPECT_EQ(second.chunks_active, scratch.chunks_active);
-  for (int l = 0; l <= h.levels(); ++l) {
-    const LevelLayout& lay = h.layout(l);
-    for (std::int64_t c = 0; c < lay.chunk_count(); ++c) {
-      ASSERT_EQ(moving.chunk_valid(l, c), fresh.chunk_valid(l, c));
-      if (l > 0) {
-        ASSERT_EQ(moving.chunk_active(l, c), fresh.chunk_active(l, c));
-      }
-    }
+  LodReconstruction moving(h, v, 4);
+  struct Step {
+    Vec3<double> eye;
+    float iso, epsilon;
+    const char* what;
+  };
+  const Step steps[] = {
+      {{-30, 15, 20}, 10.0f, 0.025f, "first frame"},
+      {{-28, 22, 24}, 10.0f, 0.025f, "a small move"},
+      {{-28, 22, 24}, 14.0f, 0.025f, "another isovalue"},
+      {{-28, 22, 24}, 14.0f, 0.0625f, "a coarser ε"},
+      {{60, 70, -20}, 6.0f, 0.0375f, "far away"},
+      {{-28, 22, 24}, 10.0f, 0.025f, "back"},
+      {{-28, 22, 24}, 10.0f, 0.0f, "full resolution"},
+      {{-28, 22, 24}, 10.0f, 0.025f, "mixed levels again"},
+  };
+  for (const Step& s : steps) {
+    const LodStats incremental = moving.update(s.eye, s.iso, s.epsilon, pool);
+    LodReconstruction fresh(h, v, 4);
+    const LodStats scratch = fresh.update(s.eye, s.iso, s.epsilon, pool);
+    EXPECT_LE(incremental.chunks_reconstructed, scratch.chunks_reconstructed) << s.what;
+    EXPECT_EQ(incremental.chunks_active, scratch.chunks_active) << s.what;
+    expect_same_reconstruction(h, moving, fresh, s.what);
+    if (::testing::Test::HasFatalFailure()) return;
   }
-  const LodSceneView x = moving.view(), y = fresh.view();
-  const OctreeView& tx = x.level[0].tree;
-  for (std::int64_t i = 0; i < tx.node_count(); ++i) {
-    ASSERT_EQ(tx.stop[i], y.level[0].tree.stop[i]) << i;
-    ASSERT_EQ(tx.nodes[i].lo, y.level[0].tree.nodes[i].lo) << i;
-    ASSERT_EQ(tx.nodes[i].hi, y.level[0].tree.nodes[i].hi) << i;
-  }
+  LodReconstruction fresh(h, v, 4);
+  fresh.update(steps[7].eye, 10.0f, 0.025f, pool);
   CpuRenderer r(2);
-  const Camera cam{b, {18, 20, 20}, {0, 0, 1}, 40.0, 48, 48};
+  const Camera cam{steps[7].eye, {18, 20, 20}, {0, 0, 1}, 40.0, 48, 48};
   const Frame f1 = r.render(moving, cam, 10.0f, RenderSettings{}), f2 = r.render(fresh, cam, 10.0f, RenderSettings{});
   EXPECT_EQ(f1.depth, f2.depth);
 }
