@@ -369,8 +369,8 @@ def _check_array(name: str, array: Any) -> tuple[np.ndarray, list[str]]:
     if array.ndim != 3:
         raise ValueError(f"{name}: expected a 3-D volume of shape (nz, ny, nx), got shape {tuple(array.shape)}")
     if 0 in array.shape:
-        raise ValueError(f"{name}: expected at least one sample along each axis, got shape {tuple(array.shape)} "
-                         "(nz, ny, nx)")
+        raise ValueError(f"{name}: expected samples along every axis (at least 2 samples per axis to render), got "
+                         f"shape {tuple(array.shape)} (nz, ny, nx)")
     if array.dtype.byteorder not in ("=", "|"):
         array = array.astype(array.dtype.newbyteorder("="))
     kind = array.dtype

@@ -456,8 +456,8 @@ BAD = {
     "npz with many arrays": ("expected an array named 'volume' or a single array, found a, b",),
     "zero spacing in the header": ("expected a positive finite spacing, got 0 1 1 in the header",),
     "empty nrrd": ("e.nrrd: expected a NRRD header (a first line like NRRD0004), found an empty file",),
-    "nrrd axis of 0 samples": ("z.nrrd: expected at least one sample along each axis, got shape (2, 3, 0) "
-                               "(nz, ny, nx)",),
+    "nrrd axis of 0 samples": ("z.nrrd: expected samples along every axis (at least 2 samples per axis to render), "
+                               "got shape (2, 3, 0) (nz, ny, nx)",),
     "nrrd space origin nan": ("n.nrrd: expected a space origin of 3 finite numbers, got nan nan nan",),
     "nrrd colour axis": ("c.nrrd: expected axes of sample positions (kinds domain, space or time), found kinds "
                          "RGB-color domain domain for sizes 3 8 4",),
@@ -465,8 +465,8 @@ BAD = {
                               "got 0",),
     "raw.gz name of a petabyte": ("v_100000x100000x100000_uint8.raw.gz: the name promises 1000000000000000 bytes "
                                   "(sizes (100000, 100000, 100000)) but ",),
-    "raw axis of 0 samples": ("v_0x4x4_uint8.raw: expected at least one sample along each axis, got shape "
-                              "(4, 4, 0) (nz, ny, nx)",),
+    "raw axis of 0 samples": ("v_0x4x4_uint8.raw: expected samples along every axis (at least 2 samples per axis "
+                              "to render), got shape (4, 4, 0) (nz, ny, nx)",),
     "npz member not an array": ("g.npz: expected its member 'volume' to be a .npy array, found 7 bytes that do not "
                                 "start with numpy's magic bytes \\x93NUMPY",),
 }

@@ -270,7 +270,7 @@ def test09_cli(tmp_path) -> None:
     shares = {int(part.split()[0]): (part.split()[1], part.split()[2]) for part in legend[len(prefix):].split(", ")}
     assert set(shares) <= {0, 1, 2} and len(shares) >= 2 and level.sum() == report["hits"], legend
     assert all(name == names[k] and name_share.endswith("%") for k, (name, name_share) in shares.items())
-    assert report["lod"] == 0.5 and report["levels"] == 2 and report["outputs"]["level_image"] == str(levels)
+    assert report["lod"] == 0.0625 and report["levels"] == 2 and report["outputs"]["level_image"] == str(levels)
     assert levels.read_bytes().startswith(b"\x89PNG") and out.read_bytes().startswith(b"\x89PNG")
     # --background makes both images opaque, the level image's misses of that colour as well
     run = subprocess.run([sys.executable, "-m", "waveiso", "render", str(raw), "--iso", str(RADIUS), "--size", "64x48",

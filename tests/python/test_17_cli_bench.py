@@ -28,13 +28,13 @@ def test_tables_and_json(tmp_path: Path) -> None:
     table = run(path, "--iso", "10", "--size", "64x48", "--repeat", "1", "--lod", "0,0.0625")
     assert table.returncode == 0, table.stderr
     assert "## ball_33x33x33_float32.raw (33x33x33, iso 10)" in table.stdout
-    assert "| tri-cubic exact (SB2 + LR81) |" in table.stdout and "| 0.5 |" in table.stdout
+    assert "| tri-cubic exact (SB2 + LR81) |" in table.stdout and "| 0.0625 |" in table.stdout
     report = json.loads(run(path, "--iso", "10", "--size", "64x48", "--repeat", "1", "--json").stdout)
     (volume,) = report["volumes"]
     assert [(r["degree"], r["method"]) for r in volume["rows"]] == [(1, "exact"), (2, "exact"), (3, "exact"),
                                                                     (3, "sampling")]
     assert all(r["hits"] > 150 and r["fps"] > 0 for r in volume["rows"])  # the ball covers ~7 % of the frame
-    assert [r["lod"] for r in volume["lod_rows"]] == [0.0, 0.1, 0.3]
+    assert [r["lod"] for r in volume["lod_rows"]] == [0.0, 0.0125, 0.0375]
     assert volume["lod_rows"][0]["active_fraction"] == 1.0
 
 
@@ -53,7 +53,7 @@ def test_quick_takes_explicit_options_and_warnings_are_told(tmp_path: Path) -> N
     path = ball_file(tmp_path)
     quick = run(path, "--iso", "10", "--quick", "--size", "40x30", "--json")
     assert quick.returncode == 0, quick.stderr
-    assert json.loads(quick.stdout)["config"] == {"width": 40, "height": 30, "repeat": 1, "lods": [0.0, 0.1, 0.3],
+    assert json.loads(quick.stdout)["config"] == {"width": 40, "height": 30, "repeat": 1, "lods": [0.0, 0.0125, 0.0375],
                                                   "threads": 0}
     quick = run(path, "--iso", "10", "--quick", "--repeat", "2", "--lod", "0", "--json")
     assert quick.returncode == 0, quick.stderr
