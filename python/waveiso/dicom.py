@@ -615,7 +615,8 @@ def _samples(images: list[_Image]) -> np.ndarray:
                 raise ValueError(f"{image.label}: expected samples that one type holds exactly with those of the "
                                  f"slices before it (from {images[0].label}, held as {stored.dtype}), got "
                                  f"{plane.dtype} (float64 rounds 64-bit integers)")
-            stored = stored.astype(wider)
+            if wider != stored.dtype:  # once per new type, not per slice
+                stored = stored.astype(wider)
         stored[k] = plane
     return _modality(stored, np.asarray([i.slope for i in images]), np.asarray([i.intercept for i in images]))
 
@@ -627,8 +628,8 @@ def _text_of(values: np.ndarray) -> str:
 def _modality(stored: np.ndarray, slopes: np.ndarray, intercepts: np.ndarray) -> np.ndarray:
     """The modality LUT: stored * slope + intercept per slice, integer where that is exact."""
     integral = stored.dtype.kind in "iu" and np.all(slopes == 1) and np.all(intercepts == np.round(intercepts))
-    if integral and np.all(intercepts == 0):
-        return stored
+    if integral and np.all(intercepts == 0) and stored.dtype in (np.uint8, np.int16, np.uint16):
+        return stored  # already one of the narrow types (a widened stack, say int32, is narrowed below)
     if integral:
         shift = [int(v) for v in intercepts]  # Python integers: no overflow, however large
         flat = stored.reshape(len(stored), -1)

@@ -680,7 +680,7 @@ def _read_nifti(path: Path) -> _Result:
         raise ValueError(f"{path.name}: expected a 3-D NIfTI volume, got shape {tuple(data.shape)} (i, j, k, ...)")
     data = data.transpose(2, 1, 0)  # NIfTI [i, j, k] (x fastest in Fortran order) -> (nz, ny, nx)
     zooms = tuple(float(z) for z in header.get_zooms()[:3])
-    sform = int(header.get("sform_code", 0)) > 0
+    sform = int(header.get("sform_code", 0)) != 0  # as nibabel chooses the affine
     if not sform and int(header.get("qform_code", 0)) == 0:
         # NIfTI "method 1" (no transform in the header): x = pixdim * index, no flip, no offset
         # (nibabel's fallback affine would follow the old Analyze radiological convention instead).

@@ -352,7 +352,9 @@ void expect_mixed_field_is_the_masked_synthesis(int D, int chunk, bool levels_us
   const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, chunk);
   LodReconstruction lod(h, v, leaf);
   ThreadPool pool(2);
-  const LodStats st = lod.update({-30, 10, 25}, 12.0f, 0.075f, pool);
+  // ε scales with the chunk: these scenes were chosen with chunks of `chunk` nodes compared at
+  // 0.6 of their distance, i.e. nodes at 0.6 / chunk
+  const LodStats st = lod.update({-30, 10, 25}, 12.0f, 0.6f / float(chunk), pool);
   ASSERT_GT(st.chunks_active, 0);
   ASSERT_LT(st.chunks_active, st.chunks_total); // really mixed
   const NodeGrid ref = masked_synthesis(h, lod);

@@ -158,7 +158,7 @@ def test08_a_cuda_multiresolution_frame_agrees_with_the_cpu_frame() -> None:
     volume = waveiso.Volume(np.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2 + (z - c[2]) ** 2).astype(np.float32))
     cam = waveiso.Camera(eye=(-25.0, 20.0, 45.0), target=tuple(c), up=(0, 0, 1), fov_y=50.0, width=160, height=120)
     cpu_renderer, gpu_renderer = waveiso.Renderer(volume), waveiso.Renderer(volume)
-    for lod in (0.0, 0.8, 0.8):  # the last one incremental
+    for lod in (0.0, 0.1, 0.1):  # the last one incremental
         cpu = cpu_renderer.render(cam, radius, lod=lod)
         gpu = gpu_renderer.render(cam, radius, lod=lod, backend="cuda")
         assert gpu.stats["backend"] == "cuda" and gpu.stats["reconstruct_kernel_ms"] >= 0
@@ -170,7 +170,7 @@ def test08_a_cuda_multiresolution_frame_agrees_with_the_cpu_frame() -> None:
         assert both.sum() > 2000
         assert np.count_nonzero(np.abs(cpu.depth[both] - gpu.depth[both]) > 1e-3) <= 4
         assert np.count_nonzero(cpu.level[both] != gpu.level[both]) <= 4
-    assert {0, 1} <= set(np.unique(gpu.level[gpu.mask]).tolist()), "mixed levels expected at lod 0.8"
+    assert {0, 1} <= set(np.unique(gpu.level[gpu.mask]).tolist()), "mixed levels expected at lod 0.1"
     with pytest.raises(waveiso.BackendUnavailableError, match="SB2 composition only|kernels for sb2 only"):
         gpu_renderer.render(cam, radius, lod=0.1, composition="sb1", backend="cuda")
 
