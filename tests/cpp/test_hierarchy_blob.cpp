@@ -55,12 +55,28 @@ TEST(HierarchyBlob, LayoutAndContents) {
 }
 
 TEST(HierarchyBlob, ALevelZeroHierarchyIsTheVolume) {
-  const WaveletHierarchy h = blob_hierarchy(3, 0);
+  // No details: the blob holds level 0 alone, and its samples are the volume's coefficients.
+  const Volume volume = test::rippled_ball(37, {17.2, 19.9, 16.4});
+  const WaveletHierarchy h = WaveletHierarchy::build(volume, 3, 0, 8);
   const std::vector<std::byte> blob = make_hierarchy_blob(h);
   ASSERT_EQ(hierarchy_blob_problem(blob.data(), blob.size()), nullptr);
   const HierarchyBlobHeader b = hierarchy_blob_layout(h);
+  EXPECT_EQ(b.levels, 0);
   EXPECT_EQ(b.coarsest_bytes, h.coarsest().size() * sizeof(float));
   EXPECT_EQ(b.bytes, (b.coarsest_offset + b.coarsest_bytes + kBlobAlign - 1) / kBlobAlign * kBlobAlign);
+  const HierarchyBlobView v = hierarchy_view_at(b, blob.data());
+  for (int l = 0; l <= kMaxWaveletLevels; ++l) EXPECT_EQ(v.details[l], nullptr) << "level " << l;
+  const LevelLayout& lay = h.layout(0);
+  const CoefficientGrid g = volume.grid();
+  int differ = 0;
+  for (int k = 0; k < 37; ++k)
+    for (int j = 0; j < 37; ++j)
+      for (int i = 0; i < 37; ++i) {
+        const std::size_t at = (std::size_t(k + kWaveletMargin) * lay.nodes(1) + std::size_t(j + kWaveletMargin)) *
+                                   lay.nodes(0) + std::size_t(i + kWaveletMargin);
+        differ += v.coarsest[at] != *g.at(i, j, k);
+      }
+  EXPECT_EQ(differ, 0) << "of 37³ samples";
 }
 
 TEST(HierarchyBlob, DamageIsDetected) {

@@ -67,14 +67,14 @@ Volume random_volume(int nx, int ny, int nz, unsigned seed) {
 }
 
 // Distance to a centre: a sphere whose coarse approximations are not the same function.
-Volume ball_volume(int n, Vec3<double> c, Vec3<double> spacing = {1, 1, 1}) {
+Volume ball_volume(int n, Vec3<double> c, Vec3<double> spacing = {1, 1, 1}, Vec3<double> origin = {0, 0, 0}) {
   std::vector<float> v(std::size_t(n) * n * n);
   for (int k = 0; k < n; ++k)
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i)
         v[(std::size_t(k) * n + j) * n + i] =
             float(std::sqrt((i - c.x) * (i - c.x) + (j - c.y) * (j - c.y) + (k - c.z) * (k - c.z)));
-  return Volume::from_samples(v.data(), n, n, n, spacing, {0, 0, 0});
+  return Volume::from_samples(v.data(), n, n, n, spacing, origin);
 }
 
 TEST(WaveletFilters, ZeroDetailSynthesisIsTheSubdivisionMask) {
@@ -669,48 +669,58 @@ TEST_P(LodDegree, Float32FullReconstructionBound) {
   RecordProperty("max_abs_error", std::to_string(worst));
 }
 
-TEST(Lod, ActivationRule) {
+TEST_P(LodDegree, ActivationRule) {
   // A chunk is active exactly where the paper's rule holds: its parent is active (or its level
   // is the coarsest), its activation range holds the isovalue, and a node's diameter over the
-  // distance from the eye to the chunk's centre exceeds ε.
-  const Volume v = ball_volume(64, {30, 31, 29});
-  const WaveletHierarchy h = WaveletHierarchy::build(v, 3, 3, 8);
+  // distance from the eye to the chunk's centre exceeds ε. World units, on a volume of unequal
+  // spacing away from the origin; even degrees put level-l node m at the dual position
+  // 2^l·m + (2^l - 1)/2 (DESIGN §6), odd ones at 2^l·m. The eye is near and ε sweeps a range, so
+  // that some chunks' decisions hinge on that shift.
+  const int D = GetParam();
+  const Vec3<double> spacing{0.7, 1.3, 0.9}, origin{-12, 5, 3.5};
+  const Volume v = ball_volume(64, {30, 31, 29}, spacing, origin);
+  const WaveletHierarchy h = WaveletHierarchy::build(v, D, 3, 8);
   LodReconstruction lod(h, v, 4);
   ThreadPool pool(2);
-  const Vec3<double> eye{-50, 30, 30};
-  const float iso = 15.0f, epsilon = 0.0375f;
-  lod.update(eye, iso, epsilon, pool);
-  int active = 0, inactive = 0;
-  for (int l = h.levels(); l >= 1; --l) {
-    const LevelLayout& lay = h.layout(l);
-    for (int cz = 0; cz < lay.chunks[2]; ++cz)
-      for (int cy = 0; cy < lay.chunks[1]; ++cy)
-        for (int cx = 0; cx < lay.chunks[0]; ++cx) {
-          const std::int64_t ci = lay.chunk_index(cx, cy, cz);
-          const int c[3] = {cx, cy, cz};
-          double centre[3], dist2 = 0;
-          for (int a = 0; a < 3; ++a) {
-            centre[a] = std::ldexp(1.0, l) * ((c[a] - 1) * 8 + 3.5);
-            dist2 += (centre[a] - eye[a]) * (centre[a] - eye[a]);
-          }
-          const double ratio = std::ldexp(1.0, l) * std::sqrt(3.0) / std::sqrt(dist2); // a node's diameter
-          if (std::abs(ratio - epsilon) < 1e-6) continue; // on the threshold: rounding decides
-          bool parent = true;
-          if (l < h.levels()) {
-            const LevelLayout& up = h.layout(l + 1);
-            parent = lod.chunk_active(l + 1, up.chunk_index(h.chunk_of(half_floor((cx - 1) * 8)),
-                                                            h.chunk_of(half_floor((cy - 1) * 8)),
-                                                            h.chunk_of(half_floor((cz - 1) * 8))));
-          }
-          const bool rule = parent && h.activation_range(l, ci).contains(iso) && ratio > epsilon;
-          EXPECT_EQ(lod.chunk_active(l, ci), rule) << "level " << l << " chunk " << cx << " " << cy << " " << cz;
-          ++(rule ? active : inactive);
-        }
+  const Vec3<double> eye{-19, 44, 30.5}; // sample (-10, 30, 30)
+  const float iso = 15.0f;
+  const double node = std::sqrt(spacing.x * spacing.x + spacing.y * spacing.y + spacing.z * spacing.z);
+  const auto expect_rule = [&](float epsilon, int l, const int (&c)[3], int& active, int& inactive) {
+    const double scale = std::ldexp(1.0, l), dual = D % 2 == 0 ? (scale - 1) / 2 : 0.0;
+    double dist2 = 0;
+    for (int a = 0; a < 3; ++a) { // chunk c holds nodes (c - 1)·8 .. (c - 1)·8 + 7
+      const double centre = origin[a] + spacing[a] * (scale * ((c[a] - 1) * 8 + 3.5) + dual);
+      dist2 += (centre - eye[a]) * (centre - eye[a]);
+    }
+    const double ratio = scale * node / std::sqrt(dist2);
+    if (std::abs(ratio - epsilon) < 1e-6) return; // on the threshold: rounding decides
+    bool parent = true;
+    if (l < h.levels()) {
+      const LevelLayout& up = h.layout(l + 1);
+      int p[3];
+      for (int a = 0; a < 3; ++a) p[a] = std::min(h.chunk_of(half_floor((c[a] - 1) * 8)), up.chunks[a] - 1);
+      parent = lod.chunk_active(l + 1, up.chunk_index(p[0], p[1], p[2]));
+    }
+    const std::int64_t ci = h.layout(l).chunk_index(c[0], c[1], c[2]);
+    const bool rule = parent && h.activation_range(l, ci).contains(iso) && ratio > epsilon;
+    EXPECT_EQ(lod.chunk_active(l, ci), rule) << "ε " << epsilon << " level " << l << " chunk " << c[0] << " "
+                                             << c[1] << " " << c[2];
+    ++(rule ? active : inactive);
+  };
+  for (const float epsilon : {0.02f, 0.03f, 0.04f, 0.05f, 0.065f, 0.08f, 0.1f, 0.13f}) {
+    lod.update(eye, iso, epsilon, pool);
+    int active = 0, inactive = 0;
+    for (int l = h.levels(); l >= 1; --l) {
+      const LevelLayout& lay = h.layout(l);
+      for (int cz = 0; cz < lay.chunks[2]; ++cz)
+        for (int cy = 0; cy < lay.chunks[1]; ++cy)
+          for (int cx = 0; cx < lay.chunks[0]; ++cx) expect_rule(epsilon, l, {cx, cy, cz}, active, inactive);
+    }
+    EXPECT_GT(active, 0) << "ε " << epsilon; // the rule is exercised both ways
+    EXPECT_GT(inactive, 0) << "ε " << epsilon;
   }
-  EXPECT_GT(active, 0); // the rule is exercised both ways
-  EXPECT_GT(inactive, 0);
   // a huge ε activates nothing: the whole frame is the coarsest level
-  const LodStats st = lod.update(eye, 15.0f, 1e6f, pool);
+  const LodStats st = lod.update(eye, iso, 1e6f, pool);
   EXPECT_EQ(st.chunks_active, 0);
   EXPECT_EQ(st.chunks_valid, 0);
 }
