@@ -166,15 +166,14 @@ struct RayPacket {
   int handed_over = 0; // lanes that went on alone with a coarse cell's piece open (tests count these)
 };
 
-// Where a packet takes a cell's transform: the exact method's own steps (gather f - iso, the
-// B-spline range, the transform and the Bernstein range), or the tile's cache of them; and how
+// Where a packet takes a cell's transform: the exact method's per-cell steps
+// (detail::transform_cell), or the tile's cache of them; and how
 // it broadcasts the coefficients to the lanes, from either form the cache keeps. Null when the
 // cell cannot hold the isovalue.
 template <int D, Composition C, RootFinder F>
 const TransformedCell<C, D, float>* packet_cell(const ExactMethod<D, C, F>&, const SceneView& s, const int (&c)[3],
                                                 float iso, TransformedCell<C, D, float>& scratch) {
-  const BSplineCell<D, float> cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2], iso);
-  return may_contain(cell, 0.0f) && transform_if_may_contain<C>(cell, 0.0f, scratch) ? &scratch : nullptr;
+  return detail::transform_cell<D, C>(s, c, iso, scratch) ? &scratch : nullptr;
 }
 
 template <int D, Composition C, RootFinder F, int E>

@@ -8,15 +8,17 @@
 //
 // Why this is not per-cell polynomial storage in the scene: the scene stays the coefficient grid
 // and the octree's value ranges; the cache is a fixed-size scratch array on the rendering
-// thread's stack (kEntries entries, sizeof(TransformedCellCache) bytes whatever the volume), filled by the same on-the-fly transform and dropped after the tile. One cache serves
-// one tile of one frame, i.e. one isovalue; its key is the cell index and the coefficient grid
-// the cell is read from, so that a multiresolution frame's levels (render/trace_lod.h, one grid
-// per wavelet level) share it without mixing their cells.
+// thread's stack (kEntries entries, sizeof(TransformedCellCache) bytes whatever the volume),
+// filled by the same on-the-fly transform and dropped after the tile. One cache serves one tile
+// of one frame, i.e. one isovalue; its key is the cell index and the coefficient grid the cell
+// is read from, so that a multiresolution frame's levels (render/trace_lod.h, one grid per
+// wavelet level) share it without mixing their cells.
 //
 // Results are bitwise those of ExactMethod: a hit returns what the same function computed from
-// the same inputs (poly/compose.h: the two steps of compose_bernstein_if_may_contain), and the
-// cache's contents never depend on another tile or thread. The CUDA kernels keep ExactMethod:
-// per-thread arrays of this size would live in local memory there.
+// the same inputs (detail::transform_cell and poly/compose.h's compose_transformed: the two steps
+// of compose_bernstein_if_may_contain), and the cache's contents never depend on another tile or
+// thread. The CUDA kernels keep ExactMethod: per-thread arrays of this size would live in local
+// memory there.
 #pragma once
 
 #include <cstdint>
@@ -62,11 +64,8 @@ class TransformedCellCache {
       ++misses_;
       key_[slot] = key;
       grid_[slot] = s.grid.data;
-      // ExactMethod::cell's per-cell steps: gather f - iso, the B-spline range (cheapest test
-      // first), the transform and the Bernstein range
-      const BSplineCell<D, float> cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2], iso);
       TransformedCell<C, D, float> t;
-      pass_[slot] = may_contain(cell, 0.0f) && transform_if_may_contain<C>(cell, 0.0f, t);
+      pass_[slot] = detail::transform_cell<D, C>(s, c, iso, t);
       if (pass_[slot]) {
         if constexpr (std::is_same_v<CachedCell<C, D>, TransformedCell<C, D, float>>) cell_[slot] = t;
         else cell_[slot] = lane_cell(t);

@@ -28,6 +28,18 @@ WAVEISO_HD WAVEISO_INLINE CellSegment<float> cell_segment(Vec3<float> o, Vec3<fl
   return seg;
 }
 
+// ExactMethod::cell's per-cell steps alone, in the two-step form of poly/compose.h (bit for bit
+// the same arithmetic): gather f - iso, the B-spline range (cheapest test first), the transform
+// and the Bernstein range. True when cell c may hold the isovalue, its transform then in t. The
+// CPU's packets and cell cache reuse one transform across rays; ExactMethod keeps the fused form
+// for the GPU (see compose_bernstein_if_may_contain).
+template <int D, Composition C>
+WAVEISO_HD inline bool transform_cell(const SceneView& s, const int (&c)[3], float iso,
+                                      TransformedCell<C, D, float>& t) {
+  const BSplineCell<D, float> cell = gather_cell<D, float>(s.grid, c[0], c[1], c[2], iso);
+  return may_contain(cell, 0.0f) && transform_if_may_contain<C>(cell, 0.0f, t);
+}
+
 } // namespace detail
 
 // A cell method: cell(scene, c, o, d, ta, tb, iso, out) looks for the first hit of the ray
