@@ -27,6 +27,7 @@ import base64
 import html
 import math
 import numbers
+import os
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -199,6 +200,25 @@ def _warn_float32_precision(volume: Volume) -> None:
         warnings.warn(volume._precision_note, FormatWarning, stacklevel=3)
 
 
+def _iso_warning(volume: Volume, iso: float) -> IsoValueWarning | None:
+    """The warning that Renderer.render gives for rendering `volume` at `iso` (a finite number or
+    ±inf), None where the isovalue needs none."""
+    lo, hi = volume.value_range
+    with np.errstate(over="ignore"):  # beyond float32's range: inf, outside the range as it should be
+        used = float(np.float32(iso))  # what the core compares with the samples, as they are: float32
+    if not lo <= used <= hi:
+        return IsoOutsideRangeWarning(f"iso {iso:g} is outside the volume's value range [{lo:g}, {hi:g}]: the surface "
+                                      f"is empty")
+    if lo == hi:
+        return IsoAtRangeEndWarning(f"iso {iso:g} is the value of every sample: the whole box is on the surface and "
+                                    f"is drawn as a solid")
+    if used in (lo, hi):
+        return IsoAtRangeEndWarning(f"iso {iso:g} is the volume's {'smallest' if used == lo else 'largest'} value: "
+                                    f"regions where the samples all equal it are drawn as solids; choose a value "
+                                    f"between {lo:g} and {hi:g} (waveiso info suggests some)")
+    return None
+
+
 # ---- frame memory -------------------------------------------------------------------------------
 
 # What a frame holds per pixel: float32 depth, three float32 normal components, RGBA8, the level byte.
@@ -206,8 +226,9 @@ _FRAME_BYTES_PER_PIXEL = 4 + 12 + 4 + 1
 
 
 def _available_memory() -> int | None:
-    """Bytes that new allocations can take without swapping: Linux's MemAvailable, or less where
-    this process's cgroup (a container's memory limit) leaves less; None where neither says."""
+    """Bytes that new allocations can take: Linux's MemAvailable (beyond it they swap), or less
+    where this process's cgroup (a container's memory limit) or its address-space limit (ulimit
+    -v) leaves less; None where none of them says."""
     found = []
     try:
         with open("/proc/meminfo", encoding="ascii") as f:
@@ -219,6 +240,15 @@ def _available_memory() -> int | None:
         if limit != "max":
             found.append(int(limit) - int(Path("/sys/fs/cgroup/memory.current").read_text()))
     except (OSError, ValueError):
+        pass
+    try:  # ulimit -v: allocations fail beyond the address space it leaves, whatever memory is free
+        import resource  # POSIX only
+
+        limit = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if limit != resource.RLIM_INFINITY:
+            pages = int(Path("/proc/self/statm").read_text().split()[0])  # the address space in use
+            found.append(limit - pages * os.sysconf("SC_PAGE_SIZE"))
+    except (ImportError, OSError, ValueError, IndexError):
         pass
     return min(found) if found else None
 
@@ -553,27 +583,19 @@ class Renderer:
         iso = _real("iso", iso)
         if math.isnan(iso):
             raise ValueError("iso: expected a number, got nan")
-        lo, hi = self.volume.value_range
-        with np.errstate(over="ignore"):  # beyond float32's range: inf, outside the range as it should be
-            used = float(np.float32(iso))  # what the core compares with the samples, as they are: float32
-        if not lo <= used <= hi:
-            warnings.warn(f"iso {iso:g} is outside the volume's value range [{lo:g}, {hi:g}]: the surface is empty",
-                          IsoOutsideRangeWarning, stacklevel=2)
-        elif lo == hi:
-            warnings.warn(f"iso {iso:g} is the value of every sample: the whole box is on the surface and is drawn "
-                          f"as a solid", IsoAtRangeEndWarning, stacklevel=2)
-        elif used in (lo, hi):
-            warnings.warn(f"iso {iso:g} is the volume's {'smallest' if used == lo else 'largest'} value: regions "
-                          f"where the samples all equal it are drawn as solids; choose a value between "
-                          f"{lo:g} and {hi:g} (waveiso info suggests some)", IsoAtRangeEndWarning, stacklevel=2)
-        _check_frame_memory(camera)
+        problem = _iso_warning(self.volume, iso)
+        if problem is not None:
+            warnings.warn(problem, stacklevel=2)
+        # The frame's memory is checked by the core's call back, after it has checked the
+        # arguments: a bad argument is what the caller hears of, not a frame too large.
         depth, normal, image, level, stats = self._impl.render(
             camera.eye, camera.target, camera.up, camera.fov_y, camera.width, camera.height, iso,
             _name("rootfinder", rootfinder, "lr81"), _name("composition", composition, "sb2"),
             _name("method", method, "exact"), _optional("degree", degree, int),
             _optional("iterations", iterations, int), _optional("tolerance", tolerance, float),
             _optional("sampling_step", sampling_step, float), _optional("bisections", bisections, int),
-            _optional("threads", threads, int), _optional("lod", lod, float), backend)
+            _optional("threads", threads, int), _optional("lod", lod, float), backend,
+            lambda: _check_frame_memory(camera))
         return Frame(depth, normal, image, level, stats, camera, iso)
 
     def __repr__(self) -> str:

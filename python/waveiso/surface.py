@@ -206,12 +206,11 @@ class AlgebraicSurface:
         tolerance = _optional_real("tolerance", tolerance)
         if tolerance is not None and not (math.isfinite(tolerance) and tolerance >= 0):
             raise ValueError(f"tolerance: expected a finite number >= 0, got {tolerance}")
-        _check_frame_memory(camera)
-        depth, normal, image, level, stats = self._impl.render(
+        depth, normal, image, level, stats = self._impl.render(  # memory: after the core's argument checks
             camera.eye, camera.target, camera.up, camera.fov_y, camera.width, camera.height,
             _name("rootfinder", rootfinder, "lr81"), _name("composition", composition, "auto"),
             _name("method", method, "exact"), _optional_int("iterations", iterations), tolerance,
-            _optional_int("threads", threads), backend)
+            _optional_int("threads", threads), backend, lambda: _check_frame_memory(camera))
         stats["expression"] = self._text
         stats["box"] = [list(self._box[0]), list(self._box[1])]
         return Frame(depth, normal, image, level, stats, camera, 0.0)

@@ -119,8 +119,10 @@ class RendererObject {
                    std::optional<int> degree_arg, std::optional<int> iterations_arg,
                    std::optional<double> tolerance_arg, std::optional<double> step_arg,
                    std::optional<int> bisections_arg, std::optional<int> threads_arg,
-                   std::optional<double> lod, const std::string& backend_name) {
-    // Validate everything before any work.
+                   std::optional<double> lod, const std::string& backend_name, nb::handle before_work) {
+    // Validate everything before any work, then let the caller look before it starts (waveiso's
+    // check of the frame against the available memory: after the arguments, whose errors are
+    // the ones to hear of first).
     const Camera camera{parse_vec3(eye, "eye", "(x, y, z)"), parse_vec3(target, "target", "(x, y, z)"),
                         parse_vec3(up, "up", "(x, y, z)"), fov_y, width, height};
     require_camera(camera);
@@ -170,6 +172,7 @@ class RendererObject {
       }
     }
 
+    if (!before_work.is_none()) before_work();
     auto frame = std::make_unique<Frame>();
     bool built_now = false, uploaded_now = false, hierarchy_built = false;
     int threads_used = 0;
@@ -443,18 +446,21 @@ picks the wavelet levels that leave about one chunk at the coarsest level.)doc")
            nb::arg("iterations") = nb::none(), nb::arg("tolerance") = nb::none(),
            nb::arg("sampling_step") = nb::none(), nb::arg("bisections") = nb::none(),
            nb::arg("threads") = nb::none(), nb::arg("lod") = nb::none(), nb::arg("backend") = "cpu",
+           nb::arg("before_work") = nb::none(),
            nb::sig("def render(self, eye: typing.Sequence[float], target: typing.Sequence[float], "
                    "up: typing.Sequence[float], fov_y: float, width: int, height: int, iso: float, "
                    "rootfinder: str = 'lr81', composition: str = 'sb2', method: str = 'exact', "
                    "degree: int | None = None, iterations: int | None = None, "
                    "tolerance: float | None = None, sampling_step: float | None = None, "
                    "bisections: int | None = None, threads: int | None = None, "
-                   "lod: float | None = None, backend: str = 'cpu') "
+                   "lod: float | None = None, backend: str = 'cpu', "
+                   "before_work: typing.Callable[[], None] | None = None) "
                    "-> tuple[numpy.typing.NDArray[numpy.float32], numpy.typing.NDArray[numpy.float32], "
                    "numpy.typing.NDArray[numpy.uint8], numpy.typing.NDArray[numpy.uint8], "
                    "dict[str, typing.Any]]"),
            "Render one frame: (depth (H, W) float32, normal (H, W, 3) float32, image (H, W, 4) "
-           "uint8, level (H, W) uint8, stats dict). Arguments as for waveiso.Renderer.render.");
+           "uint8, level (H, W) uint8, stats dict). Arguments as for waveiso.Renderer.render; "
+           "before_work() is called once the arguments are valid, before the frame is made.");
 }
 
 } // namespace waveiso::python

@@ -76,7 +76,7 @@ class SurfaceObject {
   nb::tuple render(nb::handle eye, nb::handle target, nb::handle up, double fov_y, int width, int height,
                    const std::string& rootfinder, const std::string& composition, const std::string& method,
                    std::optional<int> iterations_arg, std::optional<double> tolerance_arg,
-                   std::optional<int> threads_arg, const std::string& backend_name) {
+                   std::optional<int> threads_arg, const std::string& backend_name, nb::handle before_work) {
     const Camera camera{parse_vec3(eye, "eye", "(x, y, z)"), parse_vec3(target, "target", "(x, y, z)"),
                         parse_vec3(up, "up", "(x, y, z)"), fov_y, width, height};
     require_camera(camera);
@@ -96,6 +96,7 @@ class SurfaceObject {
     if (backend == Backend::kCuda && threads_arg)
       throw_value_error("threads: the cuda backend has no thread count, got ", *threads_arg);
 
+    if (!before_work.is_none()) before_work(); // as Renderer.render's (bind_render.cpp)
     auto frame = std::make_unique<SurfaceFrame>();
     int threads_used = 0;
     CudaTimings cuda_times;
@@ -194,17 +195,18 @@ infinite coefficient, an empty box or a constant polynomial.)doc")
       .def("render", &SurfaceObject::render, nb::arg("eye"), nb::arg("target"), nb::arg("up"), nb::arg("fov_y"),
            nb::arg("width"), nb::arg("height"), nb::arg("rootfinder") = "lr81", nb::arg("composition") = "auto",
            nb::arg("method") = "exact", nb::arg("iterations") = nb::none(), nb::arg("tolerance") = nb::none(),
-           nb::arg("threads") = nb::none(), nb::arg("backend") = "cpu",
+           nb::arg("threads") = nb::none(), nb::arg("backend") = "cpu", nb::arg("before_work") = nb::none(),
            nb::sig("def render(self, eye: typing.Sequence[float], target: typing.Sequence[float], "
                    "up: typing.Sequence[float], fov_y: float, width: int, height: int, "
                    "rootfinder: str = 'lr81', composition: str = 'auto', method: str = 'exact', "
                    "iterations: int | None = None, tolerance: float | None = None, threads: int | None = None, "
-                   "backend: str = 'cpu') "
+                   "backend: str = 'cpu', before_work: typing.Callable[[], None] | None = None) "
                    "-> tuple[numpy.typing.NDArray[numpy.float32], numpy.typing.NDArray[numpy.float32], "
                    "numpy.typing.NDArray[numpy.uint8], numpy.typing.NDArray[numpy.uint8], "
                    "dict[str, typing.Any]]"),
            "Render one frame: (depth (H, W) float32, normal (H, W, 3) float32, image (H, W, 4) uint8, "
-           "level (H, W) uint8, stats dict). Arguments as for waveiso.AlgebraicSurface.render.");
+           "level (H, W) uint8, stats dict). Arguments as for waveiso.AlgebraicSurface.render; before_work() is "
+           "called once the arguments are valid, before the frame is made.");
 }
 
 } // namespace waveiso::python

@@ -3,6 +3,7 @@ the argument, the rule and the value found (STYLE B6). Each row: call, exception
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -161,6 +162,7 @@ RENDERER_CASES = {
     "object as background": (lambda: render().save("never.png", background=object()),
                              ValueError, ["background", "3 numbers in [0, 1]", "object"]),
     "41 bisections": (lambda: render(bisections=41), ValueError, ["bisections", "0..40", "got 41"]),
+    "negative lod": (lambda: render(lod=-1), ValueError, ["lod", "threshold ε >= 0", "got -1"]),
     "negative threads per frame": (lambda: render(threads=-2), ValueError, ["threads", "got -2"]),
     "fractional threads": (lambda: render(threads=1.5), TypeError, ["threads", "1.5"]),
 }
@@ -213,3 +215,52 @@ def test05_a_frame_larger_than_the_memory_is_refused(monkeypatch: pytest.MonkeyP
     with pytest.raises(MemoryError, match=message):
         surface.render(cam(width=400, height=300))
     assert render(camera=cam(width=40, height=30)).depth.shape == (30, 40)  # 25 KiB fits
+
+
+# The render() cases of bad arguments: told before the frame's memory is checked (the core calls
+# that check back once the arguments are valid), so that the caller hears of the argument.
+ARGUMENT_CASES = ["unknown root finder", "unknown composition", "unknown method", "root finder None",
+                  "degree 5 per frame", "65 iterations", "negative iterations", "negative tolerance", "NaN tolerance",
+                  "zero step", "tiny step", "NaN step", "too many samples", "41 bisections", "negative lod",
+                  "negative threads per frame", "fractional threads"]
+
+
+@pytest.mark.parametrize("name", ARGUMENT_CASES)
+def test06_bad_arguments_come_before_the_frame_memory(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(waveiso.render, "_available_memory", lambda: 0)  # no frame fits
+    check_named_error(name, CASES[name], one_line=True)
+    with pytest.raises(MemoryError, match="a 16x12 frame needs"):
+        render()
+
+
+def test06b_a_surface_checks_its_arguments_before_the_frame_memory(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(waveiso.render, "_available_memory", lambda: 0)
+    surface = waveiso.AlgebraicSurface("x^2 + y^2 + z^2 - 0.5")
+    with pytest.raises(ValueError, match="rootfinder: expected one of"):
+        surface.render(cam(), rootfinder="newton")
+    with pytest.raises(ValueError, match="threads"):
+        surface.render(cam(), threads=-2)
+    with pytest.raises(MemoryError, match="a 16x12 frame needs"):
+        surface.render(cam())
+
+
+def test07_the_address_space_limit_counts(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Under ulimit -v, the memory available is what the limit leaves of this process's address
+    space (here a fake limit 64 MiB above its size: setting one would bind the whole test run)."""
+    resource = pytest.importorskip("resource")
+    statm = Path("/proc/self/statm")
+    if not statm.is_file():
+        pytest.skip("needs Linux's /proc")
+    in_use = int(statm.read_text().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    real = resource.getrlimit
+
+    def limit(which: int, soft: int) -> tuple[int, int]:
+        return (soft, resource.RLIM_INFINITY) if which == resource.RLIMIT_AS else real(which)
+
+    monkeypatch.setattr(resource, "getrlimit", lambda which: limit(which, resource.RLIM_INFINITY))
+    assert waveiso.render._available_memory() > 64 * 2**20  # no limit: the system's memory
+    monkeypatch.setattr(resource, "getrlimit", lambda which: limit(which, in_use + 64 * 2**20))
+    assert 0 < waveiso.render._available_memory() <= 64 * 2**20
+    with pytest.raises(MemoryError, match=r"a 4000x1000 frame needs 80\.1 MiB .* but only [0-9.]+ MiB"):
+        render(camera=cam(width=4000, height=1000))
+    assert render(camera=cam(width=40, height=30)).depth.shape == (30, 40)
