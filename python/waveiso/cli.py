@@ -28,9 +28,10 @@ Errors are reported as one line on stderr with a non-zero exit status: 2 for bad
 cannot write, more wavelet levels than the volume allows), 1 for failures while running (bad
 files, bad volumes, degenerate cameras, outputs that would replace the input or each other, the CUDA
 backend unavailable or failing, ...). No output file is ever left half-written, and none may be a
-file the volume is read from (a detached header's data file, a slice of a TIFF or DICOM folder). An
-isovalue outside the volume's value range is a warning (the image is empty), not an error, and so
-are options that have no effect in the given combination.
+file the volume is read from (a detached header's data file, a slice of a TIFF or DICOM folder).
+render creates the missing folders of its outputs, as demo does its --out, and removes them again
+if it fails. An isovalue outside the volume's value range is a warning (the image is empty), not an
+error (unless ``render --strict``), and so are options that have no effect in the given combination.
 
 Progress bars (waveiso.progress) go to stderr, only when it is a terminal, unless --progress
 forces them or --quiet silences them. ``render --orbit N`` writes an orbit animation
@@ -48,7 +49,7 @@ import re
 import sys
 import time
 import warnings
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -81,9 +82,11 @@ from waveiso.render import (
     Frame,
     LEVEL_COLOUR_NAMES,
     NO_LEVEL,
+    IsoOutsideRangeWarning,
     IsoValueWarning,
     Renderer,
     Volume,
+    _iso_warning,
     render_defaults,
     view_direction,
 )
@@ -289,6 +292,10 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
                         help="cpu (default) or cuda: an error says why where cuda cannot run")
     _add_camera_options(p, target_help="default: the centre of the volume's box")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success, no progress bars")
+    p.add_argument("--strict", action="store_true",
+                   help="make an empty image an error instead of a warning, and write nothing: an isovalue outside "
+                        "the volume's value range (exit status 2, found before rendering) or a frame in which no ray "
+                        "hits the surface (exit status 1)")
     _add_script_options(p, json_help="print the statistics (as --stats writes them) as JSON on stdout")
     anim = p.add_argument_group("orbit animation")
     anim.add_argument("--orbit", type=_orbit_frames, default=None, metavar="N",
@@ -523,13 +530,45 @@ def _same_file(a: Path, b: Path) -> bool:
 _OUTPUT_SUFFIXES = {"--depth": ".npy", "--stats": ".json", "--level-image": ".png"}
 
 
+def _folder_problem(folder: Path) -> str | None:
+    """Why `folder` is no folder and cannot be created, None where it is or can be: its nearest
+    existing ancestor must be a folder that this process may write in."""
+    base = next(f for f in (folder, *folder.parents) if f.exists())
+    if not base.is_dir():
+        return f"cannot create folder {folder}: {base} is a file"
+    if base != folder and not os.access(base, os.W_OK | os.X_OK):
+        return f"cannot create folder {folder}: no permission to write in {base}"
+    return None
+
+
+@contextlib.contextmanager
+def _created_folders(paths: Iterable[Path]) -> Iterator[None]:
+    """Create the missing folders of the files `paths` (as demo --out does); where the command
+    then fails, remove those made, so that a failed run leaves nothing behind."""
+    created: list[Path] = []  # deepest first, the order to remove them in
+    try:
+        for folder in dict.fromkeys(path.parent for path in paths):
+            created[:0] = [f for f in (folder, *folder.parents) if not f.exists()]
+            try:
+                folder.mkdir(parents=True, exist_ok=True)
+            except OSError as e:  # what _folder_problem cannot foresee (a read-only file system, /proc)
+                raise OSError(e.errno, f"cannot create folder: {e.strerror}", e.filename) from None
+        yield
+    except BaseException:
+        for folder in created:
+            with contextlib.suppress(OSError):  # never made (mkdir failed), or another process wrote there
+                folder.rmdir()
+        raise
+
+
 def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
-                   frames: Sequence[Path] = ()) -> dict[str, Path]:
+                   frames: Sequence[Path] = (), create_folders: bool = False) -> dict[str, Path]:
     """Refuse outputs that would replace a file the input (if any) is read from (itself, a detached
     header's data file, a slice of a TIFF or DICOM folder: formats.source_files) or land in a folder read
-    as a whole (a Zarr store), each other, folders, or files in missing folders. `frames`, the
-    files of an -o animation, are checked in place of -o. Then side outputs named for another
-    file type than theirs (_OUTPUT_SUFFIXES), a _UsageError."""
+    as a whole (a Zarr store), each other, folders, or files in missing folders (with
+    `create_folders`: in folders that cannot be created, _folder_problem). `frames`, the files of an
+    -o animation, are checked in place of -o. Then side outputs named for another file type than
+    theirs (_OUTPUT_SUFFIXES), a _UsageError."""
     given = {option: path for option, path in outputs.items() if path is not None}
     sources = [] if source is None else source_files(source)
     files = [(option, frame) for option, path in given.items()
@@ -548,7 +587,11 @@ def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
                 raise ValueError(f"{option}: {path} is also the {other} file")
         if path.is_dir():
             raise ValueError(f"{option}: {path} is a folder")
-        if not path.parent.is_dir():
+        if create_folders:
+            problem = _folder_problem(path.parent)
+            if problem is not None:
+                raise ValueError(f"{option}: {problem}")
+        elif not path.parent.is_dir():
             raise ValueError(f"{option}: folder {path.parent} does not exist")
         seen.append((option, path))
     for option, path in given.items():
@@ -599,7 +642,7 @@ def _run_render(args: argparse.Namespace) -> int:
     target = _animation_target(args)
     outputs = _check_outputs(source, {"-o": args.output, "--depth": args.depth, "--stats": args.stats,
                                       "--level-image": args.level_image},
-                             frames=() if target is None else target.paths(args.orbit))
+                             frames=() if target is None else target.paths(args.orbit), create_folders=True)
     if args.level_image is not None and args.orbit is not None:
         raise _UsageError("--level-image: not available with --orbit (render the level image of a still)")
     if target is None:
@@ -610,12 +653,23 @@ def _run_render(args: argparse.Namespace) -> int:
         animation = AnimationWriter(target, args.orbit, fps=_DEFAULT_FPS if args.fps is None else args.fps,
                                     background=background, size=args.size)
     progress = Progress.choose(quiet=args.quiet, force=args.progress)
+    with _created_folders(outputs.values()):
+        return _render_outputs(args, outputs, animation, progress)
 
+
+def _render_outputs(args: argparse.Namespace, outputs: dict[str, Path], animation: AnimationWriter | None,
+                    progress: Progress) -> int:
+    """The work of render once its arguments are checked: load, render, write and report."""
+    source: Path = args.volume
     start = time.perf_counter()
     with progress.step(f"loading {source.name}"):
         file = _read_volume_file(args)
         volume = file.volume()
     load_ms = (time.perf_counter() - start) * 1e3
+    if args.strict:  # now, not after a render of nothing
+        problem = _iso_warning(volume, args.iso)
+        if isinstance(problem, IsoOutsideRangeWarning):
+            raise _UsageError(str(problem))
     camera = _camera(args, volume)
     renderer = _renderer(args, volume)
     if animation is not None:
@@ -623,6 +677,8 @@ def _run_render(args: argparse.Namespace) -> int:
                           _render_report(args, file, volume, camera, load_ms, outputs), start)
     with progress.step("rendering"), _collected_warnings(IsoValueWarning) as messages:
         frame = _render(renderer, camera, args)
+    if args.strict:
+        _require_hits(frame, "the image")
     _print_warnings([*messages, *_ineffective_options(args, None)])
 
     background = None if args.background is None else tuple(args.background)
@@ -783,6 +839,12 @@ def _render(renderer: Renderer, camera: Camera, args: argparse.Namespace) -> Fra
         raise _option_error(e) from None
 
 
+def _require_hits(frame: Frame, what: str) -> None:
+    """--strict: a ValueError, before anything is written, where no ray hits the surface."""
+    if frame.stats["hits"] == 0:
+        raise ValueError(f"{what} is empty: no ray hits the isosurface at iso {frame.iso:g}")
+
+
 def _render_report(args: argparse.Namespace, file, volume: Volume, camera: Camera, load_ms: float,
                    outputs: dict[str, Path]) -> dict:
     """What --stats and --json report beside the frame's statistics."""
@@ -801,12 +863,20 @@ def _render_report(args: argparse.Namespace, file, volume: Volume, camera: Camer
 
 # ---- render --orbit -----------------------------------------------------------------------------
 
+# A frame number's conversion that runs on into a word: 50%done.png means a literal '%'.
+_CONVERSION_IN_WORD = re.compile(r"%0?\d*d[^\W\d_]")
+
+
 def _check_still_output(path: Path) -> None:
     """A _UsageError unless `path` names one .png file; an animation's name (x.gif, x.mp4,
-    frames_%03d.png) says that --orbit is missing, rather than write one image under it."""
+    frames_%03d.png) says that --orbit is missing, rather than write one image under it. Any
+    other '%' is part of the still's name: one that is no frame number's (50%.png, 100%%.png) or
+    whose conversion runs on into a word (50%done.png)."""
     try:
         kind = animation_target(path).kind
     except ValueError:
+        kind = None
+    if kind == "png" and _CONVERSION_IN_WORD.search(path.name):
         kind = None
     if kind is not None:
         what = "a frame pattern" if kind == "png" else f"an animation ({kind.upper()})"
@@ -833,8 +903,10 @@ def _run_orbit(args: argparse.Namespace, animation: AnimationWriter, renderer: R
                outputs: dict[str, Path], progress: Progress, report: dict, start: float) -> int:
     stats, depths = [], []
     with _collected_warnings(IsoValueWarning) as messages, animation as out:
-        for camera in progress.items(cameras, "rendering the orbit", total=len(cameras), unit="frame"):
+        for k, camera in enumerate(progress.items(cameras, "rendering the orbit", total=len(cameras), unit="frame")):
             frame = _render(renderer, camera, args)
+            if args.strict:
+                _require_hits(frame, f"frame {k} of the orbit")
             out.append(frame.image)
             stats.append(frame.stats)
             if "--depth" in outputs:
@@ -870,8 +942,9 @@ def _run_demo(args: argparse.Namespace) -> int:
             seed=CoreBenchConfig.seed, json=None))
     from waveiso.demo import run_demo
 
-    if args.out.exists() and not args.out.is_dir():
-        raise ValueError(f"--out: {args.out} is not a folder")
+    problem = _folder_problem(args.out)
+    if problem is not None:
+        raise ValueError(f"--out: {problem}")
     width, height = args.size or (_DEMO_QUICK_SIZE if args.quick else _DEMO_SIZE)
     start = time.perf_counter()
     run_demo(args.out, width, height, degree=args.degree, threads=args.threads,

@@ -121,3 +121,13 @@ def test06_demo_images_show_their_objects(tmp_path: Path) -> None:
             rgb = np.asarray(im)
         border = np.concatenate([rgb[0], rgb[-1], rgb[:, 0], rgb[:, -1]])
         assert np.all(border == np.round(np.array(BACKGROUND) * 255)), name
+
+
+def test07_demo_out_must_be_a_folder_or_one_it_can_create(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """The same rule and message as render's outputs, before anything is generated."""
+    blocker = tmp_path / "notes.txt"
+    blocker.write_text("kept")
+    for out in (blocker, blocker / "sub"):
+        assert main(["demo", "--quick", "--out", str(out)]) == 1
+        assert capsys.readouterr().err == f"waveiso: error: --out: cannot create folder {out}: {blocker} is a file\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"] and blocker.read_text() == "kept"

@@ -16,6 +16,7 @@ import pytest
 from conftest import BALL_CENTRE, BALL_SHAPE, ball, require_module
 
 import waveiso
+from waveiso.cli import main
 from waveiso.image import composite
 
 ISO = 40.0  # a sphere of radius ~6.3 (conftest.ball)
@@ -300,8 +301,9 @@ def test07_never_overwrites_the_input(tmp_path: Path, option: str) -> None:
 def test08_outputs_must_differ_and_have_a_folder(tmp_path: Path, raw_file: Path) -> None:
     run = waveiso_cli("render", raw_file, "--iso", ISO, "-o", tmp_path / "x.png", "--depth", tmp_path / "x.png")
     assert run.returncode == 1 and "--depth" in run.stderr and "also the -o file" in run.stderr, run.stderr
-    run = waveiso_cli("render", raw_file, "--iso", ISO, "-o", tmp_path / "x.png", "--stats", tmp_path / "no" / "s.json")
-    assert run.returncode == 1 and "--stats: folder" in run.stderr and "does not exist" in run.stderr, run.stderr
+    run = waveiso_cli("render", raw_file, "--iso", ISO, "-o", tmp_path / "x.png", "--stats", raw_file / "no" / "s.json")
+    assert run.returncode == 1 and run.stderr == (f"waveiso: error: --stats: cannot create folder {raw_file / 'no'}: "
+                                                  f"{raw_file} is a file\n"), run.stderr
     run = waveiso_cli("render", raw_file, "--iso", ISO, "-o", tmp_path / "x.jpg")
     assert run.returncode == 2 and "-o: expected a .png file name" in run.stderr, run.stderr
     run = waveiso_cli("render", raw_file, "--iso", ISO, "-o", tmp_path)
@@ -355,13 +357,17 @@ def test11_orbit_frames_and_other_outputs_must_differ(tmp_path: Path, raw_file: 
 
 def test12_write_errors_name_the_output(tmp_path: Path, raw_file: Path) -> None:
     """A folder where no file can be created (Linux's /proc, even for root): the error names the
-    output asked for, not the temporary file it is written to first."""
+    output asked for, not the temporary file it is written to first; nor can a folder be created
+    there, which the error says."""
     if not Path("/proc/self").is_dir():
         pytest.skip("needs Linux's /proc")
     for outputs in (["-o", "/proc/x.png"], ["-o", tmp_path / "o.png", "--depth", "/proc/d.npy"]):
         run = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "16x12", *outputs)
         assert run.returncode == 1 and run.stderr == f"waveiso: error: {outputs[-1]}: No such file or directory\n", \
             run.stderr
+    run = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "16x12", "-o", "/proc/new/x.png")
+    assert run.returncode == 1 and run.stderr.startswith("waveiso: error: ") and "cannot create folder" in run.stderr \
+        and "/proc" in run.stderr and run.stderr.count("\n") == 1, run.stderr  # as root, by mkdir; else, foreseen
     assert sorted(p.name for p in tmp_path.iterdir()) == [raw_file.name]
 
 
@@ -552,3 +558,92 @@ def test22_spacing_and_origin_render_the_api_geometry(tmp_path: Path, raw_file: 
     lo, hi = (np.array(corner) for corner in placed.bounds)
     assert stats["camera"]["target"] == pytest.approx(list((lo + hi) / 2))
     assert np.array_equal(framed, api_depth(placed))
+
+
+def test23_missing_output_folders_are_created(tmp_path: Path, raw_file: Path) -> None:
+    """As demo --out does, render makes the missing folders of its outputs (orbit frames too);
+    where the run then fails, it removes them again."""
+    work = tmp_path / "work"
+    run = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "16x12", "-o", work / "a" / "b" / "x.png",
+                      "--depth", work / "a" / "d.npy", "--stats", work / "c" / "s.json", "-q")
+    assert run.returncode == 0 and run.stderr == "", run.stderr
+    run = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "16x12", "--orbit", "2", "-o",
+                      work / "frames" / "f_%d.png", "-q")
+    assert run.returncode == 0 and run.stderr == "", run.stderr
+    assert sorted(str(p.relative_to(work)) for p in work.rglob("*")) == [
+        "a", "a/b", "a/b/x.png", "a/d.npy", "c", "c/s.json", "frames", "frames/f_0.png", "frames/f_1.png"]
+    # A camera that cannot be: the error comes after the folders were made, and they go again.
+    run = waveiso_cli("render", raw_file, "--iso", ISO, "--size", "16x12", "--eye", "1", "2", "3", "--target", "1",
+                      "2", "3", "-o", tmp_path / "gone" / "x.png", "--depth", work / "new" / "deeper" / "d.npy")
+    assert run.returncode == 1 and "eye and target coincide" in run.stderr, run.stderr
+    assert not (tmp_path / "gone").exists() and sorted(p.name for p in work.iterdir()) == ["a", "c", "frames"]
+
+
+def test24_an_output_folder_that_cannot_be_created(tmp_path: Path, raw_file: Path, monkeypatch: pytest.MonkeyPatch,
+                                                   capsys: pytest.CaptureFixture) -> None:
+    """Refused before the volume is read, naming the option, the folder and why."""
+    base = ["render", str(raw_file), "--iso", str(ISO), "--size", "16x12"]
+    assert main([*base, "-o", str(raw_file / "sub" / "x.png")]) == 1
+    assert capsys.readouterr().err == (f"waveiso: error: -o: cannot create folder {raw_file / 'sub'}: {raw_file} is a "
+                                       f"file\n")
+    assert main([*base, "--orbit", "2", "-o", str(raw_file / "f_%d.png")]) == 1
+    assert capsys.readouterr().err == f"waveiso: error: -o: cannot create folder {raw_file}: {raw_file} is a file\n"
+    monkeypatch.setattr(os, "access", lambda path, mode: False)  # as for a user without write access (root has it)
+    assert main([*base, "-o", str(tmp_path / "x.png"), "--depth", str(tmp_path / "new" / "d.npy")]) == 1
+    assert capsys.readouterr().err == (f"waveiso: error: --depth: cannot create folder {tmp_path / 'new'}: no "
+                                       f"permission to write in {tmp_path}\n")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [raw_file.name]
+
+
+def test25_a_percent_sign_in_a_still_name(tmp_path: Path, raw_file: Path, capsys: pytest.CaptureFixture) -> None:
+    """Without --orbit, only a frame number's conversion that --orbit would take (%d, %03d, not
+    running on into a word) makes -o a frame pattern; any other '%' is part of the name."""
+    base = ["render", str(raw_file), "--iso", str(ISO), "--size", "16x12", "-q"]
+    names = ["50%done.png", "50%.png", "100%%d.png", "%dpi.png"]
+    for name in names:
+        assert main([*base, "-o", str(tmp_path / name)]) == 0, capsys.readouterr().err
+    for name in ("f_%03d.png", "f_%d_left.png", "f%5d.png"):
+        assert main([*base, "-o", str(tmp_path / name)]) == 2, name
+        assert f"-o: {name} names a frame pattern: add --orbit N" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([raw_file.name, *names])
+
+
+def test26_strict_makes_an_empty_image_an_error(tmp_path: Path, raw_file: Path, monkeypatch: pytest.MonkeyPatch,
+                                               capsys: pytest.CaptureFixture) -> None:
+    """--strict: an isovalue outside the volume's range is an error with the warning's message
+    (exit status 2, found before rendering), a frame without hits one too (1); nothing is written."""
+    base = ["render", str(raw_file), "--size", "16x12", "--strict"]
+    away = ["--iso", str(ISO), "--eye", "100", "100", "100", "--target", "200", "200", "200"]  # sees no surface
+    assert main([*base[:-1], "--iso", "300", "-o", str(tmp_path / "warned.png"), "-q"]) == 0
+    warning = capsys.readouterr().err
+    assert warning.startswith("waveiso: warning: iso 300 is outside the volume's value range"), warning
+    assert main([*base[:-1], *away, "-o", str(tmp_path / "empty.png"), "-q"]) == 0  # an empty image, as ever
+    assert capsys.readouterr().err == ""
+    assert main([*base, "--iso", str(ISO), "-o", str(tmp_path / "good.png"), "-q"]) == 0
+    assert capsys.readouterr().err == ""
+    kept = sorted(p.name for p in tmp_path.iterdir())
+    monkeypatch.setattr(waveiso.Renderer, "render", lambda *args, **kwargs: pytest.fail("rendered"))
+    assert main([*base, "--iso", "300", "-o", str(tmp_path / "new" / "x.png"), "--depth", str(tmp_path / "x.npy")]) == 2
+    assert capsys.readouterr().err == warning.replace("warning", "error")
+    monkeypatch.undo()
+    assert main([*base, *away, "-o", str(tmp_path / "new" / "x.png"), "--stats", str(tmp_path / "x.json")]) == 1
+    assert capsys.readouterr().err == "waveiso: error: the image is empty: no ray hits the isosurface at iso 40\n"
+    assert main([*base, *away, "--orbit", "3", "-o", str(tmp_path / "new" / "f_%d.png")]) == 1
+    assert capsys.readouterr().err == ("waveiso: error: frame 0 of the orbit is empty: no ray hits the isosurface at "
+                                       "iso 40\n")
+    assert sorted(p.name for p in tmp_path.iterdir()) == kept
+
+
+def test27_bad_arguments_come_before_the_frame_memory(tmp_path: Path, raw_file: Path, monkeypatch: pytest.MonkeyPatch,
+                                                      capsys: pytest.CaptureFixture) -> None:
+    monkeypatch.setattr(waveiso.render, "_available_memory", lambda: 0)  # no frame fits
+    base = ["render", str(raw_file), "--iso", str(ISO), "--size", "16x12", "-o", str(tmp_path / "x.png")]
+    for options, message in ((["--tolerance", "0", "--iterations", "100"], "--iterations: expected 0..64, got 100"),
+                             (["--method", "sampling", "--bisections", "99"], "--bisections: expected 0..40, got 99"),
+                             (["--lod", "-1"], "--lod: expected a finite threshold ε >= 0 (0: full resolution), "
+                                               "got -1")):
+        assert main([*base, *options]) == 2, options
+        assert capsys.readouterr().err == f"waveiso: error: {message}\n"
+    assert main(base) == 1
+    assert capsys.readouterr().err.startswith("waveiso: error: out of memory (a 16x12 frame needs ")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [raw_file.name]

@@ -197,12 +197,12 @@ def test07_cli_frames_are_the_still_renders(tmp_path: Path, raw_file: Path, caps
 
 
 def test08_cli_animation_errors(tmp_path: Path, raw_file: Path, capsys: pytest.CaptureFixture) -> None:
-    cases = [  # bad arguments exit with 2, a missing folder with 1
+    cases = [  # bad arguments exit with 2, a folder that cannot be made with 1
         (["--orbit", "3", "-o", str(tmp_path / "x.png")], "expected OUT.gif, OUT.mp4 or a PNG pattern", 2),
         (["--orbit", "3", "--size", "41x30", "-o", str(tmp_path / "x.mp4")], "needs an even width and height", 2),
         (["-o", str(tmp_path / "x.gif")], "-o: x.gif names an animation (GIF): add --orbit N to render N frames", 2),
         (["-o", str(tmp_path / "f_%03d.png")], "-o: f_%03d.png names a frame pattern: add --orbit N", 2),
-        (["--orbit", "3", "-o", str(tmp_path / "missing" / "f_%d.png")], "does not exist", 1),
+        (["--orbit", "3", "-o", str(raw_file / "f_%d.png")], "is a file", 1),
     ]
     for extra, fragment, code in cases:
         assert main(["render", str(raw_file), "--iso", "40", *extra]) == code, extra
