@@ -29,8 +29,8 @@ cannot write, more wavelet levels than the volume allows), 1 for failures while 
 files, bad volumes, degenerate cameras, outputs that would replace the input or each other, the CUDA
 backend unavailable or failing, ...). No output file is ever left half-written, and none may be a
 file the volume is read from (a detached header's data file, a slice of a TIFF or DICOM folder).
-render creates the missing folders of its outputs, as demo does its --out, and removes them again
-if it fails. An isovalue outside the volume's value range is a warning (the image is empty), not an
+render and surface create the missing folders of their outputs, as demo does its --out, and remove
+them again if they fail. An isovalue outside the volume's value range is a warning (the image is empty), not an
 error (unless ``render --strict``), and so are options that have no effect in the given combination.
 
 Progress bars (waveiso.progress) go to stderr, only when it is a terminal, unless --progress

@@ -26,6 +26,7 @@ from waveiso.cli import (
     _add_camera_options,
     _camera,
     _check_outputs,
+    _created_folders,
     _finite,
     _lower,
     _npy_bytes,
@@ -97,8 +98,14 @@ def _run_surface(args: argparse.Namespace) -> int:
         raise _UsageError("-o: an output image OUT.png is required")
     if args.output.suffix.lower() != ".png":
         raise _UsageError(f"-o: expected a .png file name, got {args.output}")
-    outputs = _check_outputs(None, {"-o": args.output, "--depth": args.depth, "--stats": args.stats})
+    outputs = _check_outputs(None, {"-o": args.output, "--depth": args.depth, "--stats": args.stats},
+                             create_folders=True)
+    with _created_folders(outputs.values()):  # as render's
+        return _render_surface(args, outputs)
 
+
+def _render_surface(args: argparse.Namespace, outputs: dict[str, Path]) -> int:
+    """The work of surface once its arguments are checked: parse, render, write and report."""
     chosen = example(args.example) if args.example is not None else None
     formula = chosen.polynomial if chosen else args.polynomial
     if args.box is not None:

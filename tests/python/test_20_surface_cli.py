@@ -101,7 +101,7 @@ def test04_camera_box_and_method_options(tmp_path: Path) -> None:
     (["-o", "{d}/o.png"], ["either a formula EXPR or --example NAME"], 2),
     (["x"], ["-o: an output image OUT.png is required"], 2),
     (["x", "-o", "{d}/o.jpg"], ["expected a .png file name"], 2),
-    (["x", "-o", "{d}/missing/o.png"], ["does not exist"], 1),
+    (["3", "-o", "{d}/new/o.png"], ["constant", "no surface"], 1),  # the folder made is removed again
     (["x", "-o", "{d}/o.png", "--depth", "{d}/o.png"], ["is also the -o file"], 1),
     (["x", "--box", "0", "0", "0", "1", "-1", "1", "-o", "{d}/o.png"], ["--box: expected x0 < x1"], 2),
     (["x", "--fov", "190", "-o", "{d}/o.png"], ["--fov", "(0, 180)"], 2),
@@ -122,6 +122,16 @@ def test05_errors_are_one_line_and_leave_no_file(tmp_path: Path, args: list[str]
     assert all(f in lines[0] for f in fragments), lines[0]
     assert "Traceback" not in run.stderr and run.stdout == ""
     assert list(tmp_path.iterdir()) == []
+
+
+def test05b_missing_folders_are_created_where_they_can_be(tmp_path: Path) -> None:
+    run = waveiso_cli("x^2+y^2+z^2-1", "--size", "16x12", "-o", tmp_path / "a" / "b" / "s.png")
+    assert run.returncode == 0 and (tmp_path / "a" / "b" / "s.png").is_file(), run.stderr
+    (tmp_path / "f").write_text("in the way")
+    run = waveiso_cli("x^2+y^2+z^2-1", "-o", tmp_path / "f" / "s.png")
+    assert run.returncode == 1 and f"-o: cannot create folder {tmp_path / 'f'}: {tmp_path / 'f'} is a file" in \
+        run.stderr, run.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "f"]
 
 
 def test06_box_with_negative_numbers_in_any_notation(tmp_path: Path) -> None:
