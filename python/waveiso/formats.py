@@ -52,7 +52,17 @@ the error says to install it. Zarr stores are read by zarr, the reference implem
 (version 3 reads both store formats; an older zarr is refused), and
 HDF5 files by h5py, the NumPy binding of the HDF5 library, and DICOM by pydicom, the reference
 Python implementation of the standard. Every library is imported only when
-a file of its kind is read.
+a file of its kind is read. pynrrd and metaimageio decompress a whole stream before they compare
+its size with the header's (a decompression bomb of kilobytes fills the memory), and metaimageio
+refuses compressed data without CompressedDataSize, which ITK reads (the stream is then the rest
+of the data file): so waveiso decompresses NRRD's gzip and bzip2 data and MetaImage's zlib data
+itself, with the standard library, no further than the header's sizes (waveiso.raw.decompress_into,
+as for .raw.gz), after checking that they fit in the memory available. A NRRD "byte skip" then
+counts decompressed bytes, as in teem: with gzip, -1 puts the data at the end of the decompressed
+stream and -N-1 N bytes before it; with bzip2 a negative skip reads as 0. Bytes after a NRRD's
+last gzip member or bzip2 stream that start no further one end its data, as in pynrrd and teem.
+MetaImage geometry (ElementSpacing, Offset, TransformMatrix and their synonyms) is read from the
+header, and a multi-channel image is refused from it, before any data.
 
 Conventions (DESIGN §1): arrays are (nz, ny, nx), x fastest; ``dims``, ``spacing`` and
 ``origin`` are (x, y, z). Spacing and origin come from the file's header (1 and 0 where it has
@@ -79,11 +89,15 @@ float64 samples that float32 cannot hold at all (beyond its range, or all roundi
 
 Errors are ValueErrors whose message is one line that starts with the file name and says what
 was expected and what was found: an unknown extension, a missing library (and the package to
-install), a header that promises more data than the file holds, absurd sizes, a corrupt file.
+install), a header that promises more data than the file holds, compressed data that decompress
+to more or fewer bytes than it promises, absurd sizes or sizes beyond the memory available, a
+corrupt file. A file that cannot be read (no permission, a disk error) is the OSError that says
+so, naming the file.
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import operator
@@ -93,13 +107,13 @@ import shlex
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple, Sequence
+from typing import Any, Iterator, NamedTuple, Sequence
 
 import numpy as np
 
 from waveiso.dicom import dicom_files, is_dicom_file, read_dicom
 from waveiso.zarr_hdf5 import hdf5_files, read_hdf5, read_zarr
-from waveiso.raw import parse_raw_name, read_raw
+from waveiso.raw import check_memory, decompress_into, parse_raw_name, read_raw
 
 __all__ = ["EXTENSIONS", "RAW_DTYPES", "VOLUME_DTYPES", "FormatWarning", "VolumeFile", "load", "read_file",
            "source_files"]
@@ -277,7 +291,7 @@ def source_files(path: str | Path) -> list[Path]:
             data = _nrrd_data_path(path, nrrd.read_header(str(path)))
             return [path] if data is None else [path, data]
         if name.endswith(".mhd") or name.endswith(".mha"):
-            return [path, *(f for f in _metaimage_data_files(path) if f != path)]
+            return [path, *(f for f in _metaimage_header(path).files if f != path)]
         if name.endswith((".h5", ".hdf5", ".he5")):
             import h5py
 
@@ -506,7 +520,7 @@ def _read_raw(path: Path, dims: Any, dtype: Any, byte_order: Any) -> _Result:
         if len(dims) != 3:
             raise ValueError(f"{path.name}: expected dims of 3 integers (nx, ny, nz), got {given!r}")
         shape = dims[::-1]
-    if path.suffix.lower() == ".gz":  # read_raw allocates the size before it decompresses
+    if path.suffix.lower() == ".gz":  # deflate's bound: a size that no file of this length decompresses to
         _check_bytes(path.name, shape, np_kind.itemsize, None, compressed=path.stat().st_size,
                      what="the name" if dims is None else "the size given")
     return read_raw(path, shape, kind, byte_order or "little"), _UNIT, _ZERO, []
@@ -566,6 +580,8 @@ def _read_npz(path: Path) -> _Result:
 # The kinds of a NRRD axis along which samples lie (its domain kinds, or unknown); any other kind
 # (RGB-color, vector, list, ...) makes the axis one of each sample's components.
 _NRRD_DOMAIN_KINDS = ("domain", "space", "time", "???", "none")
+# The compressed encodings (by each of their NRRD names) and their codec.
+_NRRD_CODECS = {"gzip": "gzip", "gz": "gzip", "bzip2": "bzip2", "bz2": "bzip2"}
 
 
 def _read_nrrd(path: Path) -> _Result:
@@ -592,29 +608,57 @@ def _read_nrrd(path: Path) -> _Result:
         encoding = str(header.get("encoding", "raw")).lower()
         data_file = header.get("data file") or header.get("datafile")
         data_path = _nrrd_data_path(path, header)
-        skip = int(header.get("byte skip", 0) or 0)
+        skip = int(header.get("byte skip", header.get("byteskip", 0)) or 0)
+        codec = _NRRD_CODECS.get(encoding)
         available: int | None = None
-        if skip < 0:  # "byte skip: -1": the data are the last bytes of the file, whatever comes before
-            pass
-        elif data_path is not None:
+        if data_path is not None:
             if not data_path.is_file():
                 raise ValueError(f"{path.name}: the header names the data file {data_file}, which does not exist")
-            available = data_path.stat().st_size - skip
+            available = data_path.stat().st_size
         elif not data_file:
-            available = path.stat().st_size - fh.tell() - skip
-        if encoding == "raw":
-            _check_bytes(path.name, sizes, itemsize, available)
-        elif encoding in ("gzip", "gz") and available is not None:  # deflate's bound: bzip2 compresses far more
-            _check_bytes(path.name, sizes, itemsize, None, compressed=max(available, 0))
-        try:
-            data = nrrd.read_data(header, fh, str(path), index_order="C")
-        except MemoryError:
-            raise
-        except Exception as e:
-            raise _library_error(path, "NRRD", e) from None
+            available = path.stat().st_size - fh.tell()
+        if encoding == "raw":  # "byte skip: -1": the data are the last bytes of the file, whatever comes before
+            _check_bytes(path.name, sizes, itemsize, None if available is None or skip < 0 else available - skip)
+        elif codec == "gzip" and available is not None:  # deflate's bound: bzip2 compresses far more
+            _check_bytes(path.name, sizes, itemsize, None, compressed=available)  # (a skip counts decompressed bytes)
+        if codec and (data_path is not None or not data_file):  # (pynrrd reads no LIST or pattern of files)
+            # pynrrd decompresses the whole stream, however long, before it compares its size.
+            data = _nrrd_decompressed(path, header, fh, data_path, kind, sizes, skip, codec)
+        else:
+            try:
+                data = nrrd.read_data(header, fh, str(path), index_order="C")
+            except MemoryError:
+                raise
+            except Exception as e:
+                raise _library_error(path, "NRRD", e) from None
     if data.ndim != 3:
         raise ValueError(f"{path.name}: expected a 3-D NRRD volume, got {data.ndim} axes (sizes {tuple(sizes)})")
     return _nrrd_geometry(path.name, header, data)
+
+
+def _nrrd_decompressed(path: Path, header: dict, fh: Any, data_path: Path | None, kind: np.dtype,
+                       sizes: list[int], skip: int, codec: str) -> np.ndarray:
+    """The samples of a gzip or bzip2 encoded NRRD, decompressed no further than the header's
+    sizes need: after "line skip" lines of the data file, "byte skip" bytes of the decompressed
+    data are skipped, as teem does (pynrrd skips them twice, before and after decompression):
+    with gzip, -1 puts the data at the end of the decompressed stream and -N-1 N bytes before
+    it; teem's bzip2 reader skips no bytes for a negative skip."""
+    lines = int(header.get("line skip", header.get("lineskip", 0)) or 0)
+    if lines < 0:
+        raise ValueError(f"{path.name}: expected a line skip of 0 or more, got {lines}")
+    if codec == "bzip2":
+        skip = max(skip, 0)  # as teem's bzip2 reader, whose skipping loop counts up to a negative skip
+    described = f"sizes {tuple(sizes)}"
+    samples = f"{described}, {kind.itemsize}-byte samples"
+    nbytes = math.prod(sizes) * kind.itemsize
+    promise = None  # the samples' own
+    if skip > 0:
+        promise = f"the header promises {skip + nbytes} bytes (a byte skip of {skip}, then {samples})"
+    elif skip < 0:
+        then = "the last of them" if skip == -1 else f"then {-1 - skip} more at the end"
+        promise = f"the header promises at least {nbytes - 1 - skip} bytes ({samples}, {then}: a byte skip of {skip})"
+    stream = _data_at(data_path if data_path is not None else fh, lines=lines)
+    return _decompressed(path, "NRRD", codec, kind, sizes, described, [(stream, promise)], skip=skip, trailing=True)
 
 
 def _nrrd_geometry(name: str, header: dict, data: np.ndarray) -> _Result:
@@ -648,6 +692,37 @@ def _nrrd_data_path(path: Path, header: dict) -> Path | None:
     if not data_file or isinstance(data_file, (list, tuple)) or "LIST" in str(data_file) or "%" in str(data_file):
         return None
     return Path(data_file) if Path(data_file).is_absolute() else path.parent / data_file
+
+
+def _decompressed(path: Path, format_name: str, codec: str, kind: np.dtype, sizes: Sequence[int], described: str,
+                  streams: list[tuple[Any, str | None]], **options: Any) -> np.ndarray:
+    """The samples of compressed data (type ``kind``; ``sizes`` x, y, z, which the messages call
+    ``described``, "sizes (4, 3, 2)"), decompressed by waveiso.raw.decompress_into (``options``:
+    its own) once check_memory allows them: ``streams`` fill equal shares of them in turn, each
+    a context manager that gives a data file at its stream, and what the header promises of
+    that stream (None: the samples)."""
+    nbytes = math.prod(sizes) * kind.itemsize
+    promise = f"the header promises {nbytes} bytes ({described}, {kind.itemsize}-byte samples)"
+    check_memory(path.name, nbytes, promise)
+    out = np.empty(tuple(sizes[::-1]), kind)
+    flat = out.reshape(-1).view(np.uint8)
+    share = nbytes // len(streams)
+    for k, (stream, promised) in enumerate(streams):
+        with stream as f:
+            decompress_into(path.name, f, codec, flat[k * share:(k + 1) * share], promised or promise,
+                            format_name=format_name, **options)
+    return out
+
+
+@contextlib.contextmanager
+def _data_at(source: Path | Any, offset: int = 0, lines: int = 0) -> Iterator[Any]:
+    """The data file ``source`` opened (or, open, from where it is), ``offset`` bytes and then
+    ``lines`` lines further on."""
+    with open(source, "rb") if isinstance(source, Path) else contextlib.nullcontext(source) as f:
+        f.seek(offset, os.SEEK_CUR)
+        for _ in range(lines):
+            f.readline()
+        yield f
 
 
 def _read_nifti(path: Path) -> _Result:
@@ -930,76 +1005,160 @@ def _read_tiff_folder(path: Path) -> _Result:
 
 def _read_metaimage(path: Path) -> _Result:
     metaimageio = _require("metaimageio", path, "MetaImage")
-    # The checks before the read take the header's fields as they stand: metaimageio reads no
-    # header without its data where the data are compressed.
-    fields = _metaimage_fields(path)
-    sizes = _metaimage_sizes(path, fields)
+    # Everything but uncompressed samples is read here, from the header's fields: metaimageio
+    # reads no header without its data, reads a multi-channel image whole, and decompresses
+    # without a bound (nor at all without CompressedDataSize, which ITK does without).
+    header = _metaimage_header(path)
+    fields = header.fields
+    sizes = _metaimage_sizes(path, header)
     if len(sizes) != 3 or fields.get("ndims", "3") != "3":
         raise ValueError(f"{path.name}: expected a 3-D MetaImage (NDims = 3), got DimSize {tuple(sizes)}")
     kind = metaimageio.reader.TYPES.get(fields.get("elementtype", "").upper())
     if kind is None:
         raise ValueError(f"{path.name}: expected an ElementType of {', '.join(metaimageio.reader.TYPES)}, got "
                          f"{fields.get('elementtype', 'none')}")
+    channels = _metaimage_int(path, fields, "ElementNumberOfChannels", 1) or 1  # 0 reads as 1, as in metaimageio
+    if channels != 1:
+        raise ValueError(f"{path.name}: expected one channel per sample, got ElementNumberOfChannels = {channels}")
     itemsize = np.dtype(kind).itemsize
-    data_file = _metaimage_data_file(path)
-    if data_file is not None:
-        if data_file != path and not data_file.is_file():
-            raise ValueError(f"{path.name}: the header names the data file {data_file.name}, which does not exist")
-        try:
-            skip = max(int(fields.get("headersize", 0)), 0)  # -1 ("skip to the data") reads as 0 in metaimageio
-        except ValueError:
-            raise ValueError(f"{path.name}: expected a whole number in HeaderSize, got "
-                             f"{fields['headersize']!r}") from None
-        available = data_file.stat().st_size - (_metaimage_header_bytes(path) if data_file == path else 0) - skip
-        if fields.get("compresseddata", "").upper() == "TRUE":
+    compressed = fields.get("compresseddata", "").upper() == "TRUE"
+    skip = max(_metaimage_int(path, fields, "HeaderSize", 0), 0)  # -1 ("skip to the data") reads as 0 in metaimageio
+    missing = next((file for file in header.files if file != path and not file.is_file()), None)
+    if missing is not None:
+        raise ValueError(f"{path.name}: the header names the data file {missing.name}, which does not exist")
+    if len(header.files) == 1:
+        data_file = header.files[0]
+        available = data_file.stat().st_size - (header.size if data_file == path else 0) - skip
+        if compressed:
             _check_bytes(path.name, sizes[::-1], itemsize, None, compressed=max(available, 0))
         else:
             _check_bytes(path.name, sizes[::-1], itemsize, available)
-    try:
-        data, meta = metaimageio.read(str(path))
-    except MemoryError:
-        raise
-    except Exception as e:
-        raise _library_error(path, "MetaImage", e) from None
-    channels = int(meta.get("ElementNumberOfChannels", 1) or 1)
-    if channels != 1:
-        raise ValueError(f"{path.name}: expected one channel per sample, got ElementNumberOfChannels = {channels}")
-    spacing = meta.get("ElementSpacing", meta.get("ElementSize", _UNIT))
-    origin = next((meta[key] for key in ("Offset", "Position", "Origin") if key in meta), _ZERO)
-    matrix = next((meta[key] for key in ("TransformMatrix", "Orientation", "Rotation") if key in meta), None)
-    notes: list[str] = []
-    data = np.asarray(data)
+    if compressed:
+        data = _metaimage_inflated(path, header, sizes, np.dtype(kind), skip)
+    else:
+        try:
+            data = np.asarray(metaimageio.read(str(path))[0])
+        except MemoryError:
+            raise
+        except Exception as e:
+            raise _library_error(path, "MetaImage", e) from None
+    spacing, origin, matrix = _metaimage_geometry(path, fields)
     if matrix is not None and not np.allclose(matrix, np.eye(3), atol=1e-6):
-        # The reader gives the direction cosines with the axes as columns; scale them by the spacing.
-        data, spacing, origin, notes = _axis_aligned(path.name, data, np.asarray(matrix) * np.asarray(spacing),
-                                                     np.asarray(origin), None)
-    return data, spacing, origin, notes
+        return _axis_aligned(path.name, data, matrix * spacing, origin, None)
+    return data, spacing, origin, []
 
 
-def _metaimage_fields(path: Path) -> dict[str, str]:
-    """The header's 'Key = Value' fields by lower-case key (metaimageio takes keys in any case)."""
-    fields = {}
-    for line in _metaimage_header_lines(path):
-        key, _, value = line.partition("=")
-        if not line.startswith("#"):
-            fields[key.strip().lower()] = value.strip()
-    return fields
+def _metaimage_inflated(path: Path, header: _MetaImageHeader, sizes: list[int], kind: np.dtype,
+                        skip: int) -> np.ndarray:
+    """The samples of a compressed MetaImage, decompressed no further than DimSize needs: each
+    data file (LOCAL: the header's own) a zlib stream of the whole volume, or of one z slice
+    where the header names one file per slice, after the header, HeaderSize bytes and any
+    HeaderSizesPerDataFile. Without CompressedDataSize (or 0) the stream is the rest of the
+    file, as ITK reads it."""
+    fields, files = header.fields, header.files
+    if not files or len(files) not in (1, sizes[2]):
+        raise ValueError(f"{path.name}: expected one data file, or one per z slice ({sizes[2]}), for compressed "
+                         f"data, got {len(files)}")
+    if "headersizeperslice" in fields:  # headers between the slices of one zlib stream: none ITK writes
+        raise ValueError(f"{path.name}: expected no HeaderSizePerSlice with compressed data, got "
+                         f"{fields['headersizeperslice']!r}")
+    limit = _metaimage_int(path, fields, "CompressedDataSize", 0)
+    if limit < 0:
+        raise ValueError(f"{path.name}: expected a CompressedDataSize of 0 or more, got {limit}")
+    extra = fields.get("headersizesperdatafile", "").split() or ["0"] * len(files)
+    try:
+        extra = [int(n) for n in extra]
+    except ValueError:
+        extra = []
+    if len(extra) != len(files):
+        raise ValueError(f"{path.name}: expected {len(files)} whole numbers in HeaderSizesPerDataFile (one per data "
+                         f"file), got {fields['headersizesperdatafile']!r}")
+    msb = any(fields.get(key, "").upper() == "TRUE" for key in ("binarydatabyteordermsb", "elementbyteordermsb"))
+    described = f"DimSize {' '.join(map(str, sizes))}"
+    share = math.prod(sizes) * kind.itemsize // len(files)
+    streams = [(_data_at(file, (header.size if file == path else 0) + skip + extra[k]),
+                None if len(files) == 1 else
+                f"the header promises {share} bytes in {file.name} (one z slice of {described}, {kind.itemsize}-byte "
+                "samples)") for k, file in enumerate(files)]
+    return _decompressed(path, "MetaImage", "zlib", kind.newbyteorder(">" if msb else "<"), sizes, described,
+                         streams, limit=limit or None)
 
 
-def _metaimage_sizes(path: Path, fields: dict[str, str]) -> list[int]:
+def _metaimage_int(path: Path, fields: dict[str, str], key: str, default: int) -> int:
+    text = fields.get(key.lower())
+    if text is None:
+        return default
+    try:
+        return int(text)
+    except ValueError:
+        raise ValueError(f"{path.name}: expected a whole number in {key}, got {text!r}") from None
+
+
+def _metaimage_geometry(path: Path, fields: dict[str, str]) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Spacing, origin and direction matrix (the axes' direction cosines as its columns) of the
+    header's fields, under the names metaimageio takes, the first given of each."""
+
+    def numbers(keys: tuple[str, ...], count: int) -> np.ndarray | None:
+        key = next((k for k in keys if k.lower() in fields), None)
+        if key is None:
+            return None
+        text = fields[key.lower()]
+        try:
+            values = np.array(text.split(), dtype=np.float64)
+        except ValueError:
+            values = np.empty(0)
+        if values.size != count:
+            raise ValueError(f"{path.name}: expected {count} numbers in {key}, got {text!r}")
+        return values
+
+    spacing = numbers(("ElementSpacing", "ElementSize"), 3)
+    origin = numbers(("Offset", "Position", "Origin"), 3)
+    matrix = numbers(("TransformMatrix", "Orientation", "Rotation"), 9)
+    return (np.asarray(_UNIT) if spacing is None else spacing, np.asarray(_ZERO) if origin is None else origin,
+            None if matrix is None else matrix.reshape(3, 3).T)
+
+
+class _MetaImageHeader(NamedTuple):
+    fields: dict[str, str]  # 'Key = Value' by lower-case key (metaimageio takes keys in any case)
+    size: int  # bytes, up to the end of the ElementDataFile line: where LOCAL data start
+    files: list[Path]  # the data files, as metaimageio resolves them; [] for no (or a bad) ElementDataFile
+
+
+def _metaimage_header(path: Path) -> _MetaImageHeader:
+    """The header, read once: its lines up to ElementDataFile (at most 1001), and after a LIST
+    the names of its data files, one a line."""
+    fields: dict[str, str] = {}
+    size = 0
+    key = value = ""
+    with open(path, "rb") as f:
+        for count, raw in enumerate(f, 1):
+            line = raw.decode("latin-1")
+            size += len(raw)
+            key, _, value = line.partition("=")
+            key, value = key.strip().lower(), value.strip()
+            if not line.startswith("#"):
+                fields[key] = value
+            if key == "elementdatafile" or count > 1000:
+                break
+        listed = key == "elementdatafile" and value.upper() == "LIST"
+        names = [line.decode("latin-1").strip() for line in f] if listed else []
+    return _MetaImageHeader(fields, size, _metaimage_data_files(path, key, value, names))
+
+
+def _metaimage_sizes(path: Path, header: _MetaImageHeader) -> list[int]:
     """DimSize. Refuses a file that is no MetaImage header (metaimageio fails on it with an
     internal error) and absurd DimSize values before metaimageio sees them."""
-    if "elementdatafile" not in fields:
+    if "elementdatafile" not in header.fields:
         raise ValueError(f"{path.name}: not a MetaImage header: expected 'Key = Value' lines ending with "
                          "ElementDataFile (the data's file, or LOCAL), found no ElementDataFile line")
-    value = fields.get("dimsize", "")
+    value = header.fields.get("dimsize", "")
     try:
         sizes = [int(v) for v in value.split()]
     except ValueError:
         raise ValueError(f"{path.name}: expected whole numbers in DimSize, got {value!r}") from None
     if any(n < 0 for n in sizes):
         raise ValueError(f"{path.name}: the header gives negative sizes {tuple(sizes)}")
-    data_file = _metaimage_data_file(path)
+    data_file = header.files[0] if len(header.files) == 1 else None
     if data_file is not None and data_file.is_file() and math.prod(sizes) > data_file.stat().st_size:
         # Not even one byte per sample (compressed data aside, which deflate bounds above).
         if math.prod(sizes) > _DEFLATE_MAX_RATIO * data_file.stat().st_size + 1024:
@@ -1009,26 +1168,16 @@ def _metaimage_sizes(path: Path, fields: dict[str, str]) -> list[int]:
     return sizes
 
 
-def _metaimage_data_file(path: Path) -> Path | None:
-    """The single data file a MetaImage header names (the file itself for LOCAL), else None."""
-    files = _metaimage_data_files(path)
-    return files[0] if len(files) == 1 else None
-
-
-def _metaimage_data_files(path: Path) -> list[Path]:
-    """Every data file a MetaImage header names, as metaimageio resolves them: the header itself
-    for LOCAL, the lines after LIST, or a pattern "name%03d.raw first last step"."""
-    lines = _metaimage_header_lines(path)
-    key, _, value = lines[-1].partition("=") if lines else ("", "", "")
-    if key.strip().lower() != "elementdatafile":
+def _metaimage_data_files(path: Path, key: str, value: str, listed: list[str]) -> list[Path]:
+    """The data files of the header's last line (``key`` = ``value``, ``listed``: the lines
+    after a LIST): the header itself for LOCAL, the lines after LIST, or a pattern
+    "name%03d.raw first last step"."""
+    if key != "elementdatafile":
         return []
-    value = value.strip()
     if value.upper() == "LOCAL":
         return [path]
     if value.upper() == "LIST":
-        with open(path, "rb") as f:
-            names = [line.decode("latin-1").strip() for line in list(f)[len(lines):]]
-        names = [name for name in names if name]
+        names = [name for name in listed if name]
     elif "%" in value:
         try:
             pattern, first, last, step = shlex.split(value)[:4]
@@ -1038,23 +1187,6 @@ def _metaimage_data_files(path: Path) -> list[Path]:
     else:
         names = [value]
     return [Path(name) if Path(name).is_absolute() else path.parent / name for name in names]
-
-
-def _metaimage_header_lines(path: Path) -> list[str]:
-    lines = []
-    with open(path, "rb") as f:
-        for raw in f:
-            line = raw.decode("latin-1")
-            lines.append(line)
-            if line.split("=", 1)[0].strip().lower() == "elementdatafile":
-                break
-            if len(lines) > 1000:
-                break
-    return lines
-
-
-def _metaimage_header_bytes(path: Path) -> int:
-    return sum(len(line.encode("latin-1")) for line in _metaimage_header_lines(path))
 
 
 def _read_vti(path: Path) -> _Result:

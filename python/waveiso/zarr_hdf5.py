@@ -34,6 +34,8 @@ from typing import Any
 
 import numpy as np
 
+from waveiso.raw import check_memory
+
 __all__ = ["hdf5_files", "read_hdf5", "read_zarr"]
 
 _SPACE = ("x", "y", "z")
@@ -332,15 +334,10 @@ def _plain(name: str, array: Any) -> _Volume:
 
 def _check_memory(name: str, where: str, shape: Any, dtype: Any) -> None:
     """Refuse to read an array larger than the memory available: unwritten chunks take no room in
-    a file, so a file of kilobytes may declare petabytes, and Linux kills a process that fills
-    the memory rather than refuse it the allocation."""
-    from waveiso.render import _available_memory  # not at the top: waveiso.render imports waveiso.formats
-
+    a file, so a file of kilobytes may declare petabytes."""
     needed = math.prod(shape) * np.dtype(dtype).itemsize
-    available = _available_memory()
-    if available is not None and needed > available:
-        raise ValueError(f"{name}: the array {where or '/'!r} of shape {tuple(shape)} {np.dtype(dtype).name} needs "
-                         f"{needed} bytes, but only {max(available, 0)} bytes of memory are available")
+    check_memory(name, needed, f"the array {where or '/'!r} of shape {tuple(shape)} {np.dtype(dtype).name} needs "
+                               f"{needed} bytes")
 
 
 def _transform(name: str, transforms: list, ndim: int) -> tuple[list[float], list[float]]:

@@ -6,11 +6,17 @@ name the file."""
 
 from __future__ import annotations
 
+import bz2
+import errno
 import gzip
+import io
 import subprocess
 import sys
+import tracemalloc
 import warnings
+import zlib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -18,6 +24,7 @@ from conftest import require_module
 
 import waveiso
 from waveiso.formats import FormatWarning, read_file
+from waveiso.raw import decompress_into, read_raw
 
 SHAPE = (5, 7, 9)  # (nz, ny, nx), all different
 SPACING = (0.5, 0.75, 2.0)  # (x, y, z)
@@ -332,9 +339,9 @@ def _nrrd_bytes(tmp_path: Path) -> bytes:
     return (tmp_path / "ok.nrrd").read_bytes()
 
 
-def _nrrd_file(path: Path, fields: str, data: bytes, newline: str = "\n") -> Path:
+def _nrrd_file(path: Path, fields: str, data: bytes, newline: str = "\n", encoding: str = "raw") -> Path:
     """An attached NRRD file of uint8 samples with the header ``fields`` ("sizes: 4 3 2; ...")."""
-    lines = ["NRRD0004", "type: uint8", "dimension: 3", "encoding: raw", *fields.split("; ")]
+    lines = ["NRRD0004", "type: uint8", "dimension: 3", f"encoding: {encoding}", *fields.split("; ")]
     path.write_bytes((newline.join(lines) + newline * 2).encode() + data)
     return path
 
@@ -690,3 +697,275 @@ def test25_nifti_spacing_is_that_of_the_transform_in_use(tmp_path: Path, nib) ->
     with pytest.warns(FormatWarning, match="rotated or sheared"):
         f = read_file(tmp_path / "qform.nii")
     assert f.spacing == SPACING and f.origin == pytest.approx(ORIGIN)  # pixdim, exactly
+
+
+# ---- compressed data: read no further than the header or name promises ----------------------------
+
+# 16 MiB of zeros, compressed: decompression bombs of 16 KiB (gzip, zlib) and 40 bytes (bzip2).
+BOMB = 16 << 20
+
+
+def peak_of(read) -> tuple[int, Any]:
+    """The most memory (bytes) that Python and numpy held at once while read() ran, and what it
+    returned."""
+    tracemalloc.start()
+    try:
+        result = read()
+        return tracemalloc.get_traced_memory()[1], result
+    finally:
+        tracemalloc.stop()
+
+
+def peak_bytes(read) -> tuple[int, str]:
+    """peak_of(read), for a read() that raises a ValueError: its message."""
+
+    def failing() -> str:
+        with pytest.raises(ValueError) as error:
+            read()
+        return str(error.value)
+
+    return peak_of(failing)
+
+
+@pytest.mark.parametrize("encoding", ["bzip2", "gzip"])
+def test26_nrrd_compressed_data_are_read_no_further_than_the_sizes(tmp_path: Path, encoding: str, nrrd,
+                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """A stream that decompresses to more than the header's sizes (a bomb: pynrrd inflates all of
+    it) or to less is refused with both counts, and one cut short says how far it got; memory
+    stays within the sizes, which are checked against the memory available first."""
+    compress = bz2.compress if encoding == "bzip2" else gzip.compress
+    bomb = _nrrd_file(tmp_path / "bomb.nrrd", "sizes: 4 3 2", compress(bytes(BOMB)), encoding=encoding)
+    peak, message = peak_bytes(lambda: read_file(bomb))
+    assert message == (f"bomb.nrrd: the header promises 24 bytes (sizes (4, 3, 2), 1-byte samples), got more than 24 "
+                       f"from its {encoding} data")
+    assert peak < BOMB // 4, peak
+    short = _nrrd_file(tmp_path / "short.nrrd", "sizes: 4 3 2", compress(bytes(20)), encoding=encoding)
+    with pytest.raises(ValueError, match=rf"^short.nrrd: the header promises 24 bytes \(sizes \(4, 3, 2\), 1-byte "
+                                         rf"samples\), got 20 from its {encoding} data$"):
+        read_file(short)
+    noise = np.random.default_rng(26).integers(0, 256, 2400, dtype=np.uint8).tobytes()
+    cut = _nrrd_file(tmp_path / "cut.nrrd", "sizes: 40 30 2", compress(noise)[:-100], encoding=encoding)
+    with pytest.raises(ValueError, match=rf"^cut.nrrd: not a readable NRRD file \(truncated or corrupt {encoding} "
+                                         r"data after (\d+) of 2400 bytes: .+; the header promises 2400 bytes \(sizes "
+                                         r"\(40, 30, 2\), 1-byte samples\)\)$") as error:
+        read_file(cut)
+    got = int(error.value.args[0].split(" after ")[1].split()[0])
+    assert 0 < got < 2400 if encoding == "gzip" else got == 0  # bzip2 gives nothing of a block cut short
+    monkeypatch.setattr("waveiso.render._available_memory", lambda: 2**20)
+    big = _nrrd_file(tmp_path / "big.nrrd", "sizes: 128 128 128", compress(bytes(2**21)), encoding=encoding)
+    with pytest.raises(ValueError, match=r"^big.nrrd: the header promises 2097152 bytes \(sizes \(128, 128, 128\), "
+                                         r"1-byte samples\), but only 1048576 bytes of memory are available$"):
+        read_file(big)
+
+
+@pytest.mark.parametrize("encoding", ["bzip2", "gzip"])
+def test26b_nrrd_negative_byte_skip(tmp_path: Path, encoding: str, nrrd) -> None:
+    """As teem reads them: with gzip, "byte skip: -1" puts the data at the end of the
+    decompressed stream, -N-1 N bytes before it (the stream is read twice, holding no more than
+    the data); teem's bzip2 reader skips nothing for a negative skip."""
+    compress = bz2.compress if encoding == "bzip2" else gzip.compress
+    a = np.arange(24, dtype=np.uint8).reshape(2, 3, 4)
+    last = _nrrd_file(tmp_path / "last.nrrd", "sizes: 4 3 2; byte skip: -1", compress(a.tobytes()), encoding=encoding)
+    np.testing.assert_array_equal(read_quietly(last).array, a)
+    headed = _nrrd_file(tmp_path / "headed.nrrd", "sizes: 4 3 2; byte skip: -1", compress(b"HDR!" + a.tobytes()),
+                        encoding=encoding)
+    if encoding == "bzip2":  # read from the start, as teem does: 4 bytes too many
+        with pytest.raises(ValueError, match=r"^headed.nrrd: the header promises 24 bytes \(sizes \(4, 3, 2\), "
+                                             r"1-byte samples\), got more than 24 from its bzip2 data$"):
+            read_file(headed)
+        return
+    np.testing.assert_array_equal(read_quietly(headed).array, a)
+    inner = _nrrd_file(tmp_path / "inner.nrrd", "sizes: 4 3 2; byte skip: -3",
+                       gzip.compress(b"HDR!" + a.tobytes()[:10]) + gzip.compress(a.tobytes()[10:] + b"xy") + b"\n")
+    inner.write_bytes(inner.read_bytes().replace(b"encoding: raw", b"encoding: gzip"))
+    np.testing.assert_array_equal(read_quietly(inner).array, a)
+    bomb = _nrrd_file(tmp_path / "bomb.nrrd", "sizes: 4 3 2; byte skip: -1", gzip.compress(bytes(BOMB) + a.tobytes()),
+                      encoding="gzip")
+    peak, f = peak_of(lambda: read_quietly(bomb))
+    np.testing.assert_array_equal(f.array, a)
+    assert peak < BOMB // 4, peak
+    few = _nrrd_file(tmp_path / "few.nrrd", "sizes: 4 3 2; byte skip: -4", gzip.compress(a.tobytes()), encoding="gzip")
+    with pytest.raises(ValueError, match=r"^few.nrrd: the header promises at least 27 bytes \(sizes \(4, 3, 2\), "
+                                         r"1-byte samples, then 3 more at the end: a byte skip of -4\), got 24 from "
+                                         r"its gzip data$"):
+        read_file(few)
+
+
+@pytest.mark.parametrize("encoding", ["bzip2", "gzip"])
+def test26c_nrrd_byte_skip_is_dropped_as_it_is_decompressed(tmp_path: Path, encoding: str, nrrd,
+                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    """Byte skip counts decompressed bytes, as in teem, and they are dropped as they come: the
+    samples are an aligned array of their own (an odd skip too), and a skip of more than the
+    memory available is no obstacle."""
+    compress = bz2.compress if encoding == "bzip2" else gzip.compress
+    a = np.arange(24, dtype=np.uint16).reshape(2, 3, 4)
+    for skip in (1, 3):
+        skipped = _nrrd_file(tmp_path / "skip.nrrd", f"sizes: 4 3 2; byte skip: {skip}",
+                             compress(b"abc"[:skip] + a.tobytes()), encoding=encoding)
+        skipped.write_bytes(skipped.read_bytes().replace(b"type: uint8", b"type: uint16\nendian: little"))
+        f = read_quietly(skipped)
+        np.testing.assert_array_equal(f.array, a)
+        assert f.array.flags.aligned and f.array.flags.c_contiguous
+    long_skip = _nrrd_file(tmp_path / "long_skip.nrrd", f"sizes: 4 3 2; byte skip: {BOMB}",
+                           compress(bytes(BOMB) + bytes(range(24))), encoding=encoding)
+    monkeypatch.setattr("waveiso.render._available_memory", lambda: 2**20)
+    peak, f = peak_of(lambda: read_quietly(long_skip))
+    np.testing.assert_array_equal(f.array.reshape(-1), np.arange(24))
+    assert peak < BOMB // 4, peak
+
+
+@pytest.mark.parametrize("encoding", ["bzip2", "gzip"])
+def test26d_nrrd_bytes_after_the_compressed_stream_end_its_data(tmp_path: Path, encoding: str, nrrd) -> None:
+    """Bytes after the stream that start no further gzip member or bzip2 stream end the data,
+    as pynrrd and teem read them (a .raw.gz is stricter: test27)."""
+    compress = bz2.compress if encoding == "bzip2" else gzip.compress
+    a = np.arange(24, dtype=np.uint8).reshape(2, 3, 4)
+    after = _nrrd_file(tmp_path / "after.nrrd", "sizes: 4 3 2", compress(a.tobytes()) + b"\n", encoding=encoding)
+    np.testing.assert_array_equal(read_quietly(after).array, a)
+    short = _nrrd_file(tmp_path / "short.nrrd", "sizes: 4 3 2", compress(a.tobytes()[:20]) + b"\n", encoding=encoding)
+    with pytest.raises(ValueError, match=rf"^short.nrrd: the header promises 24 bytes \(sizes \(4, 3, 2\), 1-byte "
+                                         rf"samples\), got 20 from its {encoding} data$"):
+        read_file(short)
+
+
+def test27_read_raw_gz_is_bounded_by_its_size_and_the_memory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """read_raw itself (not only read_file, which checks deflate's bound first) refuses a size
+    beyond the memory available, rather than fail allocating it, and reads a bomb no further
+    than its size."""
+    monkeypatch.setattr("waveiso.render._available_memory", lambda: 2**30)
+    huge = tmp_path / "v_100000x100000x100000_uint8.raw.gz"
+    huge.write_bytes(gzip.compress(bytes(100)))
+    with pytest.raises(ValueError, match=r"^v_100000x100000x100000_uint8.raw.gz: expected 1000000000000000 bytes for "
+                                         r"shape \(100000, 100000, 100000\) uint8, but only 1073741824 bytes of memory "
+                                         r"are available$"):
+        read_raw(huge)
+    bomb = tmp_path / "v_64x64x64_uint8.raw.gz"
+    bomb.write_bytes(gzip.compress(bytes(1 << 20)) * (BOMB >> 20))  # gzip members, read as one stream
+    peak, message = peak_bytes(lambda: read_raw(bomb))
+    assert message == ("v_64x64x64_uint8.raw.gz: expected 262144 bytes for shape (64, 64, 64) uint8, got more than "
+                       "262144 from its gzip data")
+    assert peak < BOMB // 4, peak
+    a = samples("uint16")
+    split = tmp_path / "v_9x7x5_uint16.raw.gz"
+    split.write_bytes(gzip.compress(a[:2].tobytes()) + gzip.compress(a[2:].tobytes()))
+    np.testing.assert_array_equal(read_raw(split), a)
+    # Zero padding after a member is read as Python's gzip reads it; other bytes after it are an error.
+    split.write_bytes(gzip.compress(a.tobytes()) + bytes(10) + gzip.compress(b"") + bytes(3))
+    np.testing.assert_array_equal(read_raw(split), a)
+    split.write_bytes(gzip.compress(a.tobytes()) + b"\n")
+    with pytest.raises(ValueError, match=r"^v_9x7x5_uint16.raw.gz: truncated or corrupt gzip data after 630 of 630 "
+                                         r"bytes \(bytes that start no gzip member follow its end: b'\\n'; expected "
+                                         r"630 bytes for shape \(5, 7, 9\) uint16\)$"):
+        read_raw(split)
+    split.write_bytes(gzip.compress(a.tobytes())[:-20])
+    with pytest.raises(ValueError, match=r"^v_9x7x5_uint16.raw.gz: truncated or corrupt gzip data after \d+ of 630 "
+                                         r"bytes \(the compressed data end before the end of the gzip stream; "
+                                         r"expected 630 bytes for shape \(5, 7, 9\) uint16\)$"):
+        read_raw(split)
+
+
+def test28_multi_channel_metaimage_is_refused_before_its_data_are_read(tmp_path: Path, metaimageio,
+                                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    def read(*args, **kwargs):
+        raise AssertionError("the data were read")
+
+    monkeypatch.setattr(metaimageio, "read", read)
+    (tmp_path / "rgb.raw").write_bytes(bytes(3 * 24))
+    (tmp_path / "rgb.mhd").write_text("ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementNumberOfChannels = 3\n"
+                                      "ElementType = MET_UCHAR\nElementDataFile = rgb.raw\n")
+    with pytest.raises(ValueError, match=r"^rgb.mhd: expected one channel per sample, got ElementNumberOfChannels = "
+                                         r"3$"):
+        read_file(tmp_path / "rgb.mhd")
+
+
+def test29_compressed_metaimage_without_compressed_data_size(tmp_path: Path, metaimageio) -> None:
+    """ITK takes the rest of the data file as the zlib stream where CompressedDataSize is absent
+    (metaimageio refuses such a file), and ignores what follows the stream's end; the stream is
+    read no further than DimSize, as in test26."""
+    a = samples("int16")
+    for name in ("z.mha", "z.mhd"):
+        metaimageio.write(str(tmp_path / name), a, CompressedData=True, ElementSpacing=list(SPACING),
+                          Offset=list(ORIGIN))
+        header = (tmp_path / name).read_bytes()
+        assert b"CompressedDataSize = " in header
+        (tmp_path / name).write_bytes(b"".join(line for line in header.splitlines(keepends=True)
+                                               if not line.startswith(b"CompressedDataSize")))
+        check(read_quietly(tmp_path / name), a)
+    zraw = next(tmp_path.glob("z.*raw"))
+    zraw.write_bytes(zraw.read_bytes() + b"\0" * 100)
+    check(read_quietly(tmp_path / "z.mhd"), a)
+    for k in range(SHAPE[0]):  # a LIST: a zlib stream per slice file
+        (tmp_path / f"s{k}.zraw").write_bytes(zlib.compress(a[k].tobytes()))
+    (tmp_path / "list.mhd").write_text("ObjectType = Image\nNDims = 3\nDimSize = 9 7 5\nElementType = MET_SHORT\n"
+                                       "CompressedData = True\nElementDataFile = LIST\n"
+                                       + "".join(f"s{k}.zraw\n" for k in range(SHAPE[0])))
+    check(read_quietly(tmp_path / "list.mhd"), a, (1, 1, 1), (0, 0, 0))
+    header = b"ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\nCompressedData = True\n"
+    bomb = zlib.compress(bytes(BOMB))
+    for name, size in (("bomb.mha", b""), ("sized.mha", b"CompressedDataSize = %d\n" % len(bomb))):
+        (tmp_path / name).write_bytes(header + size + b"ElementDataFile = LOCAL\n" + bomb)
+        peak, message = peak_bytes(lambda: read_file(tmp_path / name))
+        assert message == (f"{name}: the header promises 24 bytes (DimSize 4 3 2, 1-byte samples), got more than 24 "
+                           "from its zlib data")
+        assert peak < BOMB // 4, peak
+    (tmp_path / "cut.mha").write_bytes(header + b"CompressedDataSize = 5\nElementDataFile = LOCAL\n"
+                                       + zlib.compress(bytes(24)))
+    with pytest.raises(ValueError, match=r"^cut.mha: not a readable MetaImage file \(truncated or corrupt zlib data "
+                                         r"after \d+ of 24 bytes: the compressed data end before the end of the zlib "
+                                         r"stream; the header promises 24 bytes \(DimSize 4 3 2, 1-byte samples\)\)$"):
+        read_file(tmp_path / "cut.mha")
+
+
+def test30_metaimage_header_is_read_once_and_its_data_files_checked_first(tmp_path: Path, metaimageio,
+                                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    """The header is parsed once (a LIST of many files is not reread with each question), and a
+    missing data file is found before any is decompressed."""
+    a = samples("int16")
+    for k in range(SHAPE[0]):
+        (tmp_path / f"s{k}.zraw").write_bytes(zlib.compress(a[k].tobytes()))
+    header = tmp_path / "list.mhd"
+    header.write_text("ObjectType = Image\nNDims = 3\nDimSize = 9 7 5\nElementType = MET_SHORT\nCompressedData = True\n"
+                      "ElementDataFile = LIST\n" + "".join(f"s{k}.zraw\n" for k in range(SHAPE[0])))
+    opened: list[Path] = []
+    real_open = open
+
+    def counting_open(file, *args, **kwargs):
+        opened.append(Path(file))
+        return real_open(file, *args, **kwargs)
+
+    monkeypatch.setattr("builtins.open", counting_open)
+    check(read_quietly(header), a, (1, 1, 1), (0, 0, 0))
+    assert opened.count(header) == 1, opened
+    (tmp_path / f"s{SHAPE[0] - 1}.zraw").unlink()
+
+    def decompress_into(*args, **kwargs):
+        raise AssertionError("a data file was decompressed")
+
+    monkeypatch.setattr("waveiso.formats.decompress_into", decompress_into)
+    with pytest.raises(ValueError, match=rf"^list.mhd: the header names the data file s{SHAPE[0] - 1}.zraw, which does "
+                                         r"not exist$"):
+        read_file(header)
+
+
+class _FailingFile(io.BytesIO):
+    """A data file whose reads fail as a disk's do."""
+
+    name = "/data/scan.raw.gz"
+
+    def read(self, size: int | None = -1) -> bytes:
+        raise OSError(errno.EIO, "Input/output error")
+
+
+@pytest.mark.parametrize("codec", ["gzip", "bzip2", "zlib"])
+def test31_read_errors_are_no_corrupt_data(codec: str) -> None:
+    """An error reading the file is an OSError naming it (as the CLI reports one), not "corrupt
+    data"; data that do not decompress are (bz2 raises OSErrors of its own for them)."""
+    with pytest.raises(OSError) as error:
+        decompress_into("scan.nrrd", _FailingFile(), codec, np.empty(24, np.uint8), "promise", format_name="NRRD")
+    assert not isinstance(error.value, ValueError)
+    assert (error.value.errno, error.value.strerror, error.value.filename) == (errno.EIO, "Input/output error",
+                                                                               "/data/scan.raw.gz")
+    garbage = {"gzip": b"\x1f\x8b" + bytes(30), "bzip2": b"BZh9" + bytes(30), "zlib": b"x\x9c" + bytes(30)}[codec]
+    with pytest.raises(ValueError, match=rf"^scan.nrrd: not a readable NRRD file \(truncated or corrupt {codec} data "
+                                         r"after 0 of 24 bytes: .+; promise\)$"):
+        decompress_into("scan.nrrd", io.BytesIO(garbage), codec, np.empty(24, np.uint8), "promise", format_name="NRRD")
