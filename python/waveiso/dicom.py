@@ -30,7 +30,7 @@ in mm), not NIfTI's RAS. Slices must share their size, orientation and pixel spa
 these and the position is given by every slice or by none (then it defaults, with a
 FormatWarning: the identity orientation, spacing 1, and, without positions, InstanceNumber order
 SpacingBetweenSlices (else SliceThickness, else 1) apart from the origin); a malformed value (not
-the numbers it needs) counts as none, and the warning quotes a malformed PixelSpacing. No two
+the numbers it needs) counts as none, and the warning quotes it (its start, where long). No two
 slices may lie at the same position (several echoes or time points in one series); unevenly
 spaced slices (a missing one) are placed at their mean spacing, with a FormatWarning, since a
 volume is a regular grid. Multi-frame files take the same attributes per frame from their
@@ -70,6 +70,7 @@ __all__ = ["dicom_files", "is_dicom_file", "read_dicom"]
 
 _EXTENSIONS = (".dcm", ".dicom")
 _LISTED = 12  # series named in an error message, at most
+_QUOTED = 60  # characters of a malformed value that a warning quotes, at most (a header may hold thousands)
 # Orientations closer than this (direction cosines) are the same; DICOM writes them as decimal
 # strings of at most 16 characters, so equal orientations may differ in the last digits.
 _ORIENTATION_TOL = 1e-4
@@ -123,7 +124,7 @@ class _Image:
     position: np.ndarray | None  # ImagePositionPatient, the centre of the first pixel
     orientation: np.ndarray | None  # ImageOrientationPatient: row direction, column direction
     pixel_spacing: np.ndarray | None  # (between rows, between columns)
-    spacing_as_written: str  # PixelSpacing as written ("" where absent), for a warning to quote where malformed
+    written: dict[str, str]  # those three as written, by DICOM name ("" where absent): warnings quote them
     slope: float
     intercept: float
     instance: int | None
@@ -303,6 +304,28 @@ def _written(value: Any) -> str:
     return "" if value is None else "\\".join(str(v) for v in _items(value))
 
 
+def _geometry(position: Any, orientation: Any, spacing: Any) -> dict[str, Any]:
+    """The geometry fields of an _Image, of its ImagePositionPatient, ImageOrientationPatient and
+    PixelSpacing values."""
+    return {"position": _numbers(position, 3), "orientation": _numbers(orientation, 6),
+            "pixel_spacing": _numbers(spacing, 2),
+            "written": {"ImagePositionPatient": _written(position), "ImageOrientationPatient": _written(orientation),
+                        "PixelSpacing": _written(spacing)}}
+
+
+def _not_given(images: list[_Image], name: str, count: int) -> str:
+    """Why no image gives a valid `name`: that none gives it, or that the first one written is
+    malformed (not `count` finite numbers), quoted."""
+    malformed = next((image for image in images if image.written[name]), None)
+    return f"the slices give no {name}" if malformed is None else \
+        _malformed(name, malformed.written[name], malformed.label, count)
+
+
+def _malformed(name: str, written: str, label: str, count: int) -> str:
+    quoted = written if len(written) <= _QUOTED else written[:_QUOTED - 3] + "..."
+    return f'{name} "{quoted}" of {label} is malformed (expected {count} finite numbers)'
+
+
 def _items(value: Any) -> list[Any]:
     return [value] if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__") else list(value)
 
@@ -369,10 +392,8 @@ def _check_monochrome(ds: Any, label: str) -> None:
 
 def _slice_image(pydicom: Any, file: Path, label: str, ds: Any, notes: list[str]) -> _Image:
     _check_monochrome(ds, label)
-    return _Image(label=label, position=_numbers(ds.get("ImagePositionPatient"), 3),
-                  orientation=_numbers(ds.get("ImageOrientationPatient"), 6),
-                  pixel_spacing=_numbers(ds.get("PixelSpacing"), 2),
-                  spacing_as_written=_written(ds.get("PixelSpacing")),
+    return _Image(label=label, **_geometry(ds.get("ImagePositionPatient"), ds.get("ImageOrientationPatient"),
+                                           ds.get("PixelSpacing")),
                   slope=_scalar(ds.get("RescaleSlope"), 1.0), intercept=_scalar(ds.get("RescaleIntercept"), 0.0),
                   instance=_instance(ds), declared_step=_declared_step(ds),
                   pixels=_pixels(pydicom, file, label, notes))
@@ -422,12 +443,11 @@ def _frame_images(pydicom: Any, file: Path, label: str, ds: Any, notes: list[str
     for k in range(frames):
         step = [_scalar(attribute(k, "PixelMeasuresSequence", name), 0.0)
                 for name in ("SpacingBetweenSlices", "SliceThickness")]
-        spacing = attribute(k, "PixelMeasuresSequence", "PixelSpacing")
         images.append(_Image(
             label=f"{label} frame {k + 1}",
-            position=_numbers(attribute(k, "PlanePositionSequence", "ImagePositionPatient", top_level=False), 3),
-            orientation=_numbers(attribute(k, "PlaneOrientationSequence", "ImageOrientationPatient"), 6),
-            pixel_spacing=_numbers(spacing, 2), spacing_as_written=_written(spacing),
+            **_geometry(attribute(k, "PlanePositionSequence", "ImagePositionPatient", top_level=False),
+                        attribute(k, "PlaneOrientationSequence", "ImageOrientationPatient"),
+                        attribute(k, "PixelMeasuresSequence", "PixelSpacing")),
             slope=_scalar(attribute(k, "PixelValueTransformationSequence", "RescaleSlope"), 1.0),
             intercept=_scalar(attribute(k, "PixelValueTransformationSequence", "RescaleIntercept"), 0.0),
             instance=k, declared_step=next((s for s in step if s > 0), None), pixels=frame_pixels(k)))
@@ -444,7 +464,10 @@ def _frame_images(pydicom: Any, file: Path, label: str, ds: Any, notes: list[str
                      "placed 1 apart")
     if origin is None:
         origin = np.zeros(3)
-        notes.append("the file gives no ImagePositionPatient; the first frame is placed at the origin 0 0 0")
+        written = _written(ds.get("ImagePositionPatient"))
+        given = (_malformed("ImagePositionPatient", written, label, 3) if written else
+                 "the file gives no ImagePositionPatient")
+        notes.append(f"{given}; the first frame is placed at the origin 0 0 0")
     normal = np.cross(orientation[:3], orientation[3:])
     for k, image in enumerate(images):
         image.position = origin + k * step * normal
@@ -528,8 +551,8 @@ def _common_plane(images: list[_Image], notes: list[str]) -> tuple[np.ndarray, n
     first = _given_by_all(images, "orientation", "ImageOrientationPatient")
     if first is None:
         orientation = np.asarray(_IDENTITY)
-        notes.append("the slices give no ImageOrientationPatient; axial slices (rows along x, columns along y) "
-                     "are assumed")
+        notes.append(f"{_not_given(images, 'ImageOrientationPatient', 6)}; axial slices (rows along x, columns "
+                     "along y) are assumed")
     else:
         orientation = first.orientation
         for image in images:
@@ -540,13 +563,7 @@ def _common_plane(images: list[_Image], notes: list[str]) -> tuple[np.ndarray, n
         orientation = _unit_orientation(first.label, orientation)
     first = _given_by_all(images, "pixel_spacing", "PixelSpacing")
     if first is None:
-        # A value that is not two finite numbers counts as none, as a malformed orientation or
-        # position does; the warning quotes it rather than say that there is none.
-        malformed = next((image for image in images if image.spacing_as_written), None)
-        given = ("the slices give no PixelSpacing" if malformed is None else
-                 f'PixelSpacing "{malformed.spacing_as_written}" of {malformed.label} is malformed (expected 2 '
-                 'finite numbers)')
-        notes.append(f"{given}; the pixels are placed 1 apart")
+        notes.append(f"{_not_given(images, 'PixelSpacing', 2)}; the pixels are placed 1 apart")
         return orientation, np.ones(2)
     given = first.pixel_spacing
     for image in images:
@@ -568,14 +585,15 @@ def _ordered(images: list[_Image], normal: np.ndarray, notes: list[str]) -> tupl
     else:
         instances = [image.instance for image in images]
         if None in instances or len(set(instances)) != len(images):
-            raise ValueError(f"{images[0].label}: no ImagePositionPatient, and the slices' InstanceNumbers do not "
-                             "order them (missing or repeated)")
+            raise ValueError(f"{images[0].label}: no valid ImagePositionPatient, and the slices' InstanceNumbers do "
+                             "not order them (missing or repeated)")
+        given = _not_given(images, "ImagePositionPatient", 3)
         images = sorted(images, key=lambda image: image.instance)
         step = images[0].declared_step
         source = "SpacingBetweenSlices or SliceThickness" if step is not None else "for want of a declared step"
         step = step if step is not None else 1.0
-        notes.append("the slices give no ImagePositionPatient; they are ordered by InstanceNumber and placed "
-                     f"{step:g} apart ({source}) from the origin 0 0 0")
+        notes.append(f"{given}; they are ordered by InstanceNumber and placed {step:g} apart ({source}) from the "
+                     "origin 0 0 0")
         positions = np.arange(len(images))[:, None] * step * normal
     along = positions @ normal
     steps = np.diff(along)

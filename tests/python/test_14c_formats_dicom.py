@@ -819,3 +819,33 @@ def test30_malformed_pixel_spacing_is_quoted(tmp_path: Path, pydicom, spacing, q
                                            r"finite numbers\); the pixels are placed 1 apart$"):
         file = read_file(folder)
     assert file.spacing == (1.0, 1.0, STEP)
+
+
+def test31_malformed_position_and_orientation_are_quoted(tmp_path: Path, pydicom) -> None:
+    """As a malformed PixelSpacing (test30): an ImagePositionPatient or ImageOrientationPatient
+    that is malformed on every slice counts as none given, and the warning quotes it, cut short
+    where long, rather than say that there is none; so for a legacy multi-frame file's position."""
+    folder = tmp_path / "po"
+    write_series(pydicom, folder, grid())
+    for k, path in enumerate(sorted(folder.iterdir())):
+        ds = pydicom.dcmread(path)
+        ds.ImagePositionPatient = [0.0, float(k)]
+        ds.ImageOrientationPatient = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0] * 5
+        write(ds, path)
+    with pytest.warns(FormatWarning) as caught:
+        file = read_file(folder)
+    orientation = "\\".join(["1.0", "0.0", "0.0", "0.0", "1.0", "0.0"] * 5)[:57] + "..."  # 60 characters
+    assert [str(w.message) for w in caught] == [
+        f'po: ImageOrientationPatient "{orientation}" of po/IM0000 is malformed (expected 6 finite numbers); axial '
+        "slices (rows along x, columns along y) are assumed",
+        'po: ImagePositionPatient "0.0\\0.0" of po/IM0000 is malformed (expected 3 finite numbers); they are ordered '
+        "by InstanceNumber and placed 1 apart (for want of a declared step) from the origin 0 0 0"]
+    assert file.origin == (0.0, 0.0, 0.0)
+    world = grid()
+    ds = dataset(pydicom, (value(world)).astype(np.uint16), frames=NZ)
+    ds.PixelSpacing, ds.ImageOrientationPatient = list(PIXEL_SPACING), list(AXIAL)
+    ds.ImagePositionPatient, ds.SpacingBetweenSlices = [1.0, 2.0], STEP
+    with pytest.warns(FormatWarning, match=r'^nm.dcm: ImagePositionPatient "1.0\\2.0" of nm.dcm is malformed '
+                                           r"\(expected 3 finite numbers\); the first frame is placed at the origin "
+                                           r"0 0 0$"):
+        read_file(write(ds, tmp_path / "nm.dcm"))
