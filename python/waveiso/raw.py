@@ -21,6 +21,8 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
+from waveiso import _memory
+
 __all__ = ["check_memory", "decompress_into", "parse_raw_name", "read_raw"]
 
 _NAME = re.compile(r"_(\d+)x(\d+)x(\d+)_([a-z]+\d+)\.raw(\.gz)?$", re.IGNORECASE)  # any case, like every extension
@@ -99,9 +101,7 @@ def check_memory(name: str, size: int, promise: str) -> None:
     """Refuse to allocate ``size`` bytes beyond the memory available: Linux kills a process that
     fills the memory rather than refuse it the allocation. ``promise`` says what asks for them
     ("expected 64 bytes for shape (4, 4, 4) uint8"), as the message does."""
-    from waveiso.render import _available_memory  # not at the top: waveiso.render imports waveiso.formats
-
-    available = _available_memory()
+    available = _memory.available()
     if available is not None and size > available:
         raise ValueError(f"{name}: {promise}, but only {max(available, 0)} bytes of memory are available")
 

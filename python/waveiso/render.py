@@ -27,7 +27,6 @@ import base64
 import html
 import math
 import numbers
-import os
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from waveiso import _core
+from waveiso import _core, _memory
 from waveiso.formats import FormatWarning
 from waveiso.image import composite, encode_png, write_files
 
@@ -225,40 +224,12 @@ def _iso_warning(volume: Volume, iso: float) -> IsoValueWarning | None:
 _FRAME_BYTES_PER_PIXEL = 4 + 12 + 4 + 1
 
 
-def _available_memory() -> int | None:
-    """Bytes that new allocations can take: Linux's MemAvailable (beyond it they swap), or less
-    where this process's cgroup (a container's memory limit) or its address-space limit (ulimit
-    -v) leaves less; None where none of them says."""
-    found = []
-    try:
-        with open("/proc/meminfo", encoding="ascii") as f:
-            found += [int(line.split()[1]) * 1024 for line in f if line.startswith("MemAvailable:")]
-    except (OSError, ValueError, IndexError):
-        pass
-    try:  # cgroup v2; "max" where no limit is set
-        limit = Path("/sys/fs/cgroup/memory.max").read_text().strip()
-        if limit != "max":
-            found.append(int(limit) - int(Path("/sys/fs/cgroup/memory.current").read_text()))
-    except (OSError, ValueError):
-        pass
-    try:  # ulimit -v: allocations fail beyond the address space it leaves, whatever memory is free
-        import resource  # POSIX only
-
-        limit = resource.getrlimit(resource.RLIMIT_AS)[0]
-        if limit != resource.RLIM_INFINITY:
-            pages = int(Path("/proc/self/statm").read_text().split()[0])  # the address space in use
-            found.append(limit - pages * os.sysconf("SC_PAGE_SIZE"))
-    except (ImportError, OSError, ValueError, IndexError):
-        pass
-    return min(found) if found else None
-
-
 def _check_frame_memory(camera: Camera) -> None:
     """A MemoryError, naming the size, for a frame whose buffers alone exceed the available
     memory: rendering it would not fail cleanly, as Linux kills a process that fills the memory
     rather than refuse it the allocation."""
     needed = camera.width * camera.height * _FRAME_BYTES_PER_PIXEL
-    available = _available_memory()
+    available = _memory.available()
     if available is not None and needed > available:
         raise MemoryError(f"a {camera.width}x{camera.height} frame needs {needed / 2**20:,.1f} MiB for its depth, "
                           f"normals, colours and levels, but only {max(available, 0) / 2**20:,.1f} MiB of memory "

@@ -207,7 +207,7 @@ def test04_the_sample_limit_binds_the_sampling_method_only() -> None:
 
 def test05_a_frame_larger_than_the_memory_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
     # As if the system had 1 MiB available: a 400x300 frame takes 21 bytes a pixel, 2.4 MiB.
-    monkeypatch.setattr(waveiso.render, "_available_memory", lambda: 2**20)
+    monkeypatch.setattr(waveiso._memory, "available", lambda: 2**20)
     message = r"a 400x300 frame needs 2\.4 MiB for its depth, normals, colours and levels, but only 1\.0 MiB"
     with pytest.raises(MemoryError, match=message):
         render(camera=cam(width=400, height=300))
@@ -227,14 +227,14 @@ ARGUMENT_CASES = ["unknown root finder", "unknown composition", "unknown method"
 
 @pytest.mark.parametrize("name", ARGUMENT_CASES)
 def test06_bad_arguments_come_before_the_frame_memory(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(waveiso.render, "_available_memory", lambda: 0)  # no frame fits
+    monkeypatch.setattr(waveiso._memory, "available", lambda: 0)  # no frame fits
     check_named_error(name, CASES[name], one_line=True)
     with pytest.raises(MemoryError, match="a 16x12 frame needs"):
         render()
 
 
 def test06b_a_surface_checks_its_arguments_before_the_frame_memory(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(waveiso.render, "_available_memory", lambda: 0)
+    monkeypatch.setattr(waveiso._memory, "available", lambda: 0)
     surface = waveiso.AlgebraicSurface("x^2 + y^2 + z^2 - 0.5")
     with pytest.raises(ValueError, match="rootfinder: expected one of"):
         surface.render(cam(), rootfinder="newton")
@@ -258,9 +258,9 @@ def test07_the_address_space_limit_counts(monkeypatch: pytest.MonkeyPatch) -> No
         return (soft, resource.RLIM_INFINITY) if which == resource.RLIMIT_AS else real(which)
 
     monkeypatch.setattr(resource, "getrlimit", lambda which: limit(which, resource.RLIM_INFINITY))
-    assert waveiso.render._available_memory() > 64 * 2**20  # no limit: the system's memory
+    assert waveiso._memory.available() > 64 * 2**20  # no limit: the system's memory
     monkeypatch.setattr(resource, "getrlimit", lambda which: limit(which, in_use + 64 * 2**20))
-    assert 0 < waveiso.render._available_memory() <= 64 * 2**20
+    assert 0 < waveiso._memory.available() <= 64 * 2**20
     with pytest.raises(MemoryError, match=r"a 4000x1000 frame needs 80\.1 MiB .* but only [0-9.]+ MiB"):
         render(camera=cam(width=4000, height=1000))
     assert render(camera=cam(width=40, height=30)).depth.shape == (30, 40)

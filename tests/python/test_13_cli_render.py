@@ -636,7 +636,7 @@ def test26_strict_makes_an_empty_image_an_error(tmp_path: Path, raw_file: Path, 
 
 def test27_bad_arguments_come_before_the_frame_memory(tmp_path: Path, raw_file: Path, monkeypatch: pytest.MonkeyPatch,
                                                       capsys: pytest.CaptureFixture) -> None:
-    monkeypatch.setattr(waveiso.render, "_available_memory", lambda: 0)  # no frame fits
+    monkeypatch.setattr(waveiso._memory, "available", lambda: 0)  # no frame fits
     base = ["render", str(raw_file), "--iso", str(ISO), "--size", "16x12", "-o", str(tmp_path / "x.png")]
     for options, message in ((["--tolerance", "0", "--iterations", "100"], "--iterations: expected 0..64, got 100"),
                              (["--method", "sampling", "--bisections", "99"], "--bisections: expected 0..40, got 99"),

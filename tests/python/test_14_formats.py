@@ -751,7 +751,7 @@ def test26_nrrd_compressed_data_are_read_no_further_than_the_sizes(tmp_path: Pat
         read_file(cut)
     got = int(error.value.args[0].split(" after ")[1].split()[0])
     assert 0 < got < 2400 if encoding == "gzip" else got == 0  # bzip2 gives nothing of a block cut short
-    monkeypatch.setattr("waveiso.render._available_memory", lambda: 2**20)
+    monkeypatch.setattr("waveiso._memory.available", lambda: 2**20)
     big = _nrrd_file(tmp_path / "big.nrrd", "sizes: 128 128 128", compress(bytes(2**21)), encoding=encoding)
     with pytest.raises(ValueError, match=r"^big.nrrd: the header promises 2097152 bytes \(sizes \(128, 128, 128\), "
                                          r"1-byte samples\), but only 1048576 bytes of memory are available$"):
@@ -808,7 +808,7 @@ def test26c_nrrd_byte_skip_is_dropped_as_it_is_decompressed(tmp_path: Path, enco
         assert f.array.flags.aligned and f.array.flags.c_contiguous
     long_skip = _nrrd_file(tmp_path / "long_skip.nrrd", f"sizes: 4 3 2; byte skip: {BOMB}",
                            compress(bytes(BOMB) + bytes(range(24))), encoding=encoding)
-    monkeypatch.setattr("waveiso.render._available_memory", lambda: 2**20)
+    monkeypatch.setattr("waveiso._memory.available", lambda: 2**20)
     peak, f = peak_of(lambda: read_quietly(long_skip))
     np.testing.assert_array_equal(f.array.reshape(-1), np.arange(24))
     assert peak < BOMB // 4, peak
@@ -832,7 +832,7 @@ def test27_read_raw_gz_is_bounded_by_its_size_and_the_memory(tmp_path: Path, mon
     """read_raw itself (not only read_file, which checks deflate's bound first) refuses a size
     beyond the memory available, rather than fail allocating it, and reads a bomb no further
     than its size."""
-    monkeypatch.setattr("waveiso.render._available_memory", lambda: 2**30)
+    monkeypatch.setattr("waveiso._memory.available", lambda: 2**30)
     huge = tmp_path / "v_100000x100000x100000_uint8.raw.gz"
     huge.write_bytes(gzip.compress(bytes(100)))
     with pytest.raises(ValueError, match=r"^v_100000x100000x100000_uint8.raw.gz: expected 1000000000000000 bytes for "

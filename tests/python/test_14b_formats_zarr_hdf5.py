@@ -592,7 +592,7 @@ def test17_hdf5_source_files_are_the_files_its_data_comes_from(capsys: pytest.Ca
 def test18_arrays_larger_than_the_memory_are_refused_before_they_are_read(tmp_path: Path, zarr, h5py,
                                                                          monkeypatch: pytest.MonkeyPatch) -> None:
     """Unwritten chunks take no room: files of kilobytes that declare a petabyte."""
-    monkeypatch.setattr("waveiso.render._available_memory", lambda: 2**30)
+    monkeypatch.setattr("waveiso._memory.available", lambda: 2**30)
     huge = (100000, 100000, 100000)
     with h5py.File(tmp_path / "v.h5", "w") as f:
         f.create_dataset("g/v", shape=huge, dtype="u1", chunks=(64, 64, 64))
