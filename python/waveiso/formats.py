@@ -743,6 +743,11 @@ def _read_nifti(path: Path) -> _Result:
         offset = getattr(image.dataobj, "offset", None)
         if offset is not None:
             _check_bytes(path.name, shape, itemsize, path.stat().st_size - int(offset))
+    # scl_slope/scl_inter make nibabel return floats of up to 8 bytes, beside the samples read
+    scaled = getattr(image.dataobj, "slope", 1.0) != 1.0 or getattr(image.dataobj, "inter", 0.0) != 0.0
+    check_memory(path.name, math.prod(shape) * (itemsize + 8 if scaled else itemsize),
+                 f"the header promises shape {shape} of {itemsize}-byte samples"
+                 f"{', scaled to floats' if scaled else ''}")
     try:
         data = np.asanyarray(image.dataobj)  # applies scl_slope/scl_inter where the header sets them
     except MemoryError:

@@ -139,6 +139,24 @@ def test04_nifti(tmp_path: Path, name: str, nib) -> None:
     assert waveiso.load(tmp_path / name).spacing == SPACING
 
 
+def test04b_nifti_larger_than_the_memory_is_refused_before_it_is_read(tmp_path: Path, nib,
+                                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    a = np.zeros((8, 6, 4), np.int16)
+    nib.save(nib.Nifti1Image(a, nifti_affine()), str(tmp_path / "big.nii.gz"))
+    scaled = nib.Nifti1Image(a, nifti_affine())
+    scaled.header.set_slope_inter(2.0, 1.0)
+    nib.save(scaled, str(tmp_path / "scaled.nii"))
+    monkeypatch.setattr("waveiso._memory.available", lambda: 2 * a.size)  # the int16 samples fit, no more
+    assert read_quietly(tmp_path / "big.nii.gz").array.shape == (4, 6, 8)
+    with pytest.raises(ValueError, match=r"^scaled.nii: the header promises shape \(8, 6, 4\) of 2-byte samples, "
+                                         r"scaled to floats, but only 384 bytes of memory are available$"):
+        read_file(tmp_path / "scaled.nii")
+    monkeypatch.setattr("waveiso._memory.available", lambda: 2 * a.size - 1)
+    with pytest.raises(ValueError, match=r"^big.nii.gz: the header promises shape \(8, 6, 4\) of 2-byte samples, "
+                                         r"but only 383 bytes"):
+        read_file(tmp_path / "big.nii.gz")
+
+
 def test05_nifti_flipped_and_rotated(tmp_path: Path, nib) -> None:
     a = samples("float32")
     affine = nifti_affine()
