@@ -293,9 +293,9 @@ def _add_render(commands: argparse._SubParsersAction) -> None:
     _add_camera_options(p, target_help="default: the centre of the volume's box")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success, no progress bars")
     p.add_argument("--strict", action="store_true",
-                   help="make an empty image an error instead of a warning, and write nothing: an isovalue outside "
-                        "the volume's value range (exit status 2, found before rendering) or a frame in which no ray "
-                        "hits the surface (exit status 1)")
+                   help="make an empty image an error, and write nothing: an isovalue outside the volume's value "
+                        "range (otherwise a warning; exit status 2, found before rendering) or a frame in which no "
+                        "ray hits the surface (otherwise an empty image; exit status 1)")
     _add_script_options(p, json_help="print the statistics (as --stats writes them) as JSON on stdout")
     anim = p.add_argument_group("orbit animation")
     anim.add_argument("--orbit", type=_orbit_frames, default=None, metavar="N",
@@ -533,7 +533,9 @@ _OUTPUT_SUFFIXES = {"--depth": ".npy", "--stats": ".json", "--level-image": ".pn
 def _folder_problem(folder: Path) -> str | None:
     """Why `folder` is no folder and cannot be created, None where it is or can be: its nearest
     existing ancestor must be a folder that this process may write in."""
-    base = next(f for f in (folder, *folder.parents) if f.exists())
+    base = next(f for f in (folder, *folder.parents) if os.path.lexists(f))
+    if not base.exists():
+        return f"cannot create folder {folder}: {base} is a broken link"
     if not base.is_dir():
         return f"cannot create folder {folder}: {base} is a file"
     if base != folder and not os.access(base, os.W_OK | os.X_OK):
@@ -585,6 +587,9 @@ def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
         for other, other_path in seen:
             if _same_file(path, other_path):
                 raise ValueError(f"{option}: {path} is also the {other} file")
+            for inner, outer, name in ((path, other_path, other), (other_path, path, option)):
+                if outer.resolve() in inner.resolve().parents:  # a folder to create, where a file goes
+                    raise ValueError(f"{option}: {inner} would be inside the {name} file {outer}")
         if path.is_dir():
             raise ValueError(f"{option}: {path} is a folder")
         if create_folders:
@@ -863,20 +868,13 @@ def _render_report(args: argparse.Namespace, file, volume: Volume, camera: Camer
 
 # ---- render --orbit -----------------------------------------------------------------------------
 
-# A frame number's conversion that runs on into a word: 50%done.png means a literal '%'.
-_CONVERSION_IN_WORD = re.compile(r"%0?\d*d[^\W\d_]")
-
-
 def _check_still_output(path: Path) -> None:
     """A _UsageError unless `path` names one .png file; an animation's name (x.gif, x.mp4,
     frames_%03d.png) says that --orbit is missing, rather than write one image under it. Any
-    other '%' is part of the still's name: one that is no frame number's (50%.png, 100%%.png) or
-    whose conversion runs on into a word (50%done.png)."""
+    other '%' is part of the still's name (50%.png, 100%%.png, 50%done.png: orbit's rule)."""
     try:
         kind = animation_target(path).kind
     except ValueError:
-        kind = None
-    if kind == "png" and _CONVERSION_IN_WORD.search(path.name):
         kind = None
     if kind is not None:
         what = "a frame pattern" if kind == "png" else f"an animation ({kind.upper()})"

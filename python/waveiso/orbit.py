@@ -44,7 +44,9 @@ __all__ = ["MAX_FPS", "MAX_ORBIT_FRAMES", "AnimationTarget", "AnimationWriter", 
 
 MAX_ORBIT_FRAMES = 3600
 MAX_FPS = 240
-_PATTERN = re.compile(r"%0?\d*d")
+# A frame number's conversion (%d, %03d), but not one that runs on into a word: in 50%done.png
+# the '%' is part of a name.
+_PATTERN = re.compile(r"%0?\d*d(?![^\W\d_])")
 
 
 def gif_frame_delay(fps: float) -> int:

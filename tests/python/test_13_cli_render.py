@@ -588,6 +588,16 @@ def test24_an_output_folder_that_cannot_be_created(tmp_path: Path, raw_file: Pat
                                        f"file\n")
     assert main([*base, "--orbit", "2", "-o", str(raw_file / "f_%d.png")]) == 1
     assert capsys.readouterr().err == f"waveiso: error: -o: cannot create folder {raw_file}: {raw_file} is a file\n"
+    # one output where another's folder would be made: it would be written into it, then fail
+    assert main([*base, "-o", str(tmp_path / "x.png"), "--stats", str(tmp_path / "a.json"), "--depth",
+                 str(tmp_path / "a.json" / "d.npy")]) == 1
+    assert capsys.readouterr().err == (f"waveiso: error: --stats: {tmp_path / 'a.json' / 'd.npy'} would be inside "
+                                       f"the --stats file {tmp_path / 'a.json'}\n")
+    link = tmp_path / "gone"
+    link.symlink_to(tmp_path / "nowhere")
+    assert main([*base, "-o", str(link / "x.png")]) == 1
+    assert capsys.readouterr().err == f"waveiso: error: -o: cannot create folder {link}: {link} is a broken link\n"
+    link.unlink()
     monkeypatch.setattr(os, "access", lambda path, mode: False)  # as for a user without write access (root has it)
     assert main([*base, "-o", str(tmp_path / "x.png"), "--depth", str(tmp_path / "new" / "d.npy")]) == 1
     assert capsys.readouterr().err == (f"waveiso: error: --depth: cannot create folder {tmp_path / 'new'}: no "
@@ -605,6 +615,8 @@ def test25_a_percent_sign_in_a_still_name(tmp_path: Path, raw_file: Path, capsys
     for name in ("f_%03d.png", "f_%d_left.png", "f%5d.png"):
         assert main([*base, "-o", str(tmp_path / name)]) == 2, name
         assert f"-o: {name} names a frame pattern: add --orbit N" in capsys.readouterr().err
+    assert main([*base, "--orbit", "2", "-o", str(tmp_path / "x%done.png")]) == 2  # no pattern for --orbit either
+    assert "expected OUT.gif, OUT.mp4 or a PNG pattern" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([raw_file.name, *names])
 
 

@@ -151,7 +151,10 @@ def test04b_nifti_larger_than_the_memory_is_refused_before_it_is_read(tmp_path: 
     with pytest.raises(ValueError, match=r"^scaled.nii: the header promises shape \(8, 6, 4\) of 2-byte samples, "
                                          r"scaled to floats, but only 384 bytes of memory are available$"):
         read_file(tmp_path / "scaled.nii")
+    monkeypatch.setattr("waveiso._memory.available", lambda: (2 + 8) * a.size)  # and their float64 copy
+    assert read_quietly(tmp_path / "scaled.nii").array.shape == (4, 6, 8)
     monkeypatch.setattr("waveiso._memory.available", lambda: 2 * a.size - 1)
+    monkeypatch.setattr(nib.arrayproxy.ArrayProxy, "__array__", lambda *_, **__: pytest.fail("read before refused"))
     with pytest.raises(ValueError, match=r"^big.nii.gz: the header promises shape \(8, 6, 4\) of 2-byte samples, "
                                          r"but only 383 bytes"):
         read_file(tmp_path / "big.nii.gz")
