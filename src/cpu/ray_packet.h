@@ -252,6 +252,110 @@ struct LevelRays {
   Lanes d[3], rd[3];
 };
 
+// Multiresolution: each lane's piece not composed yet (LodRay's), in the lanes `pending`: the
+// consecutive leaves that are parts of one cell (of level `level`, from `cell`), over the lane's
+// [ta, tb].
+struct LanePieces {
+  int level[kPacketLanes] = {}, cell[kPacketLanes][3] = {};
+  float ta[kPacketLanes] = {}, tb[kPacketLanes] = {};
+  unsigned pending = 0;
+
+  bool same(int k, int l, const int (&c)[3]) const {
+    return level[k] == l && cell[k][0] == c[0] && cell[k][1] == c[1] && cell[k][2] == c[2];
+  }
+  void start(int k, int l, const int (&c)[3], float enter, float exit) {
+    level[k] = l;
+    for (int a = 0; a < 3; ++a) cell[k][a] = c[a];
+    ta[k] = enter;
+    tb[k] = exit;
+  }
+};
+
+// Lane k of the packet on alone from list entry e (once at most kAloneLanes are left), over its
+// [t_min, t_max] as the box clip gave it: the leaves of its own ListedLeafWalker from there, as
+// trace_first_hit walks them; in a multiresolution scene with its open piece handed over.
+template <class Scene, class Method>
+void trace_lane_alone(const Scene& scene, const LeafList& list, int e, float t_min, float t_max, float iso,
+                      const Method& method, const LanePieces& pieces, int k, RayPacket& p) {
+  const SceneView& s = level_scene(scene, 0);
+  const MirroredRay ray(p.o, p.d[k], float(s.tree.domain_cells()));
+  ListedLeafWalker walker(list, ray, t_min, t_max, e);
+  int leaf[3], depth;
+  float enter, exit;
+  if constexpr (kLodScene<Scene>) {
+    detail::LodRay<Method> alone{scene, method, p.o, p.d[k], iso, p.hit[k]};
+    if ((pieces.pending >> k & 1u) != 0) {
+      ++p.handed_over;
+      alone.piece_level = pieces.level[k];
+      for (int a = 0; a < 3; ++a) alone.piece[a] = pieces.cell[k][a];
+      alone.piece_a = pieces.ta[k];
+      alone.piece_b = pieces.tb[k];
+    }
+    bool found = false;
+    while (!found && walker.next_leaf(leaf, enter, exit, depth)) {
+      int lo[3], hi[3];
+      const int l = detail::lod_leaf_cells(scene, leaf, depth, lo, hi);
+      found = alone.leaf(l, lo, hi, enter, exit);
+    }
+    if (!found) alone.finish();
+    p.hit[k] = alone.hit;
+  } else {
+    while (walker.next_leaf(leaf, enter, exit, depth))
+      if (detail::for_each_cell(s, ray, leaf, enter, exit, [&](const int (&c)[3], float ta, float tb) {
+            return method.cell(s, c, p.o, p.d[k], ta, tb, iso, p.hit[k]);
+          }))
+        break;
+  }
+}
+
+// The cells [lo, hi] of a leaf of a level of n cells per side, for the lanes `open` over the
+// leaf's [enter, exit]: cell_fn(c, inside, cell's enter, cell's exit) for each cell that lanes of
+// `open` cross (`inside`), in the lexicographic order of the mirrored frame. `open` is read
+// again after each call: cell_fn clears the lanes that hit, and the walk ends when none is left.
+//
+// Each cell's [enter, exit] is box_interval's, taken axis by axis: the x slabs, then the y slabs
+// of an x slab that open lanes cross, then the cells of such a column (max and min pick among
+// the same finite planes, so the same values, up to the sign of a zero, which no plane's
+// parameter has). A slab no open lane crosses is skipped with its cells, and the walk along an
+// axis stops at the first slab that every open lane leaves the enclosing interval before
+// entering: the planes grow with the index (rd > 0 in the mirrored frame).
+template <class CellFn>
+WAVEISO_INLINE void for_each_packet_cell(const LevelRays& r, const bool (&mirrored)[3], int n, const int (&lo)[3],
+                          const int (&hi)[3], const packet::BoxInterval& leaf, const unsigned& open,
+                          CellFn&& cell_fn) {
+  int m_lo[3], m_hi[3]; // in the mirrored frame: m = c, or n - 1 - c
+  for (int a = 0; a < 3; ++a) {
+    m_lo[a] = mirrored[a] ? n - 1 - hi[a] : lo[a];
+    m_hi[a] = mirrored[a] ? n - 1 - lo[a] : hi[a];
+  }
+  for (int mi = m_lo[0]; mi <= m_hi[0] && open != 0; ++mi) {
+    const Lanes x0 = Lanes(float(mi) - r.om[0]) * r.rd[0];
+    if ((packet::less_bits(x0, leaf.exit) & open) == 0) break;
+    const Lanes ex = packet::max_lanes(x0, leaf.enter);
+    const Lanes xx = packet::min_lanes(Lanes(float(mi + 1) - r.om[0]) * r.rd[0], leaf.exit);
+    if ((packet::less_bits(ex, xx) & open) == 0) continue;
+    for (int mj = m_lo[1]; mj <= m_hi[1] && open != 0; ++mj) {
+      const Lanes y0 = Lanes(float(mj) - r.om[1]) * r.rd[1];
+      if ((packet::less_bits(y0, xx) & open) == 0) break;
+      const Lanes ey = packet::max_lanes(y0, ex);
+      const Lanes xy = packet::min_lanes(Lanes(float(mj + 1) - r.om[1]) * r.rd[1], xx);
+      if ((packet::less_bits(ey, xy) & open) == 0) continue;
+      for (int mk = m_lo[2]; mk <= m_hi[2] && open != 0; ++mk) {
+        const Lanes z0 = Lanes(float(mk) - r.om[2]) * r.rd[2];
+        if ((packet::less_bits(z0, xy) & open) == 0) break;
+        const packet::BoxInterval in = {packet::max_lanes(z0, ey),
+                                        packet::min_lanes(Lanes(float(mk + 1) - r.om[2]) * r.rd[2], xy)};
+        const unsigned inside = packet::less_bits(in.enter, in.exit) & open;
+        if (inside == 0) continue;
+        const int m[3] = {mi, mj, mk};
+        int c[3];
+        for (int a = 0; a < 3; ++a) c[a] = mirrored[a] ? n - 1 - m[a] : m[a];
+        cell_fn(c, inside, in.enter, in.exit);
+      }
+    }
+  }
+}
+
 // The first hits of the packet's rays for t in [t_start, t_end] (trace_first_hit's for each,
 // bit for bit), walking `list` together where it serves them, each ray on its own where not.
 //
@@ -371,26 +475,20 @@ void trace_packet(const Scene& scene, const LeafList& list, float t_start, float
     }
   };
 
-  // Multiresolution: each lane's piece not composed yet (LodRay's), in the lanes `pending`.
-  int piece_level[kPacketLanes] = {}, piece[kPacketLanes][3] = {};
-  float piece_a[kPacketLanes] = {}, piece_b[kPacketLanes] = {};
-  unsigned pending = 0;
-  auto same_piece = [&](int k, int l, const int (&c)[3]) {
-    return piece_level[k] == l && piece[k][0] == c[0] && piece[k][1] == c[1] && piece[k][2] == c[2];
-  };
+  LanePieces pieces; // multiresolution only
   auto compose_pieces = [&](unsigned lanes) { // the lanes' pieces, those of one cell together
-    pending &= ~lanes;
+    pieces.pending &= ~lanes;
     while (lanes != 0) {
       const int k0 = __builtin_ctz(lanes);
       unsigned same = 0;
       for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
         const int k = __builtin_ctz(rest);
-        if (same_piece(k, piece_level[k0], piece[k0])) same |= 1u << k;
+        if (pieces.same(k, pieces.level[k0], pieces.cell[k0])) same |= 1u << k;
       }
       lanes &= ~same;
-      const Lanes enter = packet::load(piece_a), exit = packet::load(piece_b);
+      const Lanes enter = packet::load(pieces.ta), exit = packet::load(pieces.tb);
       same &= packet::less_bits(enter, exit);
-      if (same != 0) compose_cell(piece_level[k0], piece[k0], same, enter, exit);
+      if (same != 0) compose_cell(pieces.level[k0], pieces.cell[k0], same, enter, exit);
     }
   };
 
@@ -398,36 +496,9 @@ void trace_packet(const Scene& scene, const LeafList& list, float t_start, float
     if (__builtin_popcount(live) <= kAloneLanes) { // the last rays go on alone from here
       for (unsigned rest = live; rest != 0; rest &= rest - 1u) {
         const int k = __builtin_ctz(rest);
-        const MirroredRay ray(p.o, p.d[k], float(size));
-        ListedLeafWalker walker(list, ray, t_min[k], t_max[k], e);
-        int leaf[3], depth;
-        float enter, exit;
-        if constexpr (kLod) {
-          detail::LodRay<Method> alone{scene, method, p.o, p.d[k], iso, p.hit[k]};
-          if ((pending >> k & 1u) != 0) {
-            ++p.handed_over;
-            alone.piece_level = piece_level[k];
-            for (int a = 0; a < 3; ++a) alone.piece[a] = piece[k][a];
-            alone.piece_a = piece_a[k];
-            alone.piece_b = piece_b[k];
-          }
-          bool found = false;
-          while (!found && walker.next_leaf(leaf, enter, exit, depth)) {
-            int lo[3], hi[3];
-            const int l = detail::lod_leaf_cells(scene, leaf, depth, lo, hi);
-            found = alone.leaf(l, lo, hi, enter, exit);
-          }
-          if (!found) alone.finish();
-          p.hit[k] = alone.hit;
-        } else {
-          while (walker.next_leaf(leaf, enter, exit, depth))
-            if (detail::for_each_cell(s, ray, leaf, enter, exit, [&](const int (&c)[3], float ta, float tb) {
-                  return method.cell(s, c, p.o, p.d[k], ta, tb, iso, p.hit[k]);
-                }))
-              break;
-        }
+        trace_lane_alone(scene, list, e, t_min[k], t_max[k], iso, method, pieces, k, p);
       }
-      live = pending = 0;
+      live = pieces.pending = 0;
       break;
     }
     const LevelRays& r0 = rays_of(0);
@@ -446,23 +517,20 @@ void trace_packet(const Scene& scene, const LeafList& list, float t_start, float
       l = detail::lod_leaf_cells(scene, leaf_e, list.depth[e], lo, hi);
       const bool part = detail::part_of_cell(l, lo, hi);
       unsigned continued = 0; // lanes whose piece this part continues
-      for (unsigned rest = part ? open & pending : 0u; rest != 0; rest &= rest - 1u) {
+      for (unsigned rest = part ? open & pieces.pending : 0u; rest != 0; rest &= rest - 1u) {
         const int k = __builtin_ctz(rest);
-        if (!same_piece(k, l, lo)) continue;
-        piece_b[k] = packet::lane(leaf.exit, k);
+        if (!pieces.same(k, l, lo)) continue;
+        pieces.tb[k] = packet::lane(leaf.exit, k);
         continued |= 1u << k;
       }
       open &= ~continued;
-      compose_pieces(open & pending); // the pieces this leaf ends
+      compose_pieces(open & pieces.pending); // the pieces this leaf ends
       if (part) { // a new piece for each other open lane
         for (unsigned rest = open; rest != 0; rest &= rest - 1u) {
           const int k = __builtin_ctz(rest);
-          piece_level[k] = l;
-          for (int a = 0; a < 3; ++a) piece[k][a] = lo[a];
-          piece_a[k] = packet::lane(leaf.enter, k);
-          piece_b[k] = packet::lane(leaf.exit, k);
+          pieces.start(k, l, lo, packet::lane(leaf.enter, k), packet::lane(leaf.exit, k));
         }
-        pending |= open;
+        pieces.pending |= open;
         continue;
       }
       if (open == 0) continue;
@@ -472,48 +540,12 @@ void trace_packet(const Scene& scene, const LeafList& list, float t_start, float
         hi[a] = min_value(lo[a] + b - 1, s.cells[a] - 1);
       }
     }
-    // the leaf's cells in the level's mirrored frame, lexicographic order: m = c, or n - 1 - c
-    const LevelRays& r = rays_of(l);
-    const int n = size >> l;
-    int m_lo[3], m_hi[3];
-    for (int a = 0; a < 3; ++a) {
-      m_lo[a] = mirrored[a] ? n - 1 - hi[a] : lo[a];
-      m_hi[a] = mirrored[a] ? n - 1 - lo[a] : hi[a];
-    }
-    // Each cell's [enter, exit] is box_interval's, taken axis by axis: the x slabs, then the y
-    // slabs of an x slab that open lanes cross, then the cells of such a column (max and min pick
-    // among the same finite planes, so the same values, up to the sign of a zero, which no plane's
-    // parameter has). A slab no open lane crosses is skipped with its cells, and the walk along an
-    // axis stops at the first slab that every open lane leaves the enclosing interval before
-    // entering: the planes grow with the index (rd > 0 in the mirrored frame).
-    for (int mi = m_lo[0]; mi <= m_hi[0] && open != 0; ++mi) {
-      const Lanes x0 = Lanes(float(mi) - r.om[0]) * r.rd[0];
-      if ((packet::less_bits(x0, leaf.exit) & open) == 0) break;
-      const Lanes ex = packet::max_lanes(x0, leaf.enter);
-      const Lanes xx = packet::min_lanes(Lanes(float(mi + 1) - r.om[0]) * r.rd[0], leaf.exit);
-      if ((packet::less_bits(ex, xx) & open) == 0) continue;
-      for (int mj = m_lo[1]; mj <= m_hi[1] && open != 0; ++mj) {
-        const Lanes y0 = Lanes(float(mj) - r.om[1]) * r.rd[1];
-        if ((packet::less_bits(y0, xx) & open) == 0) break;
-        const Lanes ey = packet::max_lanes(y0, ex);
-        const Lanes xy = packet::min_lanes(Lanes(float(mj + 1) - r.om[1]) * r.rd[1], xx);
-        if ((packet::less_bits(ey, xy) & open) == 0) continue;
-        for (int mk = m_lo[2]; mk <= m_hi[2] && open != 0; ++mk) {
-          const Lanes z0 = Lanes(float(mk) - r.om[2]) * r.rd[2];
-          if ((packet::less_bits(z0, xy) & open) == 0) break;
-          const packet::BoxInterval in = {packet::max_lanes(z0, ey),
-                                          packet::min_lanes(Lanes(float(mk + 1) - r.om[2]) * r.rd[2], xy)};
-          const unsigned inside = packet::less_bits(in.enter, in.exit) & open;
-          if (inside == 0) continue;
-          const int m[3] = {mi, mj, mk};
-          int c[3];
-          for (int a = 0; a < 3; ++a) c[a] = mirrored[a] ? n - 1 - m[a] : m[a];
-          compose_cell(l, c, inside, in.enter, in.exit);
-        }
-      }
-    }
+    for_each_packet_cell(rays_of(l), mirrored, size >> l, lo, hi, leaf, open,
+                         [&](const int (&c)[3], unsigned inside, const Lanes& enter, const Lanes& exit) {
+                           compose_cell(l, c, inside, enter, exit);
+                         });
   }
-  if (pending != 0) compose_pieces(pending); // the walk ended inside them
+  if (pieces.pending != 0) compose_pieces(pieces.pending); // the walk ended inside them
   for (int l = 0; l < p.lanes; ++l) {
     if ((walking >> l & 1u) == 0 || !p.hit[l].hit) continue;
     if constexpr (kLod)
