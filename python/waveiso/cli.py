@@ -517,13 +517,14 @@ def _add_bench_core(commands: argparse._SubParsersAction) -> None:
 
 # ---- render -------------------------------------------------------------------------------------
 
-def _same_file(a: Path, b: Path) -> bool:
-    if a.resolve() == b.resolve():
-        return True
+def _file_keys(path: Path) -> list[Any]:
+    """What names one file however it is named: the resolved path, and where the file exists its
+    device and inode too (a hard link, a name in another case on a case-insensitive disk)."""
     try:
-        return a.exists() and b.exists() and os.path.samefile(a, b)
+        status = path.stat()
     except OSError:
-        return False
+        return [path.resolve()]
+    return [path.resolve(), (status.st_dev, status.st_ino)]
 
 
 # The files the side outputs write, by their options (-o: the command's to check).
@@ -575,30 +576,39 @@ def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
     sources = [] if source is None else source_files(source)
     files = [(option, frame) for option, path in given.items()
              for frame in (frames if option == "-o" and frames else [path])]
-    seen: list[tuple[str, Path]] = []
+    # each name looked up once (an orbit has thousands of frames, a DICOM folder as many slices)
+    read = {key: path for path in sources for key in _file_keys(path)}
+    read_folders = {path.resolve(): path for path in sources if path.is_dir()}
+    written: dict[Any, str] = {}  # the outputs so far, by _file_keys: their options
+    folder_problems: dict[Path, str | None] = {}
     for option, path in files:
-        for read in sources:
-            if _same_file(path, read):
-                of = "" if read == source else f" (read for {source})"
-                kind = "folder" if read.is_dir() else "file"
-                raise ValueError(f"{option}: refusing to overwrite the input {kind} {read}{of}")
-            if read.is_dir() and read.resolve() in path.resolve().parents:
-                raise ValueError(f"{option}: refusing to write into the input folder {read}")
-        for other, other_path in seen:
-            if _same_file(path, other_path):
-                raise ValueError(f"{option}: {path} is also the {other} file")
-            for inner, outer, name in ((path, other_path, other), (other_path, path, option)):
-                if outer.resolve() in inner.resolve().parents:  # a folder to create, where a file goes
-                    raise ValueError(f"{option}: {inner} would be inside the {name} file {outer}")
+        keys = _file_keys(path)
+        input_file = next((read[key] for key in keys if key in read), None)
+        if input_file is not None:
+            of = "" if input_file == source else f" (read for {source})"
+            kind = "folder" if input_file.is_dir() else "file"
+            raise ValueError(f"{option}: refusing to overwrite the input {kind} {input_file}{of}")
+        input_folder = next((read_folders[f] for f in keys[0].parents if f in read_folders), None)
+        if input_folder is not None:
+            raise ValueError(f"{option}: refusing to write into the input folder {input_folder}")
+        other = next((written[key] for key in keys if key in written), None)
+        if other is not None:
+            raise ValueError(f"{option}: {path} is also the {other} file")
         if path.is_dir():
             raise ValueError(f"{option}: {path} is a folder")
         if create_folders:
-            problem = _folder_problem(path.parent)
-            if problem is not None:
-                raise ValueError(f"{option}: {problem}")
+            if path.parent not in folder_problems:
+                folder_problems[path.parent] = _folder_problem(path.parent)
+            if folder_problems[path.parent] is not None:
+                raise ValueError(f"{option}: {folder_problems[path.parent]}")
         elif not path.parent.is_dir():
             raise ValueError(f"{option}: folder {path.parent} does not exist")
-        seen.append((option, path))
+        written.update(dict.fromkeys(keys, option))
+    by_place = {path.resolve(): (option, path) for option, path in files}
+    for option, path in files:  # a folder to be made where another output goes
+        outer = next((by_place[f] for f in path.resolve().parents if f in by_place), None)
+        if outer is not None:
+            raise ValueError(f"{option}: {path} would be inside the {outer[0]} file {outer[1]}")
     for option, path in given.items():
         suffix = _OUTPUT_SUFFIXES.get(option)
         if suffix is not None and path.suffix.lower() != suffix:

@@ -591,7 +591,7 @@ def test24_an_output_folder_that_cannot_be_created(tmp_path: Path, raw_file: Pat
     # one output where another's folder would be made: it would be written into it, then fail
     assert main([*base, "-o", str(tmp_path / "x.png"), "--stats", str(tmp_path / "a.json"), "--depth",
                  str(tmp_path / "a.json" / "d.npy")]) == 1
-    assert capsys.readouterr().err == (f"waveiso: error: --stats: {tmp_path / 'a.json' / 'd.npy'} would be inside "
+    assert capsys.readouterr().err == (f"waveiso: error: --depth: {tmp_path / 'a.json' / 'd.npy'} would be inside "
                                        f"the --stats file {tmp_path / 'a.json'}\n")
     link = tmp_path / "gone"
     link.symlink_to(tmp_path / "nowhere")
