@@ -574,15 +574,14 @@ def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
     theirs (_OUTPUT_SUFFIXES), a _UsageError."""
     given = {option: path for option, path in outputs.items() if path is not None}
     sources = [] if source is None else source_files(source)
-    files = [(option, frame) for option, path in given.items()
-             for frame in (frames if option == "-o" and frames else [path])]
-    # each name looked up once (an orbit has thousands of frames, a DICOM folder as many slices)
+    # each name resolved once and looked up (an orbit has thousands of frames, a DICOM folder as many slices)
     read = {key: path for path in sources for key in _file_keys(path)}
     read_folders = {path.resolve(): path for path in sources if path.is_dir()}
     written: dict[Any, str] = {}  # the outputs so far, by _file_keys: their options
     folder_problems: dict[Path, str | None] = {}
-    for option, path in files:
-        keys = _file_keys(path)
+    files = [(option, frame, _file_keys(frame)) for option, path in given.items()
+             for frame in (frames if option == "-o" and frames else [path])]
+    for option, path, keys in files:
         input_file = next((read[key] for key in keys if key in read), None)
         if input_file is not None:
             of = "" if input_file == source else f" (read for {source})"
@@ -604,9 +603,9 @@ def _check_outputs(source: Path | None, outputs: dict[str, Path | None],
         elif not path.parent.is_dir():
             raise ValueError(f"{option}: folder {path.parent} does not exist")
         written.update(dict.fromkeys(keys, option))
-    by_place = {path.resolve(): (option, path) for option, path in files}
-    for option, path in files:  # a folder to be made where another output goes
-        outer = next((by_place[f] for f in path.resolve().parents if f in by_place), None)
+    by_place = {keys[0]: (option, path) for option, path, keys in files}
+    for option, path, keys in files:  # a folder to be made where another output goes
+        outer = next((by_place[f] for f in keys[0].parents if f in by_place), None)
         if outer is not None:
             raise ValueError(f"{option}: {path} would be inside the {outer[0]} file {outer[1]}")
     for option, path in given.items():
